@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# One command: installs every Debian and npm dependency choreo needs, then builds everything
+# (library, `choreo`, tests, benchmarks, the studio's front-end). Safe to run again.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+DEBIAN_PACKAGES=(
+  build-essential cmake ninja-build ccache pkg-config git
+  libtorch-dev libopenblas0-pthread          # models; OpenBLAS, or BLAS falls back to reference
+  nlohmann-json3-dev libcli11-dev libfmt-dev libeigen3-dev
+  libcpp-httplib-dev libsqlite3-dev libssl-dev zlib1g-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  nodejs npm chromium                        # studio front-end build and browser tests
+)
+
+missing=()
+for pkg in "${DEBIAN_PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
+fi
+
+if [ -f web/package-lock.json ]; then
+  echo "setup: installing and building the studio front-end (web/)"
+  npm ci --prefix web --no-audit --no-fund
+  npm run build --prefix web
+fi
+
+export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/ccache}"
+cmake --preset default
+cmake --build --preset default -j "$(nproc)"
+echo "setup: done. Run ./build/choreo --help, or the tests with ./scripts/test.sh"

@@ -1,0 +1,30 @@
+# Libraries by stage, so that tests of the data layer never compile LibTorch headers:
+#   choreo_core   motion/ preprocess/ eval/ export/   (no torch)
+#   choreo_ml     models/ train/ generate/            (LibTorch, precompiled headers)
+#   choreo_studio studio/                             (HTTP server, SQLite workspace)
+#   choreo        cli/                                (the executable: parses flags, calls the above)
+# Sources are globbed per folder: a new file pair in a stage folder joins its library.
+
+file(GLOB CHOREO_CORE_SOURCES CONFIGURE_DEPENDS
+  motion/*.cpp preprocess/*.cpp eval/*.cpp export/*.cpp)
+add_library(choreo_core STATIC ${CHOREO_CORE_SOURCES})
+target_include_directories(choreo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${EIGEN3_INCLUDE_DIR})
+target_link_libraries(choreo_core PUBLIC nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
+target_include_directories(choreo_core SYSTEM PUBLIC /usr/include/eigen3)
+
+file(GLOB CHOREO_ML_SOURCES CONFIGURE_DEPENDS models/*.cpp train/*.cpp generate/*.cpp)
+add_library(choreo_ml STATIC ${CHOREO_ML_SOURCES} ml_stage.cpp)
+target_link_libraries(choreo_ml PUBLIC choreo_core ${TORCH_LIBRARIES})
+target_precompile_headers(choreo_ml PRIVATE <torch/torch.h>)
+
+file(GLOB CHOREO_STUDIO_SOURCES CONFIGURE_DEPENDS studio/*.cpp)
+add_library(choreo_studio STATIC ${CHOREO_STUDIO_SOURCES} studio_stage.cpp)
+target_include_directories(choreo_studio PUBLIC ${HTTPLIB_INCLUDE_DIR})
+target_link_libraries(choreo_studio PUBLIC choreo_ml SQLite::SQLite3)
+target_compile_definitions(choreo_studio PRIVATE
+  CHOREO_WEB_DIST="${PROJECT_SOURCE_DIR}/web/dist")
+
+file(GLOB CHOREO_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
+add_executable(choreo ${CHOREO_CLI_SOURCES})
+target_link_libraries(choreo PRIVATE choreo_studio CLI11::CLI11)
+set_target_properties(choreo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

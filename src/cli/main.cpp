@@ -1,0 +1,45 @@
+// The `choreo` executable: builds the subcommand tree, runs it, and maps errors to exit codes.
+#include <cstdio>
+#include <exception>
+
+#include "cli/commands.h"
+#include "cli/exit_codes.h"
+#include "motion/error.h"
+
+int main(int argc, char** argv) {
+  using namespace choreo::cli;
+  CLI::App app{
+      "choreo: learn a dancer's movement from motion capture and generate new choreography.\n"
+      "Run `choreo SUBCOMMAND --help` for the flags of each subcommand."};
+  app.set_version_flag("--version", "choreo 0.1.0");
+  app.require_subcommand(1);
+  app.formatter()->column_width(36);
+
+  register_inspect(app);
+  register_convert(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadArgument;
+  } catch (const choreo::Error& e) {
+    std::fprintf(stderr, "choreo: error: %s\n", e.what());
+    switch (e.kind()) {
+      case choreo::ErrorKind::BadInput: return kExitBadInput;
+      case choreo::ErrorKind::BadArgument: return kExitBadArgument;
+      case choreo::ErrorKind::Io: return kExitIo;
+      case choreo::ErrorKind::Unsupported: return kExitUnsupported;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "choreo: internal error: %s\n", e.what());
+    return kExitFailure;
+  }
+  return kExitOk;
+}

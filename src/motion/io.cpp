@@ -1,0 +1,99 @@
+#include "motion/io.h"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+
+#include "motion/bvh.h"
+#include "motion/c3d.h"
+#include "motion/csv.h"
+#include "motion/error.h"
+#include "motion/json_io.h"
+#include "motion/npy.h"
+#include "motion/presets.h"
+
+namespace choreo {
+namespace fs = std::filesystem;
+
+namespace {
+std::string lower_extension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+}  // namespace
+
+Format format_from_path(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  if (ext == ".bvh") return Format::Bvh;
+  if (ext == ".c3d") return Format::C3d;
+  if (ext == ".npy") return Format::Npy;
+  if (ext == ".json") return Format::Json;
+  if (ext == ".csv") return Format::Csv;
+  throw_bad_argument(path + ": unknown file type '" + ext +
+                     "', expected .bvh, .c3d, .npy, .json or .csv");
+}
+
+const char* to_string(Format format) {
+  switch (format) {
+    case Format::Bvh: return "bvh";
+    case Format::C3d: return "c3d";
+    case Format::Npy: return "npy";
+    case Format::Json: return "json";
+    case Format::Csv: return "csv";
+  }
+  return "?";
+}
+
+Motion read_motion(const std::string& path, const ReadOptions& options) {
+  Motion m;
+  switch (format_from_path(path)) {
+    case Format::Bvh: m = read_bvh(path, options); break;
+    case Format::C3d: m = read_c3d(path, options); break;
+    case Format::Npy: m = read_npy(path, options); break;
+    case Format::Json: m = read_json(path, options); break;
+    case Format::Csv: m = read_csv(path, options); break;
+  }
+  if (options.apply_presets) apply_matching_preset(m);
+  m.validate(path);
+  return m;
+}
+
+void write_motion(const std::string& path, const Motion& motion) {
+  motion.validate(path);
+  switch (format_from_path(path)) {
+    case Format::Bvh:
+      throw_bad_argument(path + ": BVH output needs joint rotations; use `choreo export` "
+                         "(it fits a skeleton to the positions)");
+    case Format::C3d: write_c3d(path, motion); break;
+    case Format::Npy: write_npy(path, motion); break;
+    case Format::Json: write_json(path, motion); break;
+    case Format::Csv: write_csv(path, motion); break;
+  }
+}
+
+std::vector<std::string> expand_motion_paths(const std::vector<std::string>& paths) {
+  std::vector<std::string> out;
+  auto readable = [](const fs::path& p) {
+    const std::string ext = lower_extension(p.string());
+    return ext == ".bvh" || ext == ".c3d" || ext == ".npy" || ext == ".json" || ext == ".csv";
+  };
+  for (const auto& p : paths) {
+    std::error_code ec;
+    if (fs::is_directory(p, ec)) {
+      std::vector<std::string> found;
+      for (auto& entry : fs::recursive_directory_iterator(p, ec))
+        if (entry.is_regular_file() && readable(entry.path())) found.push_back(entry.path().string());
+      if (found.empty()) throw_bad_input(p, "directory holds no .bvh, .c3d, .npy, .json or .csv file");
+      std::sort(found.begin(), found.end());
+      out.insert(out.end(), found.begin(), found.end());
+    } else if (fs::exists(p, ec)) {
+      out.push_back(p);
+    } else {
+      throw_io(p, "no such file or directory");
+    }
+  }
+  return out;
+}
+
+}  // namespace choreo

@@ -1,0 +1,38 @@
+// One entry point per direction: read any supported file into a Motion, write a Motion to any
+// supported format. The format is chosen by extension (.bvh .c3d .npy .json .csv); each
+// format's own reader/writer lives in its own file pair (bvh.h, c3d.h, npy.h, json_io.h, csv.h).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "motion/motion.h"
+
+namespace choreo {
+
+enum class Format { Bvh, C3d, Npy, Json, Csv };
+
+// Options that only some formats read; the others ignore them.
+struct ReadOptions {
+  // NPY: "auto" guesses from the shape and the other dims, "frames-points-xyz" (T, P, C) or
+  // "points-frames-xyz" (P, T, C, the paper's layout).
+  std::string npy_layout = "auto";
+  // NPY/CSV: how many leading channels per point are xyz; extra channels are ignored.
+  int channels = 3;
+  float fps = 0.0f;          // NPY/CSV carry no frame rate: 0 means the format's default
+  bool bvh_end_sites = false;  // BVH: also emit End Site positions as points
+  bool apply_presets = true;   // attach the built-in edges when names/count match a preset
+};
+
+Format format_from_path(const std::string& path);  // throws naming the unknown extension
+const char* to_string(Format format);
+
+Motion read_motion(const std::string& path, const ReadOptions& options = {});
+// Writes atomically (temporary file + rename); never leaves a partial file.
+void write_motion(const std::string& path, const Motion& motion);
+
+// Every readable file under the given files or directories (recursively), sorted; throws when a
+// path does not exist or a directory holds no motion file.
+std::vector<std::string> expand_motion_paths(const std::vector<std::string>& paths);
+
+}  // namespace choreo

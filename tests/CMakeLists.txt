@@ -1,0 +1,48 @@
+# One test binary per library stage; every test is discovered so ctest runs them in parallel.
+#   unit   fast tests of the data layer (also run under the sanitizer preset)
+#   ml     tiny models trained on slices of real data
+#   cli    the real `choreo` executable run on real and generated files
+#   studio the HTTP API on an ephemeral port
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(CHOREO_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Folder holding data/ and peers/")
+
+function(choreo_test_binary name label)
+  file(GLOB sources CONFIGURE_DEPENDS ${ARGN})
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources} test_support.cpp)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    CHOREO_SHARED_DIR="${CHOREO_SHARED_DIR}"
+    CHOREO_EXE="$<TARGET_FILE:choreo>"
+    CHOREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  set(CHOREO_LAST_TEST_TARGET ${name} PARENT_SCOPE)
+endfunction()
+
+choreo_test_binary(choreo_unit_tests unit unit/*_test.cpp)
+if(TARGET choreo_unit_tests)
+  target_link_libraries(choreo_unit_tests PRIVATE choreo_core)
+endif()
+
+choreo_test_binary(choreo_ml_tests ml ml/*_test.cpp)
+if(TARGET choreo_ml_tests)
+  target_link_libraries(choreo_ml_tests PRIVATE choreo_ml)
+  target_precompile_headers(choreo_ml_tests REUSE_FROM choreo_ml)
+endif()
+
+choreo_test_binary(choreo_cli_tests cli cli/*_test.cpp)
+if(TARGET choreo_cli_tests)
+  target_link_libraries(choreo_cli_tests PRIVATE choreo_core)
+  add_dependencies(choreo_cli_tests choreo)
+endif()
+
+choreo_test_binary(choreo_studio_tests studio studio/*_test.cpp)
+if(TARGET choreo_studio_tests)
+  target_link_libraries(choreo_studio_tests PRIVATE choreo_studio)
+  add_dependencies(choreo_studio_tests choreo)
+endif()
