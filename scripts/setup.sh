@@ -31,7 +31,12 @@ if [ -f web/package-lock.json ]; then
   npm run build --prefix web
 fi
 
+# ccache survives between builds and CI runs on one machine; make hits independent of where the
+# checkout lives, and let it cache objects built against CMake's precompiled torch header.
 export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/ccache}"
+export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=true
+export CCACHE_SLOPPINESS="pch_defines,time_macros,include_file_mtime,include_file_ctime"
+export CCACHE_MAXSIZE="${CCACHE_MAXSIZE:-10G}"
 cmake --preset default
 cmake --build --preset default -j "$(nproc)"
 echo "setup: done. Run ./build/choreo --help, or the tests with ./scripts/test.sh"
