@@ -11,6 +11,9 @@ add_library(choreo_core STATIC ${CHOREO_CORE_SOURCES})
 target_include_directories(choreo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(choreo_core PUBLIC nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
 target_include_directories(choreo_core SYSTEM PUBLIC /usr/include/eigen3)
+# `choreo render` inlines three.js from the studio's npm install (scripts/setup.sh runs it).
+target_compile_definitions(choreo_core PRIVATE
+  CHOREO_THREE_JS="${PROJECT_SOURCE_DIR}/web/node_modules/three/build/three.module.js")
 
 file(GLOB CHOREO_ML_SOURCES CONFIGURE_DEPENDS models/*.cpp train/*.cpp generate/*.cpp)
 add_library(choreo_ml STATIC ${CHOREO_ML_SOURCES} ml_stage.cpp)
