@@ -1,5 +1,14 @@
 // CSV: one row per frame, a header of `name_x,name_y,name_z` columns (what mocap software
 // exports); an optional leading `frame` or `time` column is recognised. Empty cells are gaps.
+//
+// Column names: NAME_x / NAME_X, also NAME:x, NAME.x and "NAME x" (split at the last separator;
+// the axis letter is case-insensitive); a point's x, y, z columns come in that order, and any
+// further columns of the same point ("LKNE_residual") are ignored. A sample whose x, y or z cell
+// is empty or "NaN" is a gap (position 0, mask 0). The frame column's values are not read. A
+// `time` column (seconds, strictly increasing) gives fps = (rows-1) / (last-first) when
+// ReadOptions::fps is 0; otherwise fps = ReadOptions::fps or 30. Up axis Y, unit unknown.
+// The writer emits `frame,NAME_x,NAME_y,NAME_z,...`, gaps as empty cells, and each float as the
+// shortest text that reads back to the same float (the frame rate is not stored).
 #pragma once
 
 #include <string>

@@ -1,0 +1,173 @@
+// read_motion / write_motion dispatch: extensions, directory expansion, presets applied on read,
+// and writes that never leave a partial file.
+#include "motion/io.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+
+#include "motion/atomic_file.h"
+#include "motion/error.h"
+#include "motion/presets.h"
+#include "test_support.h"
+
+namespace choreo {
+namespace {
+namespace fs = std::filesystem;
+
+std::string error_text(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+std::vector<std::string> directory_listing(const std::string& dir) {
+  std::vector<std::string> names;
+  for (auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+void touch(const std::string& path) { std::ofstream(path) << "x"; }
+
+TEST(Io, FormatFromPath) {
+  EXPECT_EQ(format_from_path("a/take.bvh"), Format::Bvh);
+  EXPECT_EQ(format_from_path("take.C3D"), Format::C3d);
+  EXPECT_EQ(format_from_path("take.npy"), Format::Npy);
+  EXPECT_EQ(format_from_path("dir.v2/take.Json"), Format::Json);
+  EXPECT_EQ(format_from_path("take.csv"), Format::Csv);
+  EXPECT_STREQ(to_string(Format::C3d), "c3d");
+  EXPECT_EQ(error_text([] { format_from_path("notes/take.txt"); }),
+            "notes/take.txt: unknown file type '.txt', expected .bvh, .c3d, .npy, .json or .csv");
+  EXPECT_EQ(error_text([] { format_from_path("take"); }),
+            "take: unknown file type '', expected .bvh, .c3d, .npy, .json or .csv");
+}
+
+TEST(Io, ExpandMotionPaths) {
+  const std::string dir = test::scratch_dir("expand");
+  fs::create_directories(dir + "/sub/deeper");
+  fs::create_directories(dir + "/empty");
+  touch(dir + "/b.bvh");
+  touch(dir + "/a.npy");
+  touch(dir + "/notes.txt");
+  touch(dir + "/sub/c.CSV");
+  touch(dir + "/sub/deeper/d.json");
+  touch(dir + "/sub/deeper/e.c3d");
+  const auto found = expand_motion_paths({dir});
+  EXPECT_EQ(found,
+            (std::vector<std::string>{dir + "/a.npy", dir + "/b.bvh", dir + "/sub/c.CSV",
+                                      dir + "/sub/deeper/d.json", dir + "/sub/deeper/e.c3d"}));
+  // Files are kept as given, in the order given, before the directory's contents.
+  EXPECT_EQ(expand_motion_paths({dir + "/b.bvh", dir + "/sub/deeper"}),
+            (std::vector<std::string>{dir + "/b.bvh", dir + "/sub/deeper/d.json",
+                                      dir + "/sub/deeper/e.c3d"}));
+  EXPECT_EQ(error_text([&] { expand_motion_paths({dir + "/missing.bvh"}); }),
+            dir + "/missing.bvh: no such file or directory");
+  EXPECT_EQ(error_text([&] { expand_motion_paths({dir + "/empty"}); }),
+            dir + "/empty: directory holds no .bvh, .c3d, .npy, .json or .csv file");
+}
+
+TEST(Io, ReadMotionAppliesWeb15PresetToMariel) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string path = test::shared_file("mariel/mariel_selected_15x2000.json");
+  Motion m = read_motion(path);
+  EXPECT_EQ(m.points, 15);
+  EXPECT_EQ(m.frames, 2000);
+  EXPECT_EQ(m.fps, 35.0f);
+  EXPECT_EQ(m.up, UpAxis::Z);
+  ASSERT_EQ(m.edges.size(), 20u);
+  EXPECT_EQ(m.edges[0].from, std::vector<int>{0});  // the web page's first edge is [0, 10]
+  EXPECT_EQ(m.edges[0].to, std::vector<int>{10});
+  EXPECT_EQ(m.names[14], "v14");
+  ReadOptions plain;
+  plain.apply_presets = false;
+  Motion raw = read_motion(path, plain);
+  EXPECT_TRUE(raw.edges.empty());
+  EXPECT_EQ(raw.names[14], "p14");
+}
+
+TEST(Io, ReadMotionAppliesVicon53PresetToCsv) {
+  const auto& preset = vicon53_preset();
+  ASSERT_EQ(preset.names.size(), 53u);
+  std::string text = "frame";
+  for (const auto& n : preset.names) text += "," + n + "_x," + n + "_y," + n + "_z";
+  text += "\n";
+  for (int f = 0; f < 5; ++f) {
+    text += std::to_string(f);
+    for (size_t p = 0; p < preset.names.size(); ++p)
+      text += "," + std::to_string(p) + "," + std::to_string(f) + ",1000";
+    text += "\n";
+  }
+  const std::string path = test::scratch_dir("vicon_csv") + "/vicon.csv";
+  write_file_atomically(path, text);
+  Motion m = read_motion(path);
+  EXPECT_EQ(m.points, 53);
+  EXPECT_EQ(m.frames, 5);
+  EXPECT_EQ(m.names, preset.names);
+  EXPECT_FALSE(m.edges.empty());
+  EXPECT_EQ(m.edges.size(), preset.edges.size());
+  EXPECT_EQ(m.at(4, 52)[0], 52.0f);
+  EXPECT_EQ(m.at(4, 52)[1], 4.0f);
+}
+
+TEST(Io, WriteMotionToBvhIsRefused) {
+  const std::string dir = test::scratch_dir("write_bvh");
+  Motion m(3, 2, 30.0f);
+  EXPECT_EQ(error_text([&] { write_motion(dir + "/out.bvh", m); }),
+            dir +
+                "/out.bvh: BVH output needs joint rotations; use `choreo export` (it fits a "
+                "skeleton to the positions)");
+  EXPECT_TRUE(directory_listing(dir).empty());
+}
+
+TEST(Io, WriteMotionNeverLeavesAPartialFile) {
+  const std::string dir = test::scratch_dir("write_invalid");
+  Motion bad(3, 2, 30.0f);
+  bad.positions.pop_back();  // inconsistent sizes
+  for (const char* ext : {".npy", ".json", ".csv", ".c3d"}) {
+    const std::string path = dir + "/out" + ext;
+    EXPECT_EQ(error_text([&] { write_motion(path, bad); }),
+              path + ": holds 17 values, expected frames*points*3 = 18");
+    EXPECT_FALSE(fs::exists(path)) << path;
+  }
+  // A motion that validates but cannot be encoded (a CSV name with a comma) fails the same way,
+  // and an existing destination keeps its old content.
+  Motion comma(3, 2, 30.0f);
+  comma.names[1] = "a,b";
+  const std::string existing = dir + "/keep.csv";
+  write_file_atomically(existing, std::string("old"));
+  EXPECT_THROW(write_motion(existing, comma), Error);
+  EXPECT_EQ(read_file(existing), "old");
+  EXPECT_EQ(directory_listing(dir), std::vector<std::string>{"keep.csv"});  // no temporary files
+}
+
+TEST(Io, WriteThenReadEachFormat) {
+  const std::string dir = test::scratch_dir("write_read");
+  Motion m(6, 3, 30.0f);
+  for (size_t i = 0; i < m.positions.size(); ++i) m.positions[i] = float(i) * 0.37f - 2.0f;
+  m.names = {"a", "b", "c"};
+  m.set_valid(2, 1, false);
+  std::fill_n(m.at(2, 1), 3, 0.0f);
+  ReadOptions o;
+  o.npy_layout = "frames-points-xyz";
+  for (const char* ext : {".npy", ".json", ".csv"}) {
+    const std::string path = dir + "/take" + ext;
+    write_motion(path, m);
+    Motion back = read_motion(path, o);
+    EXPECT_EQ(back.frames, 6) << ext;
+    EXPECT_EQ(back.points, 3) << ext;
+    EXPECT_EQ(back.positions, m.positions) << ext;
+    EXPECT_EQ(back.valid, m.valid) << ext;
+    EXPECT_EQ(back.fps, 30.0f) << ext;
+  }
+  EXPECT_EQ(directory_listing(dir),
+            (std::vector<std::string>{"take.csv", "take.json", "take.npy"}));
+}
+
+}  // namespace
+}  // namespace choreo
