@@ -10,4 +10,20 @@ namespace choreo::cli {
 void register_inspect(CLI::App& app);
 void register_convert(CLI::App& app);
 
+void register_studio(CLI::App& app);
+void register_train(CLI::App& app);
+void register_info(CLI::App& app);
+void register_eval(CLI::App& app);
+
+// Generation and its measures (docs/generation.md).
+void register_generate(CLI::App& app);
+void register_sample(CLI::App& app);
+void register_vary(CLI::App& app);
+void register_latent(CLI::App& app);
+void register_eval_motion(CLI::App& app);
+
+// Taking motion back to other tools (docs/export.md).
+void register_export(CLI::App& app);
+void register_render(CLI::App& app);
+
 }  // namespace choreo::cli

@@ -17,6 +17,17 @@ int main(int argc, char** argv) {
 
   register_inspect(app);
   register_convert(app);
+  register_train(app);
+  register_info(app);
+  register_eval(app);
+  register_generate(app);
+  register_sample(app);
+  register_vary(app);
+  register_latent(app);
+  register_eval_motion(app);
+  register_export(app);
+  register_render(app);
+  register_studio(app);
 
   try {
     app.parse(argc, argv);

@@ -21,14 +21,19 @@
 
 #include "motion/atomic_file.h"
 #include "motion/error.h"
+#include "motion/limits.h"
 
 namespace choreo {
 namespace {
 
 constexpr size_t kBlock = 512;
 constexpr uint8_t kKey = 0x50;
-constexpr int kMaxFrames = 65535;  // the header's first/last frame words are 16-bit
-constexpr int kMaxPoints = 32767;  // the header's point count and POINT:USED are int16
+constexpr int kC3dMaxFrames = 65535;  // the header's first/last frame words are 16-bit
+constexpr int kC3dMaxPoints = 32767;  // the header's point count and POINT:USED are int16
+
+// A parameter's number as the uint16 it stands for (int16 storage counts up to 65535); 0 for a
+// value no 16-bit word holds (NaN, 1e30 in a float parameter), which the checks then report.
+uint16_t as_u16(double v) { return std::isfinite(v) && std::abs(v) < 65536 ? uint16_t(int(v)) : 0; }
 
 std::string hex_byte(int v) {
   char buf[8];
@@ -101,7 +106,8 @@ struct Param {
   const uint8_t* data = nullptr;
   size_t count() const {
     size_t n = 1;
-    for (int d : dims) n *= size_t(d);
+    // Saturates: up to 255 dims of up to 255 would wrap; a parameter section is < 2^17 bytes.
+    for (int d : dims) n = std::min<size_t>(n * size_t(d), size_t(1) << 32);
     return n;
   }
 };
@@ -287,11 +293,11 @@ Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptio
   check("POINT:USED", points, "byte 2");
   check("POINT:SCALE", scale, "byte 12");
   // POINT:FRAMES is int16 but counts up to 65535, like the header.
-  if (auto v = file.number_param("POINT:FRAMES"); v && uint16_t(int(*v)) != frames)
-    file.warn("POINT:FRAMES is " + number(uint16_t(int(*v))) + " but the header (bytes 6-9) says " +
+  if (auto v = file.number_param("POINT:FRAMES"); v && as_u16(*v) != frames)
+    file.warn("POINT:FRAMES is " + number(as_u16(*v)) + " but the header (bytes 6-9) says " +
               std::to_string(frames) + " frames; using the header");
   if (data_block == 0 && file.number_param("POINT:DATA_START")) {
-    data_block = uint16_t(int(*file.number_param("POINT:DATA_START")));
+    data_block = as_u16(*file.number_param("POINT:DATA_START"));
     file.warn("header DATA_START (byte 16) is 0; using POINT:DATA_START " +
               std::to_string(data_block));
   }
@@ -328,6 +334,7 @@ Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptio
     frames = int(present);
   }
 
+  check_motion_size(name, uint64_t(frames), uint64_t(points));  // bounded by the bytes present
   Motion m(frames, points, fps);
   m.up = UpAxis::Z;  // Vicon's convention; a file can say otherwise with POINT:Y_SCREEN
   auto y_screen = file.strings_param("POINT:Y_SCREEN");
@@ -379,7 +386,7 @@ Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptio
 }
 
 Motion read_c3d(const std::string& path, const ReadOptions& options) {
-  return parse_c3d(read_file(path), path, options);
+  return parse_c3d(read_motion_file(path), path, options);
 }
 
 namespace {
@@ -454,10 +461,10 @@ void write_label_chunks(ParamWriter& w, const std::string& key,
 
 std::string encode_c3d(const Motion& m, const C3dWriteOptions& options) {
   m.validate("C3D output");
-  if (m.frames < 1 || m.frames > kMaxFrames)
+  if (m.frames < 1 || m.frames > kC3dMaxFrames)
     throw_bad_argument("C3D output: " + std::to_string(m.frames) +
                        " frames; C3D holds 1 to 65535 (the header's frame numbers are 16-bit)");
-  if (m.points < 1 || m.points > kMaxPoints)
+  if (m.points < 1 || m.points > kC3dMaxPoints)
     throw_bad_argument("C3D output: " + std::to_string(m.points) +
                        " points; C3D holds 1 to 32767 (the point count is int16)");
   for (const auto& n : m.names)

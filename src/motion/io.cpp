@@ -82,8 +82,13 @@ std::vector<std::string> expand_motion_paths(const std::vector<std::string>& pat
     std::error_code ec;
     if (fs::is_directory(p, ec)) {
       std::vector<std::string> found;
-      for (auto& entry : fs::recursive_directory_iterator(p, ec))
-        if (entry.is_regular_file() && readable(entry.path())) found.push_back(entry.path().string());
+      try {
+        for (auto& entry : fs::recursive_directory_iterator(p))
+          if (entry.is_regular_file() && readable(entry.path()))
+            found.push_back(entry.path().string());
+      } catch (const fs::filesystem_error& e) {
+        throw_io(p, std::string("cannot list the directory: ") + e.code().message());
+      }
       if (found.empty()) throw_bad_input(p, "directory holds no .bvh, .c3d, .npy, .json or .csv file");
       std::sort(found.begin(), found.end());
       out.insert(out.end(), found.begin(), found.end());

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "motion/motion.h"
+#include "preprocess/canonical.h"
 
 namespace choreo {
 
@@ -23,21 +24,17 @@ struct PipelineOptions {
   bool fill_gaps = true;            // masked samples are filled (linear) before anything else
 };
 
-// How one frame was moved to the canonical place: horizontal offset subtracted (in the source
-// unit, along the two horizontal axes in x, y, z order with the up axis skipped) and the yaw
-// (radians about the up axis) that was removed.
-struct FrameTransform {
-  float h0 = 0.0f;
-  float h1 = 0.0f;
-  float yaw = 0.0f;
-};
+// FrameTransform (what was removed from one frame: horizontal offset and yaw) lives in
+// preprocess/canonical.h with the single steps this pipeline chains.
 
 struct PipelineState {
   PipelineOptions options;
   UpAxis up = UpAxis::Y;
   Unit unit = Unit::Unknown;
   int points = 0;
-  double scale = 1.0;                  // canonical = (centred - shift) * scale
+  // canonical = (R(-yaw) (p - h) - shift) * scale for a room point p of a frame with transform
+  // (h, yaw): fill gaps, centre, turn to face forward, then scale into [-0.5, 0.5]^3.
+  double scale = 1.0;
   Vec3 shift{0.0f, 0.0f, 0.0f};
   std::vector<int> facing_left;        // points averaged for the left side (hips or shoulders)
   std::vector<int> facing_right;       // ... and the right side; empty: orientation not removable

@@ -22,7 +22,14 @@ struct WindowSplit {
 // Each take of `frames_per_take[i]` frames is split by time: its first (1 - val_fraction) is
 // training, the rest validation; windows of `length` frames (lookback + predict for the RNN, l
 // for phrases) start every `stride` frames and lie wholly on one side.
-WindowSplit split_windows(const std::vector<int>& frames_per_take, int length, int stride,
-                          double val_fraction);
+// The first validation frame is split_frame(frames, val_fraction); a take shorter than `length`
+// on a side gives that side no window. Throws choreo::Error (BadArgument) unless length >= 1,
+// stride >= 1 and 0 <= val_fraction < 1. Use stride = 1 for the RNN's sliding windows and
+// stride = length for non-overlapping phrases.
+WindowSplit split_windows(const std::vector<int>& frames_per_take, int length, int stride = 1,
+                          double val_fraction = 0.2);
+
+// The first frame of a take's validation part: round(frames * (1 - val_fraction)).
+int split_frame(int frames, double val_fraction);
 
 }  // namespace choreo
