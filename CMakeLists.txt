@@ -23,6 +23,8 @@ find_package(fmt REQUIRED)
 find_package(Torch REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_path(HTTPLIB_INCLUDE_DIR httplib.h REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 # LibTorch's CMake config adds flags meant for its own build; keep only what consumers need.
 set(CMAKE_CXX_FLAGS "${CMAKE_CXX_FLAGS} -Wall -Wextra -Wno-unused-parameter")

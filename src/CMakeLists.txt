@@ -23,7 +23,8 @@ target_precompile_headers(choreo_ml PRIVATE <torch/torch.h>)
 file(GLOB CHOREO_STUDIO_SOURCES CONFIGURE_DEPENDS studio/*.cpp)
 add_library(choreo_studio STATIC ${CHOREO_STUDIO_SOURCES} studio_stage.cpp)
 target_include_directories(choreo_studio PUBLIC ${HTTPLIB_INCLUDE_DIR})
-target_link_libraries(choreo_studio PUBLIC choreo_ml SQLite::SQLite3)
+# Debian's httplib.h declares only; the implementation is libcpp-httplib (pkg-config cpp-httplib).
+target_link_libraries(choreo_studio PUBLIC choreo_ml SQLite::SQLite3 PkgConfig::HTTPLIB)
 target_compile_definitions(choreo_studio PRIVATE
   CHOREO_WEB_DIST="${PROJECT_SOURCE_DIR}/web/dist")
 

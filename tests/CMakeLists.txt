@@ -46,3 +46,7 @@ if(TARGET choreo_studio_tests)
   target_link_libraries(choreo_studio_tests PRIVATE choreo_studio)
   add_dependencies(choreo_studio_tests choreo)
 endif()
+
+# The studio in real headless Chromium (label browser); switches itself off when node,
+# web/node_modules or /usr/bin/chromium is missing.
+include(${CMAKE_CURRENT_SOURCE_DIR}/studio/browser.cmake)

@@ -1,0 +1,119 @@
+// `choreo studio`: opens (or creates) a workspace and serves the browser app over it until
+// Ctrl-C. With --check it only verifies the workspace and lists what is dangling.
+#include <fmt/format.h>
+#include <pthread.h>
+#include <signal.h>
+
+#include <cstdlib>
+#include <thread>
+
+#include "cli/commands.h"
+#include "motion/error.h"
+#include "studio/server.h"
+#include "studio/workspace.h"
+
+namespace choreo::cli {
+
+namespace {
+
+struct StudioArgs {
+  std::string workspace = "choreo-workspace";
+  std::string host = "127.0.0.1";
+  int port = 8765;
+  bool check = false;
+  std::string open_browser = "auto";
+  bool log = false;
+};
+
+void run_check(const std::string& dir) {
+  auto ws = Workspace::open(dir, /*create=*/false);
+  const CheckReport report = ws->check();
+  fmt::print("{}: {} takes, {} models\n", ws->root(), report.takes, report.models);
+  for (const auto& p : report.problems) fmt::print("  {}\n", p);
+  if (!report.ok())
+    throw Error(ErrorKind::BadInput,
+                fmt::format("{}: {} problem{} found", ws->root(), report.problems.size(),
+                            report.problems.size() == 1 ? "" : "s"));
+  fmt::print("ok\n");
+}
+
+void maybe_open_browser(const std::string& mode, const std::string& url) {
+  if (mode == "no") return;
+  const bool desktop = std::getenv("DISPLAY") || std::getenv("WAYLAND_DISPLAY");
+  if (mode == "auto" && !desktop) return;
+  // Detached, output discarded: a missing xdg-open must not stop the server.
+  const std::string cmd = "xdg-open '" + url + "' >/dev/null 2>&1 &";
+  if (std::system(cmd.c_str()) != 0) fmt::print(stderr, "could not open a browser; open {}\n", url);
+}
+
+void run_studio(const StudioArgs& args) {
+  auto ws = Workspace::open(args.workspace, /*create=*/true);
+  StudioOptions options;
+  options.host = args.host;
+  options.port = args.port;
+  options.log_requests = args.log;
+  if (!is_loopback_host(args.host)) options.token = random_token();
+
+  // Block the stop signals before the server's threads start so that only the waiter below
+  // receives them (a signal handler may not call into the server).
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+  StudioServer server(*ws, options);
+  const int port = server.bind();
+  (void)port;
+  fmt::print("choreo studio: workspace {}\n", ws->root());
+  if (!server.serving_front_end())
+    fmt::print(
+        "note: the browser app is not built (web/dist is missing); run the setup command "
+        "or `npm ci --prefix web && npm run build --prefix web`\n");
+  if (!options.token.empty())
+    fmt::print("access token (required off loopback): {}\n", options.token);
+  fmt::print("open {}\n", server.url());
+  std::fflush(stdout);
+  maybe_open_browser(args.open_browser, server.url());
+
+  std::thread waiter([&server, stop_signals] {
+    int sig = 0;
+    sigwait(&stop_signals, &sig);
+    server.stop();
+  });
+  server.listen();
+  // listen() also returns when the socket fails; wake the waiter so it can be joined.
+  pthread_kill(waiter.native_handle(), SIGTERM);
+  waiter.join();
+  fmt::print("choreo studio: stopped\n");
+}
+
+}  // namespace
+
+void register_studio(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "studio", "Serve the browser studio over a workspace folder (created on first run)");
+  auto args = std::make_shared<StudioArgs>();
+  cmd->add_option("--workspace", args->workspace, "Workspace folder (takes, models, catalogue)")
+      ->capture_default_str();
+  cmd->add_option("--port", args->port, "TCP port (0 = any free port)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  cmd->add_option("--host", args->host,
+                  "Address to listen on; anything but loopback requires the printed access token")
+      ->capture_default_str();
+  cmd->add_flag("--check", args->check,
+                "Verify the workspace (rows without files, files without rows) and exit");
+  cmd->add_option("--open-browser", args->open_browser, "Open the page in a browser: yes, no, auto")
+      ->check(CLI::IsMember({"yes", "no", "auto"}))
+      ->capture_default_str();
+  cmd->add_flag("--log", args->log, "Print one line per request on stderr");
+  cmd->callback([args] {
+    if (args->check)
+      run_check(args->workspace);
+    else
+      run_studio(*args);
+  });
+}
+
+}  // namespace choreo::cli

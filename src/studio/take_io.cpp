@@ -1,0 +1,141 @@
+#include "studio/take_io.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+
+#include "export/bvh_export.h"
+#include "motion/atomic_file.h"
+#include "motion/bvh.h"
+#include "motion/c3d.h"
+#include "motion/csv.h"
+#include "motion/error.h"
+#include "motion/json_io.h"
+#include "motion/npy.h"
+#include "motion/presets.h"
+
+namespace choreo::studio {
+
+Motion decode_motion(const std::string& bytes, const std::string& name,
+                     const ReadOptions& options) {
+  Motion m;
+  switch (format_from_path(name)) {
+    case Format::Bvh:
+      m = parse_bvh(bytes, name, options);
+      break;
+    case Format::C3d:
+      m = parse_c3d(bytes, name, options);
+      break;
+    case Format::Npy:
+      m = parse_npy(bytes, name, options);
+      break;
+    case Format::Json:
+      m = parse_json_motion(bytes, name, options);
+      break;
+    case Format::Csv:
+      m = parse_csv(bytes, name, options);
+      break;
+  }
+  if (options.apply_presets) apply_matching_preset(m);
+  m.validate(name);
+  return m;
+}
+
+nlohmann::json take_metadata(const Motion& m) {
+  std::vector<Edge> edges = m.edges;
+  if (edges.empty() && m.skeleton) edges = edges_from_skeleton(*m.skeleton);
+  nlohmann::json edge_list = nlohmann::json::array();
+  for (const auto& e : edges) edge_list.push_back({{"from", e.from}, {"to", e.to}});
+
+  float lo[3] = {std::numeric_limits<float>::max(), std::numeric_limits<float>::max(),
+                 std::numeric_limits<float>::max()};
+  float hi[3] = {-lo[0], -lo[1], -lo[2]};
+  bool any = false;
+  for (int f = 0; f < m.frames; ++f)
+    for (int p = 0; p < m.points; ++p) {
+      if (!m.is_valid(f, p)) continue;
+      const float* v = m.at(f, p);
+      if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) continue;
+      any = true;
+      for (int c = 0; c < 3; ++c) {
+        lo[c] = std::min(lo[c], v[c]);
+        hi[c] = std::max(hi[c], v[c]);
+      }
+    }
+  if (!any) lo[0] = lo[1] = lo[2] = hi[0] = hi[1] = hi[2] = 0.0f;
+
+  nlohmann::json j = {
+      {"names", m.names},
+      {"edges", edge_list},
+      {"fps", m.fps},
+      {"up", to_string(m.up)},
+      {"unit", to_string(m.unit)},
+      {"frames", m.frames},
+      {"points", m.points},
+      {"has_mask", m.has_mask()},
+      {"missing_samples", m.missing_samples()},
+      {"bounds", {{"min", {lo[0], lo[1], lo[2]}}, {"max", {hi[0], hi[1], hi[2]}}}},
+  };
+  j["parents"] = m.skeleton ? nlohmann::json(m.skeleton->parents) : nlohmann::json(nullptr);
+  return j;
+}
+
+std::string frames_little_endian(const Motion& m) {
+  static_assert(sizeof(float) == 4 && std::numeric_limits<float>::is_iec559);
+  const size_t count = size_t(m.frames) * m.points * 3;
+  std::vector<float> out(m.positions.begin(), m.positions.begin() + count);
+  if (m.has_mask()) {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (int f = 0; f < m.frames; ++f)
+      for (int p = 0; p < m.points; ++p)
+        if (!m.is_valid(f, p)) {
+          float* v = &out[(size_t(f) * m.points + p) * 3];
+          v[0] = v[1] = v[2] = nan;
+        }
+  }
+  std::string bytes(count * 4, '\0');
+  // x86 and ARM hosts are little endian; swap on the rare big-endian one.
+  const uint16_t probe = 1;
+  const bool little = *reinterpret_cast<const uint8_t*>(&probe) == 1;
+  if (little) {
+    std::memcpy(bytes.data(), out.data(), bytes.size());
+  } else {
+    for (size_t i = 0; i < count; ++i) {
+      uint32_t u;
+      std::memcpy(&u, &out[i], 4);
+      for (int b = 0; b < 4; ++b) bytes[i * 4 + b] = char((u >> (8 * b)) & 0xff);
+    }
+  }
+  return bytes;
+}
+
+ExportedFile export_motion(const Motion& motion, const std::string& format, const std::string& name,
+                           const std::string& tmp_dir) {
+  if (format == "npy") return {encode_npy(motion), "npy", "application/octet-stream"};
+  if (format == "json") return {encode_json(motion), "json", "application/json"};
+  if (format == "c3d") return {encode_c3d(motion), "c3d", "application/octet-stream"};
+  if (format == "csv") return {encode_csv(motion), "csv", "text/csv"};
+  if (format == "bvh") {
+    static std::atomic<unsigned> counter{0};
+    const std::string path =
+        (std::filesystem::path(tmp_dir) /
+         ("export-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ".bvh"))
+            .string();
+    struct Remove {
+      std::string path;
+      ~Remove() {
+        std::error_code ec;
+        std::filesystem::remove(path, ec);
+      }
+    } remove{path};
+    export_bvh(path, motion, name, /*skeleton_path=*/"", BvhExportOptions{});
+    return {read_file(path), "bvh", "application/octet-stream"};
+  }
+  throw_bad_argument("export format '" + format + "': expected npy, json, c3d, csv or bvh");
+}
+
+}  // namespace choreo::studio

@@ -1,0 +1,37 @@
+// Turning bytes from the browser into a Motion and a Motion into bytes for the browser: the
+// upload decoder (same readers as read_motion, on memory instead of a file), the metadata the
+// viewer needs, the binary frame layout, and downloads in every export format.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "motion/io.h"
+#include "motion/motion.h"
+
+namespace choreo::studio {
+
+// Like read_motion() but on bytes; `name` (the upload's file name) picks the reader by its
+// extension and starts every error message, e.g. "bad.bvh:3: expected 'ROOT' ...".
+Motion decode_motion(const std::string& bytes, const std::string& name, const ReadOptions& options);
+
+// names, edges ({"from":[..],"to":[..]}; from the skeleton when the take has no edge groups),
+// parents, fps, up, unit, frames, points, has_mask and bounds {"min":[x,y,z],"max":[x,y,z]}.
+nlohmann::json take_metadata(const Motion& motion);
+
+// frames × points × 3 float32, little endian, frame-major; masked samples are NaN.
+std::string frames_little_endian(const Motion& motion);
+
+struct ExportedFile {
+  std::string bytes;
+  std::string extension;     // "npy"
+  std::string content_type;  // "application/octet-stream"
+};
+// format: npy | json | c3d | csv | bvh. Throws choreo::Error (BadArgument) for another one.
+// BVH goes through export_bvh (export/bvh_export.h: the take's own skeleton, or one fitted to
+// its markers), which writes a file: it is written under `tmp_dir` and removed after reading;
+// `name` starts its error messages.
+ExportedFile export_motion(const Motion& motion, const std::string& format, const std::string& name,
+                           const std::string& tmp_dir);
+
+}  // namespace choreo::studio

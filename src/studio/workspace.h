@@ -1,0 +1,174 @@
+// The studio's workspace: one folder that keeps a practice's history. It holds the take files
+// (choreo JSON, under takes/), model files (under models/) and catalogue.sqlite, the embedded
+// catalogue of takes, models and jobs (who came from what, with which settings, when).
+//
+//   choreo::Workspace ws = choreo::Workspace::open("choreo-workspace");   // creates it
+//   choreo::TakeRecord t = ws.add_take(motion, {.name = "salsa", .source = "60_10.bvh"});
+//   std::shared_ptr<const choreo::Motion> m = ws.load_take(t.id);
+//
+// Invariants: every change is one SQLite transaction (WAL mode, foreign keys on); a file is
+// written (atomically) before the row that points at it and removed after its row is gone, so a
+// kill -9 leaves at worst a file without a row, which check() reports. Names are unique and
+// nothing is overwritten: a clashing import gets "name-2"; renames onto a taken name fail.
+// Every path read from the catalogue goes through resolve(), which refuses to leave the folder.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "motion/motion.h"
+
+struct sqlite3;
+
+namespace choreo {
+
+constexpr int kWorkspaceSchemaVersion = 1;
+constexpr const char* kCatalogueFile = "catalogue.sqlite";
+
+struct TakeRecord {
+  int64_t id = 0;
+  std::string name;
+  std::string file;    // relative to the workspace, e.g. "takes/salsa.json"
+  std::string source;  // the file name it was imported from ("" when generated)
+  std::string format;  // format of the source ("bvh", "c3d", ...; "json" when generated)
+  int frames = 0;
+  int points = 0;
+  double fps = 0.0;
+  std::string created;  // ISO 8601, UTC
+  std::string notes;
+  bool favourite = false;
+  std::optional<int64_t> parent_id;                    // the take it was generated from
+  std::optional<int64_t> model_id;                     // the model that generated it
+  nlohmann::json settings = nlohmann::json::object();  // generation settings
+  std::optional<int64_t> seed;
+  std::string kind = "imported";  // "imported" | "generated"
+
+  nlohmann::json to_json() const;
+};
+
+// What the caller knows about a new take; the rest comes from the Motion.
+struct NewTake {
+  std::string name;  // "" = derived from `source`; made unique with a "-N" suffix
+  std::string source;
+  std::string format = "json";
+  std::string kind = "imported";
+  std::optional<int64_t> parent_id;
+  std::optional<int64_t> model_id;
+  nlohmann::json settings = nlohmann::json::object();
+  std::optional<int64_t> seed;
+  std::string notes;
+};
+
+// Fields a PATCH may change; absent ones stay as they are.
+struct TakePatch {
+  std::optional<std::string> name;
+  std::optional<std::string> notes;
+  std::optional<bool> favourite;
+};
+
+struct ModelRecord {
+  int64_t id = 0;
+  std::string name;
+  std::string family;                 // "rnn" | "pose-ae" | "seq-vae"
+  std::string file;                   // relative, e.g. "models/salsa-ae.choreo"
+  std::vector<int64_t> trained_from;  // take ids (kept as history even if a take is deleted)
+  nlohmann::json settings = nlohmann::json::object();
+  std::string created;
+  nlohmann::json metrics = nlohmann::json::object();
+
+  nlohmann::json to_json() const;
+};
+
+struct JobRecord {
+  int64_t id = 0;
+  std::string kind;    // "train"
+  std::string status;  // "running" | "stopped" | "finished" | "failed"
+  std::optional<int64_t> model_id;
+  nlohmann::json settings = nlohmann::json::object();
+  nlohmann::json progress = nlohmann::json::object();
+  std::string message;
+  std::string created;
+  std::string updated;
+
+  nlohmann::json to_json() const;
+};
+
+struct CheckReport {
+  std::vector<std::string>
+      problems;  // one line each: "takes row 3 (salsa): file takes/x.json is missing"
+  int takes = 0;
+  int models = 0;
+  bool ok() const { return problems.empty(); }
+};
+
+class Workspace {
+ public:
+  // Opens (and with `create`, makes) the workspace folder. Throws choreo::Error (Io) when the
+  // folder or catalogue cannot be opened, (BadInput) when the catalogue is from a newer choreo.
+  static std::unique_ptr<Workspace> open(const std::string& dir, bool create = true);
+  ~Workspace();
+  Workspace(const Workspace&) = delete;
+  Workspace& operator=(const Workspace&) = delete;
+
+  const std::string& root() const { return root_; }
+
+  // Absolute path of `relative` inside the workspace. Throws choreo::Error (BadArgument) for an
+  // empty, absolute or `..` path and for one that leaves the workspace through a symlink.
+  std::string resolve(const std::string& relative) const;
+
+  // --- takes ---
+  std::vector<TakeRecord> list_takes();
+  std::optional<TakeRecord> find_take(int64_t id);
+  TakeRecord add_take(const Motion& motion, const NewTake& info);
+  // Cached (the last few loaded takes); throws choreo::Error when the id is unknown.
+  std::shared_ptr<const Motion> load_take(int64_t id);
+  // Returns the updated record; throws BadArgument for an empty or taken name.
+  TakeRecord update_take(int64_t id, const TakePatch& patch);
+  bool delete_take(int64_t id);  // false when there was no such take
+
+  // --- models ---
+  std::vector<ModelRecord> list_models();
+  std::optional<ModelRecord> find_model(int64_t id);
+  // A unique relative path "models/<slug>.choreo" for a model about to be written, and a
+  // unique name derived from `name`.
+  std::string reserve_model_file(const std::string& name);
+  std::string unique_model_name(const std::string& name);
+  ModelRecord add_model(const ModelRecord& record);  // record.id and .created are filled in
+  void update_model_metrics(int64_t id, const nlohmann::json& metrics);
+  bool delete_model(int64_t id);
+
+  // --- jobs ---
+  JobRecord add_job(const JobRecord& record);
+  void update_job(const JobRecord& record);
+  std::optional<JobRecord> find_job(int64_t id);
+  std::vector<JobRecord> list_jobs();
+
+  // Rows pointing at missing files, files with no row, SQLite's own integrity check.
+  CheckReport check();
+
+ private:
+  Workspace(std::string root, sqlite3* db);
+  void migrate();
+  std::string unique_name_locked(const char* table, const std::string& base);
+  std::string unique_file_locked(const char* table, const std::string& folder,
+                                 const std::string& base, const std::string& ext);
+
+  std::string root_;
+  sqlite3* db_ = nullptr;
+  std::mutex mutex_;  // one connection shared by the server's threads
+  std::mutex cache_mutex_;
+  std::map<int64_t, std::pair<std::string, std::shared_ptr<const Motion>>>
+      cache_;  // id -> (file, take)
+};
+
+// "60_10 scaled.bvh" -> "60_10_scaled": file-name-safe, at most 60 characters, never empty.
+std::string slug(const std::string& text);
+std::string utc_now_iso8601();
+
+}  // namespace choreo

@@ -1,0 +1,235 @@
+// The studio's ML routes end to end: train tiny models through /api/train (a background job
+// followed over server-sent events), then continue, vary, keep, sample and use the latent map.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "motion/atomic_file.h"
+#include "studio/http.h"
+#include "studio/server.h"
+#include "test_support.h"
+
+namespace choreo {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+class StudioMl : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = test::scratch_dir(std::string("ml-") +
+                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    ws_ = Workspace::open(dir_);
+    StudioOptions options;
+    options.port = 0;
+    options.web_dist = dir_ + "/none";
+    server_ = std::make_unique<StudioServer>(*ws_, options);
+    port_ = server_->bind();
+    thread_ = std::thread([this] { server_->listen(); });
+    client_ = std::make_unique<httplib::Client>("127.0.0.1", port_);
+    client_->set_read_timeout(300);
+  }
+  void TearDown() override {
+    server_->stop();
+    thread_.join();
+  }
+
+  int64_t import_mariel() {
+    const std::string bytes = read_file(test::shared_file("mariel/mariel_selected_15x2000.json"));
+    auto res = client_->Post("/api/import?name=mariel.json", bytes, "application/json");
+    EXPECT_TRUE(res && res->status == 201) << (res ? res->body : "no reply");
+    return json::parse(res->body)["take"]["id"];
+  }
+
+  json post(const std::string& path, const json& body, int expect_status) {
+    auto res = client_->Post(path.c_str(), body.dump(), "application/json");
+    EXPECT_TRUE(res) << path;
+    if (!res) return {};
+    EXPECT_EQ(res->status, expect_status) << path << ": " << res->body;
+    return json::parse(res->body);
+  }
+
+  // Starts training and follows the job's event stream to its end; returns the final job and
+  // the losses reported on the way.
+  json train(const json& request, std::vector<double>* losses) {
+    const json started = post("/api/train", request, 202);
+    const int64_t job = started["job"]["id"];
+    std::string stream;
+    httplib::Client events("127.0.0.1", port_);
+    events.set_read_timeout(600);
+    auto res = events.Get(("/api/jobs/" + std::to_string(job) + "/events").c_str(),
+                          [&](const char* data, size_t n) {
+                            stream.append(data, n);
+                            return true;
+                          });
+    EXPECT_TRUE(res);
+    json end;
+    size_t pos = 0;
+    while ((pos = stream.find("event: ", pos)) != std::string::npos) {
+      const size_t nl = stream.find('\n', pos);
+      const std::string kind = stream.substr(pos + 7, nl - pos - 7);
+      const size_t data = stream.find("data: ", nl);
+      const size_t stop = stream.find("\n\n", data);
+      const json payload = json::parse(stream.substr(data + 6, stop - data - 6));
+      if (kind == "progress") losses->push_back(payload["loss"]);
+      if (kind == "end") end = payload;
+      pos = stop;
+    }
+    return end;
+  }
+
+  std::string dir_;
+  std::unique_ptr<Workspace> ws_;
+  std::unique_ptr<StudioServer> server_;
+  std::thread thread_;
+  std::unique_ptr<httplib::Client> client_;
+  int port_ = 0;
+};
+
+TEST_F(StudioMl, PoseAutoencoderTrainsThenDrawsAndPerturbsTheLatentMap) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const int64_t take = import_mariel();
+  std::vector<double> losses;
+  const json job = train(
+      {{"take_ids", {take}},
+       {"family", "pose-ae"},
+       {"preset", "quick"},
+       {"name", "poses"},
+       {"settings",
+        {{"steps", 60}, {"lr", 3e-3}, {"hidden", 32}, {"latent", 8}, {"checkpoint-every", 30}}}},
+      &losses);
+  ASSERT_EQ(job["status"], "finished") << job.dump();
+  ASSERT_GE(losses.size(), 2u);
+  EXPECT_LT(losses.back(), losses.front()) << "the loss did not fall";
+  const int64_t model = job["model_id"];
+
+  auto models = client_->Get("/api/models");
+  ASSERT_TRUE(models);
+  const json list = json::parse(models->body)["models"];
+  ASSERT_EQ(list.size(), 1u);
+  EXPECT_EQ(list[0]["family"], "pose-ae");
+  EXPECT_EQ(list[0]["trained_from"], json::array({take}));
+  EXPECT_TRUE(fs::exists(dir_ + "/" + list[0]["file"].get<std::string>()));
+
+  auto map = client_->Get(
+      ("/api/models/" + std::to_string(model) + "/latent?take_id=" + std::to_string(take)).c_str());
+  ASSERT_TRUE(map);
+  ASSERT_EQ(map->status, 200) << map->body;
+  const json m = json::parse(map->body);
+  EXPECT_EQ(m["poses"], 2000);
+  EXPECT_EQ(m["points"].size(), m["t"].size());
+  EXPECT_EQ(m["take_path"].size(), 2000u);
+  for (const auto& p : m["points"]) {
+    ASSERT_LE(std::abs(p[0].get<double>()), 1.0);
+    ASSERT_LE(std::abs(p[1].get<double>()), 1.0);
+  }
+
+  const json drawn =
+      post("/api/latent/decode",
+           {{"model_id", model}, {"path", {{-0.5, -0.5}, {0.0, 0.3}, {0.5, -0.2}}}, {"frames", 40}},
+           200);
+  ASSERT_EQ(drawn["variations"].size(), 1u);
+  EXPECT_EQ(drawn["variations"][0]["frames"], 40);
+  EXPECT_EQ(drawn["variations"][0]["data"].size(), 40u * 15 * 3);
+
+  const json wavy = post(
+      "/api/latent/perturb",
+      {{"model_id", model}, {"take_id", take}, {"amplitude", 0.5}, {"frequency", 1.0}, {"seed", 3}},
+      200);
+  EXPECT_EQ(wavy["variations"][0]["frames"], 2000);
+  const json kept = post("/api/vary/keep", {{"vid", wavy["variations"][0]["vid"]}}, 201);
+  EXPECT_EQ(kept["take"]["kind"], "generated");
+  EXPECT_EQ(kept["take"]["parent_id"], take);
+  EXPECT_EQ(kept["take"]["model_id"], model);
+  EXPECT_EQ(kept["take"]["seed"], 3);
+
+  // The wrong family for the route is a 400 naming both.
+  const json wrong = post("/api/vary", {{"model_id", model}, {"take_id", take}}, 400);
+  EXPECT_EQ(wrong["error"], "/api/vary needs a seq-vae model; model " + std::to_string(model) +
+                                " (poses) is pose-ae");
+}
+
+TEST_F(StudioMl, SequenceVaeVariesAPhraseAndSamples) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const int64_t take = import_mariel();
+  std::vector<double> losses;
+  const json job = train({{"take_ids", {take}},
+                          {"family", "seq-vae"},
+                          {"preset", "quick"},
+                          {"settings",
+                           {{"steps", 12},
+                            {"seq-len", 16},
+                            {"layers", 1},
+                            {"hidden", 16},
+                            {"dense", 16},
+                            {"latent", 8},
+                            {"batch", 8},
+                            {"stride", 32},
+                            {"checkpoint-every", 6}}}},
+                         &losses);
+  ASSERT_EQ(job["status"], "finished") << job.dump();
+  const int64_t model = job["model_id"];
+  const json v = post(
+      "/api/vary",
+      {{"model_id", model}, {"take_id", take}, {"sigma", 2.0}, {"count", 3}, {"start", 100}}, 200);
+  ASSERT_EQ(v["variations"].size(), 3u);
+  EXPECT_EQ(v["start"], 100);
+  for (const auto& x : v["variations"]) {
+    EXPECT_EQ(x["frames"], 16);
+    EXPECT_EQ(x["data"].size(), 16u * 15 * 3);
+  }
+  EXPECT_NE(v["variations"][0]["data"], v["variations"][1]["data"])
+      << "variations with different seeds are equal";
+  const json s = post("/api/sample", {{"model_id", model}, {"count", 2}, {"seed", 5}}, 200);
+  EXPECT_EQ(s["variations"].size(), 2u);
+  const json bad = post("/api/vary", {{"model_id", model}, {"take_id", take}, {"sigma", -1}}, 400);
+  EXPECT_EQ(bad["error"], "'sigma' must be between 0 and 10");
+}
+
+TEST_F(StudioMl, RnnContinuesATakeIntoANewCataloguedTake) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const int64_t take = import_mariel();
+  std::vector<double> losses;
+  const json job = train({{"take_ids", {take}},
+                          {"family", "rnn"},
+                          {"preset", "quick"},
+                          {"settings",
+                           {{"steps", 12},
+                            {"lookback", 4},
+                            {"layers", 1},
+                            {"hidden", 16},
+                            {"batch", 8},
+                            {"checkpoint-every", 6}}}},
+                         &losses);
+  ASSERT_EQ(job["status"], "finished") << job.dump();
+  const int64_t model = job["model_id"];
+  const json g = post("/api/generate",
+                      {{"model_id", model},
+                       {"take_id", take},
+                       {"seed_frames", 50},
+                       {"frames", 30},
+                       {"temperature", 0.5},
+                       {"seed", 1}},
+                      201);
+  EXPECT_EQ(g["take"]["frames"], 30);
+  EXPECT_EQ(g["take"]["kind"], "generated");
+  EXPECT_EQ(g["take"]["parent_id"], take);
+  EXPECT_EQ(g["take"]["name"], "mariel-continued");
+  EXPECT_EQ(ws_->list_takes().size(), 2u);
+  EXPECT_TRUE(ws_->check().ok());
+}
+
+TEST_F(StudioMl, BadTrainRequestsGet400AndUnknownJobs404) {
+  const json none = post("/api/train", {{"take_ids", json::array()}}, 400);
+  EXPECT_EQ(none["error"], "'take_ids' must be a non-empty array of take ids");
+  const json unknown = post("/api/train", {{"take_ids", {42}}, {"family", "pose-ae"}}, 404);
+  EXPECT_EQ(unknown["error"], "no take with id 42");
+  auto events = client_->Get("/api/jobs/7/events");
+  ASSERT_TRUE(events);
+  EXPECT_EQ(events->status, 404);
+  const json no_model = post("/api/generate", {{"model_id", 9}}, 404);
+  EXPECT_EQ(no_model["error"], "no model with id 9");
+}
+
+}  // namespace
+}  // namespace choreo

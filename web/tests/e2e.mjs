@@ -1,0 +1,289 @@
+// Browser test of the studio: starts the real `choreo studio` on a free port with a temporary
+// workspace, drives Debian's Chromium through playwright-core, and checks what a person would
+// see. Screenshots go to build/test-artifacts/ (or $CHOREO_ARTIFACTS).
+//
+//   node web/tests/e2e.mjs [path/to/choreo]      (default: $CHOREO_EXE, then build/choreo)
+import { chromium } from 'playwright-core';
+import { spawn } from 'node:child_process';
+import fs from 'node:fs';
+import net from 'node:net';
+import os from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const repo = path.resolve(here, '..', '..');
+const exe = process.argv[2] || process.env.CHOREO_EXE || path.join(repo, 'build', 'choreo');
+const shared = process.env.CHOREO_SHARED_DIR || path.join(repo, '..', 'shared');
+const artifacts = process.env.CHOREO_ARTIFACTS || path.join(repo, 'build', 'test-artifacts');
+const webDist = process.env.CHOREO_WEB_DIST || path.join(repo, 'web', 'dist');
+const BENCH_MOVES = Number(process.env.CHOREO_BENCH_MOVES || 0);  // > 0: also time σ moves
+
+const results = [];
+async function test(name, fn) {
+  try {
+    await fn();
+    results.push([name, true]);
+    console.log(`ok   ${name}`);
+  } catch (e) {
+    results.push([name, false]);
+    console.log(`FAIL ${name}: ${e.stack || e}`);
+  }
+}
+function expect(cond, message) { if (!cond) throw new Error(message); }
+
+function freePort() {
+  return new Promise((resolve, reject) => {
+    const s = net.createServer();
+    s.listen(0, '127.0.0.1', () => { const { port } = s.address(); s.close(() => resolve(port)); });
+    s.on('error', reject);
+  });
+}
+
+async function waitForHealth(url, child, ms = 20000) {
+  const end = Date.now() + ms;
+  while (Date.now() < end) {
+    if (child.exitCode !== null) throw new Error(`choreo studio exited with ${child.exitCode}`);
+    try { if ((await fetch(url + 'health')).ok) return; } catch { /* not up yet */ }
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  throw new Error('choreo studio did not answer /health in time');
+}
+
+async function main() {
+  if (!fs.existsSync(exe)) { console.log(`choreo executable not found at ${exe}`); process.exit(1); }
+  if (!fs.existsSync(path.join(webDist, 'index.html'))) {
+    console.log(`${webDist}/index.html is missing: run npm ci --prefix web && npm run build --prefix web`);
+    process.exit(1);
+  }
+  const bvh = path.join(shared, 'data', 'cmu', '60_10_scaled.bvh');
+  if (!fs.existsSync(bvh)) { console.log(`skipped: ${bvh} is absent`); console.log('0 passed, 0 failed, 1 skipped'); return; }
+  fs.mkdirSync(artifacts, { recursive: true });
+  const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'choreo-e2e-'));
+  const port = await freePort();
+  const url = `http://127.0.0.1:${port}/`;
+  const child = spawn(exe, ['studio', '--workspace', path.join(tmp, 'ws'), '--port', String(port), '--open-browser', 'no'],
+    { env: { ...process.env, CHOREO_WEB_DIST: webDist }, stdio: ['ignore', 'pipe', 'pipe'] });
+  let serverLog = '';
+  child.stdout.on('data', (d) => { serverLog += d; });
+  child.stderr.on('data', (d) => { serverLog += d; });
+
+  let context;
+  try {
+    await waitForHealth(url, child);
+    context = await chromium.launchPersistentContext(path.join(tmp, 'profile'), {
+      executablePath: '/usr/bin/chromium',
+      headless: true,
+      args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
+        '--disable-component-update', '--disable-sync', '--no-first-run'],
+      viewport: { width: 1280, height: 800 },
+      acceptDownloads: true,
+    });
+    const page = context.pages()[0] || await context.newPage();
+    const consoleErrors = [];
+    page.on('pageerror', (e) => consoleErrors.push(String(e)));
+    await page.goto(url);
+
+    await test('page loads with the library, stage and tools', async () => {
+      await page.waitForSelector('#drop');
+      expect(await page.isVisible('#canvas'), 'canvas not visible');
+      expect((await page.textContent('#frame-counter')).trim() === 'frame 0 / 0', 'counter not at 0 / 0');
+      await page.screenshot({ path: path.join(artifacts, 'studio-empty.png') });
+    });
+
+    await test('importing a BVH shows it on stage', async () => {
+      await page.setInputFiles('#file-input', bvh);
+      await page.waitForFunction(() => document.querySelector('#frame-counter').textContent.includes('/ 1197'), null, { timeout: 30000 });
+      expect((await page.textContent('#takes')).includes('60_10_scaled'), 'take not listed');
+      await page.screenshot({ path: path.join(artifacts, 'studio-imported.png') });
+    });
+
+    await test('a broken file shows the reader\'s error in words', async () => {
+      await page.setInputFiles('#file-input', { name: 'broken.bvh', mimeType: 'application/octet-stream', buffer: Buffer.from('HIERARCHY\nROOT Hips\n{\n') });
+      await page.waitForFunction(() => document.querySelector('#import-error').textContent.length > 0, null, { timeout: 10000 });
+      const text = await page.textContent('#import-error');
+      expect(text.startsWith('broken.bvh:') && text.includes('expected'), `unexpected error text: ${text}`);
+    });
+
+    await test('play advances the frame counter and the figure moves', async () => {
+      await page.click('#canvas', { position: { x: 5, y: 5 } });  // focus the page, not an input
+      const before = await page.locator('#canvas').screenshot();
+      const f0 = await page.evaluate(() => window.choreoStudio.viewer.frame);
+      await page.keyboard.press('Space');
+      await page.waitForTimeout(1500);
+      const f1 = await page.evaluate(() => window.choreoStudio.viewer.frame);
+      const counter = await page.textContent('#frame-counter');
+      const after = await page.locator('#canvas').screenshot();
+      await page.screenshot({ path: path.join(artifacts, 'studio-playing.png') });
+      expect(f1 > f0 + 10, `frame did not advance: ${f0} -> ${f1}`);
+      expect(counter !== 'frame 1 / 1197', `counter did not move: ${counter}`);
+      expect(!before.equals(after), 'canvas pixels did not change while playing');
+      await page.keyboard.press('Space');
+      const paused = await page.evaluate(() => window.choreoStudio.viewer.playing);
+      expect(!paused, 'space did not pause');
+      const f2 = await page.evaluate(() => window.choreoStudio.viewer.frame);
+      await page.keyboard.press('ArrowRight');
+      const f3 = await page.evaluate(() => window.choreoStudio.viewer.frame);
+      expect(f3 === f2 + 1, `arrow did not step one frame: ${f2} -> ${f3}`);
+    });
+
+    await test('a second take overlays as a ghost and side by side', async () => {
+      await page.setInputFiles('#file-input', path.join(shared, 'data', 'c3d-org', 'pc_real.c3d'));
+      await page.waitForFunction(() => document.querySelectorAll('#takes li').length === 2, null, { timeout: 20000 });
+      // Put the BVH back as the reference and the C3D over it.
+      await page.click('#takes li:nth-child(1) button:has-text("View")');
+      await page.waitForFunction(() => window.choreoStudio.state.stage[0]?.meta.name === '60_10_scaled');
+      await page.click('#takes li:nth-child(2) button:has-text("Compare")');
+      await page.waitForFunction(() => window.choreoStudio.state.stage.length === 2);
+      await page.screenshot({ path: path.join(artifacts, 'studio-ghost.png') });
+      await page.selectOption('#layout', 'side');
+      await page.waitForTimeout(200);
+      await page.screenshot({ path: path.join(artifacts, 'studio-side-by-side.png') });
+      expect(await page.evaluate(() => window.choreoStudio.viewer.figures.length) === 2, 'two figures expected');
+    });
+
+    await test('export downloads an NPY file', async () => {
+      await page.selectOption('#takes li:nth-child(1) select', 'npy');
+      const [download] = await Promise.all([
+        page.waitForEvent('download'),
+        page.click('#takes li:nth-child(1) button:has-text("Export")'),
+      ]);
+      const out = path.join(artifacts, 'exported.npy');
+      await download.saveAs(out);
+      const bytes = fs.readFileSync(out);
+      expect(bytes.subarray(0, 6).toString('latin1') === '\x93NUMPY', 'not an NPY file');
+      expect(bytes.length > 1197 * 43 * 12, `NPY too small: ${bytes.length}`);
+    });
+
+    // Tiny models trained through the API (the Train panel calls the same route), so that the
+    // Vary and Latent panels have something to run; a build without the ML layer says 501.
+    const takes = (await (await fetch(url + 'api/takes')).json()).takes;
+    const bvhTake = takes.find((t) => t.name === '60_10_scaled');
+    async function trainTiny(family, settings) {
+      const res = await fetch(url + 'api/train', {
+        method: 'POST', headers: { 'Content-Type': 'application/json' },
+        body: JSON.stringify({ take_ids: [bvhTake.id], family, preset: 'quick', name: `e2e-${family}`, settings }),
+      });
+      if (res.status === 501) return null;
+      const job = (await res.json()).job;
+      expect(job, `train ${family}: ${res.status}`);
+      for (let i = 0; i < 1200; i++) {
+        const jobs = (await (await fetch(url + 'api/jobs')).json()).jobs;
+        const j = jobs.find((x) => x.id === job.id);
+        if (j && j.status !== 'running') { expect(j.status === 'finished', `${family} training ${j.status}: ${j.message}`); return j.model_id; }
+        await new Promise((r) => setTimeout(r, 250));
+      }
+      throw new Error(`${family} training did not finish`);
+    }
+    let vae = null, ae = null;
+    await test('tiny models train in the background', async () => {
+      vae = await trainTiny('seq-vae', { steps: 10, 'seq-len': 32, layers: 1, hidden: 16, dense: 16, latent: 8, batch: 8, stride: 64, 'checkpoint-every': 5 });
+      ae = await trainTiny('pose-ae', { steps: 40, hidden: 32, latent: 8, lr: 0.003, 'checkpoint-every': 20 });
+      if (vae !== null) await page.evaluate(() => window.choreoStudio.refresh());
+    });
+
+    await test('releasing the σ slider shows a new variation (or the server\'s reason)', async () => {
+      await page.click('#takes li:nth-child(1) button:has-text("View")');
+      await page.waitForFunction(() => window.choreoStudio.state.stage[0]?.meta.name === '60_10_scaled');
+      await page.click('#tabs button[data-tab="vary"]');
+      if (vae !== null) await page.selectOption('#vary-model', String(vae));
+      await page.locator('#vary-sigma').fill('2');
+      await page.locator('#vary-sigma').dispatchEvent('change');
+      await page.waitForFunction(() => document.querySelector('#vary-msg').textContent.length > 0, null, { timeout: 30000 });
+      const text = await page.textContent('#vary-msg');
+      await page.screenshot({ path: path.join(artifacts, 'studio-vary.png') });
+      if (vae === null) { expect(/not available/.test(text), `unexpected vary message: ${text}`); return; }
+      expect(/1 variation\(s\) at σ = 2.00/.test(text), `unexpected vary message: ${text}`);
+      expect(await page.evaluate(() => window.choreoStudio.state.stage.length) === 2, 'reference slice + variation expected');
+      // A second release gives a different variation.
+      const first = await page.evaluate(() => Array.from(window.choreoStudio.state.stage[1].frames.data.slice(0, 30)));
+      await page.locator('#vary-sigma').fill('3');
+      await page.locator('#vary-sigma').dispatchEvent('change');
+      await page.waitForFunction(() => /σ = 3.00/.test(document.querySelector('#vary-msg').textContent), null, { timeout: 30000 });
+      const second = await page.evaluate(() => Array.from(window.choreoStudio.state.stage[1].frames.data.slice(0, 30)));
+      expect(JSON.stringify(first) !== JSON.stringify(second), 'the new variation equals the last one');
+      await page.click('#vary-grid');
+      await page.waitForFunction(() => window.choreoStudio.state.stage.length === 5, null, { timeout: 30000 });
+      await page.screenshot({ path: path.join(artifacts, 'studio-vary-grid.png') });
+      await page.click('#vary-keep');
+      await page.waitForFunction(() => /kept/.test(document.querySelector('#vary-msg').textContent), null, { timeout: 30000 });
+      const n = await page.evaluate(() => window.choreoStudio.state.takes.length);
+      expect(n === 6, `expected 2 imported + 4 kept takes, got ${n}`);
+    });
+
+    if (BENCH_MOVES > 0 && vae !== null) {
+      await test(`benchmark: σ release → drawn over ${BENCH_MOVES} moves`, async () => {
+        await page.click('#takes li:nth-child(1) button:has-text("View")');
+        await page.waitForFunction(() => window.choreoStudio.state.stage[0]?.meta.name === '60_10_scaled');
+        await page.selectOption('#layout', 'ghost');
+        const times = await page.evaluate(async (moves) => {
+          const out = [];
+          const slider = document.querySelector('#vary-sigma');
+          for (let i = 0; i < moves; i++) {
+            const done = new Promise((r) => window.addEventListener('choreo:varied', (ev) => r(ev.detail.ms), { once: true }));
+            slider.value = String(((i * 37) % 400) / 100);
+            slider.dispatchEvent(new Event('change'));
+            out.push(await done);
+          }
+          return out;
+        }, BENCH_MOVES);
+        times.sort((a, b) => a - b);
+        const q = (p) => times[Math.min(times.length - 1, Math.floor(p * times.length))];
+        console.log(`bench: σ release → drawn, ${times.length} moves: median ${q(0.5).toFixed(1)} ms, p95 ${q(0.95).toFixed(1)} ms`);
+        // Requests per second for /api/vary from 4 concurrent clients.
+        const take = await page.evaluate(() => window.choreoStudio.state.stage[0].meta.id);
+        const per = 25;
+        const t0 = performance.now();
+        await Promise.all([0, 1, 2, 3].map(async (c) => {
+          for (let i = 0; i < per; i++) {
+            const res = await fetch(url + 'api/vary', { method: 'POST', headers: { 'Content-Type': 'application/json' },
+              body: JSON.stringify({ model_id: vae, take_id: take, sigma: 1.0, count: 1, seed: c * 1000 + i }) });
+            expect(res.ok, `vary failed: ${res.status}`);
+            await res.arrayBuffer();
+          }
+        }));
+        const secs = (performance.now() - t0) / 1000;
+        console.log(`bench: /api/vary, 4 concurrent clients, ${4 * per} requests: ${(4 * per / secs).toFixed(1)} requests/s`);
+      });
+    }
+
+    await test('drawing on the latent map decodes a dance (or the server\'s reason)', async () => {
+      await page.click('#takes li:nth-child(1) button:has-text("View")');
+      await page.waitForFunction(() => window.choreoStudio.state.stage[0]?.meta.name === '60_10_scaled');
+      await page.click('#tabs button[data-tab="latent"]');
+      if (ae !== null) {
+        await page.selectOption('#latent-model', String(ae));
+        await page.waitForFunction(() => /training poses/.test(document.querySelector('#latent-msg').textContent), null, { timeout: 60000 });
+      }
+      const box = await page.locator('#latent-map').boundingBox();
+      await page.mouse.move(box.x + 40, box.y + 40);
+      await page.mouse.down();
+      for (let i = 0; i < 20; i++) await page.mouse.move(box.x + 40 + i * 10, box.y + 120 + Math.sin(i / 3) * 60);
+      await page.mouse.up();
+      await page.waitForFunction(() => /decoded|not available|error|model/.test(document.querySelector('#latent-msg').textContent), null, { timeout: 30000 });
+      const text = await page.textContent('#latent-msg');
+      await page.screenshot({ path: path.join(artifacts, 'studio-latent.png') });
+      if (ae === null) return expect(text.length > 0, 'no message after drawing');
+      expect(/decoded a 120-frame dance/.test(text), `unexpected latent message: ${text}`);
+      expect(await page.evaluate(() => window.choreoStudio.viewer.frameCount) === 120, 'the drawn dance is not on stage');
+    });
+
+    await test('no uncaught errors in the page', async () => {
+      expect(consoleErrors.length === 0, consoleErrors.join('\n'));
+    });
+  } catch (e) {
+    results.push(['setup', false]);
+    console.log(`FAIL setup: ${e.stack || e}\n--- server output ---\n${serverLog}`);
+  } finally {
+    await context?.close().catch(() => {});
+    child.kill('SIGTERM');
+    await new Promise((r) => (child.exitCode !== null ? r() : child.once('exit', r)));
+    fs.rmSync(tmp, { recursive: true, force: true });
+  }
+  const passed = results.filter((r) => r[1]).length;
+  const failed = results.length - passed;
+  console.log(`${passed} passed, ${failed} failed`);
+  process.exit(failed ? 1 : 0);
+}
+
+main();
