@@ -1,0 +1,196 @@
+#include "preprocess/pipeline.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "motion/error.h"
+#include "preprocess/facing.h"
+#include "preprocess/gaps.h"
+
+namespace choreo {
+
+namespace {
+
+const char* kWhat = "pipeline state";
+
+// Fill, centre and turn one take (everything but the scaling); fills `transforms`.
+Motion canonical_place(const PipelineState& st, const Motion& take, const std::string& what,
+                       std::vector<FrameTransform>* transforms) {
+  if (take.points != st.points)
+    throw_bad_input(what, "has " + std::to_string(take.points) + " points, the pipeline expects " +
+                              std::to_string(st.points));
+  if (take.up != st.up)
+    throw_bad_input(what, std::string("is ") + to_string(take.up) + "-up, the pipeline expects " +
+                              to_string(st.up) + "-up (convert it first)");
+  if (take.unit != st.unit && take.unit != Unit::Unknown && st.unit != Unit::Unknown)
+    throw_bad_input(what, std::string("is in ") + to_string(take.unit) + ", the pipeline expects " +
+                              to_string(st.unit) + " (convert it first)");
+  Motion m = take;
+  if (st.options.fill_gaps) fill_gaps(m, GapFill::Linear);
+  std::vector<FrameTransform> t(m.frames);
+  if (st.options.center) t = center_frames(m);
+  if (st.options.remove_orientation) {
+    if (st.facing_left.empty() || st.facing_left.size() != st.facing_right.size())
+      throw_bad_input(what, "cannot remove orientation: the pipeline has no left/right points");
+    const std::vector<float> yaws = facing_yaws(m, st.facing_left, st.facing_right);
+    rotate_frames(m, yaws);
+    for (int f = 0; f < m.frames; ++f) t[f].yaw = yaws[f];
+  }
+  if (transforms) *transforms = std::move(t);
+  return m;
+}
+
+NormalizeFit fit_of(const PipelineState& st) { return NormalizeFit{st.scale, st.shift}; }
+
+template <typename T>
+T get_key(const nlohmann::json& j, const std::string& key, const std::string& path) {
+  if (!j.is_object() || !j.contains(key)) throw_bad_input(kWhat, "missing key '" + path + "'");
+  const nlohmann::json& v = j[key];
+  bool ok;
+  const char* expected;
+  if constexpr (std::is_same_v<T, bool>)
+    ok = v.is_boolean(), expected = "a boolean";
+  else if constexpr (std::is_integral_v<T>)
+    ok = v.is_number_integer(), expected = "an integer";
+  else if constexpr (std::is_floating_point_v<T>)
+    ok = v.is_number(), expected = "a number";
+  else if constexpr (std::is_same_v<T, std::string>)
+    ok = v.is_string(), expected = "a string";
+  else if constexpr (std::is_same_v<T, std::vector<int>>)
+    ok = v.is_array(), expected = "an array of integers";
+  else
+    ok = v.is_array(), expected = "an array of numbers";
+  if (ok) {
+    try {
+      return v.get<T>();
+    } catch (const nlohmann::json::exception&) {
+    }
+  }
+  throw_bad_input(kWhat, "key '" + path + "' must be " + expected + ", got " + v.dump());
+}
+
+}  // namespace
+
+PipelineState fit_pipeline(const std::vector<Motion>& takes, const PipelineOptions& options) {
+  if (takes.empty()) throw_bad_argument("fit_pipeline: no training takes given");
+  PipelineState st;
+  st.options = options;
+  st.up = takes[0].up;
+  st.unit = takes[0].unit;
+  st.points = takes[0].points;
+  for (size_t i = 1; i < takes.size(); ++i) {
+    const std::string what = "training take " + std::to_string(i);
+    if (takes[i].names != takes[0].names)
+      throw_bad_input(what, "has different points from training take 0 (" +
+                                std::to_string(takes[i].points) + " vs " +
+                                std::to_string(takes[0].points) + " points, or other names)");
+    if (takes[i].up != st.up || takes[i].unit != st.unit)
+      throw_bad_input(what, std::string("is ") + to_string(takes[i].up) + "-up in " +
+                                to_string(takes[i].unit) + ", training take 0 is " +
+                                to_string(st.up) + "-up in " + to_string(st.unit) +
+                                " (convert them to one convention)");
+  }
+  const FacingGroups groups = options.remove_orientation
+                                  ? require_facing_groups(takes[0], "training take 0")
+                                  : find_facing_groups(takes[0]);
+  st.facing_left = groups.left;
+  st.facing_right = groups.right;
+  if (options.normalize) {
+    std::vector<Motion> placed;
+    placed.reserve(takes.size());
+    for (size_t i = 0; i < takes.size(); ++i)
+      placed.push_back(
+          canonical_place(st, takes[i], "training take " + std::to_string(i), nullptr));
+    const NormalizeFit fit = fit_unit_cube(placed, /*keep_horizontal_origin=*/options.center);
+    st.scale = fit.scale;
+    st.shift = fit.shift;
+  }
+  return st;
+}
+
+Prepared apply_pipeline(const PipelineState& state, const Motion& take) {
+  Prepared out;
+  Motion m = canonical_place(state, take, "take", &out.transforms);
+  fit_of(state).apply(m.positions.data(), m.positions.size() / 3);
+  out.frames = m.frames;
+  out.dims = m.points * 3;
+  out.data = std::move(m.positions);
+  return out;
+}
+
+Motion invert_pipeline(const PipelineState& state, const float* data, int frames,
+                       const std::vector<FrameTransform>* transforms, const Motion& like) {
+  if (like.points != state.points)
+    throw_bad_argument("invert_pipeline: the template motion has " + std::to_string(like.points) +
+                       " points, the pipeline expects " + std::to_string(state.points));
+  Motion out = like;
+  out.frames = frames;
+  out.valid.clear();
+  out.up = state.up;
+  out.unit = state.unit;
+  out.positions.assign(data, data + size_t(frames) * state.points * 3);
+  fit_of(state).invert(out.positions.data(), out.positions.size() / 3);
+  if (transforms) place_frames(out.positions.data(), frames, state.points, state.up, *transforms);
+  return out;
+}
+
+nlohmann::json PipelineState::to_json() const {
+  return {{"options",
+           {{"center", options.center},
+            {"remove_orientation", options.remove_orientation},
+            {"normalize", options.normalize},
+            {"fill_gaps", options.fill_gaps}}},
+          {"up", to_string(up)},
+          {"unit", to_string(unit)},
+          {"points", points},
+          {"scale", scale},
+          {"shift", {shift[0], shift[1], shift[2]}},
+          {"facing_left", facing_left},
+          {"facing_right", facing_right}};
+}
+
+PipelineState PipelineState::from_json(const nlohmann::json& j) {
+  PipelineState st;
+  if (!j.is_object() || !j.contains("options")) throw_bad_input(kWhat, "missing key 'options'");
+  const nlohmann::json& o = j["options"];
+  if (!o.is_object()) throw_bad_input(kWhat, "key 'options' must be an object, got " + o.dump());
+  st.options.center = get_key<bool>(o, "center", "options.center");
+  st.options.remove_orientation =
+      get_key<bool>(o, "remove_orientation", "options.remove_orientation");
+  st.options.normalize = get_key<bool>(o, "normalize", "options.normalize");
+  st.options.fill_gaps = get_key<bool>(o, "fill_gaps", "options.fill_gaps");
+  const std::string up = get_key<std::string>(j, "up", "up");
+  if (up != "y" && up != "z")
+    throw_bad_input(kWhat, "key 'up' must be \"y\" or \"z\", got \"" + up + "\"");
+  st.up = parse_up_axis(up);
+  const std::string unit = get_key<std::string>(j, "unit", "unit");
+  try {
+    st.unit = parse_unit(unit);
+  } catch (const Error&) {
+    throw_bad_input(kWhat, "key 'unit' must be mm, cm, m or unknown, got \"" + unit + "\"");
+  }
+  st.points = get_key<int>(j, "points", "points");
+  if (st.points <= 0)
+    throw_bad_input(kWhat, "key 'points' must be positive, got " + std::to_string(st.points));
+  st.scale = get_key<double>(j, "scale", "scale");
+  if (!(st.scale > 0) || !std::isfinite(st.scale))
+    throw_bad_input(kWhat, "key 'scale' must be a positive number, got " + j["scale"].dump());
+  const auto shift = get_key<std::vector<float>>(j, "shift", "shift");
+  if (shift.size() != 3)
+    throw_bad_input(kWhat, "key 'shift' must hold 3 numbers, got " + std::to_string(shift.size()));
+  st.shift = {shift[0], shift[1], shift[2]};
+  st.facing_left = get_key<std::vector<int>>(j, "facing_left", "facing_left");
+  st.facing_right = get_key<std::vector<int>>(j, "facing_right", "facing_right");
+  if (st.facing_left.size() != st.facing_right.size())
+    throw_bad_input(kWhat, "keys 'facing_left' and 'facing_right' must have the same length");
+  for (const auto* side : {&st.facing_left, &st.facing_right})
+    for (int i : *side)
+      if (i < 0 || i >= st.points)
+        throw_bad_input(kWhat, std::string("key '") +
+                                   (side == &st.facing_left ? "facing_left" : "facing_right") +
+                                   "' refers to point " + std::to_string(i) + " of " +
+                                   std::to_string(st.points));
+  return st;
+}
+
+}  // namespace choreo
