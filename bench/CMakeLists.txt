@@ -1,0 +1,21 @@
+# choreo-bench: throughput measurements that are not tests (no timing is ever asserted).
+# Each subcommand lives in its own bench_NAME.cpp and registers itself in bench_main.cpp.
+# Results and the commands that produced them: docs/benchmarks.md.
+file(GLOB CHOREO_BENCH_SOURCES CONFIGURE_DEPENDS *.cpp)
+add_executable(choreo-bench ${CHOREO_BENCH_SOURCES})
+target_include_directories(choreo-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(choreo-bench PRIVATE choreo_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+set_target_properties(choreo-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# choreo-train-bench (models helper): training throughput, RNN modes, peak memory. Its source
+# lives in bench/train/ so the glob above does not pull a second main() into choreo-bench.
+add_executable(choreo-train-bench train/train_bench.cpp)
+target_link_libraries(choreo-train-bench PRIVATE choreo_ml fmt::fmt)
+set_target_properties(choreo-train-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# choreo-generate-bench (generation helper): frames/s of the fast LSTM+MDN loop vs the plain
+# LibTorch module loop, and the time of one VAE variation. Source in bench/generate/ (kept out of
+# the glob above). Results: docs/generation.md.
+add_executable(choreo-generate-bench generate/generate_bench.cpp)
+target_link_libraries(choreo-generate-bench PRIVATE choreo_ml fmt::fmt)
+set_target_properties(choreo-generate-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
