@@ -19,3 +19,10 @@ set_target_properties(choreo-train-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${P
 add_executable(choreo-generate-bench generate/generate_bench.cpp)
 target_link_libraries(choreo-generate-bench PRIVATE choreo_ml fmt::fmt)
 set_target_properties(choreo-generate-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# choreo-distributed-bench (distributed helper): data-parallel throughput of 1 vs 2 ranks on
+# loopback Gloo and the gradient volume per step. Source in bench/distributed/ (kept out of the
+# glob above). Results: docs/distributed.md.
+add_executable(choreo-distributed-bench distributed/distributed_bench.cpp)
+target_link_libraries(choreo-distributed-bench PRIVATE choreo_ml)
+set_target_properties(choreo-distributed-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,133 @@
+// choreo-train-bench: training figures for docs/models.md (not a test; timings vary with load).
+//   throughput   frames/s per family at the paper's sizes (a few steps each)
+//   rnn-modes    seconds for the RNN to reach a held-out NLL in both training modes
+//   memory       peak RSS when training on every Bandai-Namco take twice (~60k frames)
+// Usage: choreo-train-bench [throughput|rnn-modes|memory|all] [--data DIR] [--threads N]
+//        [--seconds S]   (S: time budget of the slower RNN mode, default 120)
+#include <fmt/format.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "train/trainer.h"
+
+using namespace choreo;
+
+namespace {
+
+std::string g_data = "../shared/data/bandai-namco-1";
+int g_threads = 2;
+double g_seconds = 120;
+
+struct Trace {
+  std::vector<std::pair<double, double>> val;  // (seconds, validation loss)
+};
+
+TrainResult run(ModelOptions o, const std::vector<std::string>& data, Trace* trace,
+                double budget_s = 0) {
+  TrainRequest req;
+  req.options = o;
+  req.data = data;
+  req.out = "/tmp/choreo-train-bench.choreo";
+  req.device = "cpu";
+  req.threads = g_threads;
+  req.write_metrics = false;
+  std::atomic<bool> stop{false};
+  auto t0 = std::chrono::steady_clock::now();
+  TrainCallbacks cb;
+  cb.stop = &stop;
+  cb.on_progress = [&](const TrainProgress& p) {
+    double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (trace && p.validated) trace->val.push_back({s, p.val_loss});
+    if (budget_s > 0 && s > budget_s) stop = true;
+  };
+  return train_model(req, cb);
+}
+
+void throughput() {
+  fmt::print("# throughput at the paper's sizes ({} threads, {})\n", g_threads, g_data);
+  for (Family f : {Family::Rnn, Family::PoseAe, Family::SeqVae}) {
+    for (RnnMode mode : {RnnMode::Windows, RnnMode::TeacherForced}) {
+      if (f != Family::Rnn && mode == RnnMode::TeacherForced) continue;
+      ModelOptions o = preset_options(f, "paper");
+      o.rnn.mode = mode;
+      o.common.steps = f == Family::PoseAe ? 400 : f == Family::Rnn ? 10 : 3;
+      o.common.checkpoint_every = 1000000;
+      o.common.max_val_windows = 16;
+      TrainResult r = run(o, {g_data}, nullptr);
+      fmt::print("{:8} {:15} {:6} steps {:7.1f} s {:10.0f} frames/s\n", to_string(f),
+                 f == Family::Rnn ? to_string(mode) : "", r.steps, r.seconds, r.frames_per_second);
+    }
+  }
+}
+
+void rnn_modes() {
+  fmt::print("# RNN: time to a held-out NLL, sliding windows vs teacher-forced (quick sizes 2x128,"
+             " lr 1e-3, batch 64)\n");
+  Trace tw, tt;
+  ModelOptions o = preset_options(Family::Rnn, "quick");
+  o.common.steps = 1000000000;
+  o.common.max_val_windows = 1024;
+  o.rnn.mode = RnnMode::Windows;
+  o.common.checkpoint_every = 50;
+  run(o, {g_data}, &tw, g_seconds);
+  o.rnn.mode = RnnMode::TeacherForced;
+  o.common.checkpoint_every = 10;
+  run(o, {g_data}, &tt, g_seconds);
+  double target = 1e30;
+  for (auto& [s, v] : tw.val) target = std::min(target, v);
+  auto reach = [&](const Trace& t) {
+    for (auto& [s, v] : t.val)
+      if (v <= target) return s;
+    return -1.0;
+  };
+  fmt::print("threshold: the best validation NLL of the windows mode in {:.0f} s = {:.3f}\n",
+             g_seconds, target);
+  fmt::print("windows:        reached at {:.1f} s\n", reach(tw));
+  fmt::print("teacher-forced: reached at {:.1f} s (best {:.3f})\n", reach(tt),
+             tt.val.empty() ? 0.0 : std::min_element(tt.val.begin(), tt.val.end(),
+                                                      [](auto& a, auto& b) { return a.second < b.second; })->second);
+}
+
+void memory() {
+  ModelOptions o = preset_options(Family::PoseAe, "paper");
+  o.common.steps = 200;
+  o.common.checkpoint_every = 100;
+  TrainResult r = run(o, {g_data, g_data}, nullptr);
+  struct rusage u;
+  getrusage(RUSAGE_SELF, &u);
+  fmt::print("# memory: pose-ae on every take twice: {} training frames, peak RSS {:.0f} MiB\n",
+             r.train_frames, u.ru_maxrss / 1024.0);
+  ModelOptions v = preset_options(Family::SeqVae, "paper");
+  v.common.steps = 2;
+  v.common.max_val_windows = 32;
+  r = run(v, {g_data, g_data}, nullptr);
+  getrusage(RUSAGE_SELF, &u);
+  fmt::print("# memory: + seq-vae (paper sizes) on the same: peak RSS {:.0f} MiB\n",
+             u.ru_maxrss / 1024.0);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string what = "all";
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--data" && i + 1 < argc) g_data = argv[++i];
+    else if (a == "--threads" && i + 1 < argc) g_threads = std::atoi(argv[++i]);
+    else if (a == "--seconds" && i + 1 < argc) g_seconds = std::atof(argv[++i]);
+    else what = a;
+  }
+  try {
+    if (what == "throughput" || what == "all") throughput();
+    if (what == "rnn-modes" || what == "all") rnn_modes();
+    if (what == "memory" || what == "all") memory();
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "choreo-train-bench: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,207 @@
+// `choreo train rnn|pose-ae|seq-vae --data ... --out MODEL`: parses flags, layers them
+// (preset < --config FILE < explicit flags), and calls train_model(). Ctrl-C saves a checkpoint
+// and exits with kExitInterrupted.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "cli/exit_codes.h"
+#include "cli/read_flags.h"
+#include "models/options.h"
+#include "motion/atomic_file.h"
+#include "motion/error.h"
+#include "train/trainer.h"
+
+namespace choreo::cli {
+namespace {
+
+std::atomic<bool> g_stop{false};  // set by SIGINT; the trainer checks it after every step
+extern "C" void on_sigint(int) { g_stop.store(true); }
+
+enum class Kind { Int, Real, Text };
+
+struct ModelFlag {
+  const char* name;  // also the --config key
+  Kind kind;
+  const char* help;
+};
+
+constexpr ModelFlag kModelFlags[] = {
+    {"layers", Kind::Int, "LSTM layers (rnn, seq-vae) or dense layers per side (pose-ae)"},
+    {"hidden", Kind::Int, "Units per LSTM / dense layer"},
+    {"latent", Kind::Int, "Latent dimensions (pose-ae, seq-vae)"},
+    {"seq-len", Kind::Int, "seq-vae: phrase length l in frames"},
+    {"lookback", Kind::Int, "rnn: context frames m (1-128)"},
+    {"predict", Kind::Int, "rnn: frames proposed at once n (1-4)"},
+    {"mixtures", Kind::Int, "rnn: Gaussians K in the MDN"},
+    {"pca", Kind::Real, "rnn: train in the PCA space keeping this fraction of variance (0 = off)"},
+    {"mode", Kind::Text, "rnn: windows (the paper) or teacher-forced"},
+    {"chunk", Kind::Int, "rnn teacher-forced: timesteps per training sequence"},
+    {"dense", Kind::Int, "seq-vae: dense layer width"},
+    {"stride", Kind::Int, "seq-vae: frames between training phrase starts"},
+    {"kl-weight", Kind::Real, "seq-vae: weight of the KL term"},
+    {"resolution-mm", Kind::Real, "seq-vae: capture resolution that scales the MSE"},
+    {"offset-augment", Kind::Real, "pose-ae: random horizontal offsets in [0, this) (0 = off)"},
+    {"lr", Kind::Real, "Adam learning rate"},
+    {"batch", Kind::Int, "Windows (frames for pose-ae) per step"},
+    {"epochs", Kind::Int, "Epochs (ignored when --steps is given)"},
+    {"steps", Kind::Int, "Total optimizer steps (counted from 0, also when resuming)"},
+    {"val-split", Kind::Real, "Fraction of every take (its end) held out for validation"},
+    {"checkpoint-every", Kind::Int, "Steps between checkpoints and validations"},
+    {"seed", Kind::Int, "Random seed (initial weights, data order, augmentation)"},
+};
+
+struct TrainFlags {
+  std::string family;
+  std::string preset = "paper";
+  std::string config;
+  std::vector<std::string> data;
+  std::string out;
+  std::string resume;
+  std::string device;
+  int threads = 0;
+  ReadOptions read;
+  std::map<std::string, std::string> values;
+  bool per_dim_sigma = false, remove_orientation = false, no_rotate = false;
+};
+
+nlohmann::json parse_value(const ModelFlag& f, const std::string& text) {
+  try {
+    size_t used = 0;
+    if (f.kind == Kind::Int) {
+      long long v = std::stoll(text, &used);
+      if (used == text.size()) return v;
+    } else if (f.kind == Kind::Real) {
+      double v = std::stod(text, &used);
+      if (used == text.size()) return v;
+    } else {
+      return text;
+    }
+  } catch (const std::exception&) {
+  }
+  throw_bad_argument(fmt::format("--{} {}: expected {}", f.name, text,
+                                 f.kind == Kind::Int ? "an integer" : "a number"));
+}
+
+std::string format_duration(double s) {
+  if (!(s >= 0) || s > 1e7) return "?";
+  int t = int(s + 0.5);
+  return t >= 3600 ? fmt::format("{}h{:02}m", t / 3600, t / 60 % 60)
+                   : fmt::format("{}m{:02}s", t / 60, t % 60);
+}
+
+void run(TrainFlags& f, CLI::App* cmd) {
+  TrainRequest req;
+  req.options = preset_options(parse_family(f.family), f.preset);
+  if (!f.config.empty()) {
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(read_file(f.config));
+    } catch (const nlohmann::json::parse_error& e) {
+      throw_at_byte(f.config, e.byte, fmt::format("not valid JSON ({})", e.what()));
+    }
+    if (j.contains("preset")) {
+      if (!j["preset"].is_string()) throw_bad_argument(f.config + ": key 'preset': expected a string");
+      if (cmd->count("--preset") == 0)
+        req.options = preset_options(req.options.family, j["preset"].get<std::string>());
+    }
+    apply_settings(req.options, j, f.config);
+  }
+  nlohmann::json explicit_settings = nlohmann::json::object();
+  for (const ModelFlag& m : kModelFlags)
+    if (cmd->count(std::string("--") + m.name)) explicit_settings[m.name] = parse_value(m, f.values[m.name]);
+  if (f.per_dim_sigma) explicit_settings["per-dim-sigma"] = true;
+  if (f.remove_orientation) explicit_settings["remove-orientation"] = true;
+  if (f.no_rotate) explicit_settings["rotate"] = false;
+  apply_settings(req.options, explicit_settings, "command line");
+  req.data = f.data;
+  req.read = f.read;
+  req.out = f.out;
+  req.resume = f.resume;
+  req.device = f.device;
+  req.threads = f.threads;
+
+  const bool tty = isatty(fileno(stderr));
+  auto last_draw = std::chrono::steady_clock::now() - std::chrono::seconds(10);
+  int last_epoch_printed = 0;
+  TrainCallbacks cb;
+  cb.stop = &g_stop;
+  cb.on_log = [](const std::string& s) { fmt::print(stderr, "{}\n", s); };
+  cb.on_progress = [&](const TrainProgress& p) {
+    auto now = std::chrono::steady_clock::now();
+    std::string val = p.val_loss < 0 && p.val_loss > -0.5 ? "-" : fmt::format("{:.5g}", p.val_loss);
+    if (tty) {
+      if (now - last_draw < std::chrono::milliseconds(200) && p.step != p.total_steps) return;
+      last_draw = now;
+      int width = 24, filled = int(width * double(p.step) / std::max(1LL, p.total_steps));
+      fmt::print(stderr, "\r[{}{}] epoch {} step {}/{} loss {:.5g} val {} {:.0f} frames/s ETA {}   ",
+                 std::string(size_t(filled), '#'), std::string(size_t(width - filled), '.'),
+                 p.epoch, p.step, p.total_steps, p.loss, val, p.frames_per_second,
+                 format_duration(p.eta_seconds));
+      if (p.step == p.total_steps) fmt::print(stderr, "\n");
+    } else if (p.validated && (p.epoch != last_epoch_printed || p.step == p.total_steps)) {
+      last_epoch_printed = p.epoch;
+      fmt::print(stderr, "epoch {} step {}/{} loss {:.5g} val {} {:.0f} frames/s ETA {}\n", p.epoch,
+                 p.step, p.total_steps, p.loss, val, p.frames_per_second,
+                 format_duration(p.eta_seconds));
+    }
+  };
+
+  g_stop.store(false);
+  auto previous = std::signal(SIGINT, on_sigint);
+  TrainResult r = train_model(req, cb);
+  std::signal(SIGINT, previous);
+  if (tty) fmt::print(stderr, "\n");
+  switch (r.status) {
+    case TrainStatus::Finished:
+      fmt::print("{}: {} steps in {:.1f} s ({:.0f} frames/s), final loss {:.5g}, best validation "
+                 "loss {:.5g} (saved in {})\n",
+                 req.out, r.steps, r.seconds, r.frames_per_second, r.final_loss, r.best_val_loss,
+                 r.best_path);
+      return;
+    case TrainStatus::Interrupted:
+      fmt::print(stderr, "choreo: {}\n", r.message);
+      std::fflush(nullptr);
+      std::exit(kExitInterrupted);  // the checkpoint is written; nothing is left half-done
+    case TrainStatus::Diverged:
+      throw Error(ErrorKind::BadInput, "training diverged: " + r.message);
+  }
+}
+
+}  // namespace
+
+void register_train(CLI::App& app) {
+  auto f = std::make_shared<TrainFlags>();
+  CLI::App* cmd = app.add_subcommand("train", "Train a model (rnn, pose-ae or seq-vae) on takes");
+  cmd->add_option("family", f->family, "rnn | pose-ae | seq-vae")
+      ->required()
+      ->check(CLI::IsMember({"rnn", "pose-ae", "seq-vae"}));
+  cmd->add_option("--data", f->data, "Motion files or directories")->required();
+  cmd->add_option("--out", f->out, "Model file to write (also the latest checkpoint)")->required();
+  cmd->add_option("--preset", f->preset, "paper (the paper's sizes) or quick (minutes on a CPU)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"paper", "quick"}));
+  cmd->add_option("--config", f->config, "JSON file of settings (same keys as the flags)");
+  cmd->add_option("--resume", f->resume, "Continue training from this model file");
+  cmd->add_option("--device", f->device, "cpu or cuda (default: cuda when available)")
+      ->check(CLI::IsMember({"cpu", "cuda"}));
+  cmd->add_option("--threads", f->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, 1024));
+  for (const ModelFlag& m : kModelFlags)
+    cmd->add_option(std::string("--") + m.name, f->values[m.name], m.help);
+  cmd->add_flag("--per-dim-sigma", f->per_dim_sigma, "rnn: one σ per output dimension");
+  cmd->add_flag("--remove-orientation", f->remove_orientation,
+                "Rotate every frame to face forward before training");
+  cmd->add_flag("--no-rotate", f->no_rotate, "seq-vae: no random rotation augmentation");
+  add_read_flags(cmd, f->read);
+  cmd->callback([f, cmd] { run(*f, cmd); });
+}
+
+}  // namespace choreo::cli

@@ -1,0 +1,102 @@
+// choreo::Model: a trained model loaded from its file, behind a torch-free facade. Generation,
+// the studio and the CLI use only this header; LibTorch stays in model.cpp.
+//
+// Every forward pass works on *canonical* frames: rows of D = points*3 floats as produced by
+// apply_pipeline(model.pipeline(), take) (src/preprocess/pipeline.h). To put results back into
+// the room use invert_pipeline(model.pipeline(), data, frames, transforms, model.like()).
+//
+//   choreo::Model m = choreo::Model::load("dancer.choreo");
+//   if (m.family() == choreo::Family::PoseAe) {
+//     std::vector<float> z = m.encode(frames.data(), rows);   // (rows, D) -> (rows, latent)
+//     std::vector<float> back = m.decode(z.data(), rows);     // (rows, latent) -> (rows, D)
+//   }
+//
+// All methods are const and take no global state; a Model may be used from one thread at a
+// time (guard it with a mutex when shared).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json_fwd.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "models/options.h"
+#include "motion/motion.h"
+#include "preprocess/pca.h"
+#include "preprocess/pipeline.h"
+
+namespace choreo {
+
+// The mixture the LSTM+MDN proposes for the next `predict` frames, in canonical space.
+struct MixtureProposal {
+  int mixtures = 0;                // K
+  int frames = 0;                  // n (the model's predict)
+  int dims = 0;                    // D = points * 3 (canonical, PCA already inverted)
+  std::vector<float> weights;      // K, sums to 1
+  std::vector<float> means;        // K * n * D
+  // K (one σ per component) or K * n * D (per-dimension σ). With PCA the σ are in PCA space
+  // (the model's own space) and only meaningful relative to each other.
+  std::vector<float> sigmas;
+};
+
+struct RolloutOptions {
+  int frames = 100;              // new frames to produce
+  float temperature = 1.0f;      // scales σ; 0 = always the mean of the most likely component
+  uint64_t seed = 0;             // sampling is deterministic for a given seed
+  // false: every step re-reads the last `lookback` frames (the paper's sliding window);
+  // true: carry the LSTM state forward and feed one new frame per step (teacher-forced models).
+  bool stateful = false;
+};
+
+class Model {
+ public:
+  // Throws choreo::Error naming the file (bad magic, truncated, newer version, bad metadata).
+  // device: "" = CUDA when available, else CPU; or "cpu" / "cuda".
+  static Model load(const std::string& path, const std::string& device = "");
+
+  Model(Model&&) noexcept;
+  Model& operator=(Model&&) noexcept;
+  ~Model();
+
+  Family family() const;
+  const ModelOptions& options() const;
+  const nlohmann::json& meta() const;       // the whole metadata block of the file
+  const PipelineState& pipeline() const;
+  const std::optional<Pca>& pca() const;    // RNN trained with --pca
+  // A zero-frame Motion with the training data's names, edges, skeleton, fps, up and unit:
+  // the `like` argument of invert_pipeline.
+  const Motion& like() const;
+  int points() const;
+  int dims() const;  // points * 3
+
+  // --- LSTM+MDN (family() == Rnn) ---
+  int lookback() const;  // m
+  int predict() const;   // n
+  // The proposal for the n frames after `context` (rows, D); uses the last min(rows, lookback)
+  // rows (all rows when the model was trained teacher-forced and rows > lookback).
+  MixtureProposal propose(const float* context, int rows) const;
+  // Continues `seed` (seed_rows, D) by options.frames new frames; returns (options.frames, D).
+  std::vector<float> rollout(const float* seed, int seed_rows, const RolloutOptions& options) const;
+
+  // --- pose autoencoder (family() == PoseAe) ---
+  int latent() const;  // also the VAE's latent size
+  std::vector<float> encode(const float* frames, int rows) const;  // (rows, D) -> (rows, latent)
+  std::vector<float> decode(const float* codes, int rows) const;   // (rows, latent) -> (rows, D)
+
+  // --- sequence VAE (family() == SeqVae) ---
+  int seq_len() const;  // l
+  // (l, D) -> mu (latent) and log σ² (latent).
+  void encode_phrase(const float* phrase, std::vector<float>* mu, std::vector<float>* logvar) const;
+  std::vector<float> decode_phrase(const float* z) const;  // (latent) -> (l, D)
+
+  struct Impl;  // defined in models/model_impl.h (LibTorch); for evaluation and training
+  explicit Model(std::unique_ptr<Impl> impl);
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace choreo

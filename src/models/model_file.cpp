@@ -1,0 +1,258 @@
+// Reading and writing the self-describing model file (see model_file.h for the layout).
+#include "models/model_file.h"
+
+#include <fmt/format.h>
+
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "motion/atomic_file.h"
+#include "motion/error.h"
+#include "motion/limits.h"
+
+namespace choreo {
+namespace {
+
+constexpr size_t kHeaderBytes = 8 + 4 + 4 + 8 * 3;
+
+void put_u32(std::string& s, uint32_t v) {
+  for (int i = 0; i < 4; ++i) s.push_back(char((v >> (8 * i)) & 0xff));
+}
+void put_u64(std::string& s, uint64_t v) {
+  for (int i = 0; i < 8; ++i) s.push_back(char((v >> (8 * i)) & 0xff));
+}
+uint64_t get_le(const char* p, int bytes) {
+  uint64_t v = 0;
+  for (int i = 0; i < bytes; ++i) v |= uint64_t(uint8_t(p[i])) << (8 * i);
+  return v;
+}
+
+struct Header {
+  uint32_t version = 0;
+  uint64_t meta = 0, weights = 0, optimizer = 0;
+};
+
+// Validates magic, version and sizes against the file size.
+Header parse_header(const std::string& path, const char* bytes, uint64_t available,
+                    uint64_t file_size) {
+  if (available < 8 || std::memcmp(bytes, kModelMagic, 8) != 0)
+    throw_bad_input(path, "not a choreo model file (bad magic)");
+  if (available < kHeaderBytes)
+    throw_bad_input(path, fmt::format("truncated: the header needs {} bytes, file has {}",
+                                      kHeaderBytes, file_size));
+  Header h;
+  h.version = uint32_t(get_le(bytes + 8, 4));
+  if (h.version == 0 || h.version > kModelFormatVersion)
+    throw_bad_input(path, fmt::format("written by format version {}, this choreo reads up to {}",
+                                      h.version, kModelFormatVersion));
+  h.meta = get_le(bytes + 16, 8);
+  h.weights = get_le(bytes + 24, 8);
+  h.optimizer = get_le(bytes + 32, 8);
+  uint64_t left = file_size - kHeaderBytes;
+  if (h.meta > left)
+    throw_bad_input(path, fmt::format("truncated: metadata says {} bytes of metadata, file has {}",
+                                      h.meta, left));
+  left -= h.meta;
+  if (h.weights > left)
+    throw_bad_input(path, fmt::format("truncated: metadata says {} bytes of weights, file has {}",
+                                      h.weights, left));
+  left -= h.weights;
+  if (h.optimizer > left)
+    throw_bad_input(path,
+                    fmt::format("truncated: metadata says {} bytes of optimizer state, file has {}",
+                                h.optimizer, left));
+  left -= h.optimizer;
+  if (left != 0)
+    throw_bad_input(path, fmt::format("byte {}: {} unexpected bytes after the optimizer state",
+                                      file_size - left, left));
+  return h;
+}
+
+nlohmann::json parse_meta(const std::string& path, const char* p, size_t n) {
+  try {
+    check_json_depth(std::string_view(p, n), path, kMaxJsonDepth, kHeaderBytes);
+    nlohmann::json j = nlohmann::json::parse(p, p + n);
+    if (!j.is_object() || !j.contains("family"))
+      throw_at_byte(path, kHeaderBytes, "metadata is not a JSON object with a 'family' key");
+    return j;
+  } catch (const nlohmann::json::parse_error& e) {
+    throw_at_byte(path, kHeaderBytes + (e.byte > 0 ? e.byte - 1 : 0),
+                  fmt::format("metadata is not valid JSON ({})", e.what()));
+  } catch (const nlohmann::json::out_of_range& e) {  // "1e30077": a number overflow, no offset
+    throw_at_byte(path, kHeaderBytes, fmt::format("metadata is not valid JSON ({})", e.what()));
+  }
+}
+
+}  // namespace
+
+void write_model_file(const std::string& path, const ModelFile& file) {
+  std::string meta = file.meta.dump();
+  std::string header(kModelMagic, 8);
+  put_u32(header, kModelFormatVersion);
+  put_u32(header, 0);
+  put_u64(header, meta.size());
+  put_u64(header, file.weights.size());
+  put_u64(header, file.optimizer.size());
+  write_file_atomically(path, [&](std::ostream& out) {
+    out.write(header.data(), std::streamsize(header.size()));
+    out.write(meta.data(), std::streamsize(meta.size()));
+    out.write(file.weights.data(), std::streamsize(file.weights.size()));
+    out.write(file.optimizer.data(), std::streamsize(file.optimizer.size()));
+  });
+}
+
+ModelFile read_model_file(const std::string& path) {
+  std::string bytes = read_file(path);
+  Header h = parse_header(path, bytes.data(), bytes.size(), bytes.size());
+  ModelFile f;
+  f.meta = parse_meta(path, bytes.data() + kHeaderBytes, h.meta);
+  size_t at = kHeaderBytes + h.meta;
+  f.weights.assign(bytes, at, h.weights);
+  f.optimizer.assign(bytes, at + h.weights, h.optimizer);
+  return f;
+}
+
+ModelInfo read_model_info(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw_io(path, "cannot open for reading");
+  in.seekg(0, std::ios::end);
+  uint64_t size = uint64_t(in.tellg());
+  in.seekg(0);
+  char header[kHeaderBytes];
+  in.read(header, kHeaderBytes);
+  Header h = parse_header(path, header, uint64_t(in.gcount()), size);
+  std::string meta(h.meta, '\0');
+  in.read(meta.data(), std::streamsize(h.meta));
+  ModelInfo info;
+  info.format_version = h.version;
+  info.weight_bytes = h.weights;
+  info.optimizer_bytes = h.optimizer;
+  info.meta = parse_meta(path, meta.data(), meta.size());
+  return info;
+}
+
+static std::string describe_model_fields(const ModelInfo& info) {
+  const auto& m = info.meta;
+  std::ostringstream s;
+  auto str = [&](const char* key) {
+    return m.contains(key) ? (m[key].is_string() ? m[key].get<std::string>() : m[key].dump())
+                           : std::string("?");
+  };
+  s << "family:      " << str("family") << " (format version " << info.format_version
+    << ", choreo " << str("choreo_version") << ")\n";
+  if (m.contains("options")) {
+    const auto& o = m["options"];
+    std::string fam = str("family");
+    const char* key = fam == "rnn" ? "rnn" : fam == "pose-ae" ? "pose_ae" : "seq_vae";
+    if (o.contains(key)) s << "options:     " << o[key].dump() << "\n";
+    if (o.contains("preset")) s << "preset:      " << o["preset"].get<std::string>() << "\n";
+  }
+  if (m.contains("points")) s << "points:      " << m["points"].dump() << " (dims " << str("dims") << ")\n";
+  if (m.contains("fps")) s << "fps:         " << m["fps"].dump() << ", up " << str("up") << ", unit " << str("unit") << "\n";
+  if (m.contains("pca") && !m["pca"].is_null())
+    s << "pca:         " << m["pca"].value("components", 0) << " components, "
+      << m["pca"].value("explained", 0.0) * 100 << " % of the variance\n";
+  if (m.contains("data")) {
+    const auto& d = m["data"];
+    s << "data:        " << d.value("files", nlohmann::json::array()).size() << " files, "
+      << d.value("frames", 0) << " frames, fingerprint " << d.value("fingerprint", "?") << "\n";
+  }
+  if (m.contains("training")) {
+    const auto& t = m["training"];
+    s << "training:    " << t.value("step", 0) << " steps, " << t.value("epoch", 0)
+      << " epochs, loss " << t.value("loss", 0.0) << ", best validation loss "
+      << t.value("best_val_loss", -1.0) << ", " << t.value("seconds", 0.0) << " s\n";
+  }
+  s << "weights:     " << info.weight_bytes << " bytes, optimizer state " << info.optimizer_bytes
+    << " bytes\n";
+  return s.str();
+}
+
+// The metadata is whatever the file holds: a key of the wrong type ("pca": 5) is the file's
+// fault, so it is bad input, not a nlohmann exception escaping as an internal error.
+std::string describe_model(const ModelInfo& info) {
+  try {
+    return describe_model_fields(info);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(ErrorKind::BadInput, std::string("model metadata: ") + e.what());
+  }
+}
+
+}  // namespace choreo
+
+#include "motion/motion.h"
+
+namespace choreo {
+
+nlohmann::json motion_shape_to_json(const Motion& like) {
+  nlohmann::json j;
+  j["points"] = like.points;
+  j["fps"] = like.fps;
+  j["names"] = like.names;
+  j["up"] = to_string(like.up);
+  j["unit"] = to_string(like.unit);
+  nlohmann::json edges = nlohmann::json::array();
+  for (const Edge& e : like.edges) edges.push_back({e.from, e.to});
+  j["edges"] = edges;
+  if (like.skeleton) {
+    nlohmann::json channels = nlohmann::json::array();
+    for (const JointChannels& c : like.skeleton->channels)
+      channels.push_back({{"rotation_order", c.rotation_order},
+                          {"has_translation", c.has_translation},
+                          {"names", c.names}});
+    nlohmann::json offsets = nlohmann::json::array();
+    for (const Vec3& o : like.skeleton->offsets) offsets.push_back({o[0], o[1], o[2]});
+    j["skeleton"] = {{"parents", like.skeleton->parents}, {"offsets", offsets},
+                     {"channels", channels}};
+  } else {
+    j["skeleton"] = nullptr;
+  }
+  return j;
+}
+
+namespace {
+// nlohmann converts a float to int with a plain cast, undefined for 1e300: integers only.
+int shape_int(const nlohmann::json& v, const std::string& path) {
+  if (!v.is_number_integer() || v.get<int64_t>() < INT32_MIN || v.get<int64_t>() > INT32_MAX)
+    throw_bad_input(path, "metadata 'shape': expected an integer, got " + v.dump());
+  return int(v.get<int64_t>());
+}
+std::vector<int> shape_ints(const nlohmann::json& v, const std::string& path) {
+  if (!v.is_array()) throw_bad_input(path, "metadata 'shape': expected an array, got " + v.dump());
+  std::vector<int> out;
+  for (const auto& x : v) out.push_back(shape_int(x, path));
+  return out;
+}
+}  // namespace
+
+Motion motion_shape_from_json(const nlohmann::json& j, const std::string& path) {
+  try {
+    Motion m;
+    m.points = shape_int(j.at("points"), path);
+    m.frames = 0;
+    m.fps = j.at("fps");
+    m.names = j.at("names").get<std::vector<std::string>>();
+    m.up = parse_up_axis(j.at("up").get<std::string>());
+    m.unit = parse_unit(j.at("unit").get<std::string>());
+    for (const auto& e : j.at("edges"))
+      m.edges.push_back(Edge{shape_ints(e.at(0), path), shape_ints(e.at(1), path)});
+    if (!j.at("skeleton").is_null()) {
+      const auto& s = j["skeleton"];
+      Skeleton sk;
+      sk.parents = shape_ints(s.at("parents"), path);
+      for (const auto& o : s.at("offsets"))
+        sk.offsets.push_back({o.at(0).get<float>(), o.at(1).get<float>(), o.at(2).get<float>()});
+      for (const auto& c : s.at("channels"))
+        sk.channels.push_back(JointChannels{c.at("rotation_order").get<std::string>(),
+                                            c.at("has_translation").get<bool>(),
+                                            c.at("names").get<std::vector<std::string>>()});
+      m.skeleton = std::move(sk);
+    }
+    return m;
+  } catch (const nlohmann::json::exception& e) {
+    throw_bad_input(path, fmt::format("metadata 'shape': {}", e.what()));
+  }
+}
+
+}  // namespace choreo

@@ -1,0 +1,113 @@
+// Hyperparameters of the three model families, one options struct each, with the paper's
+// defaults ("Beyond Imitation", sections LSTM+MDN, Autoencoder Methods, Results and Discussion).
+// Torch-free: the CLI, the studio and the model file read and write these without LibTorch.
+//
+//   ModelOptions o = preset_options(Family::PoseAe, "quick");
+//   o.pose_ae.latent = 16;                  // explicit settings override the preset
+//   nlohmann::json j = to_json(o);          // stored in every model file
+#pragma once
+
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+
+namespace choreo {
+
+enum class Family { Rnn, PoseAe, SeqVae };
+const char* to_string(Family family);  // "rnn" | "pose-ae" | "seq-vae"
+Family parse_family(const std::string& text);  // throws choreo::Error (BadArgument)
+
+// How the RNN sees the data during training.
+enum class RnnMode {
+  Windows,       // the paper: sliding windows of m frames, loss on the next n frames only
+  TeacherForced, // chunks of consecutive frames, loss at every timestep; each frame seen once
+};
+const char* to_string(RnnMode mode);  // "windows" | "teacher-forced"
+RnnMode parse_rnn_mode(const std::string& text);
+
+// LSTM+MDN. The paper: 3 LSTM layers of 32..512 units, m = 10..128, n = 1..4, Adam lr 1e-5.
+// The paper preset takes the largest size (512) and the smallest window (m = 10).
+struct LstmMdnOptions {
+  int lookback = 10;          // m: frames of context, 1..128
+  int predict = 1;            // n: frames proposed at once, 1..4
+  int layers = 3;
+  int hidden = 512;
+  int mixtures = 3;           // K Gaussians
+  bool per_dim_sigma = false; // false: one σ per component (the paper's appendix)
+  double pca = 0.0;           // keep this fraction of the variance (e.g. 0.95); 0 = no PCA
+  RnnMode mode = RnnMode::Windows;
+  int chunk = 64;             // teacher-forced: timesteps per training sequence
+  double lr = 1e-5;
+  int batch = 64;             // windows (or chunks) per step
+  int epochs = 10;
+};
+
+// Pose autoencoder: D -> 64 -> 64 -> 32 -> 64 -> 64 -> D, LeakyReLU(0.2), MSE, Adam 1e-4.
+struct PoseAeOptions {
+  int layers = 2;             // hidden layers on each side
+  int hidden = 64;
+  int latent = 32;
+  double lr = 1e-4;
+  int batch = 128;
+  int epochs = 50;
+  double offset_augment = 0.0;  // > 0: random horizontal offsets in [0, this) (canonical units)
+};
+
+// Sequence VAE: phrases of l frames; encoder LSTM(3 x 384) -> dense 256 (ReLU) -> mu, log var;
+// decoder dense(z) -> repeat over l -> LSTM(3 x 384) -> linear to D.
+struct SeqVaeOptions {
+  int seq_len = 128;          // l
+  int layers = 3;
+  int hidden = 384;
+  int dense = 256;
+  int latent = 256;
+  double lr = 1e-3;
+  int batch = 32;
+  int epochs = 50;
+  int stride = 16;            // frames between the starts of consecutive training phrases
+  double kl_weight = 1e-4;
+  // The reconstruction MSE is divided by the square of the capture resolution expressed in
+  // canonical units (resolution_mm * scale / millimetres per source unit): an error of one
+  // resolution step costs 1. When the source unit is unknown, resolution_mm is read as a
+  // fraction 1/1000 of the canonical cube (the width of the cube ~ a 1-2 m body).
+  double resolution_mm = 1.0;
+  bool rotate = true;         // random rotation θ ∈ [0, 2π) about the up axis, one per batch
+};
+
+// Settings shared by every family: the data split, preprocessing and the training run.
+struct CommonOptions {
+  double val_split = 0.2;        // last 20 % of every take (by time) is validation
+  bool remove_orientation = false;
+  bool center = true;
+  bool normalize = true;
+  long long steps = 0;           // total optimizer steps; 0 = use the family's epochs
+  int epochs = 0;                // 0 = the family's default
+  unsigned long long seed = 1;
+  int checkpoint_every = 500;    // steps between checkpoints (and validations)
+  int max_val_windows = 2048;    // validation uses at most this many windows (evenly spaced)
+};
+
+struct ModelOptions {
+  Family family = Family::Rnn;
+  std::string preset = "paper";
+  LstmMdnOptions rnn;
+  PoseAeOptions pose_ae;
+  SeqVaeOptions seq_vae;
+  CommonOptions common;
+};
+
+// "paper" (default) or "quick" (trains a usable model of each family on a 2-core CPU in
+// minutes). Throws choreo::Error (BadArgument) for other names.
+ModelOptions preset_options(Family family, const std::string& preset);
+
+// Flat keys shared by the CLI flags and --config files: layers hidden latent seq-len lookback
+// predict mixtures pca lr batch kl-weight epochs steps val-split per-dim-sigma mode chunk dense
+// stride offset-augment resolution-mm rotate remove-orientation seed checkpoint-every.
+// Applies every key of `j` to the family's options; unknown keys throw naming `what` and the key.
+void apply_settings(ModelOptions& options, const nlohmann::json& j, const std::string& what);
+// Range checks (lookback 1..128, predict 1..4, ...); throws choreo::Error (BadArgument).
+void validate(const ModelOptions& options);
+
+nlohmann::json to_json(const ModelOptions& options);
+ModelOptions model_options_from_json(const nlohmann::json& j);  // throws choreo::Error
+
+}  // namespace choreo

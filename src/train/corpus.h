@@ -1,0 +1,35 @@
+// The training data prepared once: every take read, fitted through the preprocessing pipeline
+// and concatenated into one (rows, D) float array, with the take boundaries and a fingerprint
+// of the files. Torch-free; the trainer turns `data` into one tensor and batches by index.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "motion/io.h"
+#include "motion/motion.h"
+#include "preprocess/pipeline.h"
+
+namespace choreo {
+
+struct Corpus {
+  std::vector<std::string> files;
+  std::vector<int> frames_per_take;
+  std::vector<long long> offsets;  // first row of each take in `data`
+  int points = 0;
+  int dims = 0;                    // points * 3
+  long long rows = 0;
+  std::vector<float> data;         // (rows, dims) canonical coordinates
+  PipelineState pipeline;
+  Motion like;                     // zero frames: names, edges, skeleton, fps, up, unit
+  // {"files": [{"path", "bytes", "frames"}], "frames": N, "fingerprint": "fnv1a64:..."}
+  nlohmann::json fingerprint;
+};
+
+// Reads every motion file under `paths`; fits the pipeline on them unless `fitted` is given (a
+// resumed or evaluated model keeps its own). Throws choreo::Error naming the offending file.
+Corpus load_corpus(const std::vector<std::string>& paths, const ReadOptions& read,
+                   const PipelineOptions& pipeline, const PipelineState* fitted = nullptr);
+
+}  // namespace choreo

@@ -1,0 +1,128 @@
+#include "train/evaluate.h"
+
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <thread>
+
+#include "models/mdn.h"
+#include "models/model.h"
+#include "models/model_impl.h"
+#include "motion/error.h"
+#include "preprocess/windows.h"
+#include "train/corpus.h"
+#include "train/losses.h"
+
+namespace choreo {
+
+nlohmann::json EvalResult::to_json() const {
+  return {{"family", choreo::to_string(family)},
+          {"frames", frames},
+          {"windows", windows},
+          {"mpjpe", mpjpe},
+          {"mpjpe_mm", mpjpe_mm ? nlohmann::json(*mpjpe_mm) : nlohmann::json(nullptr)},
+          {"nll", nll ? nlohmann::json(*nll) : nlohmann::json(nullptr)},
+          {"unit", unit}};
+}
+
+namespace {
+
+// Mean over frames and points of the Euclidean error, canonical (N, P*3) tensors.
+torch::Tensor point_error_sum(const torch::Tensor& a, const torch::Tensor& b) {
+  return (a - b).reshape({-1, 3}).norm(2, 1).sum();
+}
+
+}  // namespace
+
+EvalResult evaluate_model(const EvalRequest& req) {
+  torch::set_num_threads(req.threads > 0 ? req.threads
+                                         : std::max(1, int(std::thread::hardware_concurrency())));
+  Model model = Model::load(req.model, req.device);
+  const Model::Impl& m = model.impl();
+  const ModelOptions& o = m.options;
+  Corpus corpus = load_corpus(req.data, req.read, m.pipeline.options, &m.pipeline);
+  torch::NoGradGuard no_grad;
+
+  torch::Tensor canon =
+      torch::from_blob(corpus.data.data(), {corpus.rows, corpus.dims}, torch::kFloat32).clone();
+  torch::Tensor data = canon;
+  if (m.pca) {
+    std::vector<float> codes = m.pca->transform(corpus.data.data(), int(corpus.rows));
+    data = torch::from_blob(codes.data(), {corpus.rows, m.pca->components}, torch::kFloat32).clone();
+  }
+  canon = canon.to(m.device);
+  data = data.to(m.device);
+
+  int length = 1, stride = 1;
+  if (o.family == Family::Rnn) length = o.rnn.lookback + o.rnn.predict;
+  if (o.family == Family::SeqVae) length = stride = o.seq_vae.seq_len;
+  double val = req.all_frames ? 0.0 : o.common.val_split;
+  WindowSplit split = split_windows(corpus.frames_per_take, length, stride, val);
+  std::vector<Window> windows = req.all_frames ? split.train : split.validation;
+  if (windows.empty())
+    throw_bad_input(corpus.files.front(),
+                    fmt::format("no {} window of {} frames to evaluate", req.all_frames ? "" : "held-out",
+                                length));
+  std::vector<int64_t> s;
+  for (const Window& w : windows) s.push_back(corpus.offsets[size_t(w.take)] + w.start);
+  torch::Tensor starts = torch::tensor(s, torch::kInt64).to(m.device);
+
+  EvalResult r;
+  r.family = o.family;
+  r.windows = starts.size(0);
+  r.unit = to_string(m.pipeline.unit);
+  double err_sum = 0.0, nll_sum = 0.0;
+  long long frames = 0;
+  LossSetup setup{o, m.pipeline, m.dims, data.size(1)};
+  const int64_t kBatch = 512;
+  for (int64_t i = 0; i < starts.size(0); i += kBatch) {
+    torch::Tensor st = starts.narrow(0, i, std::min(kBatch, starts.size(0) - i));
+    const int64_t B = st.size(0);
+    switch (o.family) {
+      case Family::PoseAe: {
+        torch::Tensor x = canon.index_select(0, st);  // (B, D)
+        err_sum += point_error_sum(m.net.pose_ae->forward(x), x).item<double>();
+        frames += B;
+        break;
+      }
+      case Family::SeqVae: {
+        const int64_t L = o.seq_vae.seq_len;
+        torch::Tensor x = gather_windows(canon, st, L);  // (B, L, D)
+        auto [mu, logvar] = m.net.seq_vae->encode(x);
+        err_sum += point_error_sum(m.net.seq_vae->decode(mu, L), x).item<double>();
+        frames += B * L;
+        break;
+      }
+      case Family::Rnn: {
+        const int64_t mm = o.rnn.lookback, n = o.rnn.predict;
+        nll_sum += validation_loss(m.net, setup, data, st).item<double>() * B;
+        torch::Tensor seq = gather_windows(data, st, mm + n);  // (B, m+n, Dm)
+        MdnParams p = m.net.rnn->forward(seq.narrow(1, 0, mm));
+        torch::Tensor best = p.logits.select(1, mm - 1).argmax(-1);  // (B)
+        torch::Tensor means = p.means.select(1, mm - 1);               // (B, K, n*Dm)
+        torch::Tensor pick = means.gather(1, best.view({B, 1, 1}).expand({B, 1, means.size(2)}))
+                                 .reshape({B * n, -1});  // (B*n, Dm)
+        torch::Tensor predicted;
+        if (m.pca) {
+          std::vector<float> back = from_model_space(m, pick);
+          predicted = torch::from_blob(back.data(), {B * n, m.dims}, torch::kFloat32).clone().to(m.device);
+        } else {
+          predicted = pick;
+        }
+        torch::Tensor truth = gather_windows(canon, st + mm, n).reshape({B * n, -1});
+        err_sum += point_error_sum(predicted, truth).item<double>();
+        frames += B * n;
+        break;
+      }
+    }
+  }
+  r.frames = frames;
+  // canonical = (source - shift) * scale: distances in source units are canonical / scale.
+  r.mpjpe = err_sum / (double(frames) * m.points) / m.pipeline.scale;
+  double mm = millimetres_per_unit(m.pipeline.unit);
+  if (mm > 0) r.mpjpe_mm = r.mpjpe * mm;
+  if (o.family == Family::Rnn) r.nll = nll_sum / double(r.windows);
+  return r;
+}
+
+}  // namespace choreo

@@ -1,0 +1,40 @@
+// The per-family losses on batches gathered from the one prepared data tensor. Internal to
+// choreo_ml (LibTorch); shared by the trainer and evaluation.
+//
+// Legend: B batch, L window length, D model dims (points*3 or PCA components), P points.
+#pragma once
+
+#include <torch/torch.h>
+
+#include "models/network.h"
+#include "models/options.h"
+#include "preprocess/pipeline.h"
+
+namespace choreo {
+
+struct LossSetup {
+  ModelOptions options;
+  PipelineState pipeline;
+  int dims = 0;            // points * 3
+  int64_t model_dims = 0;  // D of the data tensor
+};
+
+// data (rows, D), starts (B) -> (B, L, D): one index_select, no per-window copies.
+torch::Tensor gather_windows(const torch::Tensor& data, const torch::Tensor& starts, int64_t length);
+
+// Mean loss of one training batch; the randomness (VAE noise, rotation, offsets) is a pure
+// function of (seed, step).
+torch::Tensor training_loss(const Network& net, const LossSetup& s, const torch::Tensor& data,
+                            const torch::Tensor& starts, uint64_t seed, long long step);
+// Mean validation loss over the windows at `starts` (no augmentation; the VAE uses z = mu;
+// the RNN is scored on sliding windows: NLL per predicted frame of the n frames after m).
+torch::Tensor validation_loss(const Network& net, const LossSetup& s, const torch::Tensor& data,
+                              const torch::Tensor& starts);
+
+// Frames fed through the network per training window (for frames/s).
+long long frames_per_step_window(const LossSetup& s, int window_length);
+
+// The VAE's divisor of the MSE: the capture resolution in canonical units, squared.
+double vae_resolution_canonical(const SeqVaeOptions& o, const PipelineState& p);
+
+}  // namespace choreo

@@ -1,0 +1,391 @@
+// The training loop shared by the three families. Reads top to bottom: prepare the data once
+// into one tensor, build windows (start offsets, never copies), then step / validate /
+// checkpoint. Every random choice is a pure function of (seed, epoch) or (seed, step), so a run
+// resumed from a checkpoint at step k continues exactly as the uninterrupted run would.
+//
+// Legend: B batch, L window length, D model dims, P points.
+#include "train/trainer.h"
+
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <random>
+#include <thread>
+
+#include "models/model_file.h"
+#include "models/network.h"
+#include "motion/error.h"
+#include "preprocess/pca.h"
+#include "preprocess/windows.h"
+#include "train/corpus.h"
+#include "train/losses.h"
+
+namespace choreo {
+
+std::string best_checkpoint_path(const std::string& out) {
+  std::filesystem::path p(out);
+  std::string ext = p.extension().string();
+  return (p.parent_path() / (p.stem().string() + ".best" + (ext.empty() ? ".choreo" : ext))).string();
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Evenly spaced subset of at most `limit` windows: validation cost stays bounded, stays fixed.
+std::vector<Window> thin(const std::vector<Window>& w, int limit) {
+  if (limit <= 0 || int(w.size()) <= limit) return w;
+  std::vector<Window> out;
+  for (int i = 0; i < limit; ++i) out.push_back(w[size_t(double(i) * w.size() / limit)]);
+  return out;
+}
+
+torch::Tensor global_starts(const std::vector<Window>& w, const Corpus& c) {
+  std::vector<int64_t> s;
+  s.reserve(w.size());
+  for (const Window& x : w) s.push_back(c.offsets[size_t(x.take)] + x.start);
+  return torch::tensor(s, torch::kInt64);
+}
+
+int family_epochs(const ModelOptions& o) {
+  if (o.common.epochs > 0) return o.common.epochs;
+  switch (o.family) {
+    case Family::Rnn: return o.rnn.epochs;
+    case Family::PoseAe: return o.pose_ae.epochs;
+    case Family::SeqVae: return o.seq_vae.epochs;
+  }
+  return 1;
+}
+
+double family_lr(const ModelOptions& o) {
+  return o.family == Family::Rnn ? o.rnn.lr : o.family == Family::PoseAe ? o.pose_ae.lr : o.seq_vae.lr;
+}
+
+int family_batch(const ModelOptions& o) {
+  return o.family == Family::Rnn ? o.rnn.batch
+         : o.family == Family::PoseAe ? o.pose_ae.batch : o.seq_vae.batch;
+}
+
+}  // namespace
+
+TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
+  auto log = [&](const std::string& s) { if (cb.on_log) cb.on_log(s); };
+  if (req.out.empty()) throw_bad_argument("train: --out MODEL is required");
+  if (req.data.empty()) throw_bad_argument("train: --data needs at least one file or directory");
+
+  // --- what to train: fresh options, or everything from the file being resumed ---
+  ModelOptions options = req.options;
+  ModelFile resumed;
+  const bool resuming = !req.resume.empty();
+  std::optional<PipelineState> fitted;
+  std::optional<Pca> pca;
+  if (resuming) {
+    resumed = read_model_file(req.resume);
+    try {
+      ModelOptions stored = model_options_from_json(resumed.meta.at("options"));
+      // Only the length of the run may change on resume; the architecture comes from the file.
+      stored.common.steps = req.options.common.steps;
+      stored.common.epochs = req.options.common.epochs;
+      stored.common.checkpoint_every = req.options.common.checkpoint_every;
+      options = stored;
+      fitted = PipelineState::from_json(resumed.meta.at("pipeline"));
+      if (!resumed.meta["pca"].is_null()) pca = Pca::from_json(resumed.meta["pca"]);
+    } catch (const nlohmann::json::exception& e) {
+      throw_bad_input(req.resume, fmt::format("cannot resume: bad metadata ({})", e.what()));
+    }
+    if (resumed.optimizer.empty())
+      throw_bad_input(req.resume, "cannot resume: the file holds no optimizer state");
+  }
+  validate(options);
+  const CommonOptions& common = options.common;
+
+  torch::set_num_threads(req.threads > 0 ? req.threads
+                                         : std::max(1, int(std::thread::hardware_concurrency())));
+  torch::Device device = pick_device(req.device);
+
+  // --- data, prepared once ---
+  PipelineOptions popt;
+  popt.center = common.center;
+  popt.normalize = common.normalize;
+  popt.remove_orientation = common.remove_orientation;
+  Corpus corpus = load_corpus(req.data, req.read, popt, fitted ? &*fitted : nullptr);
+  if (resuming) {
+    std::string was = resumed.meta["data"].value("fingerprint", "");
+    if (was != corpus.fingerprint["fingerprint"].get<std::string>())
+      log(fmt::format("warning: the data differs from what {} was trained on ({} vs {})",
+                      req.resume, corpus.fingerprint["fingerprint"].get<std::string>(), was));
+  }
+
+  LossSetup setup;
+  setup.options = options;
+  setup.pipeline = corpus.pipeline;
+  setup.dims = corpus.dims;
+  int length = 1, stride = 1, val_stride = 1;
+  switch (options.family) {
+    case Family::Rnn:
+      if (options.rnn.mode == RnnMode::Windows) {
+        length = options.rnn.lookback + options.rnn.predict;
+      } else {
+        length = options.rnn.chunk + options.rnn.predict;
+        stride = options.rnn.chunk;
+      }
+      break;
+    case Family::PoseAe: break;
+    case Family::SeqVae:
+      length = options.seq_vae.seq_len;
+      stride = options.seq_vae.stride;
+      val_stride = options.seq_vae.seq_len;
+      break;
+  }
+  WindowSplit split = split_windows(corpus.frames_per_take, length, stride, common.val_split);
+  // Validation: the RNN is always scored on sliding windows (m context frames, the next n), so
+  // both training modes are judged by the same number.
+  int val_length = options.family == Family::Rnn ? options.rnn.lookback + options.rnn.predict : length;
+  WindowSplit vsplit = split_windows(corpus.frames_per_take, val_length, val_stride, common.val_split);
+  if (split.train.empty())
+    throw_bad_input(corpus.files.front(),
+                    fmt::format("too short to train: no training window of {} frames fits the "
+                                "first {:.0f} % of any take", length, 100 * (1 - common.val_split)));
+  std::vector<Window> val_windows = thin(vsplit.validation, common.max_val_windows);
+
+  // One contiguous tensor (rows, D) on the device; the host copy is released.
+  torch::Tensor data =
+      torch::from_blob(corpus.data.data(), {corpus.rows, corpus.dims}, torch::kFloat32).clone();
+  std::vector<float>().swap(corpus.data);
+  if (options.family == Family::Rnn && options.rnn.pca > 0) {
+    if (!pca) {
+      // Fit on the training frames only: validation stays unseen.
+      WindowSplit frames = split_windows(corpus.frames_per_take, 1, 1, common.val_split);
+      torch::Tensor rows = data.index_select(0, global_starts(frames.train, corpus)).contiguous();
+      pca = fit_pca(rows.data_ptr<float>(), int(rows.size(0)), corpus.dims, options.rnn.pca);
+      log(fmt::format("PCA: {} components keep {:.1f} % of the variance", pca->components,
+                      100 * pca->explained));
+    }
+    std::vector<float> codes = pca->transform(data.data_ptr<float>(), int(data.size(0)));
+    data = torch::from_blob(codes.data(), {corpus.rows, pca->components}, torch::kFloat32).clone();
+  }
+  data = data.to(device);
+  const int64_t model_dims = data.size(1);
+  setup.model_dims = model_dims;
+  torch::Tensor train_starts = global_starts(split.train, corpus).to(device);
+  torch::Tensor val_starts = global_starts(val_windows, corpus).to(device);
+
+  const int batch = family_batch(options);
+  const int64_t n_train = train_starts.size(0);
+  const long long steps_per_epoch = (n_train + batch - 1) / batch;
+  const long long total_steps =
+      common.steps > 0 ? common.steps : (long long)family_epochs(options) * steps_per_epoch;
+
+  // --- model and optimizer ---
+  torch::manual_seed(common.seed);
+  Network net = build_network(options, model_dims);
+  auto module = net.module();
+  if (resuming) load_weights(*module, resumed.weights, torch::kCPU, req.resume);
+  module->to(device);
+  torch::optim::Adam adam(module->parameters(), torch::optim::AdamOptions(family_lr(options)));
+  if (resuming) load_optimizer(adam, resumed.optimizer, req.resume);
+
+  long long step = 0;
+  double best_val = -1.0, last_val = -1.0, seconds_before = 0.0;
+  long long best_step = 0, last_checkpoint_step = -1;
+  nlohmann::json history = nlohmann::json::array();
+  if (resuming) {
+    const auto& t = resumed.meta["training"];
+    step = t.value("step", 0LL);
+    best_val = t.value("best_val_loss", -1.0);
+    best_step = t.value("best_step", 0LL);
+    last_val = t.value("val_loss", -1.0);
+    seconds_before = t.value("seconds", 0.0);
+    history = t.value("history", nlohmann::json::array());
+    last_checkpoint_step = step;
+    log(fmt::format("resuming {} at step {} of {}", req.resume, step, total_steps));
+  }
+
+  // --- checkpoints ---
+  const std::string metrics_path = req.out + ".metrics.jsonl";
+  if (req.write_metrics && !resuming) std::ofstream(metrics_path, std::ios::trunc);
+  auto t0 = Clock::now();
+  double running_loss = 0.0;
+  long long running_count = 0;
+  double last_loss = 0.0;
+  long long frames_seen = 0;
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+
+  auto make_meta = [&](long long at_step) {
+    nlohmann::json meta;
+    meta["format"] = "choreo-model";
+    meta["family"] = to_string(options.family);
+    meta["choreo_version"] = kChoreoVersion;
+    meta["options"] = to_json(options);
+    meta["pipeline"] = corpus.pipeline.to_json();
+    meta["pca"] = pca ? pca->to_json() : nlohmann::json(nullptr);
+    meta["shape"] = motion_shape_to_json(corpus.like);
+    meta["points"] = corpus.points;
+    meta["dims"] = corpus.dims;
+    meta["model_dims"] = model_dims;
+    meta["names"] = corpus.like.names;
+    meta["fps"] = corpus.like.fps;
+    meta["up"] = to_string(corpus.like.up);
+    meta["unit"] = to_string(corpus.like.unit);
+    meta["data"] = corpus.fingerprint;
+    meta["training"] = {{"step", at_step},
+                        {"total_steps", total_steps},
+                        {"steps_per_epoch", steps_per_epoch},
+                        {"epoch", double(at_step) / steps_per_epoch},
+                        {"loss", last_loss},
+                        {"val_loss", last_val},
+                        {"best_val_loss", best_val},
+                        {"best_step", best_step},
+                        {"seconds", seconds_before + elapsed()},
+                        {"train_windows", n_train},
+                        {"val_windows", val_starts.size(0)},
+                        {"device", device.str()},
+                        {"history", history}};
+    return meta;
+  };
+  auto save = [&](const std::string& path, long long at_step) {
+    ModelFile f;
+    f.meta = make_meta(at_step);
+    // Weights and optimizer state are always stored as CPU tensors: a CUDA-trained model loads
+    // on a CPU-only machine.
+    module->to(torch::kCPU);
+    f.weights = save_weights(*module);
+    module->to(device);
+    f.optimizer = save_optimizer(adam);
+    write_model_file(path, f);
+  };
+
+  auto validate_now = [&]() -> double {
+    torch::NoGradGuard no_grad;
+    module->eval();
+    double sum = 0.0;
+    int64_t count = 0;
+    const int64_t vb = std::max(batch, 256);
+    for (int64_t i = 0; i < val_starts.size(0); i += vb) {
+      torch::Tensor s = val_starts.narrow(0, i, std::min(vb, val_starts.size(0) - i));
+      torch::Tensor l = validation_loss(net, setup, data, s);
+      sum += l.item<double>() * s.size(0);
+      count += s.size(0);
+    }
+    module->train();
+    return count ? sum / count : -1.0;
+  };
+
+  TrainResult result;
+  {
+    WindowSplit frames = split_windows(corpus.frames_per_take, 1, 1, common.val_split);
+    result.train_frames = (long long)frames.train.size();
+  }
+  log(fmt::format("{}: {} takes, {} frames ({} training windows, {} validation), {} dims{}, "
+                  "{} steps ({} per epoch) on {}",
+                  to_string(options.family), corpus.files.size(), corpus.rows, n_train,
+                  val_starts.size(0), corpus.dims,
+                  pca ? fmt::format(" -> {} PCA components", pca->components) : "",
+                  total_steps, steps_per_epoch, device.str()));
+
+  module->train();
+  torch::Tensor order;
+  long long order_epoch = -1;
+  const long long frames_per_window = frames_per_step_window(setup, length);
+  while (step < total_steps) {
+    const long long epoch = step / steps_per_epoch;
+    const long long pos = step % steps_per_epoch;
+    if (epoch != order_epoch) {
+      std::vector<int64_t> perm(static_cast<size_t>(n_train));
+      std::iota(perm.begin(), perm.end(), 0);
+      std::mt19937_64 rng(common.seed * 1000003ull + uint64_t(epoch) * 7919ull + 17ull);
+      std::shuffle(perm.begin(), perm.end(), rng);
+      order = torch::tensor(perm, torch::kInt64).to(device);
+      order_epoch = epoch;
+    }
+    const int64_t begin = pos * batch;
+    const int64_t count = std::min<int64_t>(batch, n_train - begin);
+    torch::Tensor starts = train_starts.index_select(0, order.narrow(0, begin, count));  // (B)
+
+    adam.zero_grad();
+    torch::Tensor loss = training_loss(net, setup, data, starts, common.seed, step);
+    const double loss_value = loss.item<double>();
+    if (!std::isfinite(loss_value)) {
+      result.status = TrainStatus::Diverged;
+      result.message =
+          last_checkpoint_step >= 0
+              ? fmt::format("loss became {} at step {} (epoch {}); training stopped, the last good "
+                            "checkpoint (step {}) is kept in {}", loss_value, step + 1, epoch + 1,
+                            last_checkpoint_step, req.out)
+              : fmt::format("loss became {} at step {} (epoch {}); training stopped before any "
+                            "checkpoint was written (try a lower --lr)", loss_value, step + 1,
+                            epoch + 1);
+      break;
+    }
+    loss.backward();
+    adam.step();
+    ++step;
+    last_loss = loss_value;
+    running_loss += loss_value;
+    ++running_count;
+    frames_seen += count * frames_per_window;
+
+    const bool end_of_epoch = (step % steps_per_epoch) == 0;
+    const bool stopping = cb.stop && cb.stop->load();
+    const bool checkpoint = step % common.checkpoint_every == 0 || step == total_steps ||
+                            end_of_epoch || stopping;
+    TrainProgress p;
+    p.epoch = int(epoch + 1);
+    p.step = step;
+    p.total_steps = total_steps;
+    p.steps_per_epoch = steps_per_epoch;
+    p.loss = running_loss / running_count;
+    p.step_loss = loss_value;
+    if (checkpoint) {
+      last_val = validate_now();
+      p.validated = true;
+      nlohmann::json rec = {{"step", step}, {"epoch", double(step) / steps_per_epoch},
+                            {"loss", p.loss}, {"val_loss", last_val},
+                            {"seconds", seconds_before + elapsed()},
+                            {"frames_per_s", frames_seen / std::max(1e-9, elapsed())}};
+      history.push_back(rec);
+      if (history.size() > 500) history.erase(history.begin());
+      if (req.write_metrics) {
+        std::ofstream m(metrics_path, std::ios::app);
+        m << rec.dump() << "\n";
+      }
+      running_loss = 0.0;
+      running_count = 0;
+      if (best_val < 0 || (last_val >= 0 && last_val < best_val)) {
+        best_val = last_val;
+        best_step = step;
+        save(best_checkpoint_path(req.out), step);
+      }
+      save(req.out, step);
+      last_checkpoint_step = step;
+    }
+    p.val_loss = last_val;
+    p.best_val_loss = best_val;
+    p.frames_per_second = frames_seen / std::max(1e-9, elapsed());
+    double per_step = elapsed() / double(step - (resuming ? resumed.meta["training"].value("step", 0LL) : 0));
+    p.eta_seconds = per_step * double(total_steps - step);
+    if (cb.on_progress) cb.on_progress(p);
+    if (stopping) {
+      result.status = TrainStatus::Interrupted;
+      result.message = fmt::format("interrupted at step {}; checkpoint saved to {} (continue with "
+                                   "--resume {})", step, req.out, req.out);
+      break;
+    }
+  }
+  if (step == total_steps && last_checkpoint_step != step) save(req.out, step);
+
+  result.steps = step;
+  result.final_loss = last_loss;
+  result.best_val_loss = best_val;
+  result.seconds = elapsed();
+  result.frames_per_second = frames_seen / std::max(1e-9, elapsed());
+  result.best_path = best_checkpoint_path(req.out);
+  return result;
+}
+
+}  // namespace choreo

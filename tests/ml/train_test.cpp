@@ -1,0 +1,299 @@
+// Tiny models of each family trained for a few dozen steps on real data (the paper's own dancer,
+// shared/data/mariel): learning happens, files round-trip bit-exactly, resuming equals not
+// stopping, and broken model files are refused with a clear message.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "models/model.h"
+#include "models/model_file.h"
+#include "models/model_impl.h"
+#include "motion/atomic_file.h"
+#include "motion/error.h"
+#include "test_support.h"
+#include "train/corpus.h"
+#include "train/evaluate.h"
+#include "train/trainer.h"
+
+namespace choreo {
+namespace {
+
+const char* kMariel = "mariel/mariel_selected_15x2000.json";
+
+ModelOptions tiny(Family family) {
+  ModelOptions o = preset_options(family, "quick");
+  o.rnn.layers = 1;
+  o.rnn.hidden = 32;
+  o.rnn.lookback = 8;
+  o.rnn.chunk = 16;
+  o.rnn.batch = 16;
+  o.rnn.lr = 3e-3;
+  o.pose_ae.lr = 3e-3;
+  o.pose_ae.batch = 64;
+  o.seq_vae.seq_len = 16;
+  o.seq_vae.layers = 1;
+  o.seq_vae.hidden = 32;
+  o.seq_vae.dense = 32;
+  o.seq_vae.latent = 8;
+  o.seq_vae.batch = 8;
+  o.seq_vae.lr = 3e-3;
+  o.common.checkpoint_every = 1000;
+  o.common.max_val_windows = 64;
+  return o;
+}
+
+struct TrainRun {
+  TrainResult result;
+  std::vector<double> losses;  // one per step
+};
+
+TrainRun train(const ModelOptions& o, const std::string& out, long long steps,
+          const std::string& resume = "") {
+  torch::set_num_threads(1);  // leaves a core for others; also makes runs bit-reproducible
+  TrainRequest req;
+  req.options = o;
+  req.options.common.steps = steps;
+  req.data = {test::shared_file(kMariel)};
+  req.out = out;
+  req.resume = resume;
+  req.device = "cpu";
+  req.threads = 1;
+  TrainRun run;
+  TrainCallbacks cb;
+  cb.on_progress = [&](const TrainProgress& p) { run.losses.push_back(p.step_loss); };
+  run.result = train_model(req, cb);
+  return run;
+}
+
+double head_mean(const std::vector<double>& v, size_t n) {
+  double s = 0;
+  for (size_t i = 0; i < n; ++i) s += v[i];
+  return s / n;
+}
+double tail_mean(const std::vector<double>& v, size_t n) {
+  double s = 0;
+  for (size_t i = v.size() - n; i < v.size(); ++i) s += v[i];
+  return s / n;
+}
+
+void expect_learns(Family family, long long steps) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  std::string dir = test::scratch_dir(std::string("learn_") + to_string(family));
+  TrainRun r = train(tiny(family), dir + "/m.choreo", steps);
+  ASSERT_EQ(r.result.status, TrainStatus::Finished) << r.result.message;
+  ASSERT_EQ(r.losses.size(), size_t(steps));
+  double first = head_mean(r.losses, 3), last = tail_mean(r.losses, 3);
+  EXPECT_LT(last, first / 2) << to_string(family) << ": loss " << first << " -> " << last;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/m.choreo"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/m.best.choreo"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/m.choreo.metrics.jsonl"));
+}
+
+TEST(Train, RnnLossFallsByHalf) { expect_learns(Family::Rnn, 40); }
+TEST(Train, PoseAeLossFallsByHalf) { expect_learns(Family::PoseAe, 40); }
+TEST(Train, SeqVaeLossFallsByHalf) { expect_learns(Family::SeqVae, 40); }
+
+TEST(Train, RnnSlidingWindowModeLearns) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  ModelOptions o = tiny(Family::Rnn);
+  o.rnn.mode = RnnMode::Windows;
+  o.rnn.predict = 2;
+  TrainRun r = train(o, test::scratch_dir("rnn_windows") + "/m.choreo", 40);
+  EXPECT_LT(tail_mean(r.losses, 3), head_mean(r.losses, 3) / 2);
+}
+
+std::vector<torch::Tensor> parameters_of(const std::string& path) {
+  Model m = Model::load(path, "cpu");
+  std::vector<torch::Tensor> out;
+  for (auto& p : m.impl().net.module()->parameters()) out.push_back(p.detach().clone());
+  return out;
+}
+
+void expect_resume_identical(ModelOptions o) {
+  std::string dir = test::scratch_dir(std::string("resume_") + to_string(o.family));
+  train(o, dir + "/straight.choreo", 20);
+  train(o, dir + "/split.choreo", 10);
+  TrainRun second = train(o, dir + "/split.choreo", 20, dir + "/split.choreo");
+  EXPECT_EQ(second.losses.size(), 10u);
+  auto a = parameters_of(dir + "/straight.choreo"), b = parameters_of(dir + "/split.choreo");
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i], b[i])) << "parameter " << i;
+  EXPECT_EQ(read_model_info(dir + "/split.choreo").meta["training"]["step"], 20);
+}
+
+TEST(Train, ResumeEqualsUninterruptedRnn) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  expect_resume_identical(tiny(Family::Rnn));
+}
+
+TEST(Train, ResumeEqualsUninterruptedSeqVae) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  expect_resume_identical(tiny(Family::SeqVae));  // covers the rotation and the VAE noise
+}
+
+TEST(Train, StopFlagSavesCheckpoint) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  std::string out = test::scratch_dir("stop") + "/m.choreo";
+  std::atomic<bool> stop{false};
+  TrainRequest req;
+  req.options = tiny(Family::PoseAe);
+  req.options.common.steps = 1000;
+  req.data = {test::shared_file(kMariel)};
+  req.out = out;
+  req.threads = 1;
+  req.device = "cpu";
+  TrainCallbacks cb;
+  cb.stop = &stop;
+  cb.on_progress = [&](const TrainProgress& p) { if (p.step == 4) stop = true; };
+  TrainResult r = train_model(req, cb);
+  EXPECT_EQ(r.status, TrainStatus::Interrupted);
+  EXPECT_EQ(r.steps, 5);  // the flag is read after the step that follows it
+  EXPECT_EQ(read_model_info(out).meta["training"]["step"], 5);
+}
+
+TEST(ModelFile, SaveLoadGivesBitIdenticalOutputs) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  std::string dir = test::scratch_dir("roundtrip");
+  train(tiny(Family::PoseAe), dir + "/ae.choreo", 5);
+  Model a = Model::load(dir + "/ae.choreo", "cpu");
+  // Rewriting the file from the loaded weights and loading again changes nothing.
+  ModelFile f = read_model_file(dir + "/ae.choreo");
+  f.weights = save_weights(*a.impl().net.module());
+  write_model_file(dir + "/again.choreo", f);
+  Model b = Model::load(dir + "/again.choreo", "cpu");
+  std::vector<float> x(size_t(a.dims()) * 7);
+  for (size_t i = 0; i < x.size(); ++i) x[i] = float(std::sin(0.37 * double(i)));
+  std::vector<float> za = a.encode(x.data(), 7), zb = b.encode(x.data(), 7);
+  EXPECT_EQ(za, zb);
+  EXPECT_EQ(a.decode(za.data(), 7), b.decode(zb.data(), 7));
+  EXPECT_EQ(za.size(), size_t(7 * a.latent()));
+  EXPECT_EQ(a.points(), 15);
+  EXPECT_EQ(a.like().names.size(), 15u);
+}
+
+TEST(ModelFile, RnnRolloutAndVaePhrases) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  std::string dir = test::scratch_dir("facade");
+  ModelOptions o = tiny(Family::Rnn);
+  o.rnn.pca = 0.95;
+  train(o, dir + "/rnn.choreo", 3);
+  Model rnn = Model::load(dir + "/rnn.choreo", "cpu");
+  ASSERT_TRUE(rnn.pca().has_value());
+  EXPECT_LT(rnn.pca()->components, rnn.dims());
+  std::vector<float> seed(size_t(rnn.dims()) * 8, 0.1f);
+  RolloutOptions ro;
+  ro.frames = 12;
+  ro.seed = 5;
+  std::vector<float> out = rnn.rollout(seed.data(), 8, ro);
+  EXPECT_EQ(out.size(), size_t(12 * rnn.dims()));
+  EXPECT_EQ(out, rnn.rollout(seed.data(), 8, ro));  // deterministic for a seed
+  // The PCA kept 95 % of the variance: its inverse reconstructs the real frames to within 5 %.
+  Corpus c = load_corpus({test::shared_file(kMariel)}, {}, rnn.pipeline().options, &rnn.pipeline());
+  std::vector<float> back = rnn.pca()->inverse(rnn.pca()->transform(c.data.data(), int(c.rows)).data(),
+                                               int(c.rows));
+  std::vector<double> mean(size_t(c.dims), 0.0);
+  for (long long r = 0; r < c.rows; ++r)
+    for (int d = 0; d < c.dims; ++d) mean[size_t(d)] += c.data[size_t(r * c.dims + d)] / double(c.rows);
+  double residual = 0, total = 0;
+  for (size_t i = 0; i < c.data.size(); ++i) {
+    residual += (back[i] - c.data[i]) * (back[i] - c.data[i]);
+    total += (c.data[i] - mean[i % size_t(c.dims)]) * (c.data[i] - mean[i % size_t(c.dims)]);
+  }
+  EXPECT_LT(residual / total, 0.08);  // fitted on the training 80 %, scored on all frames
+
+  MixtureProposal p = rnn.propose(seed.data(), 8);
+  EXPECT_EQ(p.weights.size(), 3u);
+  EXPECT_EQ(p.means.size(), size_t(3 * rnn.dims()));
+
+  train(tiny(Family::SeqVae), dir + "/vae.choreo", 3);
+  Model vae = Model::load(dir + "/vae.choreo", "cpu");
+  std::vector<float> phrase(size_t(vae.seq_len()) * vae.dims(), 0.2f), mu, logvar;
+  vae.encode_phrase(phrase.data(), &mu, &logvar);
+  EXPECT_EQ(mu.size(), size_t(vae.latent()));
+  EXPECT_EQ(vae.decode_phrase(mu.data()).size(), phrase.size());
+  EXPECT_THROW(vae.encode(phrase.data(), 1), Error);
+}
+
+TEST(ModelFile, EvaluationReportsHeldOutError) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  std::string dir = test::scratch_dir("eval");
+  train(tiny(Family::Rnn), dir + "/rnn.choreo", 5);
+  EvalRequest req;
+  req.model = dir + "/rnn.choreo";
+  req.data = {test::shared_file(kMariel)};
+  req.threads = 1;
+  EvalResult r = evaluate_model(req);
+  EXPECT_EQ(r.family, Family::Rnn);
+  EXPECT_GT(r.frames, 300);  // 20 % of 2000 frames
+  ASSERT_TRUE(r.nll.has_value());
+  EXPECT_TRUE(std::isfinite(*r.nll));
+  EXPECT_GT(r.mpjpe, 0.0);
+  EXPECT_FALSE(r.mpjpe_mm.has_value());  // the mariel slice carries no unit
+}
+
+// --- broken files ---
+
+std::string write_bytes(const std::string& name, const std::string& bytes) {
+  std::string path = test::scratch_dir("broken") + "/" + name;
+  std::ofstream(path, std::ios::binary) << bytes;
+  return path;
+}
+
+std::string error_of(const std::string& path) {
+  try {
+    read_model_info(path);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(ModelFile, RefusesBadMagic) {
+  std::string p = write_bytes("bad.choreo", "PK\x03\x04 this is a zip, not a model, padded out....");
+  EXPECT_EQ(error_of(p), p + ": not a choreo model file (bad magic)");
+}
+
+TEST(ModelFile, RefusesNewerVersion) {
+  ModelFile f;
+  f.meta = {{"family", "rnn"}};
+  std::string dir = test::scratch_dir("version");
+  write_model_file(dir + "/m.choreo", f);
+  std::string bytes = read_file(dir + "/m.choreo");
+  bytes[8] = 3;
+  std::string p = write_bytes("v3.choreo", bytes);
+  EXPECT_EQ(error_of(p), p + ": written by format version 3, this choreo reads up to 1");
+}
+
+TEST(ModelFile, RefusesTruncatedWeights) {
+  ModelFile f;
+  f.meta = {{"family", "pose-ae"}};
+  f.weights = std::string(1000, 'w');
+  std::string dir = test::scratch_dir("trunc");
+  write_model_file(dir + "/m.choreo", f);
+  std::string bytes = read_file(dir + "/m.choreo");
+  std::string p = write_bytes("t.choreo", bytes.substr(0, bytes.size() - 900));
+  EXPECT_EQ(error_of(p), p + ": truncated: metadata says 1000 bytes of weights, file has 100");
+  std::string q = write_bytes("h.choreo", bytes.substr(0, 12));
+  EXPECT_EQ(error_of(q), q + ": truncated: the header needs 40 bytes, file has 12");
+}
+
+TEST(ModelFile, RefusesCorruptWeights) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  std::string dir = test::scratch_dir("corrupt");
+  train(tiny(Family::PoseAe), dir + "/m.choreo", 2);
+  ModelFile f = read_model_file(dir + "/m.choreo");
+  for (size_t i = 100; i < f.weights.size(); i += 7) f.weights[i] ^= 0x5a;
+  write_model_file(dir + "/c.choreo", f);
+  try {
+    Model::load(dir + "/c.choreo", "cpu");
+    FAIL() << "corrupt weights were accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(dir + "/c.choreo: weights do not match"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace choreo
