@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
       "Run `choreo SUBCOMMAND --help` for the flags of each subcommand."};
   app.set_version_flag("--version", "choreo 0.1.0");
   app.require_subcommand(1);
-  app.formatter()->column_width(36);
+  app.get_formatter()->column_width(36);
 
   register_inspect(app);
   register_convert(app);

@@ -1,5 +1,6 @@
 #include "preprocess/pipeline.h"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -27,6 +28,9 @@ Motion canonical_place(const PipelineState& st, const Motion& take, const std::s
                               to_string(st.unit) + " (convert it first)");
   Motion m = take;
   if (st.options.fill_gaps) fill_gaps(m, GapFill::Linear);
+  // Static points stay out of the centre and the scale: masked here, zeroed by the caller.
+  for (int p : st.static_points)
+    for (int f = 0; f < m.frames; ++f) m.set_valid(f, p, false);
   std::vector<FrameTransform> t(m.frames);
   if (st.options.center) t = center_frames(m);
   if (st.options.remove_orientation) {
@@ -41,6 +45,34 @@ Motion canonical_place(const PipelineState& st, const Motion& take, const std::s
 }
 
 NormalizeFit fit_of(const PipelineState& st) { return NormalizeFit{st.scale, st.shift}; }
+
+// A point is static when, over every frame of every take, it stays within a millionth of the
+// data's extent of where it started. Only points that are observed throughout qualify.
+void find_static_points(const std::vector<Motion>& takes, PipelineState& st) {
+  float lo = INFINITY, hi = -INFINITY;
+  for (const Motion& m : takes)
+    for (float v : m.positions) lo = std::min(lo, v), hi = std::max(hi, v);
+  if (!(hi > lo)) return;
+  const float tolerance = 1e-6f * (hi - lo);
+  for (int p = 0; p < st.points; ++p) {
+    const Motion& first = takes[0];
+    if (first.frames == 0 || !first.is_valid(0, p)) continue;
+    const float* ref = first.at(0, p);
+    bool still = true;
+    for (const Motion& m : takes)
+      for (int f = 0; still && f < m.frames; ++f) {
+        const float* v = m.at(f, p);
+        still = m.is_valid(f, p) && std::fabs(v[0] - ref[0]) <= tolerance &&
+                std::fabs(v[1] - ref[1]) <= tolerance && std::fabs(v[2] - ref[2]) <= tolerance;
+      }
+    if (still) {
+      st.static_points.push_back(p);
+      st.static_positions.push_back({ref[0], ref[1], ref[2]});
+    }
+  }
+  // A take where (almost) nothing moves is not one to learn from, but it is not an error either.
+  if (st.points - int(st.static_points.size()) < 2) st.static_points.clear(), st.static_positions.clear();
+}
 
 template <typename T>
 T get_key(const nlohmann::json& j, const std::string& key, const std::string& path) {
@@ -90,6 +122,7 @@ PipelineState fit_pipeline(const std::vector<Motion>& takes, const PipelineOptio
                                 to_string(st.up) + "-up in " + to_string(st.unit) +
                                 " (convert them to one convention)");
   }
+  find_static_points(takes, st);
   const FacingGroups groups = options.remove_orientation
                                   ? require_facing_groups(takes[0], "training take 0")
                                   : find_facing_groups(takes[0]);
@@ -112,6 +145,8 @@ Prepared apply_pipeline(const PipelineState& state, const Motion& take) {
   Prepared out;
   Motion m = canonical_place(state, take, "take", &out.transforms);
   fit_of(state).apply(m.positions.data(), m.positions.size() / 3);
+  for (int p : state.static_points)
+    for (int f = 0; f < m.frames; ++f) std::fill_n(m.at(f, p), 3, 0.0f);
   out.frames = m.frames;
   out.dims = m.points * 3;
   out.data = std::move(m.positions);
@@ -131,6 +166,9 @@ Motion invert_pipeline(const PipelineState& state, const float* data, int frames
   out.positions.assign(data, data + size_t(frames) * state.points * 3);
   fit_of(state).invert(out.positions.data(), out.positions.size() / 3);
   if (transforms) place_frames(out.positions.data(), frames, state.points, state.up, *transforms);
+  for (size_t i = 0; i < state.static_points.size(); ++i)
+    for (int f = 0; f < frames; ++f)
+      std::copy_n(state.static_positions[i].data(), 3, out.at(f, state.static_points[i]));
   return out;
 }
 
@@ -146,7 +184,9 @@ nlohmann::json PipelineState::to_json() const {
           {"scale", scale},
           {"shift", {shift[0], shift[1], shift[2]}},
           {"facing_left", facing_left},
-          {"facing_right", facing_right}};
+          {"facing_right", facing_right},
+          {"static_points", static_points},
+          {"static_positions", static_positions}};
 }
 
 PipelineState PipelineState::from_json(const nlohmann::json& j) {
@@ -190,6 +230,21 @@ PipelineState PipelineState::from_json(const nlohmann::json& j) {
                                    (side == &st.facing_left ? "facing_left" : "facing_right") +
                                    "' refers to point " + std::to_string(i) + " of " +
                                    std::to_string(st.points));
+  // Optional: model files written before static points were recognised have none.
+  if (j.contains("static_points")) {
+    st.static_points = get_key<std::vector<int>>(j, "static_points", "static_points");
+    const auto positions = j.value("static_positions", nlohmann::json::array());
+    if (!positions.is_array() || positions.size() != st.static_points.size())
+      throw_bad_input(kWhat, "key 'static_positions' must hold one xyz per static point");
+    for (size_t i = 0; i < positions.size(); ++i) {
+      if (st.static_points[i] < 0 || st.static_points[i] >= st.points)
+        throw_bad_input(kWhat, "key 'static_points' refers to point " +
+                                   std::to_string(st.static_points[i]));
+      if (!positions[i].is_array() || positions[i].size() != 3 || !positions[i][0].is_number())
+        throw_bad_input(kWhat, "static_positions[" + std::to_string(i) + "] must be 3 numbers");
+      st.static_positions.push_back(positions[i].get<Vec3>());
+    }
+  }
   return st;
 }
 

@@ -38,6 +38,12 @@ struct PipelineState {
   Vec3 shift{0.0f, 0.0f, 0.0f};
   std::vector<int> facing_left;        // points averaged for the left side (hips or shoulders)
   std::vector<int> facing_right;       // ... and the right side; empty: orientation not removable
+  // Points that never move in the room over all training takes (e.g. Bandai-Namco's static
+  // `joint_Root` at the origin while `Hips` carries the travel). They carry nothing about the
+  // body, but left in they would drag the per-frame centre and blow up the unit-cube scale, so
+  // they are left out of both, are 0 in canonical data, and are put back where they were.
+  std::vector<int> static_points;
+  std::vector<Vec3> static_positions;
 
   nlohmann::json to_json() const;
   static PipelineState from_json(const nlohmann::json& j);  // throws choreo::Error on bad keys
