@@ -352,6 +352,12 @@ Motion parse_json_motion(std::string_view text, const std::string& name, const R
     if (auto close = what.find("] "); what.rfind("[json.exception", 0) == 0 && close != std::string::npos)
       what = what.substr(close + 2);
     throw_at_byte(name, e.byte, "invalid JSON: " + what);
+  } catch (const json::out_of_range& e) {
+    // A number too large for a double ("1e30077", found by fuzz/fuzz_json.cpp) is reported as
+    // out_of_range.406, not as a parse error, and carries no byte offset.
+    std::string what = e.what();
+    if (auto close = what.find("] "); close != std::string::npos) what = what.substr(close + 2);
+    throw_bad_input(name, "invalid JSON: " + what);
   }
   if (j.is_array()) return parse_web_layout(j, name, options);
   Motion m = motion_from_json(j, name);

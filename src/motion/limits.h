@@ -77,10 +77,11 @@ inline std::string read_motion_file(const std::string& path) {
   return read_file(path);  // reports the missing file, the directory, the read error
 }
 
-// nlohmann's parser is iterative, but printing and walking a parsed value recurse; a pre-scan
-// (strings skipped) rejects deeper nesting with the byte where it happens.
+// nlohmann's parser is iterative, but printing and walking a parsed value recurse (dump() of
+// 60,000 nested arrays overflows the stack); a pre-scan (strings skipped) rejects deeper nesting
+// with the byte where it happens. `base` is the text's offset in the file, for the message.
 inline void check_json_depth(std::string_view text, const std::string& file,
-                             size_t max_depth = kMaxJsonDepth) {
+                             size_t max_depth = kMaxJsonDepth, uint64_t base = 0) {
   size_t depth = 0;
   bool in_string = false;
   for (size_t i = 0; i < text.size(); ++i) {
@@ -92,9 +93,9 @@ inline void check_json_depth(std::string_view text, const std::string& file,
       in_string = true;
     } else if (c == '[' || c == '{') {
       if (++depth > max_depth)
-        throw_at_byte(file, i,
+        throw_at_byte(file, base + i,
                       "JSON nests deeper than " + std::to_string(max_depth) +
-                          " levels (choreo's limit; a motion file needs 4)");
+                          " levels (choreo's limit)");
     } else if ((c == ']' || c == '}') && depth > 0) {
       --depth;
     }

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets with clang under ASan + UBSan, straight from the sources (the
+# main CMake build is not involved):  fuzz/build.sh [OUT_DIR]   (default build-fuzz/)
+# Needs Debian clang-14 and libclang-rt-14-dev. Prints the binaries it built.
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+OUT="${1:-$ROOT/build-fuzz}"
+CXX="${CXX_FUZZ:-clang++-14}"
+JOBS="${JOBS:-2}"
+TARGETS="${TARGETS:-bvh c3d npy json csv model}"
+mkdir -p "$OUT/obj"
+
+# -O1 keeps the sanitizers' reports readable while running ~3x faster than -O0; UBSan aborts
+# on the first report so that libFuzzer records it as a crash with its input.
+FLAGS=(-std=c++20 -g -O1 -fno-omit-frame-pointer -fsanitize=address,undefined
+       -fno-sanitize-recover=undefined -I "$ROOT/src" -I "$ROOT/fuzz")
+
+# The importers and what they use. Objects are rebuilt only when their source is newer.
+SOURCES=("$ROOT"/src/motion/*.cpp)
+[[ " $TARGETS " == *" model "* ]] && SOURCES+=("$ROOT/src/models/model_file.cpp")
+compile() {
+  local src="$1" obj="$OUT/obj/$(basename "${1%.cpp}").o"
+  if [[ ! -f "$obj" || "$src" -nt "$obj" || "$ROOT/src/motion/limits.h" -nt "$obj" ]]; then
+    "$CXX" "${FLAGS[@]}" -fsanitize=fuzzer-no-link -c "$src" -o "$obj"
+  fi
+}
+export -f compile; export OUT CXX ROOT
+pids=()
+for src in "${SOURCES[@]}"; do
+  compile "$src" &
+  pids+=($!)
+  if (( ${#pids[@]} >= JOBS )); then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
+done
+for p in "${pids[@]}"; do wait "$p"; done
+
+MOTION_OBJS=()
+for src in "$ROOT"/src/motion/*.cpp; do MOTION_OBJS+=("$OUT/obj/$(basename "${src%.cpp}").o"); done
+for t in $TARGETS; do
+  objs=("${MOTION_OBJS[@]}")
+  libs=()
+  if [[ "$t" == model ]]; then objs+=("$OUT/obj/model_file.o"); libs+=(-lfmt); fi
+  bin="$OUT/fuzz_$t" stale=0
+  for dep in "${objs[@]}" "$ROOT/fuzz/fuzz_$t.cpp" "$ROOT/fuzz/fuzz_common.h"; do
+    [[ ! -f "$bin" || "$dep" -nt "$bin" ]] && stale=1
+  done
+  (( stale )) && "$CXX" "${FLAGS[@]}" -fsanitize=fuzzer "$ROOT/fuzz/fuzz_$t.cpp" "${objs[@]}" "${libs[@]}" -o "$bin"
+  echo "$OUT/fuzz_$t"
+done
