@@ -18,6 +18,7 @@
 #include "models/options.h"
 #include "motion/atomic_file.h"
 #include "motion/error.h"
+#include "train/distributed_options.h"
 #include "train/trainer.h"
 
 namespace choreo::cli {
@@ -71,6 +72,7 @@ struct TrainFlags {
   ReadOptions read;
   std::map<std::string, std::string> values;
   bool per_dim_sigma = false, remove_orientation = false, no_rotate = false;
+  DistributedFlags dist;  // unset fields fall back to WORLD_SIZE, RANK, ... (docs/distributed.md)
 };
 
 nlohmann::json parse_value(const ModelFlag& f, const std::string& text) {
@@ -128,6 +130,7 @@ void run(TrainFlags& f, CLI::App* cmd) {
   req.resume = f.resume;
   req.device = f.device;
   req.threads = f.threads;
+  req.distributed = resolve_distributed_options(f.dist);
 
   const bool tty = isatty(fileno(stderr));
   auto last_draw = std::chrono::steady_clock::now() - std::chrono::seconds(10);
@@ -200,6 +203,17 @@ void register_train(CLI::App& app) {
   cmd->add_flag("--remove-orientation", f->remove_orientation,
                 "Rotate every frame to face forward before training");
   cmd->add_flag("--no-rotate", f->no_rotate, "seq-vae: no random rotation augmentation");
+  cmd->add_option("--world-size", f->dist.world_size,
+                  "Data-parallel ranks in all (default: $WORLD_SIZE, else 1)")
+      ->check(CLI::Range(1, 1 << 20));
+  cmd->add_option("--rank", f->dist.rank, "This process's rank, 0 writes files (default: $RANK)")
+      ->check(CLI::Range(0, 1 << 20));
+  cmd->add_option("--local-rank", f->dist.local_rank, "GPU of this node (default: $LOCAL_RANK)")
+      ->check(CLI::Range(0, 1 << 20));
+  cmd->add_option("--master", f->dist.master,
+                  "HOST:PORT of rank 0's rendezvous store (default: $MASTER_ADDR:$MASTER_PORT)");
+  cmd->add_option("--dist-timeout", f->dist.timeout_s,
+                  "Seconds to wait for a missing rank before failing (default 300)");
   add_read_flags(cmd, f->read);
   cmd->callback([f, cmd] { run(*f, cmd); });
 }

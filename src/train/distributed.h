@@ -9,49 +9,18 @@
 //   GradientAverager avg(pg, model_params);
 //   for (...) { loss.backward(); avg.average(); optimizer.step(); }
 //
-// Torch-free except for torch::Tensor in the collective signatures; c10d stays in distributed.cpp.
+// Settings and sharding are in the torch-free distributed_options.h; c10d stays in distributed.cpp.
 #pragma once
 
 #include <torch/torch.h>
 
-#include <chrono>
-#include <cstdint>
-#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "train/distributed_options.h"
+
 namespace choreo {
-
-struct DistributedOptions {
-  int world_size = 1;                    // WORLD_SIZE
-  int rank = 0;                          // RANK, 0 hosts the TCPStore and alone writes files
-  int local_rank = 0;                    // LOCAL_RANK: which GPU of this node
-  std::string master_addr = "127.0.0.1"; // MASTER_ADDR
-  int master_port = 29500;               // MASTER_PORT (torchrun's default)
-  // How long rendezvous and every collective may wait for a missing rank before failing.
-  std::chrono::milliseconds timeout{std::chrono::seconds(300)};
-  bool enabled() const { return world_size > 1; }
-  bool is_main() const { return rank == 0; }
-};
-
-// What `choreo train` parsed; a negative number / empty string means "flag not given".
-struct DistributedFlags {
-  int world_size = -1;
-  int rank = -1;
-  int local_rank = -1;
-  std::string master;       // "HOST:PORT"
-  double timeout_s = -1.0;
-};
-
-// Reads one environment variable; nullptr when unset. Injected so tests need not touch environ.
-using EnvLookup = std::function<const char*(const char*)>;
-EnvLookup process_environment();
-
-// Flags win over WORLD_SIZE, RANK, LOCAL_RANK, MASTER_ADDR, MASTER_PORT, CHOREO_DIST_TIMEOUT (s).
-// Throws choreo::Error (BadArgument) naming the flag or variable and the expected value.
-DistributedOptions resolve_distributed_options(const DistributedFlags& flags,
-                                               const EnvLookup& env = process_environment());
 
 // "gloo" or "nccl": NCCL only when compiled with CHOREO_WITH_NCCL and CUDA is available.
 std::string distributed_backend_name();
@@ -105,12 +74,5 @@ class GradientAverager {
   std::vector<std::vector<size_t>> buckets_;  // indices into parameters_
   size_t bytes_per_step_ = 0;
 };
-
-// This rank's share of an epoch: the same permutation of [0, count) on every rank (a
-// portable Fisher-Yates on mt19937_64 seeded from seed and epoch), rank r taking positions
-// r, r+N, r+2N, ... The tail beyond a multiple of world_size is dropped so that every rank runs
-// the same number of steps (a rank with one batch more would wait forever in all-reduce).
-std::vector<size_t> shard_windows(size_t count, uint64_t seed, int epoch, int rank,
-                                  int world_size);
 
 }  // namespace choreo

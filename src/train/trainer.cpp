@@ -23,6 +23,7 @@
 #include "preprocess/pca.h"
 #include "preprocess/windows.h"
 #include "train/corpus.h"
+#include "train/distributed.h"
 #include "train/losses.h"
 
 namespace choreo {
@@ -177,7 +178,13 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
 
   const int batch = family_batch(options);
   const int64_t n_train = train_starts.size(0);
-  const long long steps_per_epoch = (n_train + batch - 1) / batch;
+  const DistributedOptions& dist = req.distributed;
+  // Each rank sees its shard (shard_windows drops the tail so all ranks step equally).
+  const int64_t n_local = dist.enabled() ? n_train / dist.world_size : n_train;
+  if (n_local < 1)
+    throw_bad_argument(fmt::format("train: {} training windows cannot be shared by {} ranks",
+                                   n_train, dist.world_size));
+  const long long steps_per_epoch = (n_local + batch - 1) / batch;
   const long long total_steps =
       common.steps > 0 ? common.steps : (long long)family_epochs(options) * steps_per_epoch;
 
@@ -189,6 +196,25 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   module->to(device);
   torch::optim::Adam adam(module->parameters(), torch::optim::AdamOptions(family_lr(options)));
   if (resuming) load_optimizer(adam, resumed.optimizer, req.resume);
+  // Every rank loads the same --resume file; broadcasting rank 0's weights makes the start
+  // identical even if a rank's file differed.
+  std::unique_ptr<ProcessGroup> group;
+  std::unique_ptr<GradientAverager> averager;
+  if (dist.enabled()) {
+    log(fmt::format("rank {}/{}: joining {}:{} ({})", dist.rank, dist.world_size,
+                    dist.master_addr, dist.master_port, distributed_backend_name()));
+    group = std::make_unique<ProcessGroup>(dist);
+    std::vector<torch::Tensor> params = module->parameters();
+    {
+      torch::NoGradGuard no_grad;
+      std::vector<torch::Tensor> cpu;
+      for (auto& p : params) cpu.push_back(p.detach().to(torch::kCPU).contiguous());
+      group->broadcast(cpu, 0);
+      for (size_t i = 0; i < params.size(); ++i) params[i].copy_(cpu[i]);
+    }
+    averager = std::make_unique<GradientAverager>(*group, params);
+  }
+  const bool writes_files = dist.is_main();
 
   long long step = 0;
   double best_val = -1.0, last_val = -1.0, seconds_before = 0.0;
@@ -208,7 +234,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
 
   // --- checkpoints ---
   const std::string metrics_path = req.out + ".metrics.jsonl";
-  if (req.write_metrics && !resuming) std::ofstream(metrics_path, std::ios::trunc);
+  if (writes_files && req.write_metrics && !resuming) std::ofstream(metrics_path, std::ios::trunc);
   auto t0 = Clock::now();
   double running_loss = 0.0;
   long long running_count = 0;
@@ -249,6 +275,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     return meta;
   };
   auto save = [&](const std::string& path, long long at_step) {
+    if (!writes_files) return;  // rank 0 alone writes checkpoints and the final model
     ModelFile f;
     f.meta = make_meta(at_step);
     // Weights and optimizer state are always stored as CPU tensors: a CUDA-trained model loads
@@ -300,11 +327,16 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
       std::iota(perm.begin(), perm.end(), 0);
       std::mt19937_64 rng(common.seed * 1000003ull + uint64_t(epoch) * 7919ull + 17ull);
       std::shuffle(perm.begin(), perm.end(), rng);
+      if (dist.enabled()) {
+        std::vector<size_t> mine = shard_windows(size_t(n_train), uint64_t(common.seed),
+                                                 int(epoch), dist.rank, dist.world_size);
+        perm.assign(mine.begin(), mine.end());
+      }
       order = torch::tensor(perm, torch::kInt64).to(device);
       order_epoch = epoch;
     }
     const int64_t begin = pos * batch;
-    const int64_t count = std::min<int64_t>(batch, n_train - begin);
+    const int64_t count = std::min<int64_t>(batch, n_local - begin);
     torch::Tensor starts = train_starts.index_select(0, order.narrow(0, begin, count));  // (B)
 
     adam.zero_grad();
@@ -323,6 +355,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
       break;
     }
     loss.backward();
+    if (averager) averager->average();  // mean gradient over ranks: the step of batch N·B
     adam.step();
     ++step;
     last_loss = loss_value;
@@ -350,7 +383,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
                             {"frames_per_s", frames_seen / std::max(1e-9, elapsed())}};
       history.push_back(rec);
       if (history.size() > 500) history.erase(history.begin());
-      if (req.write_metrics) {
+      if (writes_files && req.write_metrics) {
         std::ofstream m(metrics_path, std::ios::app);
         m << rec.dump() << "\n";
       }

@@ -19,6 +19,7 @@
 
 #include "models/options.h"
 #include "motion/io.h"
+#include "train/distributed_options.h"
 
 namespace choreo {
 
@@ -31,6 +32,9 @@ struct TrainRequest {
   std::string device;             // "" = CUDA when available, else CPU
   int threads = 0;                // 0 = hardware cores
   bool write_metrics = true;      // OUT.metrics.jsonl, one JSON object per validation
+  // Data-parallel run (docs/distributed.md): world_size > 1 joins a c10d/Gloo group; each rank
+  // trains on its shard with the per-rank batch, rank 0 alone writes files.
+  DistributedOptions distributed;
 };
 
 struct TrainProgress {
