@@ -1,0 +1,142 @@
+// `choreo eval-motion GENERATED... --reference REAL... [--source FILE [--start F]] [--json]`:
+// how good generated motion is (src/eval/motion_metrics.h). A generated file that sits beside a
+// takes.json (what generate/vary/sample write) gets its source phrase and start frame, and its
+// frame rate, from there unless --source is given.
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "cli/read_flags.h"
+#include "eval/motion_metrics.h"
+#include "motion/atomic_file.h"
+#include "motion/error.h"
+#include "motion/io.h"
+
+namespace choreo::cli {
+
+namespace {
+namespace fs = std::filesystem;
+
+// The takes.json entry describing `file`, or null.
+nlohmann::json takes_entry(const std::string& file) {
+  const fs::path dir = fs::path(file).parent_path();
+  const fs::path index = (dir.empty() ? fs::path(".") : dir) / "takes.json";
+  if (!fs::exists(index)) return nullptr;
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(read_file(index.string()));
+  } catch (const nlohmann::json::exception& e) {
+    throw_bad_input(index.string(), fmt::format("not valid JSON: {}", e.what()));
+  }
+  const std::string name = fs::path(file).filename().string();
+  if (!j.contains("takes") || !j["takes"].is_array()) return nullptr;
+  for (const auto& t : j["takes"])
+    if (t.value("file", "") == name) return t;
+  return nullptr;
+}
+
+}  // namespace
+
+void register_eval_motion(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "eval-motion",
+      "Measure generated motion against real takes: bone-length spread (warping), speed/"
+      "acceleration/jerk ratios, stagnation, distance to the source phrase, diversity, FID_k, "
+      "foot skating");
+  struct Args {
+    std::vector<std::string> generated, reference;
+    std::string source;
+    int start = 0;
+    bool json = false;
+    ReadOptions read;
+    MotionEvalOptions eval;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("generated", args->generated, "Generated takes (files or directories)")
+      ->required();
+  cmd->add_option("--reference", args->reference, "Real takes to compare with (files or dirs)")
+      ->required();
+  cmd->add_option("--source", args->source,
+                  "The phrase the takes vary (default: each take's takes.json entry, if any)");
+  cmd->add_option("--start", args->start, "First frame of the phrase in --source")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--json", args->json, "Print a JSON array, one object per generated file");
+  cmd->add_option("--stagnation-fraction", args->eval.stagnation_fraction,
+                  "A frame is stagnant below this fraction of the reference's median speed")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  add_read_flags(cmd, args->read);
+  cmd->callback([args] {
+    std::vector<Motion> refs;
+    for (const auto& f : expand_motion_paths(args->reference)) refs.push_back(read_motion(f, args->read));
+    std::vector<const Motion*> ref_ptrs;
+    for (auto& r : refs) ref_ptrs.push_back(&r);
+    const ReferenceStats ref = reference_stats(ref_ptrs, args->eval);
+
+    const auto files = expand_motion_paths(args->generated);
+    std::vector<Motion> gen;
+    std::vector<nlohmann::json> entries;
+    for (const auto& f : files) {
+      nlohmann::json entry = takes_entry(f);
+      ReadOptions read = args->read;
+      if (read.fps <= 0 && entry.is_object() && entry.contains("fps")) read.fps = entry["fps"].get<float>();
+      gen.push_back(read_motion(f, read));
+      entries.push_back(entry);
+    }
+    std::optional<Motion> shared_source;
+    if (!args->source.empty()) shared_source = read_motion(args->source, args->read);
+    std::map<std::string, Motion> sources;  // takes.json sources, read once each
+
+    std::optional<double> div;
+    if (gen.size() >= 2) {
+      std::vector<const Motion*> ptrs;
+      for (auto& g : gen) ptrs.push_back(&g);
+      div = diversity(ptrs);
+    }
+    nlohmann::json out = nlohmann::json::array();
+    for (size_t i = 0; i < gen.size(); ++i) {
+      MotionEvaluation e = evaluate_motion(gen[i], ref);
+      e.diversity = div;
+      std::string source_path;
+      if (shared_source) {
+        e.distance_to_source = distance_to_source(gen[i], *shared_source, args->start);
+        source_path = args->source;
+      } else if (entries[i].is_object() && entries[i].contains("source") &&
+                 entries[i]["source"].is_string()) {
+        source_path = entries[i]["source"].get<std::string>();
+        if (!sources.count(source_path)) sources.emplace(source_path, read_motion(source_path, args->read));
+        const int start = entries[i].value("start", 0);
+        e.distance_to_source = distance_to_source(gen[i], sources.at(source_path), start);
+      }
+      nlohmann::json j = to_json(e);
+      j["file"] = files[i];
+      j["source"] = source_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(source_path);
+      out.push_back(j);
+    }
+    if (args->json) {
+      fmt::print("{}\n", out.dump(2));
+      return;
+    }
+    fmt::print("reference: {} take(s), {} frames, {} edges, {} feet\n", refs.size(),
+               ref.stats.frames, ref.edges.size(), ref.feet.size());
+    auto num = [](const nlohmann::json& v) {
+      return v.is_null() ? std::string("-") : fmt::format("{:.4g}", v.get<double>());
+    };
+    for (const auto& j : out) {
+      fmt::print("{}\n", j["file"].get<std::string>());
+      fmt::print("  bone spread ratio {}   stagnation {}   fid_k {}\n", num(j["bone_length_spread_ratio"]),
+                 num(j["stagnation"]), num(j["fid_k"]));
+      fmt::print("  speed ratio {}   acceleration ratio {}   jerk ratio {}\n", num(j["speed_ratio"]),
+                 num(j["acceleration_ratio"]), num(j["jerk_ratio"]));
+      fmt::print("  distance to source {}   diversity {}   foot skating {} (ratio {})\n",
+                 num(j["distance_to_source"]), num(j["diversity"]), num(j["foot_skating"]),
+                 num(j["foot_skating_ratio"]));
+    }
+  });
+}
+
+}  // namespace choreo::cli

@@ -1,0 +1,82 @@
+// `choreo generate --model RNN [--prompt FILE [--start F]] --frames N [--count K] ... --out OUT`:
+// new dance from the LSTM+MDN (src/generate/rnn_generate.h), K takes in one batch.
+#include <fmt/format.h>
+
+#include <filesystem>
+
+#include "cli/commands.h"
+#include "motion/error.h"
+#include "cli/read_flags.h"
+#include "generate/rnn_generate.h"
+#include "generate/take_output.h"
+#include "motion/io.h"
+
+namespace choreo::cli {
+
+void register_generate(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "generate", "Generate dance with an LSTM+MDN model: continue a prompt, or start from the "
+                  "training data");
+  struct Args {
+    std::string model, prompt, out, format = "npy", mode = "sample", device = "cpu";
+    int start = 0;
+    RnnGenerateOptions gen;
+    bool stateful = false, windowed = false;
+    ReadOptions read;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("--model", args->model, "An rnn model file")->required();
+  cmd->add_option("--prompt", args->prompt, "A take to continue (default: start from the training data)");
+  cmd->add_option("--start", args->start, "First frame of the prompt's context window")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--frames", args->gen.frames, "New frames per take")->capture_default_str();
+  cmd->add_option("--count", args->gen.count, "Takes, generated together in one batch")->capture_default_str();
+  cmd->add_option("--temperature", args->gen.temperature,
+                  "Softmax temperature of the mixture-component pick (0 = most likely)")
+      ->capture_default_str();
+  cmd->add_option("--sigma-scale", args->gen.sigma_scale, "Multiplies the chosen Gaussian's σ")
+      ->capture_default_str();
+  cmd->add_option("--seed", args->gen.seed, "Take k uses seed + k")->capture_default_str();
+  cmd->add_option("--mode", args->mode, "sample, or mean (the most likely component's mean)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"sample", "mean"}));
+  cmd->add_flag("--stateful", args->stateful, "Carry the LSTM state: one step per frame");
+  cmd->add_flag("--windowed", args->windowed, "Re-read the last m frames per proposal");
+  cmd->add_option("--out", args->out, "FILE.ext (that format) or a directory")->required();
+  cmd->add_option("--format", args->format, "File format inside an --out directory")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"npy", "bvh", "json", "csv"}));
+  cmd->add_option("--device", args->device, "cpu or cuda")->capture_default_str();
+  add_read_flags(cmd, args->read);
+  cmd->callback([args] {
+    if (args->stateful && args->windowed) throw_bad_argument("--stateful and --windowed exclude each other");
+    if (args->stateful) args->gen.stateful = true;
+    if (args->windowed) args->gen.stateful = false;
+    args->gen.mean = args->mode == "mean";
+    const Model model = Model::load(args->model, args->device);
+    std::optional<Motion> prompt;
+    if (!args->prompt.empty()) prompt = read_motion(args->prompt, args->read);
+    RnnGenerated g = generate_rnn(model, prompt ? &*prompt : nullptr, args->start, args->gen);
+    std::vector<nlohmann::json> settings;
+    for (int k = 0; k < args->gen.count; ++k)
+      settings.push_back({{"kind", "rnn"},
+                          {"model", std::filesystem::absolute(args->model).string()},
+                          {"seed", args->gen.seed + uint64_t(k)},
+                          {"temperature", args->gen.temperature},
+                          {"sigma_scale", args->gen.sigma_scale},
+                          {"mode", args->mode},
+                          {"stateful", g.stateful},
+                          {"context", g.context},
+                          {"prompt", prompt ? nlohmann::json(std::filesystem::absolute(args->prompt).string())
+                                            : nlohmann::json(nullptr)},
+                          {"prompt_start", prompt ? nlohmann::json(args->start) : nlohmann::json(nullptr)}});
+    auto paths = write_takes(args->out, args->format, g.takes, settings);
+    fmt::print("generated {} take(s) of {} frames at {:g} fps from {} ({} frames of context, {}): {}{}\n",
+               g.takes.size(), args->gen.frames, model.like().fps, g.context, g.context_frames,
+               g.stateful ? "stateful" : "sliding window", paths.front(),
+               paths.size() > 1 ? fmt::format(" … ({} files)", paths.size()) : "");
+  });
+}
+
+}  // namespace choreo::cli

@@ -1,0 +1,50 @@
+// `choreo sample --model VAE --count K [--sigma s] --out OUT`: unprompted phrases from the
+// sequence VAE, z ~ N(0, s² I) (src/generate/vae_vary.h).
+#include <fmt/format.h>
+
+#include <filesystem>
+
+#include "cli/commands.h"
+#include "motion/error.h"
+#include "generate/take_output.h"
+#include "generate/vae_vary.h"
+
+namespace choreo::cli {
+
+void register_sample(CLI::App& app) {
+  auto* cmd = app.add_subcommand("sample", "Sample unprompted phrases from a sequence-VAE model");
+  struct Args {
+    std::string model, out, format = "npy", device = "cpu";
+    int count = 1;
+    float sigma = 1.0f;
+    uint64_t seed = 0;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("--model", args->model, "A seq-vae model file")->required();
+  cmd->add_option("--count", args->count, "Phrases")->capture_default_str();
+  cmd->add_option("--sigma", args->sigma, "Standard deviation of z")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "Phrase k uses seed + k")->capture_default_str();
+  cmd->add_option("--out", args->out, "FILE.ext (that format) or a directory")->required();
+  cmd->add_option("--format", args->format, "File format inside an --out directory")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"npy", "bvh", "json", "csv"}));
+  cmd->add_option("--device", args->device, "cpu or cuda")->capture_default_str();
+  cmd->callback([args] {
+    if (!(args->sigma >= 0)) throw_bad_argument(fmt::format("--sigma must be >= 0, got {}", args->sigma));
+    const Model model = Model::load(args->model, args->device);
+    auto takes = sample_phrases(model, args->count, args->sigma, args->seed);
+    std::vector<nlohmann::json> settings;
+    for (int k = 0; k < args->count; ++k)
+      settings.push_back({{"kind", "vae-sample"},
+                          {"model", std::filesystem::absolute(args->model).string()},
+                          {"seed", args->seed + uint64_t(k)},
+                          {"sigma", args->sigma},
+                          {"source", nullptr},
+                          {"start", nullptr}});
+    auto paths = write_takes(args->out, args->format, takes, settings);
+    fmt::print("sampled {} phrase(s) of {} frames (sigma {:g}): {}\n", takes.size(), model.seq_len(),
+               args->sigma, paths.front());
+  });
+}
+
+}  // namespace choreo::cli

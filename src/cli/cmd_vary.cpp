@@ -1,0 +1,78 @@
+// `choreo vary --model VAE --input FILE [--start F] [--frames N] --sigma s --count K
+// [--sweep 0,0.5,1,2,4] --out OUT`: σ-variations of a real phrase (src/generate/vae_vary.h),
+// each in the same room as its source frames.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <filesystem>
+
+#include "cli/commands.h"
+#include "motion/error.h"
+#include "cli/read_flags.h"
+#include "generate/take_output.h"
+#include "generate/vae_vary.h"
+#include "motion/io.h"
+
+namespace choreo::cli {
+
+void register_vary(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "vary", "Variations of a phrase with a sequence-VAE model: encode, add σ noise, decode");
+  struct Args {
+    std::string model, input, out, format = "npy", device = "cpu";
+    int start = 0, frames = 0;
+    VaryOptions vary;
+    std::vector<float> sweep;
+    ReadOptions read;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("--model", args->model, "A seq-vae model file")->required();
+  cmd->add_option("--input", args->input, "The take holding the phrase")->required();
+  cmd->add_option("--start", args->start, "First frame of the phrase")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--frames", args->frames,
+                  "Frames to vary (0 = the model's phrase length; longer inputs are varied "
+                  "window by window with cross-fades)")
+      ->capture_default_str();
+  cmd->add_option("--sigma", args->vary.sigma, "Noise scale added to the latent point")->capture_default_str();
+  cmd->add_option("--count", args->vary.count, "Variations (per σ with --sweep)")->capture_default_str();
+  cmd->add_option("--seed", args->vary.seed, "Variation k uses seed + k")->capture_default_str();
+  cmd->add_option("--overlap", args->vary.overlap, "Cross-faded frames between windows (-1 = l/4)")
+      ->capture_default_str();
+  cmd->add_option("--sweep", args->sweep, "Comma-separated σ values: variations for each")->delimiter(',');
+  cmd->add_option("--out", args->out, "FILE.ext (that format) or a directory")->required();
+  cmd->add_option("--format", args->format, "File format inside an --out directory")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"npy", "bvh", "json", "csv"}));
+  cmd->add_option("--device", args->device, "cpu or cuda")->capture_default_str();
+  add_read_flags(cmd, args->read);
+  cmd->callback([args] {
+    std::vector<float> sigmas = args->sweep.empty() ? std::vector<float>{args->vary.sigma} : args->sweep;
+    for (float s : sigmas)
+      if (!(s >= 0)) throw_bad_argument(fmt::format("--sigma must be >= 0, got {}", s));
+    const Model model = Model::load(args->model, args->device);
+    const Motion source = read_motion(args->input, args->read);
+    std::vector<Motion> takes;
+    std::vector<nlohmann::json> settings;
+    for (float s : sigmas) {
+      VaryOptions o = args->vary;
+      o.sigma = s;
+      auto v = vary_phrase(model, source, args->start, args->frames, o);
+      for (int k = 0; k < int(v.size()); ++k) {
+        takes.push_back(std::move(v[k]));
+        settings.push_back({{"kind", "vae-vary"},
+                            {"model", std::filesystem::absolute(args->model).string()},
+                            {"seed", o.seed + uint64_t(k)},
+                            {"sigma", s},
+                            {"source", std::filesystem::absolute(args->input).string()},
+                            {"start", args->start}});
+      }
+    }
+    auto paths = write_takes(args->out, args->format, takes, settings);
+    fmt::print("{} variation(s) of frames [{}, {}) at sigma {}: {}\n", takes.size(), args->start,
+               args->start + takes.front().frames, fmt::join(sigmas, ","), paths.front());
+  });
+}
+
+}  // namespace choreo::cli

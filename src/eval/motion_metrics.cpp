@@ -1,0 +1,349 @@
+// Body integrity, dynamics, stagnation, source distance, diversity and foot skating.
+#include "eval/motion_metrics.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "motion/error.h"
+#include "motion/presets.h"
+#include "preprocess/axes.h"
+
+namespace choreo {
+
+namespace {
+
+double fps_of(const Motion& m) { return m.fps > 0 ? m.fps : 30.0; }
+
+bool group_valid(const Motion& m, int f, const std::vector<int>& g) {
+  for (int p : g)
+    if (!m.is_valid(f, p)) return false;
+  return true;
+}
+
+void group_mean(const Motion& m, int f, const std::vector<int>& g, double* out) {
+  out[0] = out[1] = out[2] = 0;
+  for (int p : g)
+    for (int k = 0; k < 3; ++k) out[k] += m.at(f, p)[k];
+  for (int k = 0; k < 3; ++k) out[k] /= double(g.size());
+}
+
+// Per edge: std/mean of its length over the frames where both groups are observed.
+std::vector<double> bone_spreads(const Motion& m, const std::vector<Edge>& edges) {
+  std::vector<double> out;
+  for (const Edge& e : edges) {
+    double sum = 0, sum2 = 0;
+    int n = 0;
+    for (int f = 0; f < m.frames; ++f) {
+      if (!group_valid(m, f, e.from) || !group_valid(m, f, e.to)) continue;
+      double a[3], b[3];
+      group_mean(m, f, e.from, a);
+      group_mean(m, f, e.to, b);
+      const double len =
+          std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                    (a[2] - b[2]) * (a[2] - b[2]));
+      sum += len, sum2 += len * len, ++n;
+    }
+    if (n < 2 || sum <= 0) {
+      out.push_back(0.0);
+      continue;
+    }
+    const double mean = sum / n;
+    const double var = std::max(0.0, sum2 / n - mean * mean);
+    out.push_back(std::sqrt(var) / mean);
+  }
+  return out;
+}
+
+double floored_mean(const std::vector<double>& spreads, double floor) {
+  if (spreads.empty()) return floor;
+  double s = 0;
+  for (double v : spreads) s += std::max(v, floor);
+  return s / double(spreads.size());
+}
+
+// |Δ^order x| * fps^order averaged over points and the frames where every sample is observed.
+double mean_difference_norm(const Motion& m, int order) {
+  static const double kBinom[4][4] = {{1, 0, 0, 0}, {1, -1, 0, 0}, {1, -2, 1, 0}, {1, -3, 3, -1}};
+  const double scale = std::pow(fps_of(m), order);
+  double sum = 0;
+  long long n = 0;
+  for (int f = 0; f + order < m.frames; ++f)
+    for (int p = 0; p < m.points; ++p) {
+      bool ok = true;
+      for (int i = 0; i <= order && ok; ++i) ok = m.is_valid(f + i, p);
+      if (!ok) continue;
+      double d[3] = {0, 0, 0};
+      for (int i = 0; i <= order; ++i) {
+        const float* x = m.at(f + order - i, p);
+        for (int k = 0; k < 3; ++k) d[k] += kBinom[order][i] * x[k];
+      }
+      sum += std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) * scale;
+      ++n;
+    }
+  return n ? sum / double(n) : 0.0;
+}
+
+// Per transition f -> f+1: the mean speed of the points observed at both frames.
+std::vector<double> frame_speeds(const Motion& m) {
+  std::vector<double> out;
+  const double fps = fps_of(m);
+  for (int f = 0; f + 1 < m.frames; ++f) {
+    double sum = 0;
+    int n = 0;
+    for (int p = 0; p < m.points; ++p) {
+      if (!m.is_valid(f, p) || !m.is_valid(f + 1, p)) continue;
+      const float* a = m.at(f, p);
+      const float* b = m.at(f + 1, p);
+      double d2 = 0;
+      for (int k = 0; k < 3; ++k) d2 += (double(b[k]) - a[k]) * (double(b[k]) - a[k]);
+      sum += std::sqrt(d2) * fps, ++n;
+    }
+    out.push_back(n ? sum / n : 0.0);
+  }
+  return out;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + mid, v.end());
+  return v[mid];
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  const size_t k = std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+// Mean horizontal speed of the feet over transitions where the foot is in contact at both ends.
+std::optional<double> foot_skating_of(const Motion& m, const std::vector<int>& feet,
+                                      double contact_fraction) {
+  if (feet.empty() || m.frames < 2) return std::nullopt;
+  const int up = up_index(m.up);
+  const auto h = horizontal_axes(m.up);
+  std::vector<double> foot_heights, all_heights;
+  for (int f = 0; f < m.frames; ++f)
+    for (int p = 0; p < m.points; ++p) {
+      if (!m.is_valid(f, p)) continue;
+      all_heights.push_back(m.at(f, p)[up]);
+      if (std::find(feet.begin(), feet.end(), p) != feet.end()) foot_heights.push_back(m.at(f, p)[up]);
+    }
+  if (foot_heights.empty()) return std::nullopt;
+  const double ground = percentile(foot_heights, 0.05);
+  const double height = percentile(all_heights, 0.95) - ground;
+  const double contact = ground + contact_fraction * std::max(height, 0.0);
+  const double fps = fps_of(m);
+  double sum = 0;
+  long long n = 0;
+  for (int p : feet)
+    for (int f = 0; f + 1 < m.frames; ++f) {
+      if (!m.is_valid(f, p) || !m.is_valid(f + 1, p)) continue;
+      const float* a = m.at(f, p);
+      const float* b = m.at(f + 1, p);
+      if (a[up] > contact || b[up] > contact) continue;
+      const double d0 = double(b[h[0]]) - a[h[0]], d1 = double(b[h[1]]) - a[h[1]];
+      sum += std::sqrt(d0 * d0 + d1 * d1) * fps, ++n;
+    }
+  if (n == 0) return 0.0;
+  return sum / double(n);
+}
+
+bool generic_names(const std::vector<std::string>& names) {
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] != "p" + std::to_string(i)) return false;
+  return true;
+}
+
+void check_same_points(const Motion& m, int points, const std::vector<std::string>& names,
+                       const std::string& what) {
+  if (m.points != points)
+    throw_bad_argument(what + " has " + std::to_string(m.points) + " points, the reference has " +
+                       std::to_string(points));
+  if (!generic_names(m.names) && !generic_names(names))
+    for (int p = 0; p < points; ++p)
+      if (m.names[p] != names[p])
+        throw_bad_argument(what + ": point " + std::to_string(p) + " is '" + m.names[p] +
+                           "', the reference's is '" + names[p] + "'");
+}
+
+double safe_ratio(double a, double b) { return b > 0 ? a / b : (a > 0 ? INFINITY : 1.0); }
+
+double mean_point_distance(const Motion& a, int a_start, const Motion& b, int b_start, int frames) {
+  double sum = 0;
+  long long n = 0;
+  for (int f = 0; f < frames; ++f)
+    for (int p = 0; p < a.points; ++p) {
+      if (!a.is_valid(a_start + f, p) || !b.is_valid(b_start + f, p)) continue;
+      const float* x = a.at(a_start + f, p);
+      const float* y = b.at(b_start + f, p);
+      double d2 = 0;
+      for (int k = 0; k < 3; ++k) d2 += (double(x[k]) - y[k]) * (double(x[k]) - y[k]);
+      sum += std::sqrt(d2), ++n;
+    }
+  return n ? sum / double(n) : 0.0;
+}
+
+}  // namespace
+
+std::vector<Edge> integrity_edges(const Motion& m) {
+  if (!m.edges.empty()) return m.edges;
+  if (m.skeleton) return edges_from_skeleton(*m.skeleton);
+  return {};
+}
+
+std::vector<int> foot_points(const Motion& m) {
+  static const char* kWords[] = {"foot", "toe", "ankle", "heel", "hel"};
+  std::vector<int> out;
+  for (int p = 0; p < m.points && p < int(m.names.size()); ++p) {
+    std::string lower = m.names[p];
+    for (char& c : lower) c = char(std::tolower(static_cast<unsigned char>(c)));
+    for (const char* w : kWords) {
+      // "hel" only as the Vicon heel marker (LHEL/RHEL), not inside other words.
+      if (std::string(w) == "hel" ? (lower == "lhel" || lower == "rhel")
+                                  : lower.find(w) != std::string::npos) {
+        out.push_back(p);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+TakeStats take_stats(const Motion& m, const std::vector<Edge>& edges, const std::vector<int>& feet,
+                     const MotionEvalOptions& options) {
+  TakeStats s;
+  s.frames = m.frames;
+  s.bone_spread = bone_spreads(m, edges);
+  s.mean_bone_spread = floored_mean(s.bone_spread, options.spread_floor);
+  s.mean_speed = mean_difference_norm(m, 1);
+  s.mean_acceleration = mean_difference_norm(m, 2);
+  s.mean_jerk = mean_difference_norm(m, 3);
+  s.median_frame_speed = median(frame_speeds(m));
+  s.foot_skating = foot_skating_of(m, feet, options.contact_fraction);
+  return s;
+}
+
+ReferenceStats reference_stats(const std::vector<const Motion*>& takes,
+                               const MotionEvalOptions& options) {
+  if (takes.empty()) throw_bad_argument("eval-motion: no reference takes");
+  ReferenceStats r;
+  r.options = options;
+  const Motion& first = *takes.front();
+  r.points = first.points;
+  r.names = first.names;
+  for (const Motion* m : takes) {
+    check_same_points(*m, r.points, r.names, "reference take");
+    if (r.edges.empty()) r.edges = integrity_edges(*m);
+  }
+  r.feet = foot_points(first);
+  // Frame-weighted means of the per-take numbers; the median speed over all transitions.
+  double w_total = 0;
+  std::vector<double> speeds;
+  int skating_takes = 0;
+  double skating = 0;
+  r.stats.bone_spread.assign(r.edges.size(), 0.0);
+  for (const Motion* m : takes) {
+    TakeStats t = take_stats(*m, r.edges, r.feet, options);
+    const double w = std::max(1, m->frames);
+    w_total += w;
+    r.stats.frames += m->frames;
+    for (size_t e = 0; e < r.edges.size(); ++e) r.stats.bone_spread[e] += w * t.bone_spread[e];
+    r.stats.mean_speed += w * t.mean_speed;
+    r.stats.mean_acceleration += w * t.mean_acceleration;
+    r.stats.mean_jerk += w * t.mean_jerk;
+    auto fs = frame_speeds(*m);
+    speeds.insert(speeds.end(), fs.begin(), fs.end());
+    if (t.foot_skating) skating += *t.foot_skating, ++skating_takes;
+  }
+  for (double& v : r.stats.bone_spread) v /= w_total;
+  r.stats.mean_bone_spread = floored_mean(r.stats.bone_spread, options.spread_floor);
+  r.stats.mean_speed /= w_total;
+  r.stats.mean_acceleration /= w_total;
+  r.stats.mean_jerk /= w_total;
+  r.stats.median_frame_speed = median(speeds);
+  if (skating_takes) r.stats.foot_skating = skating / skating_takes;
+  r.features = kinetic_features(takes, options.kinetic);
+  return r;
+}
+
+MotionEvaluation evaluate_motion(const Motion& generated, const ReferenceStats& reference) {
+  check_same_points(generated, reference.points, reference.names, "generated take");
+  const MotionEvalOptions& o = reference.options;
+  MotionEvaluation e;
+  e.frames = generated.frames;
+  e.stats = take_stats(generated, reference.edges, reference.feet, o);
+  e.bone_length_spread_ratio = e.stats.mean_bone_spread / reference.stats.mean_bone_spread;
+  e.speed_ratio = safe_ratio(e.stats.mean_speed, reference.stats.mean_speed);
+  e.acceleration_ratio = safe_ratio(e.stats.mean_acceleration, reference.stats.mean_acceleration);
+  e.jerk_ratio = safe_ratio(e.stats.mean_jerk, reference.stats.mean_jerk);
+  const auto speeds = frame_speeds(generated);
+  const double threshold = o.stagnation_fraction * reference.stats.median_frame_speed;
+  if (!speeds.empty()) {
+    size_t still = 0;
+    for (double s : speeds) still += s <= threshold ? 1 : 0;
+    e.stagnation = double(still) / double(speeds.size());
+  }
+  KineticFeatures g = kinetic_features({&generated}, o.kinetic);
+  if (g.windows > 0 && reference.features.windows > 0) e.fid_k = kinetic_fid(g, reference.features);
+  e.foot_skating = e.stats.foot_skating;
+  if (e.foot_skating && reference.stats.foot_skating)
+    e.foot_skating_ratio = safe_ratio(*e.foot_skating, *reference.stats.foot_skating);
+  return e;
+}
+
+double distance_to_source(const Motion& generated, const Motion& source, int start) {
+  if (generated.points != source.points)
+    throw_bad_argument("distance to source: the generated take has " +
+                       std::to_string(generated.points) + " points, the source has " +
+                       std::to_string(source.points));
+  if (start < 0 || start >= source.frames)
+    throw_bad_argument("distance to source: start frame " + std::to_string(start) +
+                       " is outside the source's " + std::to_string(source.frames) + " frames");
+  const int frames = std::min(generated.frames, source.frames - start);
+  return mean_point_distance(generated, 0, source, start, frames);
+}
+
+double diversity(const std::vector<const Motion*>& takes) {
+  if (takes.size() < 2) throw_bad_argument("diversity needs at least 2 takes");
+  double sum = 0;
+  int pairs = 0;
+  for (size_t i = 0; i < takes.size(); ++i)
+    for (size_t j = i + 1; j < takes.size(); ++j) {
+      if (takes[i]->points != takes[j]->points)
+        throw_bad_argument("diversity: takes " + std::to_string(i) + " and " + std::to_string(j) +
+                           " have different point counts");
+      const int frames = std::min(takes[i]->frames, takes[j]->frames);
+      sum += mean_point_distance(*takes[i], 0, *takes[j], 0, frames), ++pairs;
+    }
+  return sum / pairs;
+}
+
+nlohmann::json to_json(const MotionEvaluation& e) {
+  auto opt = [](const std::optional<double>& v) {
+    return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+  };
+  auto finite = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  nlohmann::json j;
+  j["frames"] = e.frames;
+  j["bone_length_spread_ratio"] = finite(e.bone_length_spread_ratio);
+  j["mean_bone_spread"] = e.stats.mean_bone_spread;
+  j["speed_ratio"] = finite(e.speed_ratio);
+  j["acceleration_ratio"] = finite(e.acceleration_ratio);
+  j["jerk_ratio"] = finite(e.jerk_ratio);
+  j["mean_speed"] = e.stats.mean_speed;
+  j["mean_acceleration"] = e.stats.mean_acceleration;
+  j["mean_jerk"] = e.stats.mean_jerk;
+  j["stagnation"] = e.stagnation;
+  j["distance_to_source"] = opt(e.distance_to_source);
+  j["diversity"] = opt(e.diversity);
+  j["fid_k"] = opt(e.fid_k);
+  j["foot_skating"] = opt(e.foot_skating);
+  j["foot_skating_ratio"] = opt(e.foot_skating_ratio);
+  return j;
+}
+
+}  // namespace choreo

@@ -1,0 +1,104 @@
+// How good is generated motion: body integrity, dynamics, stagnation, distance to the source
+// phrase, diversity of K samples, FID_k and foot skating, each measured against real reference
+// motion. Torch-free; `choreo eval-motion` and the studio call these.
+//
+//   ReferenceStats ref = reference_stats(real_takes);               // once
+//   MotionEvaluation e = evaluate_motion(generated, ref);            // per generated take
+//   e.distance_to_source = distance_to_source(generated, source, /*start=*/200);
+//   double d = diversity({&a, &b, &c});                              // K >= 2 samples
+//   nlohmann::json j = to_json(e);
+//
+// Every measure is in the take's own unit (positions) and seconds (rates), so generated motion
+// must be put back into the room (invert_pipeline) before it is compared with real takes.
+#pragma once
+
+#include <nlohmann/json_fwd.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "eval/kinetic_fid.h"
+#include "motion/motion.h"
+
+namespace choreo {
+
+struct MotionEvalOptions {
+  // A frame transition is "stagnant" when its mean point speed is below this fraction of the
+  // reference's median per-frame mean speed (real dance rarely drops under a tenth of its
+  // typical speed for long; a frozen or collapsed generator sits there all the time).
+  double stagnation_fraction = 0.1;
+  // A bone's spread (std/mean of its length over time) below this is treated as this: real
+  // skeletons from BVH have perfectly rigid bones (spread 0), and capture noise alone gives about
+  // 0.1 %, so ratios are taken of spreads floored at 0.1 %.
+  double spread_floor = 1e-3;
+  // A foot is in ground contact when it is within this fraction of the body height above the
+  // ground (the take's 5th percentile of foot heights).
+  double contact_fraction = 0.05;
+  KineticOptions kinetic;
+};
+
+// Statistics of one take (or, combined, of the reference set).
+struct TakeStats {
+  int frames = 0;
+  std::vector<double> bone_spread;   // per edge: std/mean of its length over time
+  double mean_bone_spread = 0.0;     // over edges, each floored at spread_floor
+  double mean_speed = 0.0;           // per point, units/s
+  double mean_acceleration = 0.0;    // units/s²
+  double mean_jerk = 0.0;            // units/s³
+  double median_frame_speed = 0.0;   // median over transitions of the mean point speed
+  std::optional<double> foot_skating;  // mean horizontal foot speed in contact, units/s
+};
+
+struct ReferenceStats {
+  int points = 0;
+  std::vector<std::string> names;
+  std::vector<Edge> edges;            // what body integrity is measured on
+  std::vector<int> feet;              // points recognised as feet (foot_points)
+  TakeStats stats;                    // frame-weighted over the reference takes
+  KineticFeatures features;
+  MotionEvalOptions options;
+};
+
+struct MotionEvaluation {
+  int frames = 0;
+  double bone_length_spread_ratio = 0.0;  // mean bone spread / reference's (1 = as rigid as real)
+  double speed_ratio = 0.0;
+  double acceleration_ratio = 0.0;
+  double jerk_ratio = 0.0;
+  double stagnation = 0.0;                // fraction of stagnant frame transitions
+  std::optional<double> distance_to_source;  // mean per-point error to the source phrase
+  std::optional<double> diversity;        // mean pairwise per-point distance of the K samples
+  std::optional<double> fid_k;            // null when either side has no feature window
+  std::optional<double> foot_skating;     // generated, units/s
+  std::optional<double> foot_skating_ratio;
+  TakeStats stats;                        // the generated take's own numbers
+};
+
+// The edges body integrity uses: the motion's edges, else one per skeleton bone.
+std::vector<Edge> integrity_edges(const Motion& m);
+// Points whose name contains foot, toe, ankle, heel (any case; LTOE/RTOE, LeftFoot, lAnkle,
+// Toes_L, LHEL ...); empty when none.
+std::vector<int> foot_points(const Motion& m);
+
+TakeStats take_stats(const Motion& m, const std::vector<Edge>& edges, const std::vector<int>& feet,
+                     const MotionEvalOptions& options);
+
+// All reference takes must have the same point count (and names, where named). Throws
+// choreo::Error (BadArgument) naming the take that differs.
+ReferenceStats reference_stats(const std::vector<const Motion*>& takes,
+                               const MotionEvalOptions& options = {});
+
+// Throws when `generated` has a different point count from the reference.
+MotionEvaluation evaluate_motion(const Motion& generated, const ReferenceStats& reference);
+
+// Mean over frames and points of |generated(t) − source(start + t)|, over the frames both have.
+// Throws when the point counts differ or start is outside the source.
+double distance_to_source(const Motion& generated, const Motion& source, int start);
+
+// Mean over pairs of takes of their mean per-point distance (over the frames both have).
+// Needs at least 2 takes with the same point count.
+double diversity(const std::vector<const Motion*>& takes);
+
+nlohmann::json to_json(const MotionEvaluation& e);
+
+}  // namespace choreo

@@ -1,0 +1,62 @@
+// LSTM+MDN generation: continue a prompt, or dance from nothing, K takes in one batch, put back
+// into the room. Torch-free header: the CLI (`choreo generate`) and the studio (/api/generate)
+// call this directly.
+//
+//   Model rnn = Model::load("dancer.choreo");
+//   RnnGenerateOptions o;
+//   o.frames = 350; o.count = 4; o.seed = 7;
+//   Motion prompt = read_motion("take.bvh");
+//   RnnGenerated g = generate_rnn(rnn, &prompt, /*prompt_start=*/200, o);
+//   write_motion("take_000.bvh", g.takes[0]);
+//
+// Conditional: the m = lookback frames [prompt_start, prompt_start + m) of the prompt are the
+// context; the takes continue after them, each in the prompt's room (the last prompt frame's
+// horizontal offset and yaw are held: the models see centred, optionally de-rotated frames and
+// cannot say where the dancer travels). Unconditional (prompt null): the context is a window of
+// the training data (the model's stored "seed_frames" when the file has them, else a window of
+// one of its training files when still readable, chosen by the seed), else the PCA mean pose,
+// repeated; the takes stand at the origin facing forward.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "models/model.h"
+#include "motion/motion.h"
+
+namespace choreo {
+
+struct RnnGenerateOptions {
+  int frames = 100;             // new frames per take, any length
+  int count = 1;                // K takes, generated together in one batch
+  float temperature = 1.0f;     // softmax temperature of the mixture-component pick
+  float sigma_scale = 1.0f;     // multiplies the picked Gaussian's σ
+  bool mean = false;            // --mode mean: the most likely component's mean, no noise
+  uint64_t seed = 0;            // take k uses the generator seeded with seed + k
+  // One LSTM step per frame carrying the state (fast), or re-read the last m frames from a zero
+  // state per proposal (as sliding-window training saw them). Unset: the model's training mode
+  // decides (teacher-forced -> stateful, windows -> sliding window).
+  std::optional<bool> stateful;
+};
+
+struct RnnGenerated {
+  std::vector<Motion> takes;   // count takes of `frames` frames: the model's names, edges, fps
+  std::string context;         // what the takes continue: "prompt", "seed_frames",
+                               // "training file PATH frame F", "mean pose"
+  int context_frames = 0;
+  bool stateful = false;
+};
+
+// Throws choreo::Error: a model that is not an RNN (BadArgument, "...needs a rnn model..."),
+// a prompt whose points differ from the model's or shorter than prompt_start + lookback
+// (BadArgument, naming both), frames < 1, count < 1, temperature < 0, sigma_scale < 0.
+RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_start,
+                          const RnnGenerateOptions& options);
+
+// Throws unless `take` has the model's point count (and names, when both are named): the
+// message names `what` and the first difference. Used by every generation entry point.
+void require_model_points(const Model& model, const Motion& take, const std::string& what);
+
+}  // namespace choreo

@@ -1,0 +1,133 @@
+#include "generate/rnn_sampler.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "generate/lstm_pack.h"
+#include "models/mdn.h"
+#include "motion/error.h"
+
+namespace choreo {
+
+RnnSampler::RnnSampler(const LstmMdnImpl& net)
+    : lstm_(pack_lstm(net.lstm)),
+      dims_(int(net.dims)),
+      predict_(net.options.predict),
+      mixtures_(int(net.head->mixtures)),
+      hidden_(lstm_.hidden_size()),
+      outputs_(int(net.head->outputs)),
+      per_dim_sigma_(net.head->per_dim_sigma) {
+  torch::NoGradGuard no_grad;
+  head_w_ = net.head->proj->weight.detach().to(torch::kCPU, torch::kFloat32).contiguous().clone();
+  head_b_ = net.head->proj->bias.detach().to(torch::kCPU, torch::kFloat32).contiguous().clone();
+  head_wt_ = head_w_.t();
+  reset(1);
+}
+
+void RnnSampler::reset(int batch) {
+  lstm_.reset(batch);
+  if (batch != batch_) {
+    y_ = torch::empty({batch, head_w_.size(0)}, torch::kFloat32);
+    batch_ = batch;
+  }
+}
+
+void RnnSampler::feed(const float* x) {
+  torch::NoGradGuard no_grad;
+  const float* h = lstm_.step(x);
+  torch::Tensor ht = torch::from_blob(const_cast<float*>(h), {batch_, hidden_}, torch::kFloat32);
+  if (batch_ == 1) {
+    auto y = y_.view({-1});
+    at::addmv_out(y, head_b_, head_w_, ht.view({-1}));
+  } else {
+    at::addmm_out(y_, head_b_, ht, head_wt_);
+  }
+}
+
+void RnnSampler::sample(const MdnSampling& s, std::vector<std::mt19937_64>& rngs, float* out) {
+  const int K = mixtures_, O = outputs_;
+  const int row = int(y_.size(1));
+  const float* y = y_.data_ptr<float>();
+  std::vector<double> w(K);
+  for (int b = 0; b < batch_; ++b) {
+    const float* yb = y + size_t(b) * row;
+    const float* logits = yb;
+    const float* means = yb + K;
+    const float* log_sigma = yb + K + size_t(K) * O;
+    // The most likely component, and the tempered weights to pick one by.
+    int k = int(std::max_element(logits, logits + K) - logits);
+    if (!s.mean && s.temperature > 0.0f) {
+      double total = 0;
+      for (int i = 0; i < K; ++i) total += w[i] = std::exp(double(logits[i] - logits[k]) / s.temperature);
+      std::uniform_real_distribution<double> u(0.0, total);
+      double r = u(rngs[b]);
+      int pick = K - 1;
+      for (int i = 0; i < K; ++i) {
+        r -= w[i];
+        if (r < 0) {
+          pick = i;
+          break;
+        }
+      }
+      k = pick;
+    }
+    const float* mu = means + size_t(k) * O;
+    float* ob = out + size_t(b) * O;
+    if (s.mean || s.sigma_scale == 0.0f) {
+      std::memcpy(ob, mu, sizeof(float) * O);
+      continue;
+    }
+    std::normal_distribution<float> normal(0.0f, 1.0f);
+    auto sigma_of = [&](int o) {
+      const float ls = per_dim_sigma_ ? log_sigma[size_t(k) * O + o] : log_sigma[k];
+      return std::exp(std::clamp(ls, float(kMinLogSigma), float(kMaxLogSigma)));
+    };
+    for (int o = 0; o < O; ++o) ob[o] = mu[o] + s.sigma_scale * sigma_of(o) * normal(rngs[b]);
+  }
+}
+
+std::vector<float> RnnSampler::rollout(const float* seed, int batch, int seed_frames, int frames,
+                                       int lookback, bool stateful, const MdnSampling& s,
+                                       std::vector<std::mt19937_64>& rngs) {
+  if (seed_frames < 1) throw_bad_argument("RNN rollout: the seed needs at least one frame");
+  if (int(rngs.size()) < batch) throw_bad_argument("RNN rollout: one random generator per take");
+  const int D = dims_, n = predict_;
+  // history (B, S + produced, Dm), kept whole: every window reads from it.
+  const int total = seed_frames + frames + n;
+  std::vector<float> history(size_t(batch) * total * D);
+  for (int b = 0; b < batch; ++b)
+    std::memcpy(&history[size_t(b) * total * D], seed + size_t(b) * seed_frames * D,
+                sizeof(float) * seed_frames * D);
+  std::vector<float> x(size_t(batch) * D), block(size_t(batch) * n * D);
+  auto feed_frame = [&](int t) {
+    for (int b = 0; b < batch; ++b)
+      std::memcpy(&x[size_t(b) * D], &history[(size_t(b) * total + t) * D], sizeof(float) * D);
+    feed(x.data());
+  };
+  reset(batch);
+  int have = seed_frames;
+  if (stateful)
+    for (int t = 0; t < seed_frames; ++t) feed_frame(t);
+  while (have < seed_frames + frames) {
+    if (!stateful) {
+      reset(batch);
+      const int from = std::max(0, have - lookback);
+      for (int t = from; t < have; ++t) feed_frame(t);
+    }
+    sample(s, rngs, block.data());  // (B, n, Dm)
+    for (int b = 0; b < batch; ++b)
+      std::memcpy(&history[(size_t(b) * total + have) * D], &block[size_t(b) * n * D],
+                  sizeof(float) * n * D);
+    if (stateful && have + n < seed_frames + frames)  // the last block needs no proposal after it
+      for (int t = have; t < have + n; ++t) feed_frame(t);
+    have += n;
+  }
+  std::vector<float> out(size_t(batch) * frames * D);
+  for (int b = 0; b < batch; ++b)
+    std::memcpy(&out[size_t(b) * frames * D], &history[(size_t(b) * total + seed_frames) * D],
+                sizeof(float) * frames * D);
+  return out;
+}
+
+}  // namespace choreo

@@ -1,0 +1,62 @@
+// The LSTM+MDN generation loop in the model's own space: a FastLstm copy of the network's LSTM,
+// the MDN head as one GEMV/GEMM, and sampling from the mixture. Internal to choreo_ml (LibTorch
+// types in the constructor only); rnn_generate.h is the public, torch-free entry point.
+//
+// Legend: B takes generated together, S seed frames, Dm model dims (points*3, or PCA
+// components), K mixtures, n frames proposed per step, O = n*Dm.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "generate/fast_lstm.h"
+#include "models/lstm_mdn.h"
+
+namespace choreo {
+
+struct MdnSampling {
+  // Softmax temperature of the component pick: weights ∝ exp(logit / τ). τ → 0 picks the most
+  // likely component; τ = 1 samples the model's own mixture weights.
+  float temperature = 1.0f;
+  float sigma_scale = 1.0f;  // the chosen Gaussian's σ is multiplied by this
+  bool mean = false;         // take the most likely component's mean (no randomness)
+};
+
+class RnnSampler {
+ public:
+  explicit RnnSampler(const LstmMdnImpl& net);
+
+  int dims() const { return dims_; }            // Dm
+  int predict() const { return predict_; }      // n
+  int mixtures() const { return mixtures_; }    // K
+
+  // Zeroes the LSTM state for B takes.
+  void reset(int batch);
+  // One timestep: x (B, Dm). Updates the head's output for the next sample().
+  void feed(const float* x);
+  // Draws the next n frames of every take from the mixture proposed after the last feed():
+  // out (B, n, Dm). rngs[b] drives take b.
+  void sample(const MdnSampling& s, std::vector<std::mt19937_64>& rngs, float* out);
+
+  // Continues each take's seed (B, S, Dm) by `frames` new frames: returns (B, frames, Dm).
+  // stateful: feed the seed once and then each new frame (one LSTM step per frame);
+  // otherwise every proposal re-reads the last `lookback` frames from a zero state, as the
+  // sliding-window training saw them.
+  std::vector<float> rollout(const float* seed, int batch, int seed_frames, int frames,
+                             int lookback, bool stateful, const MdnSampling& s,
+                             std::vector<std::mt19937_64>& rngs);
+
+ private:
+  FastLstm lstm_;
+  int dims_ = 0, predict_ = 1, mixtures_ = 1, hidden_ = 0, outputs_ = 0;
+  bool per_dim_sigma_ = false;
+  torch::Tensor head_wt_;  // (H, K + K*O + S): the head's weight, transposed view
+  torch::Tensor head_w_;   // (K + K*O + S, H)
+  torch::Tensor head_b_;   // (K + K*O + S)
+  torch::Tensor h_;        // (B, H) the top LSTM output, wrapped for the GEMM
+  torch::Tensor y_;        // (B, K + K*O + S)
+  int batch_ = 0;
+};
+
+}  // namespace choreo

@@ -1,0 +1,128 @@
+#include "generate/vae_vary.h"
+
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <random>
+
+#include "generate/lstm_pack.h"
+#include "generate/rnn_generate.h"
+#include "models/model_impl.h"
+#include "motion/error.h"
+
+namespace choreo {
+
+namespace {
+
+void require_vae(const Model& vae, const char* what) {
+  if (vae.family() != Family::SeqVae)
+    throw_bad_argument(fmt::format("{} needs a seq-vae model, this is a {} model", what,
+                                   to_string(vae.family())));
+}
+
+void require_sigma(float sigma) {
+  if (!(sigma >= 0)) throw_bad_argument(fmt::format("--sigma must be >= 0, got {}", sigma));
+}
+
+std::vector<float> normal_noise(int count, int latent, uint64_t seed, int stream) {
+  std::vector<float> eps(size_t(count) * latent);
+  for (int k = 0; k < count; ++k) {
+    // One generator per take and window, so take k is the same whatever the count.
+    std::mt19937_64 rng(seed + uint64_t(k) + 0x9E3779B97F4A7C15ull * uint64_t(stream));
+    std::normal_distribution<float> n(0.0f, 1.0f);
+    for (int i = 0; i < latent; ++i) eps[size_t(k) * latent + i] = n(rng);
+  }
+  return eps;
+}
+
+}  // namespace
+
+std::vector<float> decode_phrases(const Model& vae, const std::vector<float>& z, int count) {
+  require_vae(vae, "decoding a phrase");
+  torch::NoGradGuard no_grad;
+  const auto& impl = vae.impl();
+  torch::Tensor zt = torch::from_blob(const_cast<float*>(z.data()), {count, vae.latent()}, torch::kFloat32)
+                         .to(impl.device);
+  return tensor_floats(impl.net.seq_vae.ptr()->decode(zt, vae.seq_len()));  // (count, l, D)
+}
+
+std::vector<Motion> sample_phrases(const Model& vae, int count, float sigma, uint64_t seed) {
+  require_vae(vae, "sample");
+  require_sigma(sigma);
+  if (count < 1) throw_bad_argument(fmt::format("--count must be >= 1, got {}", count));
+  std::vector<float> z = normal_noise(count, vae.latent(), seed, 0);
+  for (float& v : z) v *= sigma;
+  const std::vector<float> x = decode_phrases(vae, z, count);
+  const int l = vae.seq_len(), D = vae.dims();
+  std::vector<Motion> out;
+  for (int k = 0; k < count; ++k)
+    out.push_back(invert_pipeline(vae.pipeline(), x.data() + size_t(k) * l * D, l, nullptr, vae.like()));
+  return out;
+}
+
+std::vector<Motion> vary_phrase(const Model& vae, const Motion& source, int start, int frames,
+                                const VaryOptions& o) {
+  require_vae(vae, "vary");
+  require_sigma(o.sigma);
+  if (o.count < 1) throw_bad_argument(fmt::format("--count must be >= 1, got {}", o.count));
+  require_model_points(vae, source, "the input");
+  const int l = vae.seq_len(), D = vae.dims(), Z = vae.latent();
+  if (frames == 0) frames = l;
+  if (frames < l)
+    throw_bad_argument(fmt::format("the phrase must be at least the model's {} frames, got {}", l, frames));
+  if (start < 0 || start + frames > source.frames)
+    throw_bad_argument(fmt::format(
+        "the input is too short: frames [{}, {}) are asked for, it has {} frames", start,
+        start + frames, source.frames));
+  const int overlap = std::clamp(o.overlap < 0 ? l / 4 : o.overlap, 0, l - 1);
+  const int hop = l - overlap;
+  std::vector<int> starts;
+  for (int s = 0; s + l < frames; s += hop) starts.push_back(s);
+  starts.push_back(frames - l);  // the last window ends with the phrase
+
+  torch::NoGradGuard no_grad;
+  const auto& impl = vae.impl();
+  // Accumulated room positions and blend weights per take and frame.
+  std::vector<std::vector<double>> acc(o.count, std::vector<double>(size_t(frames) * D, 0.0));
+  std::vector<std::vector<double>> wsum(o.count, std::vector<double>(frames, 0.0));
+  for (size_t w = 0; w < starts.size(); ++w) {
+    const int s = starts[w];
+    Prepared p = apply_pipeline(vae.pipeline(), source.slice(start + s, start + s + l));
+    torch::Tensor x = torch::from_blob(p.data.data(), {1, l, D}, torch::kFloat32).to(impl.device);
+    torch::Tensor mu = impl.net.seq_vae.ptr()->encode(x).first.to(torch::kCPU).contiguous();  // (1, Z)
+    std::vector<float> z = normal_noise(o.count, Z, o.seed, int(w));
+    const float* m = mu.data_ptr<float>();
+    for (int k = 0; k < o.count; ++k)
+      for (int i = 0; i < Z; ++i) z[size_t(k) * Z + i] = m[i] + o.sigma * z[size_t(k) * Z + i];
+    const std::vector<float> dec = decode_phrases(vae, z, o.count);  // (K, l, D)
+    // Triangular-ish weights: ramps over the overlaps so that consecutive windows cross-fade.
+    std::vector<double> ramp(l, 1.0);
+    for (int t = 0; t < overlap; ++t) {
+      const double r = (t + 1.0) / (overlap + 1.0);
+      if (w > 0) ramp[t] = std::min(ramp[t], r);
+      if (w + 1 < starts.size()) ramp[l - 1 - t] = std::min(ramp[l - 1 - t], r);
+    }
+    for (int k = 0; k < o.count; ++k) {
+      Motion room = invert_pipeline(vae.pipeline(), dec.data() + size_t(k) * l * D, l, &p.transforms, vae.like());
+      for (int t = 0; t < l; ++t) {
+        const float* f = room.at(t, 0);
+        double* a = &acc[k][size_t(s + t) * D];
+        for (int d = 0; d < D; ++d) a[d] += ramp[t] * f[d];
+        wsum[k][s + t] += ramp[t];
+      }
+    }
+  }
+  std::vector<Motion> out;
+  for (int k = 0; k < o.count; ++k) {
+    Motion m = vae.like();
+    m.frames = frames;
+    m.positions.resize(size_t(frames) * D);
+    m.valid.clear();
+    for (int t = 0; t < frames; ++t)
+      for (int d = 0; d < D; ++d) m.positions[size_t(t) * D + d] = float(acc[k][size_t(t) * D + d] / wsum[k][t]);
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
+}  // namespace choreo

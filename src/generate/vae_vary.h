@@ -1,0 +1,45 @@
+// Sequence-VAE phrases: unprompted samples z ~ N(0, σ²I) and σ-variations of a real phrase
+// (encode to μ, add σ·ε, decode), window by window with cross-fades for inputs longer than l.
+// Torch-free header: the CLI (`choreo sample`, `choreo vary`) and the studio (/api/vary) call
+// these.
+//
+//   Model vae = Model::load("phrases.choreo");
+//   VaryOptions o; o.sigma = 1.0f; o.count = 3; o.seed = 1;
+//   std::vector<Motion> v = vary_phrase(vae, take, /*start=*/200, /*frames=*/0, o);
+//   // v[k] frame t lies in the same room as take frame 200 + t: compare point by point.
+//
+// The paper: σ < 0.5 gives subtle timing changes, 1–2 inventive variations, 3–4 warping.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "models/model.h"
+#include "motion/motion.h"
+
+namespace choreo {
+
+struct VaryOptions {
+  float sigma = 1.0f;     // noise scale in units of the prior's standard deviation; >= 0
+  int count = 1;          // variations, decoded together in one batch
+  uint64_t seed = 0;      // variation k uses the generator seeded with seed + k
+  int overlap = -1;       // cross-faded frames between consecutive windows; -1 = l / 4
+};
+
+// Varies frames [start, start + frames) of `source` (frames 0 = the model's l). Longer inputs are
+// covered by windows of l frames every l - overlap frames (the last one aligned to the end),
+// each varied with its own noise and put back into the room with its source frames' transforms,
+// then blended linearly across each overlap. Throws choreo::Error (BadArgument) for a model that
+// is not a sequence VAE, points that differ from the model's, sigma < 0, count < 1, frames < l,
+// or a range outside the source.
+std::vector<Motion> vary_phrase(const Model& vae, const Motion& source, int start, int frames,
+                                const VaryOptions& options);
+
+// count phrases of l frames decoded from z ~ N(0, sigma² I), at the origin facing forward.
+std::vector<Motion> sample_phrases(const Model& vae, int count, float sigma, uint64_t seed);
+
+// The decoder's output for the latent codes (count, latent), in canonical space
+// (count, l, D): the building block of the two calls above.
+std::vector<float> decode_phrases(const Model& vae, const std::vector<float>& z, int count);
+
+}  // namespace choreo

@@ -1,0 +1,173 @@
+// The real `choreo` executable: inspect and convert on real takes, help text, and bad input
+// (clear message, non-zero exit, no partial output).
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "motion/io.h"
+#include "test_support.h"
+
+namespace fs = std::filesystem;
+using choreo::test::run_choreo;
+using choreo::test::scratch_dir;
+using choreo::test::shared_file;
+
+namespace {
+
+std::string quote(const std::string& s) { return "'" + s + "'"; }
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+}  // namespace
+
+TEST(CliHelp, EverySubcommandExplainsItsFlags) {
+  auto top = run_choreo("--help");
+  EXPECT_EQ(top.exit_code, 0) << top.output;
+  for (const char* sub : {"inspect", "convert"}) {
+    EXPECT_NE(top.output.find(sub), std::string::npos) << sub;
+    auto help = run_choreo(std::string(sub) + " --help");
+    EXPECT_EQ(help.exit_code, 0) << help.output;
+    EXPECT_NE(help.output.find("--"), std::string::npos) << help.output;
+  }
+  auto convert = run_choreo("convert --help");
+  EXPECT_NE(convert.output.find("--fill-gaps"), std::string::npos);
+  EXPECT_NE(convert.output.find("none"), std::string::npos) << "defaults are shown";
+}
+
+TEST(CliHelp, UnknownFlagIsAnArgumentError) {
+  auto r = run_choreo("inspect --no-such-flag x.bvh");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+}
+
+TEST(CliInspect, JsonDescribesRealTakes) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  auto r = run_choreo("inspect --json " + quote(shared_file("cmu/60_10_scaled.bvh")) + " " +
+                      quote(shared_file("c3d-org/pc_real.c3d")) + " " +
+                      quote(shared_file("mariel/mariel_selected_15x2000.json")));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto j = nlohmann::json::parse(r.output);
+  ASSERT_EQ(j.size(), 3u);
+  EXPECT_EQ(j[0]["frames"], 1197);
+  EXPECT_NEAR(j[0]["fps"].get<double>(), 120.0, 1e-3);
+  EXPECT_EQ(j[0]["points"].size(), 43u);
+  EXPECT_EQ(j[0]["parents"].size(), 43u);
+  EXPECT_EQ(j[0]["up"], "y");
+  EXPECT_EQ(j[1]["frames"], 89);
+  EXPECT_EQ(j[1]["points"].size(), 36u);
+  EXPECT_TRUE(j[1]["parents"].is_null());
+  EXPECT_EQ(j[1]["unit"], "mm");
+  EXPECT_EQ(j[1]["up"], "z");
+  EXPECT_EQ(j[1]["missing_samples"], 228);
+  EXPECT_FALSE(j[1]["gaps"].empty());
+  EXPECT_EQ(j[2]["frames"], 2000);
+  EXPECT_EQ(j[2]["points"].size(), 15u);
+  EXPECT_EQ(j[2]["edges"], 20);
+}
+
+TEST(CliInspect, HumanReportNamesGaps) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  auto r = run_choreo("inspect " + quote(shared_file("c3d-org/dec_int.c3d")));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("89 at 50 fps"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("228 of 3204 samples"), std::string::npos) << r.output;
+}
+
+TEST(CliConvert, C3dThroughEveryFormatKeepsMarkersAndGaps) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string dir = scratch_dir("convert-roundtrip");
+  const std::string src = shared_file("c3d-org/pc_real.c3d");
+  choreo::Motion original = choreo::read_motion(src);
+  for (const char* ext : {".npy", ".json", ".csv", ".c3d"}) {
+    const std::string out = dir + "/take" + ext;
+    auto r = run_choreo("convert -q " + quote(src) + " " + quote(out));
+    ASSERT_EQ(r.exit_code, 0) << ext << ": " << r.output;
+    choreo::Motion back = choreo::read_motion(out, {.fps = 50.0f});
+    ASSERT_EQ(back.frames, original.frames) << ext;
+    ASSERT_EQ(back.points, original.points) << ext;
+    EXPECT_EQ(back.missing_samples(), original.missing_samples()) << ext;
+    for (int f = 0; f < back.frames; ++f)
+      for (int p = 0; p < back.points; ++p)
+        if (original.is_valid(f, p))
+          for (int k = 0; k < 3; ++k) ASSERT_EQ(back.at(f, p)[k], original.at(f, p)[k]) << ext;
+  }
+}
+
+TEST(CliConvert, PreprocessingFlagsApply) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string dir = scratch_dir("convert-preprocess");
+  const std::string out = dir + "/salsa.npy";
+  auto r = run_choreo("convert -q --fps 30 --unit m --up z --center " +
+                      quote(shared_file("cmu/60_10_scaled.bvh")) + " " + quote(out));
+  // The CMU take's unit may be unknown (a rescaled figure): then --unit must refuse clearly.
+  if (r.exit_code != 0) {
+    EXPECT_NE(r.output.find("unit"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out));
+    r = run_choreo("convert -q --fps 30 --up z --center " +
+                   quote(shared_file("cmu/60_10_scaled.bvh")) + " " + quote(out));
+  }
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  choreo::Motion m = choreo::read_motion(out, {.fps = 30.0f});
+  EXPECT_NEAR(m.frames, 1197 / 4, 2);
+  // Centred: every frame's mean horizontal (x, y for Z-up) position is ~0.
+  for (int f = 0; f < m.frames; f += 37) {
+    double sx = 0, sy = 0;
+    for (int p = 0; p < m.points; ++p) sx += m.at(f, p)[0], sy += m.at(f, p)[1];
+    EXPECT_NEAR(sx / m.points, 0.0, 1e-4);
+    EXPECT_NEAR(sy / m.points, 0.0, 1e-4);
+  }
+}
+
+TEST(CliConvert, PointSelectionByName) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string out = scratch_dir("convert-points") + "/feet.json";
+  auto r = run_choreo("convert -q --points v0,v1,v2 " +
+                      quote(shared_file("mariel/mariel_selected_15x2000.json")) + " " + quote(out));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(choreo::read_motion(out).points, 3);
+  auto bad = run_choreo("convert -q --points v0,nose " +
+                        quote(shared_file("mariel/mariel_selected_15x2000.json")) + " " + quote(out + ".x.json"));
+  EXPECT_EQ(bad.exit_code, 3) << bad.output;
+  EXPECT_NE(bad.output.find("no point named nose"), std::string::npos) << bad.output;
+}
+
+TEST(CliBadInput, TruncatedBvhNamesTheLineAndWritesNothing) {
+  const std::string dir = scratch_dir("bad-bvh");
+  write_text(dir + "/bad.bvh",
+             "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition "
+             "Zrotation Xrotation Yrotation\n  End Site\n  {\n    OFFSET 0 1 0\n  }\n}\nMOTION\n"
+             "Frames: 2\nFrame Time: 0.0333333\n0 0 0 0 0 0\n0 0 0 0\n");
+  auto r = run_choreo("convert " + quote(dir + "/bad.bvh") + " " + quote(dir + "/out.npy"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("bad.bvh:15:"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/out.npy"));
+  for (auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+TEST(CliBadInput, WrongMagicAndMissingFiles) {
+  const std::string dir = scratch_dir("bad-magic");
+  write_text(dir + "/fake.npy", "this is not numpy");
+  auto r = run_choreo("inspect " + quote(dir + "/fake.npy"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("fake.npy"), std::string::npos) << r.output;
+
+  auto missing = run_choreo("inspect " + quote(dir + "/nope.bvh"));
+  EXPECT_EQ(missing.exit_code, 4) << missing.output;
+  EXPECT_NE(missing.output.find("nope.bvh"), std::string::npos) << missing.output;
+
+  write_text(dir + "/take.txt", "1 2 3");
+  auto unknown = run_choreo("inspect " + quote(dir + "/take.txt"));
+  EXPECT_EQ(unknown.exit_code, 3) << unknown.output;
+  EXPECT_NE(unknown.output.find("unknown file type '.txt'"), std::string::npos) << unknown.output;
+}
+
+TEST(CliBadInput, CsvWithTextCellWritesNothing) {
+  const std::string dir = scratch_dir("bad-csv");
+  write_text(dir + "/bad.csv", "a_x,a_y,a_z\n1,2,3\n4,abc,6\n");
+  auto r = run_choreo("convert " + quote(dir + "/bad.csv") + " " + quote(dir + "/out.json"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("bad.csv:3:"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/out.json"));
+}

@@ -1,0 +1,167 @@
+// The fast LSTM step against LibTorch's LSTM, and RNN generation from a tiny trained model.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "generate/fast_lstm.h"
+#include "generate/lstm_pack.h"
+#include "generate/rnn_generate.h"
+#include "generate/rnn_sampler.h"
+#include "generate_test_models.h"
+#include "models/model.h"
+#include "motion/error.h"
+#include "motion/io.h"
+
+namespace choreo {
+namespace {
+
+TEST(FastLstm, MatchesTorchLstmStepByStep) {
+  torch::manual_seed(3);
+  torch::NoGradGuard no_grad;
+  for (int batch : {1, 3}) {
+    torch::nn::LSTM ref(torch::nn::LSTMOptions(/*input_size=*/21, /*hidden_size=*/17).num_layers(3).batch_first(true));
+    FastLstm fast(pack_lstm(ref));
+    fast.reset(batch);
+    torch::Tensor x = torch::randn({batch, 12, 21});  // (B, T, D)
+    auto [out, state] = ref->forward(x);            // (B, T, H)
+    for (int t = 0; t < 12; ++t) {
+      torch::Tensor xt = x.select(1, t).contiguous();
+      const float* h = fast.step(xt.data_ptr<float>());
+      torch::Tensor want = out.select(1, t).contiguous();
+      for (int i = 0; i < batch * 17; ++i) ASSERT_NEAR(h[i], want.data_ptr<float>()[i], 1e-5) << "t " << t;
+    }
+    // The final state matches torch's (layers, B, H) layout.
+    std::vector<float> h(3 * batch * 17), c(3 * batch * 17);
+    fast.get_state(h.data(), c.data());
+    torch::Tensor hc = std::get<0>(state).contiguous(), cc = std::get<1>(state).contiguous();
+    for (size_t i = 0; i < h.size(); ++i) {
+      ASSERT_NEAR(h[i], hc.data_ptr<float>()[i], 1e-5);
+      ASSERT_NEAR(c[i], cc.data_ptr<float>()[i], 1e-5);
+    }
+  }
+}
+
+TEST(FastLstm, RejectsMismatchedLayers) {
+  LstmWeights a{4, 3, std::vector<float>(48), std::vector<float>(36), std::vector<float>(12), std::vector<float>(12)};
+  LstmWeights b{5, 3, std::vector<float>(60), std::vector<float>(36), std::vector<float>(12), std::vector<float>(12)};
+  try {
+    FastLstm bad({a, b});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "FastLstm: layer 1 reads 5 inputs, the layer below has 3");
+  }
+}
+
+TEST(RnnSampler, MeanModeEqualsTheTorchHeadsLikeliestMean) {
+  torch::manual_seed(5);
+  torch::NoGradGuard no_grad;
+  LstmMdnOptions o;
+  o.layers = 2;
+  o.hidden = 16;
+  o.mixtures = 4;
+  LstmMdn net(/*dims=*/9, o);
+  net->eval();
+  RnnSampler s(*net);
+  torch::Tensor x = torch::randn({1, 5, 9});
+  MdnParams p = net->forward(x);
+  s.reset(1);
+  for (int t = 0; t < 5; ++t) s.feed(x.select(1, t).contiguous().data_ptr<float>());
+  std::vector<std::mt19937_64> rngs(1);
+  std::vector<float> got(9);
+  MdnSampling mean;
+  mean.mean = true;
+  s.sample(mean, rngs, got.data());
+  const int64_t k = p.logits[0][4].argmax().item<int64_t>();
+  torch::Tensor want = p.means[0][4][k].contiguous();
+  for (int i = 0; i < 9; ++i) EXPECT_NEAR(got[i], want.data_ptr<float>()[i], 1e-5);
+}
+
+class RnnGenerate : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    CHOREO_REQUIRE_SHARED_DATA();
+    model_path = test::tiny_model(Family::Rnn);
+  }
+  std::string model_path;
+};
+
+TEST_F(RnnGenerate, ShapesNamesFpsAndSeeds) {
+  const Model model = Model::load(model_path, "cpu");
+  const Motion prompt = read_motion(test::mariel_file());
+  RnnGenerateOptions o;
+  o.frames = 37;
+  o.count = 3;
+  o.seed = 11;
+  RnnGenerated a = generate_rnn(model, &prompt, 100, o);
+  ASSERT_EQ(a.takes.size(), 3u);
+  EXPECT_EQ(a.context, "prompt");
+  for (const Motion& m : a.takes) {
+    EXPECT_EQ(m.frames, 37);
+    EXPECT_EQ(m.points, prompt.points);
+    EXPECT_EQ(m.names, prompt.names);
+    EXPECT_FLOAT_EQ(m.fps, prompt.fps);
+    EXPECT_EQ(m.edges.size(), prompt.edges.size());
+    for (float v : m.positions) ASSERT_TRUE(std::isfinite(v));
+  }
+  RnnGenerated b = generate_rnn(model, &prompt, 100, o);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(a.takes[k].positions, b.takes[k].positions);
+  EXPECT_NE(a.takes[0].positions, a.takes[1].positions);  // seeds 11 and 12
+  o.seed = 12;
+  o.count = 1;
+  RnnGenerated c = generate_rnn(model, &prompt, 100, o);
+  // Take k of a batch is the take a single run with seed + k makes.
+  for (size_t i = 0; i < c.takes[0].positions.size(); ++i)
+    ASSERT_NEAR(c.takes[0].positions[i], a.takes[1].positions[i], 1e-4);
+  // The continuation stays in the prompt's room: near where the prompt's context ended.
+  const float* last = prompt.at(109, 0);
+  double dist = 0;
+  for (int k = 0; k < 3; ++k) dist += std::abs(a.takes[0].at(0, 0)[k] - last[k]);
+  EXPECT_LT(dist, 1.5);
+}
+
+TEST_F(RnnGenerate, MeanModeIsDeterministicAndUnconditionalWorks) {
+  const Model model = Model::load(model_path, "cpu");
+  RnnGenerateOptions o;
+  o.frames = 20;
+  o.count = 2;
+  o.mean = true;
+  RnnGenerated g = generate_rnn(model, nullptr, 0, o);
+  EXPECT_NE(g.context, "prompt");
+  ASSERT_EQ(g.takes.size(), 2u);
+  EXPECT_EQ(g.takes[0].positions, g.takes[1].positions);  // no randomness in mean mode
+  o.stateful = false;
+  RnnGenerated w = generate_rnn(model, nullptr, 0, o);
+  EXPECT_FALSE(w.stateful);
+  EXPECT_EQ(w.takes[0].frames, 20);
+}
+
+TEST_F(RnnGenerate, BadPromptsAndModelsAreClearErrors) {
+  const Model model = Model::load(model_path, "cpu");
+  const Motion prompt = read_motion(test::mariel_file());
+  RnnGenerateOptions o;
+  try {
+    generate_rnn(model, &prompt, 1995, o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "the prompt is too short: the model continues 10 frames of context, the "
+                           "prompt has 5 frames from frame 1995");
+  }
+  const Motion other = read_motion(test::shared_file("cmu/60_10_scaled.bvh"));
+  try {
+    generate_rnn(model, &other, 0, o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "the prompt has 43 points, the model was trained on 15 points");
+  }
+  o.sigma_scale = -1;
+  EXPECT_THROW(generate_rnn(model, &prompt, 0, o), Error);
+  const Model ae = Model::load(test::tiny_model(Family::PoseAe), "cpu");
+  try {
+    generate_rnn(ae, &prompt, 0, RnnGenerateOptions{});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "generate needs a rnn model, this is a pose-ae model");
+  }
+}
+
+}  // namespace
+}  // namespace choreo

@@ -1,0 +1,55 @@
+// Tiny models trained once per test binary on the paper's own dancer (15 markers, 35 fps), for
+// the generation tests. Few dozen steps: enough that the weights are trained, not random.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <map>
+#include <string>
+
+#include "models/options.h"
+#include "test_support.h"
+#include "train/trainer.h"
+
+namespace choreo::test {
+
+inline std::string mariel_file() { return shared_file("mariel/mariel_selected_15x2000.json"); }
+
+// Trains (once) and returns the path of a tiny model of `family`.
+inline std::string tiny_model(Family family) {
+  static std::map<Family, std::string> cache;
+  auto it = cache.find(family);
+  if (it != cache.end()) return it->second;
+  torch::set_num_threads(1);
+  const std::string dir = scratch_dir(std::string("gen-models-") + to_string(family));
+  TrainRequest req;
+  req.options = preset_options(family, "quick");
+  auto& o = req.options;
+  o.rnn.layers = 2;
+  o.rnn.hidden = 32;
+  o.rnn.lookback = 10;
+  o.rnn.mixtures = 3;
+  o.rnn.batch = 16;
+  o.pose_ae.latent = 8;
+  o.pose_ae.hidden = 32;
+  o.pose_ae.batch = 64;
+  o.seq_vae.seq_len = 16;
+  o.seq_vae.layers = 1;
+  o.seq_vae.hidden = 32;
+  o.seq_vae.dense = 32;
+  o.seq_vae.latent = 8;
+  o.seq_vae.batch = 8;
+  o.common.steps = family == Family::PoseAe ? 300 : 40;
+  o.common.checkpoint_every = 1000;
+  o.common.max_val_windows = 32;
+  req.data = {mariel_file()};
+  req.out = dir + "/model.choreo";
+  req.threads = 1;
+  req.write_metrics = false;
+  req.device = "cpu";
+  train_model(req);
+  cache[family] = req.out;
+  return req.out;
+}
+
+}  // namespace choreo::test

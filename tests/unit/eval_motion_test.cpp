@@ -1,0 +1,154 @@
+// Measures of generated motion on real takes and on takes broken on purpose (frozen, stretched).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "eval/kinetic_fid.h"
+#include "eval/motion_metrics.h"
+#include "motion/error.h"
+#include "motion/io.h"
+#include "test_support.h"
+
+namespace choreo {
+namespace {
+
+Motion cmu_take() { return read_motion(test::shared_file("cmu/60_10_scaled.bvh")); }
+
+TEST(EvalMotion, RealAgainstItselfIsZeroDistanceAndUnitRatios) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const Motion m = cmu_take();
+  const ReferenceStats ref = reference_stats({&m});
+  MotionEvaluation e = evaluate_motion(m, ref);
+  EXPECT_NEAR(e.bone_length_spread_ratio, 1.0, 1e-9);
+  EXPECT_NEAR(e.speed_ratio, 1.0, 1e-9);
+  EXPECT_NEAR(e.acceleration_ratio, 1.0, 1e-9);
+  EXPECT_NEAR(e.jerk_ratio, 1.0, 1e-9);
+  ASSERT_TRUE(e.fid_k.has_value());
+  EXPECT_NEAR(*e.fid_k, 0.0, 1e-3);
+  EXPECT_DOUBLE_EQ(distance_to_source(m, m, 0), 0.0);
+  // Real dance seldom drops under a tenth of its median speed.
+  EXPECT_LT(e.stagnation, 0.2);
+  EXPECT_GT(e.stats.mean_speed, 0.0);
+  EXPECT_GT(e.stats.mean_jerk, e.stats.mean_acceleration);  // higher derivatives, larger numbers at 120 fps
+}
+
+TEST(EvalMotion, HeldOutHalfHasSmallerFidThanAFrozenTake) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const Motion m = cmu_take();
+  const Motion first = m.slice(0, m.frames / 2), second = m.slice(m.frames / 2, m.frames);
+  const ReferenceStats ref = reference_stats({&first});
+  Motion frozen = second;
+  for (int f = 1; f < frozen.frames; ++f)
+    std::copy_n(frozen.at(0, 0), frozen.points * 3, frozen.at(f, 0));
+  const auto real = evaluate_motion(second, ref);
+  const auto still = evaluate_motion(frozen, ref);
+  ASSERT_TRUE(real.fid_k && still.fid_k);
+  EXPECT_GT(*still.fid_k, *real.fid_k);
+  EXPECT_NEAR(still.stagnation, 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(still.speed_ratio, 0.0);
+}
+
+TEST(EvalMotion, RandomlyStretchedBoneHasLargeSpreadRatio) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const Motion m = cmu_take();
+  const ReferenceStats ref = reference_stats({&m});
+  ASSERT_FALSE(ref.edges.empty());
+  // Stretch the last bone (a leaf: moving its end moves nothing else) by a random factor per frame.
+  Motion warped = m;
+  const Edge& e = ref.edges.back();
+  ASSERT_EQ(e.from.size(), 1u);
+  ASSERT_EQ(e.to.size(), 1u);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> stretch(0.6f, 1.4f);
+  for (int f = 0; f < warped.frames; ++f) {
+    const float* a = warped.at(f, e.from[0]);
+    float* b = warped.at(f, e.to[0]);
+    const float s = stretch(rng);
+    for (int k = 0; k < 3; ++k) b[k] = a[k] + (b[k] - a[k]) * s;
+  }
+  const auto r = evaluate_motion(warped, ref);
+  EXPECT_GT(r.bone_length_spread_ratio, 3.0);
+  EXPECT_GT(r.stats.bone_spread.back(), 0.1);
+}
+
+TEST(EvalMotion, DiversityIsMeanPairwiseDistance) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const Motion a = cmu_take().slice(0, 100);
+  Motion b = a, c = a;
+  for (size_t i = 0; i < b.positions.size(); i += 3) b.positions[i] += 1.0f;
+  for (size_t i = 1; i < c.positions.size(); i += 3) c.positions[i] += 2.0f;
+  EXPECT_DOUBLE_EQ(diversity({&a, &a}), 0.0);
+  // Pairs: a-b 1, a-c 2, b-c sqrt(5).
+  EXPECT_NEAR(diversity({&a, &b, &c}), (1.0 + 2.0 + std::sqrt(5.0)) / 3.0, 1e-4);
+  EXPECT_NEAR(distance_to_source(b.slice(10, 60), a, 10), 1.0, 1e-5);
+}
+
+TEST(EvalMotion, FootSkatingOnNamedFeet) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const Motion m = read_motion(test::shared_file("bandai-namco-1/dataset-1_walk_normal_001.bvh"));
+  const auto feet = foot_points(m);
+  ASSERT_GE(feet.size(), 2u);
+  for (int p : feet) SCOPED_TRACE(m.names[p]);
+  const ReferenceStats ref = reference_stats({&m});
+  const auto e = evaluate_motion(m, ref);
+  ASSERT_TRUE(e.foot_skating.has_value());
+  ASSERT_TRUE(e.foot_skating_ratio.has_value());
+  EXPECT_NEAR(*e.foot_skating_ratio, 1.0, 1e-9);
+  // Sliding the whole take sideways at 1 m/s (100 cm/s) makes planted feet skate.
+  Motion slid = m;
+  for (int f = 0; f < slid.frames; ++f)
+    for (int p = 0; p < slid.points; ++p) slid.at(f, p)[0] += 100.0f * f / slid.fps;
+  const auto s = evaluate_motion(slid, ref);
+  EXPECT_GT(*s.foot_skating, *e.foot_skating + 50.0);
+}
+
+TEST(EvalMotion, NoFeetMeansNullSkating) {
+  Motion m(50, 3, 30.0f);
+  for (int f = 0; f < 50; ++f) m.at(f, 1)[0] = 1.0f + 0.01f * f;
+  EXPECT_TRUE(foot_points(m).empty());
+  const auto ref = reference_stats({&m});
+  const auto j = to_json(evaluate_motion(m, ref));
+  EXPECT_TRUE(j["foot_skating"].is_null());
+  EXPECT_TRUE(j["distance_to_source"].is_null());
+  EXPECT_TRUE(j["diversity"].is_null());
+  EXPECT_FALSE(j["fid_k"].is_null());
+}
+
+TEST(EvalMotion, FrechetDistanceOfOneDimensionalGaussians) {
+  // N(0, 1) vs N(1, 4): (0 - 1)² + 1 + 4 - 2·sqrt(1·4) = 2.
+  EXPECT_NEAR(frechet_distance({0.0}, {1.0}, {1.0}, {4.0}), 2.0, 1e-12);
+  // Diagonal 2-D: sum of the per-axis distances.
+  EXPECT_NEAR(frechet_distance({0, 0}, {1, 0, 0, 9}, {0, 0}, {4, 0, 0, 1}), 1.0 + 4.0, 1e-9);
+}
+
+TEST(EvalMotion, MismatchedPointsIsAClearError) {
+  Motion a(20, 3, 30.0f), b(20, 4, 30.0f);
+  const auto ref = reference_stats({&a});
+  try {
+    evaluate_motion(b, ref);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "generated take has 4 points, the reference has 3");
+  }
+  a.names[1] = "LTOE";
+  b = Motion(20, 3, 30.0f);
+  b.names[1] = "RTOE";
+  const auto named = reference_stats({&a});
+  try {
+    evaluate_motion(b, named);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "generated take: point 1 is 'RTOE', the reference's is 'LTOE'");
+  }
+  try {
+    distance_to_source(a, a, 20);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "distance to source: start frame 20 is outside the source's 20 frames");
+  }
+}
+
+}  // namespace
+}  // namespace choreo
