@@ -84,7 +84,9 @@ std::vector<std::string> expand_motion_paths(const std::vector<std::string>& pat
       std::vector<std::string> found;
       try {
         for (auto& entry : fs::recursive_directory_iterator(p))
-          if (entry.is_regular_file() && readable(entry.path()))
+          // takes.json is the index `generate`/`vary`/`sample` write beside their takes.
+          if (entry.is_regular_file() && readable(entry.path()) &&
+              entry.path().filename() != "takes.json")
             found.push_back(entry.path().string());
       } catch (const fs::filesystem_error& e) {
         throw_io(p, std::string("cannot list the directory: ") + e.code().message());

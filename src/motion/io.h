@@ -32,7 +32,8 @@ Motion read_motion(const std::string& path, const ReadOptions& options = {});
 void write_motion(const std::string& path, const Motion& motion);
 
 // Every readable file under the given files or directories (recursively), sorted; throws when a
-// path does not exist or a directory holds no motion file.
+// path does not exist or a directory holds no motion file. Inside directories, `takes.json` (the
+// index that generation writes beside its takes) is not a take and is skipped.
 std::vector<std::string> expand_motion_paths(const std::vector<std::string>& paths);
 
 }  // namespace choreo

@@ -20,9 +20,12 @@ std::string tiny(const std::string& family) {
   if (cache.count(family)) return cache[family];
   const std::string dir = test::scratch_dir("gen-cli-" + family);
   const std::string out = dir + "/m.choreo";
+  // Each family takes only its own size flags (an RNN has no latent, a pose AE no sequence).
+  const std::string sizes = family == "rnn"       ? "--layers 1 --hidden 16"
+                            : family == "seq-vae" ? "--layers 1 --hidden 16 --latent 8 --seq-len 16"
+                                                  : "--hidden 16 --latent 8";
   auto r = test::run_choreo("train " + family + " --data '" + mariel() + "' --out '" + out +
-                            "' --preset quick --layers 1 --hidden 16 --latent 8 --seq-len 16 "
-                            "--steps 8 --threads 1 --device cpu");
+                            "' --preset quick " + sizes + " --steps 8 --threads 1 --device cpu");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   cache[family] = out;
   return out;
