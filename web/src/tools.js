@@ -83,9 +83,9 @@ export function setupTools(ctx) {
     try {
       const kept = [];
       for (const v of lastVariations) kept.push((await api.sendJson('POST', '/api/vary/keep', { vid: v.vid })).take);
-      say($('vary-msg'), `kept ${kept.map((t) => t.name).join(', ')}`);
       $('vary-keep').disabled = true;
-      await ctx.refresh();
+      await ctx.refresh();  // the library lists the kept takes before we say so
+      say($('vary-msg'), `kept ${kept.map((t) => t.name).join(', ')}`);
     } catch (e) { say($('vary-msg'), e.message, true); }
   };
 
