@@ -42,12 +42,7 @@ int main(int argc, char** argv) {
     return kExitBadArgument;
   } catch (const choreo::Error& e) {
     std::fprintf(stderr, "choreo: error: %s\n", e.what());
-    switch (e.kind()) {
-      case choreo::ErrorKind::BadInput: return kExitBadInput;
-      case choreo::ErrorKind::BadArgument: return kExitBadArgument;
-      case choreo::ErrorKind::Io: return kExitIo;
-      case choreo::ErrorKind::Unsupported: return kExitUnsupported;
-    }
+    return exit_code_for(e);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "choreo: internal error: %s\n", e.what());
     return kExitFailure;
