@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "cli/commands.h"
+#include "cli/output_flags.h"
 #include "motion/error.h"
 #include "cli/read_flags.h"
 #include "generate/rnn_generate.h"
@@ -43,11 +44,7 @@ void register_generate(CLI::App& app) {
       ->check(CLI::IsMember({"sample", "mean"}));
   cmd->add_flag("--stateful", args->stateful, "Carry the LSTM state: one step per frame");
   cmd->add_flag("--windowed", args->windowed, "Re-read the last m frames per proposal");
-  cmd->add_option("--out", args->out, "FILE.ext (that format) or a directory")->required();
-  cmd->add_option("--format", args->format, "File format inside an --out directory")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"npy", "bvh", "json", "csv"}));
-  cmd->add_option("--device", args->device, "cpu or cuda")->capture_default_str();
+  add_take_output_flags(cmd, args->out, args->format, args->device);
   add_read_flags(cmd, args->read);
   cmd->callback([args] {
     if (args->stateful && args->windowed) throw_bad_argument("--stateful and --windowed exclude each other");

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "cli/commands.h"
+#include "cli/output_flags.h"
 #include "motion/error.h"
 #include "generate/take_output.h"
 #include "generate/vae_vary.h"
@@ -24,11 +25,7 @@ void register_sample(CLI::App& app) {
   cmd->add_option("--count", args->count, "Phrases")->capture_default_str();
   cmd->add_option("--sigma", args->sigma, "Standard deviation of z")->capture_default_str();
   cmd->add_option("--seed", args->seed, "Phrase k uses seed + k")->capture_default_str();
-  cmd->add_option("--out", args->out, "FILE.ext (that format) or a directory")->required();
-  cmd->add_option("--format", args->format, "File format inside an --out directory")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"npy", "bvh", "json", "csv"}));
-  cmd->add_option("--device", args->device, "cpu or cuda")->capture_default_str();
+  add_take_output_flags(cmd, args->out, args->format, args->device);
   cmd->callback([args] {
     if (!(args->sigma >= 0)) throw_bad_argument(fmt::format("--sigma must be >= 0, got {}", args->sigma));
     const Model model = Model::load(args->model, args->device);

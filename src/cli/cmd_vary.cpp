@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "cli/commands.h"
+#include "cli/output_flags.h"
 #include "motion/error.h"
 #include "cli/read_flags.h"
 #include "generate/take_output.h"
@@ -41,11 +42,7 @@ void register_vary(CLI::App& app) {
   cmd->add_option("--overlap", args->vary.overlap, "Cross-faded frames between windows (-1 = l/4)")
       ->capture_default_str();
   cmd->add_option("--sweep", args->sweep, "Comma-separated σ values: variations for each")->delimiter(',');
-  cmd->add_option("--out", args->out, "FILE.ext (that format) or a directory")->required();
-  cmd->add_option("--format", args->format, "File format inside an --out directory")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"npy", "bvh", "json", "csv"}));
-  cmd->add_option("--device", args->device, "cpu or cuda")->capture_default_str();
+  add_take_output_flags(cmd, args->out, args->format, args->device);
   add_read_flags(cmd, args->read);
   cmd->callback([args] {
     std::vector<float> sigmas = args->sweep.empty() ? std::vector<float>{args->vary.sigma} : args->sweep;
