@@ -7,6 +7,7 @@
 #include "motion/atomic_file.h"
 #include "studio/http.h"
 #include "studio/server.h"
+#include "studio_fixture.h"
 #include "test_support.h"
 
 namespace choreo {
@@ -14,25 +15,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-class StudioMl : public ::testing::Test {
+class StudioMl : public test::StudioServerTest {
  protected:
-  void SetUp() override {
-    dir_ = test::scratch_dir(std::string("ml-") +
-                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    ws_ = Workspace::open(dir_);
-    StudioOptions options;
-    options.port = 0;
-    options.web_dist = dir_ + "/none";
-    server_ = std::make_unique<StudioServer>(*ws_, options);
-    port_ = server_->bind();
-    thread_ = std::thread([this] { server_->listen(); });
-    client_ = std::make_unique<httplib::Client>("127.0.0.1", port_);
-    client_->set_read_timeout(300);
-  }
-  void TearDown() override {
-    server_->stop();
-    thread_.join();
-  }
+  void SetUp() override { start_server(StudioOptions{}, "ml-", /*read_timeout_s=*/300); }
 
   int64_t import_mariel() {
     const std::string bytes = read_file(test::shared_file("mariel/mariel_selected_15x2000.json"));
@@ -78,12 +63,6 @@ class StudioMl : public ::testing::Test {
     return end;
   }
 
-  std::string dir_;
-  std::unique_ptr<Workspace> ws_;
-  std::unique_ptr<StudioServer> server_;
-  std::thread thread_;
-  std::unique_ptr<httplib::Client> client_;
-  int port_ = 0;
 };
 
 TEST_F(StudioMl, PoseAutoencoderTrainsThenDrawsAndPerturbsTheLatentMap) {

@@ -14,6 +14,7 @@
 #include "motion/json_io.h"
 #include "studio/http.h"
 #include "studio/take_io.h"
+#include "studio_fixture.h"
 #include "test_support.h"
 
 namespace choreo {
@@ -21,23 +22,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-class StudioApi : public ::testing::Test {
+class StudioApi : public test::StudioServerTest {
  protected:
-  void start(StudioOptions options = {}) {
-    dir_ = test::scratch_dir(::testing::UnitTest::GetInstance()->current_test_info()->name());
-    ws_ = Workspace::open(dir_);
-    options.port = 0;
-    options.web_dist = dir_ + "/no-web-dist";
-    server_ = std::make_unique<StudioServer>(*ws_, options);
-    port_ = server_->bind();
-    thread_ = std::thread([this] { server_->listen(); });
-    client_ = std::make_unique<httplib::Client>("127.0.0.1", port_);
-    client_->set_read_timeout(60);
-  }
-  void TearDown() override {
-    if (server_) server_->stop();
-    if (thread_.joinable()) thread_.join();
-  }
+  void start(StudioOptions options = {}) { start_server(options, "", /*read_timeout_s=*/60); }
 
   json import_file(const std::string& relative) {
     const std::string path = test::shared_file(relative);
@@ -53,12 +40,6 @@ class StudioApi : public ::testing::Test {
 
   static json body(const httplib::Result& res) { return json::parse(res->body); }
 
-  std::string dir_;
-  std::unique_ptr<Workspace> ws_;
-  std::unique_ptr<StudioServer> server_;
-  std::thread thread_;
-  std::unique_ptr<httplib::Client> client_;
-  int port_ = 0;
 };
 
 TEST_F(StudioApi, HealthAndSetupPage) {
