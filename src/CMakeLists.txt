@@ -16,12 +16,12 @@ target_compile_definitions(choreo_core PRIVATE
   CHOREO_THREE_JS="${PROJECT_SOURCE_DIR}/web/node_modules/three/build/three.module.js")
 
 file(GLOB CHOREO_ML_SOURCES CONFIGURE_DEPENDS models/*.cpp train/*.cpp generate/*.cpp)
-add_library(choreo_ml STATIC ${CHOREO_ML_SOURCES} ml_stage.cpp)
+add_library(choreo_ml STATIC ${CHOREO_ML_SOURCES})
 target_link_libraries(choreo_ml PUBLIC choreo_core ${TORCH_LIBRARIES})
 target_precompile_headers(choreo_ml PRIVATE <torch/torch.h>)
 
 file(GLOB CHOREO_STUDIO_SOURCES CONFIGURE_DEPENDS studio/*.cpp)
-add_library(choreo_studio STATIC ${CHOREO_STUDIO_SOURCES} studio_stage.cpp)
+add_library(choreo_studio STATIC ${CHOREO_STUDIO_SOURCES})
 target_include_directories(choreo_studio PUBLIC ${HTTPLIB_INCLUDE_DIR})
 # Debian's httplib.h declares only; the implementation is libcpp-httplib (pkg-config cpp-httplib).
 target_link_libraries(choreo_studio PUBLIC choreo_ml SQLite::SQLite3 PkgConfig::HTTPLIB)
