@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 namespace choreo::test {
 
@@ -22,6 +23,34 @@ struct CommandResult {
 };
 // Runs `choreo ARGS` (a shell-quoted argument string) and captures its output.
 CommandResult run_choreo(const std::string& args);
+
+// `choreo ARGS` running in the background, its stdout and stderr going to `log_path`: for tests
+// that kill it (crash safety) or talk to it while it runs (a studio on a port it prints).
+class ChoreoProcess {
+ public:
+  ChoreoProcess(const std::vector<std::string>& args, const std::string& log_path);
+  ~ChoreoProcess();  // kills (SIGKILL) and reaps it if still running
+  ChoreoProcess(const ChoreoProcess&) = delete;
+  ChoreoProcess& operator=(const ChoreoProcess&) = delete;
+
+  int pid() const { return pid_; }
+  // Waits until the log holds a line containing `text` and returns that line; "" when the
+  // process exits or `timeout_s` passes first.
+  std::string wait_for_line(const std::string& text, double timeout_s);
+  // The port of "open http://HOST:PORT/" printed by `choreo studio --port 0`; 0 on timeout.
+  int wait_for_studio_port(double timeout_s);
+  void kill_hard();   // SIGKILL and reap
+  int wait();         // exit code (128 + signal when killed)
+  bool running();
+  // Resident memory in KiB, from /proc/PID/status (0 when it has exited).
+  long rss_kib() const;
+  std::string log() const;
+
+ private:
+  int pid_ = -1;
+  int status_ = -1;
+  std::string log_path_;
+};
 
 }  // namespace choreo::test
 
