@@ -1,5 +1,6 @@
 // `choreo studio`: opens (or creates) a workspace and serves the browser app over it until
-// Ctrl-C. With --check it only verifies the workspace and lists what is dangling.
+// Ctrl-C. With --check it only verifies the workspace and lists what is dangling; a start
+// (and --check --repair) first tidies what a killed studio left.
 #include <fmt/format.h>
 #include <pthread.h>
 #include <signal.h>
@@ -21,20 +22,40 @@ struct StudioArgs {
   std::string host = "127.0.0.1";
   int port = 8765;
   bool check = false;
+  bool repair = false;
   std::string open_browser = "auto";
   bool log = false;
 };
 
-void run_check(const std::string& dir) {
+void print_recovery(const std::vector<std::string>& actions) {
+  for (const auto& a : actions) fmt::print("recovered: {}\n", a);
+}
+
+// Exit 0 when the catalogue is consistent, even with leftovers: what a kill leaves (a file
+// without its row) loses nothing and is tidied by --repair or the next `choreo studio`.
+void run_check(const std::string& dir, bool repair) {
   auto ws = Workspace::open(dir, /*create=*/false);
+  if (repair) {
+    ws->lock_for_serving();
+    print_recovery(ws->recover());
+  }
   const CheckReport report = ws->check();
   fmt::print("{}: {} takes, {} models\n", ws->root(), report.takes, report.models);
-  for (const auto& p : report.problems) fmt::print("  {}\n", p);
+  if (report.serving_pid > 0 && !repair)
+    fmt::print("note: a studio (pid {}) is serving this workspace; files it is writing show as "
+               "leftovers\n", report.serving_pid);
+  for (const auto& p : report.problems) fmt::print("  problem: {}\n", p);
+  for (const auto& l : report.leftovers) fmt::print("  leftover: {}\n", l);
   if (!report.ok())
     throw Error(ErrorKind::BadInput,
                 fmt::format("{}: {} problem{} found", ws->root(), report.problems.size(),
                             report.problems.size() == 1 ? "" : "s"));
-  fmt::print("ok\n");
+  if (!report.leftovers.empty())
+    fmt::print("ok: the catalogue is consistent; {} leftover{} of interrupted writes (run "
+               "`choreo studio --check --repair --workspace {}` to tidy them)\n",
+               report.leftovers.size(), report.leftovers.size() == 1 ? "" : "s", dir);
+  else
+    fmt::print("ok\n");
 }
 
 void maybe_open_browser(const std::string& mode, const std::string& url) {
@@ -48,6 +69,8 @@ void maybe_open_browser(const std::string& mode, const std::string& url) {
 
 void run_studio(const StudioArgs& args) {
   auto ws = Workspace::open(args.workspace, /*create=*/true);
+  ws->lock_for_serving();
+  print_recovery(ws->recover());  // after a kill -9: nothing is lost, the catalogue is tidied
   StudioOptions options;
   options.host = args.host;
   options.port = args.port;
@@ -104,13 +127,17 @@ void register_studio(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--check", args->check,
                 "Verify the workspace (rows without files, files without rows) and exit");
+  cmd->add_flag("--repair", args->repair,
+                "With --check: tidy what an interrupted studio left (temporary files removed, "
+                "files without rows moved to lost+found/, interrupted jobs marked)")
+      ->needs("--check");
   cmd->add_option("--open-browser", args->open_browser, "Open the page in a browser: yes, no, auto")
       ->check(CLI::IsMember({"yes", "no", "auto"}))
       ->capture_default_str();
   cmd->add_flag("--log", args->log, "Print one line per request on stderr");
   cmd->callback([args] {
     if (args->check)
-      run_check(args->workspace);
+      run_check(args->workspace, args->repair);
     else
       run_studio(*args);
   });

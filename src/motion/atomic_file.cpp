@@ -64,6 +64,51 @@ void write_file_atomically(const std::string& path, std::string_view bytes) {
   write_file_atomically(path, [&](std::ostream& out) { out.write(bytes.data(), bytes.size()); });
 }
 
+void append_line(const std::string& path, std::string_view line) {
+  std::string bytes(line);
+  bytes += '\n';
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw_io(path, std::string("cannot open for appending: ") + std::strerror(errno));
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = errno;
+      ::close(fd);
+      throw_io(path, std::string("append failed: ") + std::strerror(err));
+    }
+    done += size_t(n);
+  }
+  ::close(fd);
+}
+
+bool is_atomic_write_temporary(const std::string& file_name) {
+  // ".NAME.tmpDIGITS", as temporary_name_for() makes them.
+  if (file_name.size() < 6 || file_name[0] != '.') return false;
+  const size_t tmp = file_name.rfind(".tmp");
+  if (tmp == std::string::npos || tmp == 0 || tmp + 4 >= file_name.size()) return false;
+  for (size_t i = tmp + 4; i < file_name.size(); ++i)
+    if (file_name[i] < '0' || file_name[i] > '9') return false;
+  return true;
+}
+
+int remove_stale_temporaries(const std::string& path) {
+  fs::path target(path);
+  const std::string prefix = "." + target.filename().string() + ".tmp";
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  int removed = 0;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) == 0 && is_atomic_write_temporary(name)) {
+      std::error_code rm;
+      if (fs::remove(entry.path(), rm)) ++removed;
+    }
+  }
+  return removed;
+}
+
 std::string read_file(const std::string& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw_io(path, "is a directory, expected a file");

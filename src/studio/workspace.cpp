@@ -1,16 +1,23 @@
 // The workspace folder and its SQLite catalogue. All SQL lives here; callers see records.
 #include "studio/workspace.h"
 
+#include <fcntl.h>
 #include <sqlite3.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
 #include <set>
 #include <tuple>
 
+#include "models/model_file.h"
+#include "motion/atomic_file.h"
 #include "motion/error.h"
 #include "motion/io.h"
 
@@ -20,6 +27,8 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr size_t kTakeCacheSize = 8;
+constexpr const char* kLockFile = "studio.lock";
+constexpr const char* kLostAndFound = "lost+found";
 
 const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL);
@@ -297,6 +306,7 @@ Workspace::Workspace(std::string root, sqlite3* db) : root_(std::move(root)), db
 
 Workspace::~Workspace() {
   if (db_) sqlite3_close(db_);
+  if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the flock
 }
 
 std::unique_ptr<Workspace> Workspace::open(const std::string& dir, bool create) {
@@ -310,15 +320,13 @@ std::unique_ptr<Workspace> Workspace::open(const std::string& dir, bool create) 
   if (!fs::is_directory(dir, ec)) throw_io(dir, "is not a folder");
   const fs::path root = fs::canonical(dir, ec);
   if (ec) throw_io(dir, "cannot resolve the workspace folder: " + ec.message());
+  const std::string db_path = (root / kCatalogueFile).string();
+  if (!create && !fs::exists(db_path, ec))
+    throw_io(dir, std::string("is not a choreo workspace: it has no ") + kCatalogueFile);
   for (const char* sub : {"takes", "models", "tmp"}) {
     fs::create_directories(root / sub, ec);
     if (ec) throw_io((root / sub).string(), "cannot create: " + ec.message());
   }
-  // Leftovers of an interrupted upload; nothing in the catalogue points into tmp/.
-  for (const auto& entry : fs::directory_iterator(root / "tmp", ec))
-    fs::remove_all(entry.path(), ec);
-
-  const std::string db_path = (root / kCatalogueFile).string();
   sqlite3* db = nullptr;
   const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX;
   if (sqlite3_open_v2(db_path.c_str(), &db, flags, nullptr) != SQLITE_OK) {
@@ -687,9 +695,67 @@ std::vector<JobRecord> Workspace::list_jobs() {
 
 // --- check -----------------------------------------------------------------------------------
 
+namespace {
+
+// The pid written into studio.lock by the studio holding it, or 0 when nobody holds it.
+int lock_holder(const fs::path& lock_path) {
+  const int fd = ::open(lock_path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return 0;
+  int pid = 0;
+  if (::flock(fd, LOCK_SH | LOCK_NB) != 0) {
+    char buf[32] = {};
+    const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+    pid = n > 0 ? std::atoi(buf) : -1;
+    if (pid == 0) pid = -1;  // held, but the pid is not written yet
+  }
+  ::close(fd);
+  return pid;
+}
+
+}  // namespace
+
+Workspace::Leftovers Workspace::find_leftovers() {
+  Leftovers left;
+  std::set<std::string> referenced;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Statement q(db_, "SELECT file FROM takes UNION ALL SELECT file FROM models");
+    while (q.step()) referenced.insert(fs::path(q.text(0)).lexically_normal().string());
+    Statement jobs(db_, (std::string("SELECT ") + kJobColumns +
+                         " FROM jobs WHERE status = 'running' ORDER BY id").c_str());
+    while (jobs.step()) left.running_jobs.push_back(job_from_row(jobs));
+  }
+  for (const char* folder : {"takes", "models"}) {
+    std::error_code ec;
+    std::vector<std::string> files;
+    for (const auto& entry : fs::directory_iterator(fs::path(root_) / folder, ec))
+      files.push_back(entry.path().filename().string());
+    std::sort(files.begin(), files.end());
+    for (const auto& name : files) {
+      const std::string rel = (fs::path(folder) / name).string();
+      if (is_atomic_write_temporary(name)) {
+        left.temporaries.push_back(rel);
+        continue;
+      }
+      if (referenced.count(rel)) continue;
+      // A model's side files (metrics log, best checkpoint) belong to its row.
+      bool side_file = false;
+      if (std::string(folder) == "models")
+        for (const auto& ref : referenced) {
+          const std::string stem = fs::path(ref).replace_extension().string();
+          if (rel.rfind(stem + ".", 0) == 0) side_file = true;
+        }
+      if (!side_file) left.unreferenced.push_back(rel);
+    }
+  }
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(fs::path(root_) / "tmp", ec))
+    left.temporaries.push_back((fs::path("tmp") / entry.path().filename()).string());
+  return left;
+}
+
 CheckReport Workspace::check() {
   CheckReport report;
-  std::set<std::string> referenced;
   auto check_rows = [&](const char* table, const char* what, int* count) {
     std::vector<std::tuple<int64_t, std::string, std::string>> rows;
     {
@@ -711,31 +777,23 @@ CheckReport Workspace::check() {
       std::error_code ec;
       if (!fs::is_regular_file(path, ec))
         report.problems.push_back(where + ": file " + file + " is missing");
-      referenced.insert(fs::path(file).lexically_normal().string());
     }
   };
   check_rows("takes", "take", &report.takes);
   check_rows("models", "model", &report.models);
 
-  for (const char* folder : {"takes", "models"}) {
-    std::error_code ec;
-    std::vector<std::string> unreferenced;
-    for (const auto& entry : fs::directory_iterator(fs::path(root_) / folder, ec)) {
-      const std::string rel = (fs::path(folder) / entry.path().filename()).string();
-      if (!referenced.count(rel)) unreferenced.push_back(rel);
-    }
-    std::sort(unreferenced.begin(), unreferenced.end());
-    for (const auto& rel : unreferenced) {
-      // A model's side files (metrics log, best checkpoint) belong to its row.
-      bool side_file = false;
-      if (std::string(folder) == "models")
-        for (const auto& ref : referenced) {
-          const std::string stem = fs::path(ref).replace_extension().string();
-          if (rel.rfind(stem + ".", 0) == 0) side_file = true;
-        }
-      if (!side_file) report.problems.push_back("file " + rel + " has no catalogue row");
-    }
-  }
+  report.serving_pid = lock_fd_ >= 0 ? int(::getpid()) : lock_holder(fs::path(root_) / kLockFile);
+  const Leftovers left = find_leftovers();
+  for (const auto& rel : left.temporaries)
+    report.leftovers.push_back("temporary file " + rel + " (from an interrupted write)");
+  for (const auto& rel : left.unreferenced)
+    report.leftovers.push_back("file " + rel + " has no catalogue row (an interrupted import, "
+                               "save or training)");
+  for (const auto& job : left.running_jobs)
+    if (report.serving_pid == 0)
+      report.leftovers.push_back("job " + std::to_string(job.id) +
+                                 " is marked running but no studio is serving the workspace "
+                                 "(the studio was stopped while it trained)");
 
   std::lock_guard<std::mutex> lock(mutex_);
   Statement q(db_, "PRAGMA integrity_check");
@@ -747,6 +805,107 @@ CheckReport Workspace::check() {
     report.problems.push_back(std::string(kCatalogueFile) + ": table " + fk.text(0) + " row " +
                               std::to_string(fk.integer(1)) + " points at a missing " + fk.text(2));
   return report;
+}
+
+void Workspace::lock_for_serving() {
+  if (lock_fd_ >= 0) return;
+  const fs::path lock_path = fs::path(root_) / kLockFile;
+  const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw_io(lock_path.string(), std::string("cannot open: ") + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd);
+    const int pid = lock_holder(lock_path);
+    throw Error(ErrorKind::BadInput,
+                root_ + ": the workspace is in use by another choreo studio" +
+                    (pid > 0 ? " (pid " + std::to_string(pid) + ")" : std::string()) +
+                    "; stop it first, or pick another --workspace");
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) < 0) {
+    // The lock holds without the pid; only the message naming the holder is poorer.
+  }
+  lock_fd_ = fd;
+}
+
+std::vector<std::string> Workspace::recover() {
+  if (lock_fd_ < 0) throw_bad_argument("Workspace::recover needs lock_for_serving() first");
+  std::vector<std::string> actions;
+  Leftovers left = find_leftovers();
+  for (const auto& rel : left.temporaries) {
+    std::error_code ec;
+    fs::remove_all(fs::path(root_) / rel, ec);
+    if (!ec) actions.push_back("removed the temporary file " + rel);
+  }
+
+  // A training job the studio did not see end: keep the checkpoint it wrote as a model.
+  for (JobRecord& job : left.running_jobs) {
+    job.status = "interrupted";
+    job.message = "the studio stopped while this job was training";
+    const std::string file = job.settings.value("model_file", "");
+    std::error_code ec;
+    std::string path;
+    try {
+      path = file.empty() ? "" : resolve(file);
+    } catch (const Error&) {
+    }
+    if (!path.empty() && fs::is_regular_file(path, ec)) {
+      ModelRecord model;
+      model.name = job.settings.value("model_name", fs::path(file).stem().string());
+      model.family = job.settings.value("family", "");
+      model.file = file;
+      if (job.settings.contains("take_ids") && job.settings["take_ids"].is_array())
+        for (const auto& id : job.settings["take_ids"])
+          if (id.is_number_integer()) model.trained_from.push_back(id.get<int64_t>());
+      model.settings = job.settings;
+      long long step = -1;
+      try {
+        const ModelInfo info = read_model_info(path);
+        if (model.family.empty()) model.family = info.meta.value("family", "");
+        if (info.meta.contains("training")) step = info.meta["training"].value("step", -1LL);
+      } catch (const Error& e) {
+        actions.push_back("left " + file + " of job " + std::to_string(job.id) +
+                          " uncatalogued: " + e.what());
+        update_job(job);
+        continue;
+      }
+      bool catalogued = false;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        Statement q(db_, "SELECT id FROM models WHERE file = ?");
+        q.bind(1, file);
+        if (q.step()) {
+          job.model_id = q.integer(0);
+          catalogued = true;
+        }
+      }
+      if (!catalogued) {
+        model.metrics = {{"status", "interrupted"}, {"steps", step}};
+        job.model_id = add_model(model).id;
+        actions.push_back("catalogued " + file + ", the last checkpoint of interrupted job " +
+                          std::to_string(job.id) + " (step " + std::to_string(step) + "), as model " +
+                          std::to_string(*job.model_id));
+      }
+      job.message += "; its last checkpoint (step " + std::to_string(step) + ") is model " +
+                     std::to_string(*job.model_id);
+    }
+    update_job(job);
+    actions.push_back("marked job " + std::to_string(job.id) + " interrupted");
+  }
+
+  // Side files of a model catalogued just now are no longer strays.
+  const std::vector<std::string> strays = find_leftovers().unreferenced;
+  for (const auto& rel : strays) {
+    const fs::path to = fs::path(root_) / kLostAndFound / rel;
+    std::error_code ec;
+    fs::create_directories(to.parent_path(), ec);
+    fs::path target = to;
+    for (int n = 2; fs::exists(target, ec); ++n) target = to.string() + "." + std::to_string(n);
+    fs::rename(fs::path(root_) / rel, target, ec);
+    if (!ec)
+      actions.push_back("moved " + rel + " (no catalogue row) to " +
+                        fs::relative(target, root_).string());
+  }
+  return actions;
 }
 
 }  // namespace choreo

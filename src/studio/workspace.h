@@ -100,17 +100,23 @@ struct JobRecord {
 };
 
 struct CheckReport {
-  std::vector<std::string>
-      problems;  // one line each: "takes row 3 (salsa): file takes/x.json is missing"
+  // The catalogue is wrong: a row points at a missing file, SQLite's integrity or foreign-key
+  // check fails. "take 3 (salsa): file takes/salsa.json is missing"
+  std::vector<std::string> problems;
+  // Harmless remains of an interrupted write (a kill -9 mid-import, mid-save or mid-training):
+  // files no row points at, temporaries, jobs still marked running. recover() tidies them.
+  std::vector<std::string> leftovers;
   int takes = 0;
   int models = 0;
+  int serving_pid = 0;  // a studio serving the workspace now (its writes in flight look like leftovers)
   bool ok() const { return problems.empty(); }
 };
 
 class Workspace {
  public:
   // Opens (and with `create`, makes) the workspace folder. Throws choreo::Error (Io) when the
-  // folder or catalogue cannot be opened, (BadInput) when the catalogue is from a newer choreo.
+  // folder or catalogue cannot be opened (without `create`, also when it has no catalogue),
+  // (BadInput) when the catalogue is from a newer choreo.
   static std::unique_ptr<Workspace> open(const std::string& dir, bool create = true);
   ~Workspace();
   Workspace(const Workspace&) = delete;
@@ -152,6 +158,16 @@ class Workspace {
   // Rows pointing at missing files, files with no row, SQLite's own integrity check.
   CheckReport check();
 
+  // One studio per workspace: takes an exclusive lock (flock on studio.lock, released by the
+  // kernel even after kill -9) held until this object is destroyed. Throws choreo::Error
+  // (BadInput) naming the pid of the studio that holds it.
+  void lock_for_serving();
+  // Tidies what a killed studio left, under the lock: removes temporary files, moves files no
+  // row points at into lost+found/ (nothing is deleted), marks jobs left "running" as
+  // "interrupted" and catalogues the checkpoint such a job had written, so its training is not
+  // lost. Returns one line per action.
+  std::vector<std::string> recover();
+
  private:
   Workspace(std::string root, sqlite3* db);
   void migrate();
@@ -159,8 +175,16 @@ class Workspace {
   std::string unique_file_locked(const char* table, const std::string& folder,
                                  const std::string& base, const std::string& ext);
 
+  // The leftovers check() reports, as paths relative to the workspace.
+  struct Leftovers {
+    std::vector<std::string> temporaries, unreferenced;
+    std::vector<JobRecord> running_jobs;
+  };
+  Leftovers find_leftovers();
+
   std::string root_;
   sqlite3* db_ = nullptr;
+  int lock_fd_ = -1;
   std::mutex mutex_;  // one connection shared by the server's threads
   std::mutex cache_mutex_;
   std::map<int64_t, std::pair<std::string, std::shared_ptr<const Motion>>>

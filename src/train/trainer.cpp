@@ -19,6 +19,7 @@
 
 #include "models/model_file.h"
 #include "models/network.h"
+#include "motion/atomic_file.h"
 #include "motion/error.h"
 #include "preprocess/pca.h"
 #include "preprocess/windows.h"
@@ -51,6 +52,23 @@ torch::Tensor global_starts(const std::vector<Window>& w, const Corpus& c) {
   s.reserve(w.size());
   for (const Window& x : w) s.push_back(c.offsets[size_t(x.take)] + x.start);
   return torch::tensor(s, torch::kInt64);
+}
+
+// Keeps the records of a metrics log up to `last_step`, the step of the checkpoint a run
+// resumes from: records after it describe training that the checkpoint does not hold, and a
+// final line without its newline is what a kill mid-append leaves.
+void trim_metrics_log(const std::string& path, long long last_step) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return;
+  const std::string text = read_file(path);
+  std::string kept;
+  size_t begin = 0;
+  for (size_t end; (end = text.find('\n', begin)) != std::string::npos; begin = end + 1) {
+    const std::string line = text.substr(begin, end - begin);
+    nlohmann::json rec = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+    if (rec.is_object() && rec.value("step", last_step + 1) <= last_step) kept += line + "\n";
+  }
+  if (kept.size() != text.size()) write_file_atomically(path, kept);
 }
 
 int family_epochs(const ModelOptions& o) {
@@ -234,7 +252,17 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
 
   // --- checkpoints ---
   const std::string metrics_path = req.out + ".metrics.jsonl";
-  if (writes_files && req.write_metrics && !resuming) std::ofstream(metrics_path, std::ios::trunc);
+  if (writes_files) {
+    // A run killed mid-save leaves its temporary files behind; this run owns these paths now.
+    for (const std::string& p : {req.out, best_checkpoint_path(req.out), metrics_path})
+      remove_stale_temporaries(p);
+    if (req.write_metrics) {
+      if (resuming)
+        trim_metrics_log(metrics_path, step);
+      else
+        write_file_atomically(metrics_path, std::string_view());
+    }
+  }
   auto t0 = Clock::now();
   double running_loss = 0.0;
   long long running_count = 0;
@@ -383,10 +411,6 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
                             {"frames_per_s", frames_seen / std::max(1e-9, elapsed())}};
       history.push_back(rec);
       if (history.size() > 500) history.erase(history.begin());
-      if (writes_files && req.write_metrics) {
-        std::ofstream m(metrics_path, std::ios::app);
-        m << rec.dump() << "\n";
-      }
       running_loss = 0.0;
       running_count = 0;
       if (best_val < 0 || (last_val >= 0 && last_val < best_val)) {
@@ -396,6 +420,9 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
       }
       save(req.out, step);
       last_checkpoint_step = step;
+      // After the checkpoint: a kill in between leaves the log one record behind the model,
+      // never ahead of it, so a resumed run never repeats a step in the log.
+      if (writes_files && req.write_metrics) append_line(metrics_path, rec.dump());
     }
     p.val_loss = last_val;
     p.best_val_loss = best_val;

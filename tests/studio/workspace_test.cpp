@@ -2,6 +2,7 @@
 #include "studio/workspace.h"
 
 #include <sqlite3.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -161,12 +162,67 @@ TEST(Workspace, CheckListsDanglingRowsAndFilesWithoutRows) {
 
   fs::remove(dir + "/" + lost.file);
   std::ofstream(dir + "/takes/stray.json") << "{}";
+  std::ofstream(dir + "/takes/.kept.json.tmp123") << "{";
   const CheckReport report = ws->check();
   EXPECT_EQ(report.takes, 2);
-  ASSERT_EQ(report.problems.size(), 2u);
+  ASSERT_EQ(report.problems.size(), 1u);
   EXPECT_EQ(report.problems[0],
             "take " + std::to_string(lost.id) + " (lost): file takes/lost.json is missing");
-  EXPECT_EQ(report.problems[1], "file takes/stray.json has no catalogue row");
+  // What a kill -9 leaves is listed apart: the catalogue itself is still consistent.
+  ASSERT_EQ(report.leftovers.size(), 2u);
+  EXPECT_EQ(report.leftovers[0], "temporary file takes/.kept.json.tmp123 (from an interrupted write)");
+  EXPECT_EQ(report.leftovers[1],
+            "file takes/stray.json has no catalogue row (an interrupted import, save or training)");
+  EXPECT_EQ(report.serving_pid, 0);
+}
+
+TEST(Workspace, OneStudioPerWorkspace) {
+  const std::string dir = test::scratch_dir("ws-lock");
+  auto first = Workspace::open(dir);
+  first->lock_for_serving();
+  EXPECT_EQ(first->check().serving_pid, int(::getpid()));
+  auto second = Workspace::open(dir);
+  EXPECT_EQ(second->check().serving_pid, int(::getpid()));  // read from studio.lock
+  EXPECT_EQ(error_text([&] { second->lock_for_serving(); }),
+            fs::canonical(dir).string() + ": the workspace is in use by another choreo studio (pid " +
+                std::to_string(::getpid()) + "); stop it first, or pick another --workspace");
+  first.reset();  // the lock goes with it
+  EXPECT_NO_THROW(second->lock_for_serving());
+}
+
+TEST(Workspace, RecoverTidiesWhatAKilledStudioLeft) {
+  const std::string dir = test::scratch_dir("ws-recover");
+  auto ws = Workspace::open(dir);
+  NewTake info;
+  info.name = "kept";
+  const TakeRecord kept = ws->add_take(small_motion(), info);
+  std::ofstream(dir + "/takes/.kept.json.tmp42") << "{";
+  std::ofstream(dir + "/takes/orphan.json") << "{}";
+  std::ofstream(dir + "/tmp/upload-1") << "half an upload";
+  JobRecord job;
+  job.kind = "train";
+  job.status = "running";
+  job.settings = {{"model_file", "models/never-written.choreo"}, {"model_name", "never"}};
+  job = ws->add_job(job);
+  EXPECT_EQ(ws->check().leftovers.size(), 4u);
+
+  EXPECT_EQ(error_text([&] { ws->recover(); }),
+            "Workspace::recover needs lock_for_serving() first");
+  ws->lock_for_serving();
+  const std::vector<std::string> actions = ws->recover();
+  EXPECT_EQ(actions, (std::vector<std::string>{
+                         "removed the temporary file takes/.kept.json.tmp42",
+                         "removed the temporary file tmp/upload-1",
+                         "marked job " + std::to_string(job.id) + " interrupted",
+                         "moved takes/orphan.json (no catalogue row) to lost+found/takes/orphan.json",
+                     }));
+  EXPECT_TRUE(fs::exists(dir + "/lost+found/takes/orphan.json"));  // moved, never deleted
+  EXPECT_EQ(ws->find_job(job.id)->status, "interrupted");
+  const CheckReport after = ws->check();
+  EXPECT_TRUE(after.ok());
+  EXPECT_TRUE(after.leftovers.empty()) << after.leftovers[0];
+  EXPECT_EQ(ws->load_take(kept.id)->frames, small_motion().frames);
+  EXPECT_TRUE(ws->recover().empty());  // nothing left to do
 }
 
 TEST(Workspace, ModelsAndJobsAreCatalogued) {
