@@ -61,6 +61,11 @@ TEST(Workspace, OpenWithoutCreateNamesTheMissingFolder) {
   const std::string dir = test::scratch_dir("ws-missing") + "/nope";
   EXPECT_EQ(error_text([&] { Workspace::open(dir, false); }),
             dir + ": no such workspace (run `choreo studio --workspace " + dir + "` to create it)");
+  // `--check` of some other folder says so instead of making a catalogue there.
+  const std::string other = test::scratch_dir("ws-not-one");
+  EXPECT_EQ(error_text([&] { Workspace::open(other, false); }),
+            other + ": is not a choreo workspace: it has no catalogue.sqlite");
+  EXPECT_FALSE(fs::exists(other + "/catalogue.sqlite"));
 }
 
 TEST(Workspace, AddTakeWritesTheFileThenTheRowAndSurvivesReopen) {
