@@ -153,6 +153,27 @@ TEST(Train, StopFlagSavesCheckpoint) {
   EXPECT_EQ(read_model_info(out).meta["training"]["step"], 5);
 }
 
+TEST(Train, DivergingLossStopsAndKeepsTheLastGoodCheckpoint) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  std::string out = test::scratch_dir("diverge") + "/m.choreo";
+  ModelOptions o = tiny(Family::SeqVae);
+  // The largest rate allowed: Adam moves every weight by ~10 a step, and the VAE's exp(log σ²)
+  // overflows within a few steps.
+  o.seq_vae.lr = 10;
+  o.common.checkpoint_every = 1;
+  TrainRun r = train(o, out, 50);
+  ASSERT_EQ(r.result.status, TrainStatus::Diverged) << r.result.message;
+  EXPECT_LT(r.result.steps, 50);
+  ASSERT_GE(r.result.steps, 1);
+  const std::string kept = "; training stopped, the last good checkpoint (step " +
+                           std::to_string(r.result.steps) + ") is kept in " + out;
+  EXPECT_EQ(r.result.message.rfind("loss became ", 0), 0u) << r.result.message;
+  EXPECT_NE(r.result.message.find(kept), std::string::npos) << r.result.message;
+  // The checkpoint is the one before the bad step, and it still loads.
+  EXPECT_EQ(read_model_info(out).meta["training"]["step"], r.result.steps);
+  EXPECT_NO_THROW(Model::load(out));
+}
+
 TEST(ModelFile, SaveLoadGivesBitIdenticalOutputs) {
   CHOREO_REQUIRE_SHARED_DATA();
   std::string dir = test::scratch_dir("roundtrip");
