@@ -6,6 +6,7 @@
 #include <bit>
 #include <charconv>
 #include <climits>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <optional>
@@ -225,6 +226,42 @@ void put_u32_le(std::string& out, uint32_t v) {
   for (int i = 0; i < 4; ++i) out.push_back(char((v >> (8 * i)) & 0xff));
 }
 
+// Motion is smooth in time, markers are not smooth across each other: the second difference
+// of a point over three consecutive frames (its acceleration) is small, that of three
+// neighbouring points in one frame is not. First differences do not tell a fast take apart (a
+// dash moves 17 cm a frame, its joints are 30 cm apart); second differences do (3 cm vs 53 cm).
+// Returns the axis (0 or 1) whose second differences are at most half the other's, or -1 when
+// the data does not say (too small, linear, or no clear winner).
+int smoother_axis(const char* data, const NpyHeader& h, size_t d0, size_t d1, size_t channels) {
+  if (d0 < 4 || d1 < 4) return -1;
+  const size_t s0 = h.fortran_order ? 1 : d1 * channels;
+  const size_t s1 = h.fortran_order ? d0 : channels;
+  const size_t s2 = h.fortran_order ? d0 * d1 : 1;
+  auto value = [&](size_t i, size_t j, size_t c) {
+    return double(load_element(data + (i * s0 + j * s1 + c * s2) * h.item_size, h));
+  };
+  // At most ~64k triples along each axis: enough to decide, cheap on a long take.
+  const size_t step0 = std::max<size_t>(1, d0 / 256), step1 = std::max<size_t>(1, d1 / 256);
+  double sum[2] = {0, 0};
+  size_t count[2] = {0, 0};
+  for (size_t i = 1; i + 1 < d0; i += step0)
+    for (size_t j = 1; j + 1 < d1; j += step1) {
+      double along0 = 0, along1 = 0;
+      for (size_t c = 0; c < 3; ++c) {
+        const double v = 2 * value(i, j, c);
+        along0 += std::abs(value(i + 1, j, c) - v + value(i - 1, j, c));
+        along1 += std::abs(value(i, j + 1, c) - v + value(i, j - 1, c));
+      }
+      if (std::isfinite(along0)) sum[0] += along0, ++count[0];
+      if (std::isfinite(along1)) sum[1] += along1, ++count[1];
+    }
+  if (!count[0] || !count[1]) return -1;
+  const double mean0 = sum[0] / count[0], mean1 = sum[1] / count[1];
+  if (mean0 * 2 <= mean1 && mean1 > 0) return 0;
+  if (mean1 * 2 <= mean0 && mean0 > 0) return 1;
+  return -1;
+}
+
 }  // namespace
 
 Motion parse_npy(std::string_view bytes, const std::string& name, const ReadOptions& options) {
@@ -259,7 +296,10 @@ Motion parse_npy(std::string_view bytes, const std::string& name, const ReadOpti
     } else if (layout == "auto") {
       if (is_preset_count(d1)) points_first = false;
       else if (is_preset_count(d0)) points_first = true;
-      else points_first = d0 < d1;
+      else if (d0 < d1)
+        // Longer dim first would make this (points, frames): right for the paper's layout,
+        // wrong for a short take with many points. The data tells them apart.
+        points_first = smoother_axis(bytes.data() + h.data_offset, h, d0, d1, channels) != 0;
     }
   } else if (h.shape.size() == 2 && h.shape[1] > 0 && h.shape[1] % size_t(options.channels) == 0) {
     channels = size_t(options.channels);

@@ -7,8 +7,10 @@
 //   (frames, points*C) with C = ReadOptions::channels.
 // ReadOptions::npy_layout picks the order of the first two dims of a 3-D array; "auto" takes a
 // dim equal to 53 or 15 (the built-in presets; dims[1] first) as the points, otherwise assumes
-// (frames, points, C) when dims[0] >= dims[1] and (points, frames, C) when dims[0] < dims[1]
-// (takes are longer than marker sets). Any NaN among a sample's xyz marks the sample invalid
+// (frames, points, C) when dims[0] >= dims[1] (takes are longer than marker sets). When
+// dims[0] < dims[1] it is (points, frames, C) unless the data clearly says dims[0] is time: a
+// short take with many points, whose second differences over frames are at most half those over
+// points (motion is smooth in time, markers are not smooth across each other). Any NaN among a sample's xyz marks the sample invalid
 // and sets its position to 0. NPY stores no frame rate: fps = ReadOptions::fps, or 30 when 0
 // (the paper's own recordings are 35 fps: pass --fps 35 for them). Up axis Y, unit unknown.
 // The writer stores gaps as NaN so that the mask survives a round trip.

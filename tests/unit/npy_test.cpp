@@ -159,6 +159,34 @@ TEST(Npy, AutoLayoutRule) {
   EXPECT_EQ(shape_of(6, 6), std::make_pair(6, 6));
 }
 
+TEST(Npy, AutoLayoutFindsTheFramesOfAShortTakeBySmoothness) {
+  // 20 frames of 22 points (a short Bandai take): more points than frames, so the size rule
+  // alone would read it as (points, frames). Points zig-zag across the body and move smoothly
+  // (a fast move: 1.5 cm a frame, while the points sit 30 cm apart).
+  auto smooth = [](int frames, int points, bool points_first) {
+    std::vector<double> v;
+    for (int a = 0; a < (points_first ? points : frames); ++a)
+      for (int b = 0; b < (points_first ? frames : points); ++b) {
+        const int f = points_first ? b : a, p = points_first ? a : b;
+        v.insert(v.end(), {30.0 * (p % 2) + 1.5 * f, 10.0 * (p % 3), 0.01 * f * f});
+      }
+    return v;
+  };
+  Motion fp = parse_npy(npy_file(1, dict("<f4", false, "(20, 22, 3)"),
+                                 elements<float>(smooth(20, 22, false), false)),
+                        "short.npy");
+  EXPECT_EQ(fp.frames, 20);
+  EXPECT_EQ(fp.points, 22);
+  EXPECT_FLOAT_EQ(fp.at(3, 1)[0], 34.5f);
+  // And the paper's (points, frames) order of a long take still reads as such.
+  Motion pf = parse_npy(npy_file(1, dict("<f4", false, "(22, 300, 3)"),
+                                 elements<float>(smooth(300, 22, true), false)),
+                        "long.npy");
+  EXPECT_EQ(pf.frames, 300);
+  EXPECT_EQ(pf.points, 22);
+  EXPECT_FLOAT_EQ(pf.at(3, 1)[0], 34.5f);
+}
+
 TEST(Npy, TwoDimensionalFramesByPointsTimesThree) {
   Motion m = parse_npy(npy_file(1, dict("<f4", false, "(2, 6)"), elements<float>(kTwoByTwo, false)),
                        "x.npy");
