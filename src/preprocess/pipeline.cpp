@@ -46,29 +46,42 @@ Motion canonical_place(const PipelineState& st, const Motion& take, const std::s
 
 NormalizeFit fit_of(const PipelineState& st) { return NormalizeFit{st.scale, st.shift}; }
 
-// A point is static when, over every frame of every take, it stays within a millionth of the
-// data's extent of where it started. Only points that are observed throughout qualify.
+// A point is static when it stays within a millionth of the data's extent of one position over
+// every frame of at least 90% of the takes (all of them when there are fewer than 10). Bandai-
+// Namco's `joint_Root` sits at the origin in 170 of its 174 takes while the dancer travels 4 m,
+// and follows the hips along the floor in the other 4: left in, it stretched the unit cube to
+// 13.5 m and cost the pose autoencoder most of its precision. In the takes where such a point
+// moves it is left out all the same, and put back at its usual place on output.
 void find_static_points(const std::vector<Motion>& takes, PipelineState& st) {
   float lo = INFINITY, hi = -INFINITY;
   for (const Motion& m : takes)
     for (float v : m.positions) lo = std::min(lo, v), hi = std::max(hi, v);
   if (!(hi > lo)) return;
   const float tolerance = 1e-6f * (hi - lo);
+  const size_t needed = takes.size() < 10 ? takes.size() : (takes.size() * 9 + 9) / 10;
   for (int p = 0; p < st.points; ++p) {
-    const Motion& first = takes[0];
-    if (first.frames == 0 || !first.is_valid(0, p)) continue;
-    const float* ref = first.at(0, p);
-    bool still = true;
-    for (const Motion& m : takes)
-      for (int f = 0; still && f < m.frames; ++f) {
+    std::vector<Vec3> rests;  // where the point rests in each take where it does not move
+    for (const Motion& m : takes) {
+      if (m.frames == 0 || !m.is_valid(0, p)) continue;
+      const float* ref = m.at(0, p);
+      bool still = true;
+      for (int f = 1; still && f < m.frames; ++f) {
         const float* v = m.at(f, p);
         still = m.is_valid(f, p) && std::fabs(v[0] - ref[0]) <= tolerance &&
                 std::fabs(v[1] - ref[1]) <= tolerance && std::fabs(v[2] - ref[2]) <= tolerance;
       }
-    if (still) {
-      st.static_points.push_back(p);
-      st.static_positions.push_back({ref[0], ref[1], ref[2]});
+      if (still) rests.push_back({ref[0], ref[1], ref[2]});
     }
+    if (rests.size() < needed || rests.empty()) continue;
+    // ... and it rests in the same place in those takes.
+    const Vec3 ref = rests[0];
+    size_t same = 0;
+    for (const Vec3& r : rests)
+      same += std::fabs(r[0] - ref[0]) <= tolerance && std::fabs(r[1] - ref[1]) <= tolerance &&
+              std::fabs(r[2] - ref[2]) <= tolerance;
+    if (same < needed) continue;
+    st.static_points.push_back(p);
+    st.static_positions.push_back(ref);
   }
   // A take where (almost) nothing moves is not one to learn from, but it is not an error either.
   if (st.points - int(st.static_points.size()) < 2) st.static_points.clear(), st.static_positions.clear();

@@ -38,10 +38,11 @@ struct PipelineState {
   Vec3 shift{0.0f, 0.0f, 0.0f};
   std::vector<int> facing_left;        // points averaged for the left side (hips or shoulders)
   std::vector<int> facing_right;       // ... and the right side; empty: orientation not removable
-  // Points that never move in the room over all training takes (e.g. Bandai-Namco's static
-  // `joint_Root` at the origin while `Hips` carries the travel). They carry nothing about the
-  // body, but left in they would drag the per-frame centre and blow up the unit-cube scale, so
-  // they are left out of both, are 0 in canonical data, and are put back where they were.
+  // Points that do not move in the room in (at least 90% of) the training takes, e.g.
+  // Bandai-Namco's `joint_Root` at the origin while `Hips` carries the travel. They carry
+  // nothing about the body, but left in they would drag the per-frame centre and blow up the
+  // unit-cube scale, so they are left out of both, are 0 in canonical data, and are put back
+  // at their resting place.
   std::vector<int> static_points;
   std::vector<Vec3> static_positions;
 

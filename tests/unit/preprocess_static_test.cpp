@@ -31,6 +31,22 @@ TEST(PipelineStaticPoints, AreFoundAndLeftOutOfTheScale) {
   for (float v : p.data) EXPECT_LE(std::fabs(v), 0.5f + 1e-5f);
 }
 
+TEST(PipelineStaticPoints, APointStillInNineTakesOfTenIsStatic) {
+  // Like Bandai-Namco's joint_Root: at the origin in most takes, following the body in one.
+  std::vector<Motion> takes(10, walker_with_static_root());
+  for (int f = 0; f < takes[3].frames; ++f) takes[3].at(f, 0)[0] = 0.5f * f;
+  PipelineState st = fit_pipeline(takes, PipelineOptions{});
+  ASSERT_EQ(st.static_points, std::vector<int>{0});
+  EXPECT_EQ(st.static_positions[0], (Vec3{0.0f, 0.0f, 0.0f}));
+  EXPECT_GT(st.scale, 0.3);
+  // Still in only 8 of 10: it is part of the body after all.
+  takes[5] = takes[3];
+  EXPECT_TRUE(fit_pipeline(takes, PipelineOptions{}).static_points.empty());
+  // Fewer than 10 takes: it must be still in every one.
+  takes.resize(4);
+  EXPECT_TRUE(fit_pipeline(takes, PipelineOptions{}).static_points.empty());
+}
+
 TEST(PipelineStaticPoints, InvertPutsThemBackAndJsonKeepsThem) {
   Motion m = walker_with_static_root();
   for (int f = 0; f < m.frames; ++f) std::copy_n(std::array<float, 3>{3, 0, -2}.data(), 3, m.at(f, 0));
