@@ -26,3 +26,20 @@ set_target_properties(choreo-generate-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY 
 add_executable(choreo-distributed-bench distributed/distributed_bench.cpp)
 target_link_libraries(choreo-distributed-bench PRIVATE choreo_ml)
 set_target_properties(choreo-distributed-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# choreo-studio-load (load helper): four clients varying, generating and importing against a
+# real `choreo studio` while a training job runs, vs one client; RSS and training steps/s.
+# Source in bench/studio/ (kept out of the glob above); the load generator itself is
+# tests/studio/load_client.cpp, shared with the studio load test. Results: docs/reliability.md.
+# It talks HTTP only, so it needs cpp-httplib and JSON, not the choreo libraries.
+add_executable(choreo-studio-load studio/studio_load_bench.cpp
+  ${PROJECT_SOURCE_DIR}/tests/studio/load_client.cpp)
+target_include_directories(choreo-studio-load PRIVATE
+  ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests/studio)
+target_compile_definitions(choreo-studio-load PRIVATE
+  CHOREO_EXE="$<TARGET_FILE:choreo>"
+  CHOREO_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_link_libraries(choreo-studio-load PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+  Threads::Threads)
+add_dependencies(choreo-studio-load choreo)
+set_target_properties(choreo-studio-load PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

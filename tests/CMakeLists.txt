@@ -44,6 +44,8 @@ endif()
 choreo_test_binary(choreo_studio_tests studio studio/*_test.cpp)
 if(TARGET choreo_studio_tests)
   target_link_libraries(choreo_studio_tests PRIVATE choreo_studio)
+  # The load generator of load_test.cpp (also compiled into bench/ choreo-studio-load).
+  target_sources(choreo_studio_tests PRIVATE studio/load_client.cpp)
   add_dependencies(choreo_studio_tests choreo)
 endif()
 

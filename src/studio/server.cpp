@@ -131,6 +131,9 @@ StudioServer::StudioServer(Workspace& workspace, StudioOptions options)
   http.set_payload_max_length(s.options.max_upload_bytes);
   http.set_read_timeout(60);
   http.set_write_timeout(60);
+  // cpp-httplib writes a reply's headers and body separately: with Nagle on, the body waits for
+  // the client's delayed ACK, ~40 ms added to every API reply (measured by choreo-studio-load).
+  http.set_tcp_nodelay(true);
 
   const std::string token = s.options.token;
   http.set_pre_routing_handler([token](const httplib::Request& req, httplib::Response& res) {
