@@ -97,6 +97,10 @@ void ChoreoProcess::kill_hard() {
   wait();
 }
 
+void ChoreoProcess::signal(int sig) {
+  if (running()) ::kill(pid_, sig);
+}
+
 int ChoreoProcess::wait() {
   if (status_ != -1 || pid_ <= 0) return status_;
   int st = 0;

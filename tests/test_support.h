@@ -40,6 +40,7 @@ class ChoreoProcess {
   // The port of "open http://HOST:PORT/" printed by `choreo studio --port 0`; 0 on timeout.
   int wait_for_studio_port(double timeout_s);
   void kill_hard();   // SIGKILL and reap
+  void signal(int sig);  // e.g. SIGTERM; does not wait
   int wait();         // exit code (128 + signal when killed)
   bool running();
   // Resident memory in KiB, from /proc/PID/status (0 when it has exited).

@@ -2,8 +2,11 @@
 // Ctrl-C. With --check it only verifies the workspace and lists what is dangling; a start
 // (and --check --repair) first tidies what a killed studio left.
 #include <fmt/format.h>
-#include <pthread.h>
+#include <fcntl.h>
 #include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
 
 #include <cstdlib>
 #include <thread>
@@ -16,6 +19,8 @@
 namespace choreo::cli {
 
 namespace {
+
+int g_stop_pipe[2] = {-1, -1};  // written by the SIGINT/SIGTERM handler, read by the waiter
 
 struct StudioArgs {
   std::string workspace = "choreo-workspace";
@@ -77,13 +82,20 @@ void run_studio(const StudioArgs& args) {
   options.log_requests = args.log;
   if (!is_loopback_host(args.host)) options.token = random_token();
 
-  // Block the stop signals before the server's threads start so that only the waiter below
-  // receives them (a signal handler may not call into the server).
-  sigset_t stop_signals;
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  // Ctrl-C / SIGTERM may land on any thread, also ones that libraries started before this
+  // function (OpenBLAS's workers), so masking them here is not enough: the handler only writes
+  // a byte to a pipe, and the waiter below stops the server (which may not be called from a
+  // signal handler). The server then stops training jobs at a checkpoint before exiting.
+  if (::pipe2(g_stop_pipe, O_CLOEXEC) != 0) throw_io("choreo studio", "cannot create a pipe");
+  struct sigaction on_stop {};
+  on_stop.sa_handler = [](int) {
+    const char byte = 1;
+    [[maybe_unused]] const ssize_t n = ::write(g_stop_pipe[1], &byte, 1);
+  };
+  sigemptyset(&on_stop.sa_mask);
+  on_stop.sa_flags = SA_RESTART;
+  ::sigaction(SIGINT, &on_stop, nullptr);
+  ::sigaction(SIGTERM, &on_stop, nullptr);
 
   StudioServer server(*ws, options);
   const int port = server.bind();
@@ -99,14 +111,16 @@ void run_studio(const StudioArgs& args) {
   std::fflush(stdout);
   maybe_open_browser(args.open_browser, server.url());
 
-  std::thread waiter([&server, stop_signals] {
-    int sig = 0;
-    sigwait(&stop_signals, &sig);
+  std::thread waiter([&server] {
+    char byte = 0;
+    while (::read(g_stop_pipe[0], &byte, 1) < 0 && errno == EINTR) {
+    }
     server.stop();
   });
   server.listen();
   // listen() also returns when the socket fails; wake the waiter so it can be joined.
-  pthread_kill(waiter.native_handle(), SIGTERM);
+  const char byte = 0;
+  [[maybe_unused]] const ssize_t n = ::write(g_stop_pipe[1], &byte, 1);
   waiter.join();
   fmt::print("choreo studio: stopped\n");
 }

@@ -159,9 +159,13 @@ void run(TrainFlags& f, CLI::App* cmd) {
   };
 
   g_stop.store(false);
+  // Ctrl-C, and SIGTERM (what `kill`, systemd, docker stop and cluster schedulers send), stop
+  // after the current step with a checkpoint.
   auto previous = std::signal(SIGINT, on_sigint);
+  auto previous_term = std::signal(SIGTERM, on_sigint);
   TrainResult r = train_model(req, cb);
   std::signal(SIGINT, previous);
+  std::signal(SIGTERM, previous_term);
   if (tty) fmt::print(stderr, "\n");
   switch (r.status) {
     case TrainStatus::Finished:

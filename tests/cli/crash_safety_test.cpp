@@ -10,6 +10,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <csignal>
 #include <sstream>
 #include <thread>
 
@@ -128,6 +129,25 @@ TEST(CrashSafety, TrainKilledAtRandomMomentsKeepsItsCheckpointAndLog) {
   const LogCheck log = check_metrics_log(model + ".metrics.jsonl");
   EXPECT_EQ(log.problem, "");
   EXPECT_EQ(log.last_step, model_step + 3);
+}
+
+TEST(CrashSafety, SigtermStopsTrainAtACheckpoint) {
+  const std::string dir = test::scratch_dir("sigterm-train");
+  const std::string data = dir + "/phrase.npy", model = dir + "/m.choreo";
+  write_motion(data, swinging_phrase());
+  test::ChoreoProcess train({"train", "rnn", "--preset", "quick", "--data", data, "--out", model,
+                             "--threads", "1", "--steps", "1000000", "--checkpoint-every",
+                             "100000", "--hidden", "16", "--layers", "1", "--mixtures", "2",
+                             "--lookback", "8", "--batch", "8"},
+                            dir + "/train.log");
+  ASSERT_NE(train.wait_for_line(" steps (", 60), "") << train.log();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  train.signal(SIGTERM);
+  EXPECT_EQ(train.wait(), 130) << train.log();
+  EXPECT_NE(train.log().find("interrupted at step "), std::string::npos) << train.log();
+  const auto info = test::run_choreo("info --json '" + model + "'");
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_GT(nlohmann::json::parse(info.output)["training"]["step"].get<long long>(), 0);
 }
 
 }  // namespace

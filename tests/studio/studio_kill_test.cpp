@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <csignal>
 #include <thread>
 
 #include "motion/json_io.h"
@@ -224,6 +225,44 @@ TEST_F(StudioKill, KilledDuringImportsVariationsAndTrainingLeavesTheCatalogueCon
   EXPECT_EQ(check.exit_code, 0) << check.output;
   EXPECT_EQ(check.output.find("leftover:"), std::string::npos) << check.output;
   EXPECT_NE(check.output.find("\nok\n"), std::string::npos) << check.output;
+}
+
+TEST_F(StudioKill, SigtermStopsTrainingAtACheckpointAndExitsCleanly) {
+  auto studio = start(0);
+  httplib::Client c("127.0.0.1", port_);
+  c.set_read_timeout(60);
+  auto res = c.Post("/api/import?name=phrase.json", phrase_, "application/json");
+  ASSERT_TRUE(res && res->status == 201) << (res ? res->body : "no reply");
+  const int64_t take = json::parse(res->body)["take"]["id"];
+  const json started = post(c, "/api/train",
+                            {{"take_ids", {take}},
+                             {"family", "rnn"},
+                             {"preset", "quick"},
+                             {"settings",
+                              {{"steps", 1000000},
+                               {"lookback", 4},
+                               {"layers", 1},
+                               {"hidden", 16},
+                               {"batch", 8},
+                               {"checkpoint-every", 1000}}}},
+                            202);
+  const std::string checkpoint =
+      dir_ + "/" + started["job"]["settings"]["model_file"].get<std::string>();
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // training, between checkpoints
+  // What `kill`, systemd and docker stop send: the studio stops the job with a checkpoint,
+  // catalogues the model and exits 0.
+  studio->signal(SIGTERM);
+  EXPECT_EQ(studio->wait(), 0) << studio->log();
+  EXPECT_NE(studio->log().find("choreo studio: stopped"), std::string::npos) << studio->log();
+  EXPECT_TRUE(fs::exists(checkpoint));
+  auto ws = Workspace::open(dir_, /*create=*/false);
+  const auto job = ws->find_job(started["job"]["id"]);
+  ASSERT_TRUE(job.has_value());
+  EXPECT_EQ(job->status, "stopped") << job->message;
+  ASSERT_TRUE(job->model_id.has_value()) << job->message;
+  EXPECT_EQ(ws->find_model(*job->model_id)->file,
+            started["job"]["settings"]["model_file"].get<std::string>());
+  EXPECT_TRUE(ws->check().leftovers.empty());
 }
 
 }  // namespace
