@@ -382,27 +382,54 @@ std::string Workspace::resolve(const std::string& relative) const {
   return real.string();
 }
 
+namespace {
+
+// The suffixes N already used as `base-N` (and 1 for `base` itself) in a text column, in one
+// query: a session that keeps generating "salsa-continued" must not try every name in turn.
+std::set<long long> used_suffixes(sqlite3* db, const char* table, const char* column,
+                                  const std::string& prefix, const std::string& base,
+                                  const std::string& ext) {
+  const std::string sql = std::string("SELECT ") + column + " FROM " + table + " WHERE " + column +
+                          " = ?1 OR substr(" + column + ", 1, length(?2)) = ?2";
+  Statement q(db, sql.c_str());
+  q.bind(1, prefix + base + ext).bind(2, prefix + base + "-");
+  std::set<long long> used;
+  const size_t head = prefix.size() + base.size() + 1;
+  while (q.step()) {
+    const std::string v = q.text(0);
+    if (v == prefix + base + ext) {
+      used.insert(1);
+      continue;
+    }
+    if (v.size() <= head + ext.size() || v.compare(v.size() - ext.size(), ext.size(), ext) != 0)
+      continue;
+    const std::string digits = v.substr(head, v.size() - head - ext.size());
+    if (digits.empty() || digits.size() > 15 || digits[0] == '0' ||
+        digits.find_first_not_of("0123456789") != std::string::npos)
+      continue;
+    used.insert(std::stoll(digits));
+  }
+  return used;
+}
+
+}  // namespace
+
 std::string Workspace::unique_name_locked(const char* table, const std::string& base_in) {
   const std::string base = base_in.empty() ? "take" : base_in;
-  const std::string sql = std::string("SELECT 1 FROM ") + table + " WHERE name = ?";
-  for (int n = 1;; ++n) {
-    const std::string candidate = n == 1 ? base : base + "-" + std::to_string(n);
-    Statement q(db_, sql.c_str());
-    q.bind(1, candidate);
-    if (!q.step()) return candidate;
-  }
+  const std::set<long long> used = used_suffixes(db_, table, "name", "", base, "");
+  for (long long n = 1;; ++n)
+    if (!used.count(n)) return n == 1 ? base : base + "-" + std::to_string(n);
 }
 
 std::string Workspace::unique_file_locked(const char* table, const std::string& folder,
                                           const std::string& base, const std::string& ext) {
-  const std::string sql = std::string("SELECT 1 FROM ") + table + " WHERE file = ?";
-  for (int n = 1;; ++n) {
+  const std::set<long long> used = used_suffixes(db_, table, "file", folder + "/", base, ext);
+  for (long long n = 1;; ++n) {
+    if (used.count(n)) continue;
     const std::string candidate =
         folder + "/" + (n == 1 ? base : base + "-" + std::to_string(n)) + ext;
-    Statement q(db_, sql.c_str());
-    q.bind(1, candidate);
     std::error_code ec;
-    if (!q.step() && !fs::exists(fs::path(root_) / candidate, ec)) return candidate;
+    if (!fs::exists(fs::path(root_) / candidate, ec)) return candidate;  // e.g. a rowless file
   }
 }
 

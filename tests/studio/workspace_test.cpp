@@ -107,6 +107,28 @@ TEST(Workspace, ClashingNamesGetASuffixAndNothingIsOverwritten) {
   EXPECT_EQ(ws->load_take(b.id)->frames, 20);
 }
 
+TEST(Workspace, SuffixesCountPastNineAndFillGaps) {
+  const std::string dir = test::scratch_dir("ws-suffix");
+  auto ws = Workspace::open(dir);
+  NewTake info;
+  info.name = "solo";
+  std::vector<TakeRecord> t;
+  for (int i = 0; i < 12; ++i) t.push_back(ws->add_take(small_motion(), info));
+  EXPECT_EQ(t[9].name, "solo-10");
+  EXPECT_EQ(t[11].name, "solo-12");
+  EXPECT_EQ(t[11].file, "takes/solo-12.json");
+  info.name = "solo-1";  // a different base: not a suffix of "solo"
+  EXPECT_EQ(ws->add_take(small_motion(), info).name, "solo-1");
+  ASSERT_TRUE(ws->delete_take(t[4].id));  // solo-5 is free again
+  info.name = "solo";
+  EXPECT_EQ(ws->add_take(small_motion(), info).name, "solo-5");
+  // A file left without its row is never overwritten.
+  std::ofstream(dir + "/takes/solo-13.json") << "{}";
+  const TakeRecord next = ws->add_take(small_motion(), info);
+  EXPECT_EQ(next.name, "solo-13");
+  EXPECT_EQ(next.file, "takes/solo-13-2.json");
+}
+
 TEST(Workspace, RenameOntoATakenNameFails) {
   auto ws = Workspace::open(test::scratch_dir("ws-rename"));
   NewTake info;
