@@ -7,6 +7,7 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -42,6 +43,19 @@ std::string scratch_dir(const std::string& name) {
     }
   } cleanup;
   return dir.string();
+}
+
+Motion swinging_phrase(int frames, int points, float fps) {
+  Motion m(frames, points, fps);
+  for (int f = 0; f < m.frames; ++f)
+    for (int p = 0; p < m.points; ++p) {
+      const float t = float(f) / fps;
+      float* xyz = m.at(f, p);
+      xyz[0] = 0.3f * std::sin(t * (1.0f + 0.2f * p));
+      xyz[1] = 0.1f * p + 0.05f * std::sin(t * 2.1f);
+      xyz[2] = 0.3f * std::cos(t * 1.3f);
+    }
+  return m;
 }
 
 CommandResult run_choreo(const std::string& args) {

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "motion/motion.h"
+
 namespace choreo::test {
 
 // ../shared/data beside the checkout (or $CHOREO_SHARED_DIR/data); "" when absent.
@@ -23,6 +25,10 @@ struct CommandResult {
 };
 // Runs `choreo ARGS` (a shell-quoted argument string) and captures its output.
 CommandResult run_choreo(const std::string& args);
+
+// A generated take for tests that need no real data: `points` points swinging smoothly at
+// different rates, 0.1 apart vertically (units: metres, say).
+Motion swinging_phrase(int frames, int points, float fps);
 
 // `choreo ARGS` running in the background, its stdout and stderr going to `log_path`: for tests
 // that kill it (crash safety) or talk to it while it runs (a studio on a port it prints).

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -20,20 +19,6 @@
 namespace choreo {
 namespace {
 namespace fs = std::filesystem;
-
-// A tiny two-second phrase: 15 points swinging at different rates.
-Motion swinging_phrase() {
-  Motion m(240, 15, 60.0f);
-  for (int f = 0; f < m.frames; ++f)
-    for (int p = 0; p < m.points; ++p) {
-      const float t = float(f) / m.fps;
-      float* xyz = m.at(f, p);
-      xyz[0] = 0.3f * std::sin(t * (1.0f + 0.2f * p));
-      xyz[1] = 0.1f * p;
-      xyz[2] = 0.3f * std::cos(t * 1.3f);
-    }
-  return m;
-}
 
 struct LogCheck {
   long long last_step = 0;
@@ -78,7 +63,7 @@ int temporaries_beside(const std::string& path) {
 TEST(CrashSafety, TrainKilledAtRandomMomentsKeepsItsCheckpointAndLog) {
   const std::string dir = test::scratch_dir("crash-train");
   const std::string data = dir + "/phrase.npy", model = dir + "/m.choreo";
-  write_motion(data, swinging_phrase());
+  write_motion(data, test::swinging_phrase(240, 15, 60.0f));
   const unsigned seed = std::random_device{}();
   std::mt19937 rng(seed);
   SCOPED_TRACE("random kill moments from seed " + std::to_string(seed));
@@ -134,7 +119,7 @@ TEST(CrashSafety, TrainKilledAtRandomMomentsKeepsItsCheckpointAndLog) {
 TEST(CrashSafety, SigtermStopsTrainAtACheckpoint) {
   const std::string dir = test::scratch_dir("sigterm-train");
   const std::string data = dir + "/phrase.npy", model = dir + "/m.choreo";
-  write_motion(data, swinging_phrase());
+  write_motion(data, test::swinging_phrase(240, 15, 60.0f));
   test::ChoreoProcess train({"train", "rnn", "--preset", "quick", "--data", data, "--out", model,
                              "--threads", "1", "--steps", "1000000", "--checkpoint-every",
                              "100000", "--hidden", "16", "--layers", "1", "--mixtures", "2",

@@ -6,7 +6,6 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -36,15 +35,7 @@ int free_port() {
 
 TEST(DistributedCli, TwoProcessesTrainOneModel) {
   const std::string dir = test::scratch_dir("dist-cli");
-  Motion m(300, 15, 30.0f);
-  for (int f = 0; f < m.frames; ++f)
-    for (int p = 0; p < m.points; ++p) {
-      float* xyz = m.at(f, p);
-      xyz[0] = 0.3f * std::sin(0.05f * f * (1 + 0.1f * p));
-      xyz[1] = 0.1f * p;
-      xyz[2] = 0.3f * std::cos(0.04f * f);
-    }
-  write_motion(dir + "/phrase.npy", m);
+  write_motion(dir + "/phrase.npy", test::swinging_phrase(300, 15, 30.0f));
   const int port = free_port();
   ASSERT_GT(port, 0);
   auto rank = [&](int r, const std::string& out) {

@@ -8,7 +8,6 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -25,18 +24,21 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// Four seconds of 15 points swinging at different rates: big enough that a write takes a while.
-std::string phrase_json() {
-  Motion m(240, 15, 60.0f);
-  for (int f = 0; f < m.frames; ++f)
-    for (int p = 0; p < m.points; ++p) {
-      const float t = float(f) / m.fps;
-      float* xyz = m.at(f, p);
-      xyz[0] = 0.3f * std::sin(t * (1.0f + 0.2f * p));
-      xyz[1] = 0.1f * p + 0.05f * std::sin(t * 2.1f);
-      xyz[2] = 0.3f * std::cos(t * 1.3f);
-    }
-  return encode_json(m);
+// Four seconds of 15 points: big enough that a write takes a while.
+std::string phrase_json() { return encode_json(test::swinging_phrase(240, 15, 60.0f)); }
+
+// A tiny rnn that trains "for ever": the kills and the SIGTERM stop it.
+json endless_rnn(int64_t take, int checkpoint_every) {
+  return {{"take_ids", {take}},
+          {"family", "rnn"},
+          {"preset", "quick"},
+          {"settings",
+           {{"steps", 1000000},
+            {"lookback", 4},
+            {"layers", 1},
+            {"hidden", 16},
+            {"batch", 8},
+            {"checkpoint-every", checkpoint_every}}}};
 }
 
 json post(httplib::Client& c, const std::string& path, const json& body, int expect) {
@@ -142,21 +144,11 @@ TEST_F(StudioKill, KilledDuringImportsVariationsAndTrainingLeavesTheCatalogueCon
     if (round == 1) {
       // A long training run that the kills interrupt; its checkpoints are files without rows.
       httplib::Client c("127.0.0.1", port_);
-      const json started = post(c, "/api/train",
-                                {{"take_ids", {take}},
-                                 {"family", "rnn"},
-                                 {"preset", "quick"},
-                                 {"settings",
-                                  {{"steps", 1000000},
-                                   {"lookback", 4},
-                                   {"layers", 1},
-                                   {"hidden", 16},
-                                   {"batch", 8},
-                                   {"checkpoint-every", 2}}}},
-                                202);
+      const json started = post(c, "/api/train", endless_rnn(take, 2), 202);
       training_job = started["job"]["id"];
       // Kill it only once it has a checkpoint to lose.
-      const std::string checkpoint = dir_ + "/" + started["job"]["settings"]["model_file"].get<std::string>();
+      const std::string checkpoint =
+          dir_ + "/" + started["job"]["settings"]["model_file"].get<std::string>();
       for (int i = 0; i < 600 && !fs::exists(checkpoint); ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
       ASSERT_TRUE(fs::exists(checkpoint)) << studio->log();
@@ -234,18 +226,7 @@ TEST_F(StudioKill, SigtermStopsTrainingAtACheckpointAndExitsCleanly) {
   auto res = c.Post("/api/import?name=phrase.json", phrase_, "application/json");
   ASSERT_TRUE(res && res->status == 201) << (res ? res->body : "no reply");
   const int64_t take = json::parse(res->body)["take"]["id"];
-  const json started = post(c, "/api/train",
-                            {{"take_ids", {take}},
-                             {"family", "rnn"},
-                             {"preset", "quick"},
-                             {"settings",
-                              {{"steps", 1000000},
-                               {"lookback", 4},
-                               {"layers", 1},
-                               {"hidden", 16},
-                               {"batch", 8},
-                               {"checkpoint-every", 1000}}}},
-                            202);
+  const json started = post(c, "/api/train", endless_rnn(take, 1000), 202);
   const std::string checkpoint =
       dir_ + "/" + started["job"]["settings"]["model_file"].get<std::string>();
   std::this_thread::sleep_for(std::chrono::seconds(2));  // training, between checkpoints
