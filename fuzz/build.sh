@@ -6,6 +6,10 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 OUT="${1:-$ROOT/build-fuzz}"
 CXX="${CXX_FUZZ:-clang++-14}"
+# Compiles go through ccache when it is installed (scripts/setup.sh exports its settings), so a
+# fresh checkout, whose build-fuzz/ is empty, does not recompile every importer from scratch.
+LAUNCHER=""
+command -v ccache >/dev/null 2>&1 && LAUNCHER="ccache"
 JOBS="${JOBS:-2}"
 TARGETS="${TARGETS:-bvh c3d npy json csv model}"
 mkdir -p "$OUT/obj"
@@ -21,10 +25,10 @@ SOURCES=("$ROOT"/src/motion/*.cpp)
 compile() {
   local src="$1" obj="$OUT/obj/$(basename "${1%.cpp}").o"
   if [[ ! -f "$obj" || "$src" -nt "$obj" || "$ROOT/src/motion/limits.h" -nt "$obj" ]]; then
-    "$CXX" "${FLAGS[@]}" -fsanitize=fuzzer-no-link -c "$src" -o "$obj"
+    $LAUNCHER "$CXX" "${FLAGS[@]}" -fsanitize=fuzzer-no-link -c "$src" -o "$obj"
   fi
 }
-export -f compile; export OUT CXX ROOT
+export -f compile; export OUT CXX ROOT LAUNCHER
 pids=()
 for src in "${SOURCES[@]}"; do
   compile "$src" &

@@ -20,6 +20,11 @@ status=0
 summary=()
 for t in $TARGETS; do
   corpus="$OUT/corpus/$t" findings="$OUT/findings/$t" log="$OUT/logs/$t.log"
+  if [[ ! -x "$OUT/fuzz_$t" ]]; then
+    summary+=("fuzz_$t: MISSING $OUT/fuzz_$t (run fuzz/build.sh)")
+    status=1
+    continue
+  fi
   mkdir -p "$corpus" "$findings" "$OUT/logs"
   dict=()
   [[ -f "$ROOT/fuzz/dicts/$t.dict" ]] && dict=(-dict="$ROOT/fuzz/dicts/$t.dict")

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # One command: installs every Debian and npm dependency choreo needs, then builds everything
-# (library, `choreo`, tests, benchmarks, the studio's front-end). Safe to run again.
+# (library, `choreo`, tests, benchmarks, the studio's front-end, the unit tests under ASan +
+# UBSan and the fuzz targets). Safe to run again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -11,6 +12,7 @@ DEBIAN_PACKAGES=(
   libcpp-httplib-dev libsqlite3-dev libssl-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   chromium                                   # the studio's browser tests (headless)
+  clang-14 libclang-rt-14-dev                # the libFuzzer targets (fuzz/build.sh)
 )
 
 missing=()
@@ -43,4 +45,15 @@ export CCACHE_SLOPPINESS="pch_defines,time_macros,include_file_mtime,include_fil
 export CCACHE_MAXSIZE="${CCACHE_MAXSIZE:-10G}"
 cmake --preset default
 cmake --build --preset default -j "$(nproc)"
+
+# What scripts/test.sh runs besides the default suite: the unit tests under ASan + UBSan
+# (build-sanitize/; only that target: the whole tree under ASan is `cmake --build --preset
+# sanitize`) and the fuzz targets (build-fuzz/). CHOREO_SETUP_SANITIZERS=0 skips both.
+if [[ "${CHOREO_SETUP_SANITIZERS:-1}" != 0 ]]; then
+  echo "setup: building the unit tests under ASan + UBSan (build-sanitize/)"
+  cmake --preset sanitize
+  cmake --build --preset sanitize-unit -j "$(nproc)"
+  echo "setup: building the fuzz targets (build-fuzz/)"
+  JOBS="$(nproc)" fuzz/build.sh >/dev/null
+fi
 echo "setup: done. Run ./build/choreo --help, or the tests with ./scripts/test.sh"

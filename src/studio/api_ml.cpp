@@ -285,11 +285,26 @@ std::shared_ptr<Job> start_training(Context& ctx, const std::vector<int64_t>& ta
   auto job = std::make_shared<Job>();
   job->record = ctx.workspace->add_job(rec);
   {
+    // The shutdown check, the map entry and the thread all under the maps' lock: stop_ml_jobs
+    // sets shutting_down and then collects the jobs under this lock, so it either finds this
+    // job with its thread already assigned (and joins it) or this request sees the flag.
+    // Assigning job->thread after the lock raced with stop_ml_jobs reading it to join.
     std::lock_guard<std::mutex> lock(ctx.ml->mutex);
-    ctx.ml->jobs[job->record.id] = job;
+    if (!ctx.ml->shutting_down) {
+      ctx.ml->jobs[job->record.id] = job;
+      job->thread = std::thread(run_training, ctx, job, std::move(req), std::move(model));
+      return job;
+    }
   }
-  job->thread = std::thread(run_training, ctx, job, std::move(req), std::move(model));
-  return job;
+  rec = job->record;
+  rec.status = "failed";
+  rec.message = "the studio shut down before training started";
+  try {
+    ctx.workspace->update_job(rec);
+  } catch (const std::exception&) {
+    // The catalogue is closing too: the row stays 'running', which --check reports.
+  }
+  throw ApiError(503, "the studio is shutting down");
 }
 
 std::shared_ptr<Job> find_job(Context& ctx, int64_t id) {

@@ -92,7 +92,9 @@ int count_flips(const BvhTake& take, std::string* where) {
   for (size_t j = 0; j < take.joints.size(); ++j) {
     const int begin = first[j] + (take.joints[j].translation ? 3 : 0);
     const std::string& order = take.joints[j].rotation_order;
-    auto angles = [&](int f) {
+    // -> Vec3d: with a deduced return type the lambda would return an Eigen expression that
+    // refers to the temporary Vec3d, dead once it returns (ASan: stack-use-after-scope).
+    auto angles = [&](int f) -> Vec3d {
       const double* v = &take.values[size_t(f) * channels + begin];
       return Vec3d(v[0], v[1], v[2]) * (M_PI / 180.0);
     };
