@@ -12,7 +12,9 @@ target_include_directories(choreo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${EIGE
 target_link_libraries(choreo_core PUBLIC nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
 target_include_directories(choreo_core SYSTEM PUBLIC /usr/include/eigen3)
 # `choreo render` inlines three.js from the studio's npm install (scripts/setup.sh runs it).
-target_compile_definitions(choreo_core PRIVATE
+# Absolute paths go on the one file that uses them: on the whole target they would change every
+# object's ccache key whenever the checkout moves (a fresh CI clone).
+set_source_files_properties(export/html_player.cpp PROPERTIES COMPILE_DEFINITIONS
   CHOREO_THREE_JS="${PROJECT_SOURCE_DIR}/web/node_modules/three/build/three.module.js")
 
 file(GLOB CHOREO_ML_SOURCES CONFIGURE_DEPENDS models/*.cpp train/*.cpp generate/*.cpp)
@@ -25,7 +27,7 @@ add_library(choreo_studio STATIC ${CHOREO_STUDIO_SOURCES})
 target_include_directories(choreo_studio PUBLIC ${HTTPLIB_INCLUDE_DIR})
 # Debian's httplib.h declares only; the implementation is libcpp-httplib (pkg-config cpp-httplib).
 target_link_libraries(choreo_studio PUBLIC choreo_ml SQLite::SQLite3 PkgConfig::HTTPLIB)
-target_compile_definitions(choreo_studio PRIVATE
+set_source_files_properties(studio/server.cpp PROPERTIES COMPILE_DEFINITIONS
   CHOREO_WEB_DIST="${PROJECT_SOURCE_DIR}/web/dist")
 
 file(GLOB CHOREO_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)

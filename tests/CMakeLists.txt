@@ -15,14 +15,15 @@ function(choreo_test_binary name label)
   endif()
   add_executable(${name} ${sources} test_support.cpp)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${name} PRIVATE
-    CHOREO_SHARED_DIR="${CHOREO_SHARED_DIR}"
-    CHOREO_EXE="$<TARGET_FILE:choreo>"
-    CHOREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
   set(CHOREO_LAST_TEST_TARGET ${name} PARENT_SCOPE)
 endfunction()
+
+# Only test_support.cpp knows where things are: absolute paths on every test object would
+# change their ccache keys whenever the checkout moves (a fresh CI clone).
+set_source_files_properties(test_support.cpp PROPERTIES COMPILE_DEFINITIONS
+  "CHOREO_SHARED_DIR=\"${CHOREO_SHARED_DIR}\";CHOREO_EXE=\"$<TARGET_FILE:choreo>\"")
 
 choreo_test_binary(choreo_unit_tests unit unit/*_test.cpp)
 if(TARGET choreo_unit_tests)
