@@ -103,5 +103,13 @@ int main(int argc, char** argv) {
   for (int r = 0; r < reps; ++r) variation();
   fmt::print("sequence VAE {} x {}, latent {}: one {}-frame variation (encode + noise + decode) {:.1f} ms\n",
              v.layers, v.hidden, v.latent, v.seq_len, 1e3 * seconds_since(t0) / reps);
+  // What the studio's σ slider costs once the phrase's encoding is cached (PhraseEncoding).
+  torch::Tensor mu = vae->encode(phrase).first;
+  auto revary = [&] { return vae->decode(mu + 0.5 * torch::randn_like(mu), v.seq_len); };
+  revary();
+  t0 = Clock::now();
+  for (int r = 0; r < reps; ++r) revary();
+  fmt::print("  the same phrase at another sigma, encoding cached (noise + decode): {:.1f} ms\n",
+             1e3 * seconds_since(t0) / reps);
   return 0;
 }

@@ -60,11 +60,9 @@ std::vector<Motion> sample_phrases(const Model& vae, int count, float sigma, uin
   return out;
 }
 
-std::vector<Motion> vary_phrase(const Model& vae, const Motion& source, int start, int frames,
-                                const VaryOptions& o) {
+PhraseEncoding encode_phrase(const Model& vae, const Motion& source, int start, int frames,
+                             int overlap) {
   require_vae(vae, "vary");
-  require_sigma(o.sigma);
-  if (o.count < 1) throw_bad_argument(fmt::format("--count must be >= 1, got {}", o.count));
   require_model_points(vae, source, "the input");
   const int l = vae.seq_len(), D = vae.dims(), Z = vae.latent();
   if (frames == 0) frames = l;
@@ -74,24 +72,40 @@ std::vector<Motion> vary_phrase(const Model& vae, const Motion& source, int star
     throw_bad_argument(fmt::format(
         "the input is too short: frames [{}, {}) are asked for, it has {} frames", start,
         start + frames, source.frames));
-  const int overlap = std::clamp(o.overlap < 0 ? l / 4 : o.overlap, 0, l - 1);
-  const int hop = l - overlap;
-  std::vector<int> starts;
-  for (int s = 0; s + l < frames; s += hop) starts.push_back(s);
-  starts.push_back(frames - l);  // the last window ends with the phrase
+  PhraseEncoding e;
+  e.start = start;
+  e.frames = frames;
+  e.overlap = std::clamp(overlap < 0 ? l / 4 : overlap, 0, l - 1);
+  const int hop = l - e.overlap;
+  for (int s = 0; s + l < frames; s += hop) e.window_starts.push_back(s);
+  e.window_starts.push_back(frames - l);  // the last window ends with the phrase
 
   torch::NoGradGuard no_grad;
   const auto& impl = vae.impl();
+  for (int s : e.window_starts) {
+    Prepared p = apply_pipeline(vae.pipeline(), source.slice(start + s, start + s + l));
+    torch::Tensor x = torch::from_blob(p.data.data(), {1, l, D}, torch::kFloat32).to(impl.device);
+    torch::Tensor mu = impl.net.seq_vae.ptr()->encode(x).first.to(torch::kCPU).contiguous();  // (1, Z)
+    e.means.emplace_back(mu.data_ptr<float>(), mu.data_ptr<float>() + Z);
+    e.transforms.push_back(std::move(p.transforms));
+  }
+  return e;
+}
+
+std::vector<Motion> vary_encoded(const Model& vae, const PhraseEncoding& e, const VaryOptions& o) {
+  require_vae(vae, "vary");
+  require_sigma(o.sigma);
+  if (o.count < 1) throw_bad_argument(fmt::format("--count must be >= 1, got {}", o.count));
+  const int l = vae.seq_len(), D = vae.dims(), Z = vae.latent();
+  const int frames = e.frames, overlap = e.overlap;
+  const std::vector<int>& starts = e.window_starts;
   // Accumulated room positions and blend weights per take and frame.
   std::vector<std::vector<double>> acc(o.count, std::vector<double>(size_t(frames) * D, 0.0));
   std::vector<std::vector<double>> wsum(o.count, std::vector<double>(frames, 0.0));
   for (size_t w = 0; w < starts.size(); ++w) {
     const int s = starts[w];
-    Prepared p = apply_pipeline(vae.pipeline(), source.slice(start + s, start + s + l));
-    torch::Tensor x = torch::from_blob(p.data.data(), {1, l, D}, torch::kFloat32).to(impl.device);
-    torch::Tensor mu = impl.net.seq_vae.ptr()->encode(x).first.to(torch::kCPU).contiguous();  // (1, Z)
     std::vector<float> z = normal_noise(o.count, Z, o.seed, int(w));
-    const float* m = mu.data_ptr<float>();
+    const float* m = e.means[w].data();
     for (int k = 0; k < o.count; ++k)
       for (int i = 0; i < Z; ++i) z[size_t(k) * Z + i] = m[i] + o.sigma * z[size_t(k) * Z + i];
     const std::vector<float> dec = decode_phrases(vae, z, o.count);  // (K, l, D)
@@ -103,7 +117,8 @@ std::vector<Motion> vary_phrase(const Model& vae, const Motion& source, int star
       if (w + 1 < starts.size()) ramp[l - 1 - t] = std::min(ramp[l - 1 - t], r);
     }
     for (int k = 0; k < o.count; ++k) {
-      Motion room = invert_pipeline(vae.pipeline(), dec.data() + size_t(k) * l * D, l, &p.transforms, vae.like());
+      Motion room = invert_pipeline(vae.pipeline(), dec.data() + size_t(k) * l * D, l,
+                                    &e.transforms[w], vae.like());
       for (int t = 0; t < l; ++t) {
         const float* f = room.at(t, 0);
         double* a = &acc[k][size_t(s + t) * D];
@@ -123,6 +138,14 @@ std::vector<Motion> vary_phrase(const Model& vae, const Motion& source, int star
     out.push_back(std::move(m));
   }
   return out;
+}
+
+std::vector<Motion> vary_phrase(const Model& vae, const Motion& source, int start, int frames,
+                                const VaryOptions& o) {
+  require_vae(vae, "vary");
+  require_sigma(o.sigma);
+  if (o.count < 1) throw_bad_argument(fmt::format("--count must be >= 1, got {}", o.count));
+  return vary_encoded(vae, encode_phrase(vae, source, start, frames, o.overlap), o);
 }
 
 }  // namespace choreo

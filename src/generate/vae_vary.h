@@ -16,6 +16,7 @@
 
 #include "models/model.h"
 #include "motion/motion.h"
+#include "preprocess/canonical.h"
 
 namespace choreo {
 
@@ -25,6 +26,22 @@ struct VaryOptions {
   uint64_t seed = 0;      // variation k uses the generator seeded with seed + k
   int overlap = -1;       // cross-faded frames between consecutive windows; -1 = l / 4
 };
+
+// The encoder's half of vary_phrase, kept so that one phrase can be varied again and again
+// (another σ, another seed) without encoding it each time: the studio's σ slider only decodes.
+struct PhraseEncoding {
+  int start = 0, frames = 0, overlap = 0;
+  std::vector<int> window_starts;                       // each window's first frame, from start
+  std::vector<std::vector<float>> means;                // the encoder's μ per window, (latent)
+  std::vector<std::vector<FrameTransform>> transforms;  // what the pipeline removed, per window
+};
+
+// Checks and windows as vary_phrase below; `overlap` -1 = l / 4.
+PhraseEncoding encode_phrase(const Model& vae, const Motion& source, int start, int frames,
+                             int overlap = -1);
+// vary_phrase from an encoding (options.overlap is the encoding's, whatever options says).
+std::vector<Motion> vary_encoded(const Model& vae, const PhraseEncoding& phrase,
+                                 const VaryOptions& options);
 
 // Varies frames [start, start + frames) of `source` (frames 0 = the model's l). Longer inputs are
 // covered by windows of l frames every l - overlap frames (the last one aligned to the end),

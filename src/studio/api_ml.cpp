@@ -15,6 +15,7 @@
 #include <mutex>
 #include <random>
 #include <thread>
+#include <tuple>
 
 #include "generate/latent_paths.h"
 #include "generate/rnn_generate.h"
@@ -36,11 +37,31 @@ constexpr size_t kLatentMapPoints = 4000;  // training poses drawn on the map at
 constexpr int kMaxGenerateFrames = 10000;
 constexpr int kMaxCount = 16;
 
+constexpr size_t kCachedEncodings = 16;  // phrases per VAE whose encoding is kept
+
 struct CachedModel {
-  std::mutex mutex;  // a Model is used by one thread at a time
+  std::mutex mutex;  // a Model is used by one thread at a time; also guards `encodings`
   Model model;
   ModelRecord record;
   explicit CachedModel(Model m, ModelRecord r) : model(std::move(m)), record(std::move(r)) {}
+
+  // The encoding of a phrase (take, start, frames) of the last few /api/vary calls: moving the
+  // σ slider over one phrase only decodes. Take ids are never reused and takes never change,
+  // so an entry cannot go stale. Call with `mutex` held.
+  const PhraseEncoding& encoding(int64_t take, const Motion& source, int start, int frames) {
+    const auto key = std::make_tuple(take, start, frames);
+    auto it = encodings.find(key);
+    if (it != encodings.end()) return it->second;
+    PhraseEncoding e = encode_phrase(model, source, start, frames);
+    if (encodings.size() >= kCachedEncodings) {
+      encodings.erase(encoding_order.front());
+      encoding_order.pop_front();
+    }
+    encoding_order.push_back(key);
+    return encodings.emplace(key, std::move(e)).first->second;
+  }
+  std::map<std::tuple<int64_t, int, int>, PhraseEncoding> encodings;
+  std::list<std::tuple<int64_t, int, int>> encoding_order;
 };
 
 // A variation or sample shown in the browser but not (yet) kept as a take.
@@ -529,7 +550,7 @@ void add_ml_routes(httplib::Server& http, Context& ctx) {
     std::vector<Motion> out;
     {
       std::lock_guard<std::mutex> lock(m->mutex);
-      out = vary_phrase(m->model, *source, start, frames, o);
+      out = vary_encoded(m->model, m->encoding(take_id, *source, start, frames), o);
     }
     nlohmann::json list = nlohmann::json::array();
     for (size_t k = 0; k < out.size(); ++k) {

@@ -59,6 +59,27 @@ TEST_F(VaeVary, DistanceToTheSourceGrowsWithSigma) {
   }
 }
 
+TEST_F(VaeVary, AnEncodingVariesAgainLikeAFreshVariation) {
+  // What the studio's σ slider does: encode a (multi-window) phrase once, vary it at each σ.
+  const Model vae = Model::load(path, "cpu");
+  const Motion take = read_motion(test::mariel_file());
+  const int frames = 2 * vae.seq_len() + 3;
+  const PhraseEncoding e = encode_phrase(vae, take, 150, frames);
+  EXPECT_EQ(e.window_starts.size(), e.means.size());
+  EXPECT_GE(e.means.size(), 3u);
+  for (float sigma : {0.0f, 0.5f, 2.0f}) {
+    VaryOptions o;
+    o.sigma = sigma;
+    o.count = 2;
+    o.seed = 11;
+    const auto fresh = vary_phrase(vae, take, 150, frames, o);
+    const auto again = vary_encoded(vae, e, o);
+    ASSERT_EQ(again.size(), fresh.size());
+    for (size_t k = 0; k < fresh.size(); ++k)
+      EXPECT_EQ(again[k].positions, fresh[k].positions) << "sigma " << sigma << ", take " << k;
+  }
+}
+
 TEST_F(VaeVary, LongInputsAreOneContinuousTake) {
   const Model vae = Model::load(path, "cpu");
   const Motion take = read_motion(test::mariel_file());
