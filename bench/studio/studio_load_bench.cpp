@@ -339,29 +339,8 @@ int main(int argc, char** argv) {
   if (!vae || !rnn) {
     // The tiny models of tests/studio/load_test.cpp: the figures are about the server, not the
     // models, so each request is cheap and the server's own overhead shows.
-    const int64_t vj = train(port, {{"take_ids", {take}},
-                                    {"family", "seq-vae"},
-                                    {"name", "load-vae"},
-                                    {"settings",
-                                     {{"steps", 24},
-                                      {"seq-len", 16},
-                                      {"layers", 1},
-                                      {"hidden", 16},
-                                      {"dense", 16},
-                                      {"latent", 8},
-                                      {"batch", 8},
-                                      {"stride", 32},
-                                      {"checkpoint-every", 12}}}});
-    const int64_t rj = train(port, {{"take_ids", {take}},
-                                    {"family", "rnn"},
-                                    {"name", "load-rnn"},
-                                    {"settings",
-                                     {{"steps", 24},
-                                      {"lookback", 4},
-                                      {"layers", 1},
-                                      {"hidden", 16},
-                                      {"batch", 8},
-                                      {"checkpoint-every", 12}}}});
+    const int64_t vj = train(port, load::tiny_seq_vae_request(take, 24, "load-vae"));
+    const int64_t rj = train(port, load::tiny_rnn_request(take, 24, 12, "load-rnn"));
     vae = trained_model(port, vj);
     rnn = trained_model(port, rj);
   }

@@ -8,6 +8,7 @@
 #include <thread>
 #include <vector>
 
+#include "load_client.h"
 #include "motion/atomic_file.h"
 #include "studio/http.h"
 #include "studio/server.h"
@@ -78,19 +79,7 @@ TEST_F(StudioConcurrency, FourClientsSampleOneModelAndKeepTheirVariations) {
   auto imported = client_->Post("/api/import?name=mariel.json", mariel_bytes(), "application/json");
   ASSERT_TRUE(imported && imported->status == 201) << (imported ? imported->body : "no reply");
   const int64_t take = json::parse(imported->body)["take"]["id"];
-  const json request = {{"take_ids", {take}},
-                        {"family", "seq-vae"},
-                        {"preset", "quick"},
-                        {"settings",
-                         {{"steps", 8},
-                          {"seq-len", 16},
-                          {"layers", 1},
-                          {"hidden", 16},
-                          {"dense", 16},
-                          {"latent", 8},
-                          {"batch", 8},
-                          {"stride", 32},
-                          {"checkpoint-every", 4}}}};
+  const json request = load::tiny_seq_vae_request(take, 8);
   auto started = client_->Post("/api/train", request.dump(), "application/json");
   ASSERT_TRUE(started && started->status == 202) << (started ? started->body : "no reply");
   const int64_t job = json::parse(started->body)["job"]["id"];

@@ -380,4 +380,38 @@ long rss_kib_of(int pid) {
   return 0;
 }
 
+nlohmann::json tiny_seq_vae_request(int64_t take, int steps, const std::string& name) {
+  nlohmann::json r = {{"take_ids", {take}},
+                      {"family", "seq-vae"},
+                      {"preset", "quick"},
+                      {"settings",
+                       {{"steps", steps},
+                        {"seq-len", 16},
+                        {"layers", 1},
+                        {"hidden", 16},
+                        {"dense", 16},
+                        {"latent", 8},
+                        {"batch", 8},
+                        {"stride", 32},
+                        {"checkpoint-every", std::max(1, steps / 2)}}}};
+  if (!name.empty()) r["name"] = name;
+  return r;
+}
+
+nlohmann::json tiny_rnn_request(int64_t take, int steps, int checkpoint_every,
+                                const std::string& name) {
+  nlohmann::json r = {{"take_ids", {take}},
+                      {"family", "rnn"},
+                      {"preset", "quick"},
+                      {"settings",
+                       {{"steps", steps},
+                        {"lookback", 4},
+                        {"layers", 1},
+                        {"hidden", 16},
+                        {"batch", 8},
+                        {"checkpoint-every", checkpoint_every}}}};
+  if (!name.empty()) r["name"] = name;
+  return r;
+}
+
 }  // namespace choreo::load

@@ -96,6 +96,12 @@ Reply http_post(const std::string& host, int port, const std::string& path, cons
 Reply http_post_json(const std::string& host, int port, const std::string& path,
                      const nlohmann::json& body, double timeout_s = 30);
 
+// POST /api/train bodies for models that train in seconds on one take: the studio tests and the
+// bench are about the server, not the models. `name` "" lets the studio name the model.
+nlohmann::json tiny_seq_vae_request(int64_t take, int steps, const std::string& name = "");
+nlohmann::json tiny_rnn_request(int64_t take, int steps, int checkpoint_every,
+                                const std::string& name = "");
+
 // Polls GET /api/jobs until job `id` is no longer "running"; returns its row, or null on
 // timeout.
 nlohmann::json wait_for_job(const std::string& host, int port, int64_t id, double timeout_s);

@@ -32,37 +32,9 @@ int64_t start_training(int port, const json& request) {
   return j.is_object() && j.contains("job") ? j["job"].value("id", int64_t(0)) : 0;
 }
 
-// The tiny models of ml_api_test.cpp: a few dozen steps, so that they are trained in seconds.
-json tiny_vae(int64_t take) {
-  return {{"take_ids", {take}},
-          {"family", "seq-vae"},
-          {"preset", "quick"},
-          {"name", "load-vae"},
-          {"settings",
-           {{"steps", 24},
-            {"seq-len", 16},
-            {"layers", 1},
-            {"hidden", 16},
-            {"dense", 16},
-            {"latent", 8},
-            {"batch", 8},
-            {"stride", 32},
-            {"checkpoint-every", 12}}}};
-}
-
-json tiny_rnn(int64_t take) {
-  return {{"take_ids", {take}},
-          {"family", "rnn"},
-          {"preset", "quick"},
-          {"name", "load-rnn"},
-          {"settings",
-           {{"steps", 24},
-            {"lookback", 4},
-            {"layers", 1},
-            {"hidden", 16},
-            {"batch", 8},
-            {"checkpoint-every", 12}}}};
-}
+// The tiny models: a few dozen steps, so that they are trained in seconds.
+json tiny_vae(int64_t take) { return load::tiny_seq_vae_request(take, 24, "load-vae"); }
+json tiny_rnn(int64_t take) { return load::tiny_rnn_request(take, 24, 12, "load-rnn"); }
 
 // A pose autoencoder that would train for hours: it is stopped at the end of the test. Its
 // checkpoints (every 200 steps) write model files while the load runs.

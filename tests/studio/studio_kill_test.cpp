@@ -14,6 +14,7 @@
 #include <csignal>
 #include <thread>
 
+#include "load_client.h"
 #include "motion/json_io.h"
 #include "studio/http.h"
 #include "studio/workspace.h"
@@ -29,16 +30,7 @@ std::string phrase_json() { return encode_json(test::swinging_phrase(240, 15, 60
 
 // A tiny rnn that trains "for ever": the kills and the SIGTERM stop it.
 json endless_rnn(int64_t take, int checkpoint_every) {
-  return {{"take_ids", {take}},
-          {"family", "rnn"},
-          {"preset", "quick"},
-          {"settings",
-           {{"steps", 1000000},
-            {"lookback", 4},
-            {"layers", 1},
-            {"hidden", 16},
-            {"batch", 8},
-            {"checkpoint-every", checkpoint_every}}}};
+  return load::tiny_rnn_request(take, 1000000, checkpoint_every);
 }
 
 json post(httplib::Client& c, const std::string& path, const json& body, int expect) {
@@ -113,20 +105,7 @@ TEST_F(StudioKill, KilledDuringImportsVariationsAndTrainingLeavesTheCatalogueCon
     auto res = c.Post("/api/import?name=phrase.json", phrase_, "application/json");
     ASSERT_TRUE(res && res->status == 201) << (res ? res->body : "no reply");
     take = json::parse(res->body)["take"]["id"];
-    const json started = post(c, "/api/train",
-                              {{"take_ids", {take}},
-                               {"family", "seq-vae"},
-                               {"preset", "quick"},
-                               {"settings",
-                                {{"steps", 6},
-                                 {"seq-len", 16},
-                                 {"layers", 1},
-                                 {"hidden", 16},
-                                 {"dense", 16},
-                                 {"latent", 4},
-                                 {"batch", 8},
-                                 {"stride", 16}}}},
-                              202);
+    const json started = post(c, "/api/train", load::tiny_seq_vae_request(take, 6), 202);
     const json job = wait_for_job(c, started["job"]["id"]);
     ASSERT_TRUE(job.is_object()) << started.dump() << "\n" << studio->log();
     ASSERT_EQ(job["status"], "finished") << job.dump() << "\n" << studio->log();
