@@ -769,6 +769,7 @@ Workspace::Leftovers Workspace::find_leftovers() {
       bool side_file = false;
       if (std::string(folder) == "models")
         for (const auto& ref : referenced) {
+          if (ref.rfind("models/", 0) != 0) continue;
           const std::string stem = fs::path(ref).replace_extension().string();
           if (rel.rfind(stem + ".", 0) == 0) side_file = true;
         }
@@ -887,8 +888,12 @@ std::vector<std::string> Workspace::recover() {
       long long step = -1;
       try {
         const ModelInfo info = read_model_info(path);
-        if (model.family.empty()) model.family = info.meta.value("family", "");
-        if (info.meta.contains("training")) step = info.meta["training"].value("step", -1LL);
+        const nlohmann::json& meta = info.meta;
+        if (model.family.empty() && meta.contains("family") && meta["family"].is_string())
+          model.family = meta["family"].get<std::string>();
+        if (meta.contains("training") && meta["training"].is_object() &&
+            meta["training"].contains("step") && meta["training"]["step"].is_number_integer())
+          step = meta["training"]["step"].get<long long>();
       } catch (const Error& e) {
         actions.push_back("left " + file + " of job " + std::to_string(job.id) +
                           " uncatalogued: " + e.what());

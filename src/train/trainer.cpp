@@ -66,7 +66,9 @@ void trim_metrics_log(const std::string& path, long long last_step) {
   for (size_t end; (end = text.find('\n', begin)) != std::string::npos; begin = end + 1) {
     const std::string line = text.substr(begin, end - begin);
     nlohmann::json rec = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
-    if (rec.is_object() && rec.value("step", last_step + 1) <= last_step) kept += line + "\n";
+    if (rec.is_object() && rec.contains("step") && rec["step"].is_number_integer() &&
+        rec["step"].get<long long>() <= last_step)
+      kept += line + "\n";
   }
   if (kept.size() != text.size()) write_file_atomically(path, kept);
 }

@@ -153,6 +153,25 @@ TEST(Train, StopFlagSavesCheckpoint) {
   EXPECT_EQ(read_model_info(out).meta["training"]["step"], 5);
 }
 
+TEST(Train, ResumeKeepsOnlyWholeRecordsUpToItsCheckpoint) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string out = test::scratch_dir("trim") + "/m.choreo";
+  ModelOptions o = tiny(Family::PoseAe);
+  o.common.checkpoint_every = 2;
+  ASSERT_EQ(train(o, out, 4).result.status, TrainStatus::Finished);
+  // What a run killed after step 4's checkpoint, or a damaged log, may hold past it.
+  append_line(out + ".metrics.jsonl", R"({"step": 99})");
+  append_line(out + ".metrics.jsonl", R"({"step": "x"})");
+  append_line(out + ".metrics.jsonl", "not a record");
+  { std::ofstream(out + ".metrics.jsonl", std::ios::app) << R"({"step": 5)"; }
+  ASSERT_EQ(train(o, out, 6, out).result.status, TrainStatus::Finished);
+  std::ifstream log(out + ".metrics.jsonl");
+  std::vector<long long> steps;
+  for (std::string line; std::getline(log, line);)
+    steps.push_back(nlohmann::json::parse(line)["step"].get<long long>());
+  EXPECT_EQ(steps, (std::vector<long long>{2, 4, 6}));
+}
+
 TEST(Train, DivergingLossStopsAndKeepsTheLastGoodCheckpoint) {
   CHOREO_REQUIRE_SHARED_DATA();
   std::string out = test::scratch_dir("diverge") + "/m.choreo";
