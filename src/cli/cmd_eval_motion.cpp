@@ -128,8 +128,11 @@ void register_eval_motion(CLI::App& app) {
     };
     for (const auto& j : out) {
       fmt::print("{}\n", j["file"].get<std::string>());
-      fmt::print("  bone spread ratio {}   stagnation {}   fid_k {}\n", num(j["bone_length_spread_ratio"]),
-                 num(j["stagnation"]), num(j["fid_k"]));
+      fmt::print("  bone spread {} (ratio {}, frames with a bone 1.5x off {})   stagnation {}\n",
+                 num(j["bone_length_spread"]), num(j["bone_length_spread_ratio"]),
+                 num(j["bone_off_fraction"]), num(j["stagnation"]));
+      fmt::print("  fid_k {} (real vs real {}, ratio {})\n", num(j["fid_k"]),
+                 num(j["fid_k_baseline"]), num(j["fid_k_ratio"]));
       fmt::print("  speed ratio {}   acceleration ratio {}   jerk ratio {}\n", num(j["speed_ratio"]),
                  num(j["acceleration_ratio"]), num(j["jerk_ratio"]));
       fmt::print("  distance to source {}   diversity {}   foot skating {} (ratio {})\n",

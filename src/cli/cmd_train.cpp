@@ -51,6 +51,12 @@ constexpr ModelFlag kModelFlags[] = {
     {"kl-weight", Kind::Real, "seq-vae: weight of the KL term"},
     {"resolution-mm", Kind::Real, "seq-vae: capture resolution that scales the MSE"},
     {"offset-augment", Kind::Real, "pose-ae: random horizontal offsets in [0, this) (0 = off)"},
+    {"self-feed", Kind::Real, "rnn: fraction of inputs replaced by the model's own prediction (0-1)"},
+    {"vae-loss", Kind::Text, "seq-vae: elbo (default) or mse (the paper's notebook)"},
+    {"recon-mm", Kind::Real, "seq-vae elbo: the decoder's standard deviation in mm"},
+    {"beta", Kind::Real, "seq-vae elbo: weight of the KL term after the warm-up"},
+    {"kl-warmup", Kind::Real, "seq-vae elbo: fraction of the steps over which beta ramps up"},
+    {"free-bits", Kind::Real, "seq-vae elbo: KL floor per latent unit, nats"},
     {"lr", Kind::Real, "Adam learning rate"},
     {"batch", Kind::Int, "Windows (frames for pose-ae) per step"},
     {"epochs", Kind::Int, "Epochs (ignored when --steps is given)"},
@@ -71,7 +77,7 @@ struct TrainFlags {
   int threads = 0;
   ReadOptions read;
   std::map<std::string, std::string> values;
-  bool per_dim_sigma = false, remove_orientation = false, no_rotate = false;
+  bool per_dim_sigma = false, remove_orientation = false, no_rotate = false, no_augment = false;
   DistributedFlags dist;  // unset fields fall back to WORLD_SIZE, RANK, ... (docs/distributed.md)
 };
 
@@ -123,6 +129,7 @@ void run(TrainFlags& f, CLI::App* cmd) {
   if (f.per_dim_sigma) explicit_settings["per-dim-sigma"] = true;
   if (f.remove_orientation) explicit_settings["remove-orientation"] = true;
   if (f.no_rotate) explicit_settings["rotate"] = false;
+  if (f.no_augment) explicit_settings["augment"] = false;
   apply_settings(req.options, explicit_settings, "command line");
   req.data = f.data;
   req.read = f.read;
@@ -200,13 +207,14 @@ void register_train(CLI::App& app) {
   cmd->add_option("--resume", f->resume, "Continue training from this model file");
   cmd->add_option("--device", f->device, "cpu or cuda (default: cuda when available)")
       ->check(CLI::IsMember({"cpu", "cuda"}));
-  cmd->add_option("--threads", f->threads, "CPU threads (0 = all cores)")->check(CLI::Range(0, 1024));
+  cmd->add_option("--threads", f->threads, "CPU threads (0 = chosen from the model size and the machine's load)")->check(CLI::Range(0, 1024));
   for (const ModelFlag& m : kModelFlags)
     cmd->add_option(std::string("--") + m.name, f->values[m.name], m.help);
   cmd->add_flag("--per-dim-sigma", f->per_dim_sigma, "rnn: one σ per output dimension");
   cmd->add_flag("--remove-orientation", f->remove_orientation,
                 "Rotate every frame to face forward before training");
   cmd->add_flag("--no-rotate", f->no_rotate, "seq-vae: no random rotation augmentation");
+  cmd->add_flag("--no-augment", f->no_augment, "pose-ae: no random rotation and proportion changes");
   cmd->add_option("--world-size", f->dist.world_size,
                   "Data-parallel ranks in all (default: $WORLD_SIZE, else 1)")
       ->check(CLI::Range(1, 1 << 20));

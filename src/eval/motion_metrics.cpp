@@ -29,31 +29,39 @@ void group_mean(const Motion& m, int f, const std::vector<int>& g, double* out) 
   for (int k = 0; k < 3; ++k) out[k] /= double(g.size());
 }
 
-// Per edge: std/mean of its length over the frames where both groups are observed.
-std::vector<double> bone_spreads(const Motion& m, const std::vector<Edge>& edges) {
-  std::vector<double> out;
+// Length of edge e at frame f; negative when a point of either group is not observed.
+double edge_length(const Motion& m, int f, const Edge& e) {
+  if (!group_valid(m, f, e.from) || !group_valid(m, f, e.to)) return -1.0;
+  double a[3], b[3];
+  group_mean(m, f, e.from, a);
+  group_mean(m, f, e.to, b);
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                   (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+// Per edge: std/mean of its length over the frames where both groups are observed, and the
+// mean length itself.
+void bone_spreads(const Motion& m, const std::vector<Edge>& edges, std::vector<double>* spread,
+                  std::vector<double>* length) {
+  spread->clear();
+  length->clear();
   for (const Edge& e : edges) {
     double sum = 0, sum2 = 0;
     int n = 0;
     for (int f = 0; f < m.frames; ++f) {
-      if (!group_valid(m, f, e.from) || !group_valid(m, f, e.to)) continue;
-      double a[3], b[3];
-      group_mean(m, f, e.from, a);
-      group_mean(m, f, e.to, b);
-      const double len =
-          std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                    (a[2] - b[2]) * (a[2] - b[2]));
+      const double len = edge_length(m, f, e);
+      if (len < 0) continue;
       sum += len, sum2 += len * len, ++n;
     }
+    length->push_back(n ? sum / n : 0.0);
     if (n < 2 || sum <= 0) {
-      out.push_back(0.0);
+      spread->push_back(0.0);
       continue;
     }
     const double mean = sum / n;
     const double var = std::max(0.0, sum2 / n - mean * mean);
-    out.push_back(std::sqrt(var) / mean);
+    spread->push_back(std::sqrt(var) / mean);
   }
-  return out;
 }
 
 double floored_mean(const std::vector<double>& spreads, double floor) {
@@ -217,8 +225,9 @@ TakeStats take_stats(const Motion& m, const std::vector<Edge>& edges, const std:
                      const MotionEvalOptions& options) {
   TakeStats s;
   s.frames = m.frames;
-  s.bone_spread = bone_spreads(m, edges);
+  bone_spreads(m, edges, &s.bone_spread, &s.bone_length);
   s.mean_bone_spread = floored_mean(s.bone_spread, options.spread_floor);
+  s.raw_bone_spread = floored_mean(s.bone_spread, 0.0);
   s.mean_speed = mean_difference_norm(m, 1);
   s.mean_acceleration = mean_difference_norm(m, 2);
   s.mean_jerk = mean_difference_norm(m, 3);
@@ -246,12 +255,16 @@ ReferenceStats reference_stats(const std::vector<const Motion*>& takes,
   int skating_takes = 0;
   double skating = 0;
   r.stats.bone_spread.assign(r.edges.size(), 0.0);
+  r.stats.bone_length.assign(r.edges.size(), 0.0);
   for (const Motion* m : takes) {
     TakeStats t = take_stats(*m, r.edges, r.feet, options);
     const double w = std::max(1, m->frames);
     w_total += w;
     r.stats.frames += m->frames;
-    for (size_t e = 0; e < r.edges.size(); ++e) r.stats.bone_spread[e] += w * t.bone_spread[e];
+    for (size_t e = 0; e < r.edges.size(); ++e) {
+      r.stats.bone_spread[e] += w * t.bone_spread[e];
+      r.stats.bone_length[e] += w * t.bone_length[e];
+    }
     r.stats.mean_speed += w * t.mean_speed;
     r.stats.mean_acceleration += w * t.mean_acceleration;
     r.stats.mean_jerk += w * t.mean_jerk;
@@ -260,13 +273,30 @@ ReferenceStats reference_stats(const std::vector<const Motion*>& takes,
     if (t.foot_skating) skating += *t.foot_skating, ++skating_takes;
   }
   for (double& v : r.stats.bone_spread) v /= w_total;
+  for (double& v : r.stats.bone_length) v /= w_total;
   r.stats.mean_bone_spread = floored_mean(r.stats.bone_spread, options.spread_floor);
+  r.stats.raw_bone_spread = floored_mean(r.stats.bone_spread, 0.0);
   r.stats.mean_speed /= w_total;
   r.stats.mean_acceleration /= w_total;
   r.stats.mean_jerk /= w_total;
   r.stats.median_frame_speed = median(speeds);
   if (skating_takes) r.stats.foot_skating = skating / skating_takes;
   r.features = kinetic_features(takes, options.kinetic);
+  // Real against real: every other take, or the two halves of a single take.
+  std::vector<const Motion*> half_a, half_b;
+  std::vector<Motion> halves;
+  if (takes.size() >= 2) {
+    for (size_t i = 0; i < takes.size(); ++i) (i % 2 ? half_b : half_a).push_back(takes[i]);
+  } else {
+    const Motion& m = *takes.front();
+    halves.push_back(m.slice(0, m.frames / 2));
+    halves.push_back(m.slice(m.frames / 2, m.frames));
+    half_a.push_back(&halves[0]);
+    half_b.push_back(&halves[1]);
+  }
+  const KineticFeatures fa = kinetic_features(half_a, options.kinetic);
+  const KineticFeatures fb = kinetic_features(half_b, options.kinetic);
+  if (fa.windows > 0 && fb.windows > 0) r.fid_k_baseline = kinetic_fid(fa, fb);
   return r;
 }
 
@@ -277,6 +307,20 @@ MotionEvaluation evaluate_motion(const Motion& generated, const ReferenceStats& 
   e.frames = generated.frames;
   e.stats = take_stats(generated, reference.edges, reference.feet, o);
   e.bone_length_spread_ratio = e.stats.mean_bone_spread / reference.stats.mean_bone_spread;
+  if (generated.frames > 0 && !reference.edges.empty()) {
+    int off = 0;
+    for (int f = 0; f < generated.frames; ++f)
+      for (size_t k = 0; k < reference.edges.size(); ++k) {
+        const double len = edge_length(generated, f, reference.edges[k]);
+        const double ref = reference.stats.bone_length[k];
+        if (len < 0 || ref <= 0) continue;
+        if (len > 1.5 * ref || len < ref / 1.5) {
+          ++off;
+          break;
+        }
+      }
+    e.bone_off_fraction = double(off) / generated.frames;
+  }
   e.speed_ratio = safe_ratio(e.stats.mean_speed, reference.stats.mean_speed);
   e.acceleration_ratio = safe_ratio(e.stats.mean_acceleration, reference.stats.mean_acceleration);
   e.jerk_ratio = safe_ratio(e.stats.mean_jerk, reference.stats.mean_jerk);
@@ -289,6 +333,7 @@ MotionEvaluation evaluate_motion(const Motion& generated, const ReferenceStats& 
   }
   KineticFeatures g = kinetic_features({&generated}, o.kinetic);
   if (g.windows > 0 && reference.features.windows > 0) e.fid_k = kinetic_fid(g, reference.features);
+  e.fid_k_baseline = reference.fid_k_baseline;
   e.foot_skating = e.stats.foot_skating;
   if (e.foot_skating && reference.stats.foot_skating)
     e.foot_skating_ratio = safe_ratio(*e.foot_skating, *reference.stats.foot_skating);
@@ -331,6 +376,8 @@ nlohmann::json to_json(const MotionEvaluation& e) {
   j["frames"] = e.frames;
   j["bone_length_spread_ratio"] = finite(e.bone_length_spread_ratio);
   j["mean_bone_spread"] = e.stats.mean_bone_spread;
+  j["bone_length_spread"] = e.stats.raw_bone_spread;
+  j["bone_off_fraction"] = e.bone_off_fraction;
   j["speed_ratio"] = finite(e.speed_ratio);
   j["acceleration_ratio"] = finite(e.acceleration_ratio);
   j["jerk_ratio"] = finite(e.jerk_ratio);
@@ -341,6 +388,10 @@ nlohmann::json to_json(const MotionEvaluation& e) {
   j["distance_to_source"] = opt(e.distance_to_source);
   j["diversity"] = opt(e.diversity);
   j["fid_k"] = opt(e.fid_k);
+  j["fid_k_baseline"] = opt(e.fid_k_baseline);
+  j["fid_k_ratio"] = e.fid_k && e.fid_k_baseline && *e.fid_k_baseline > 0
+                         ? nlohmann::json(*e.fid_k / *e.fid_k_baseline)
+                         : nlohmann::json(nullptr);
   j["foot_skating"] = opt(e.foot_skating);
   j["foot_skating_ratio"] = opt(e.foot_skating_ratio);
   return j;

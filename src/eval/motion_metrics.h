@@ -41,7 +41,9 @@ struct MotionEvalOptions {
 struct TakeStats {
   int frames = 0;
   std::vector<double> bone_spread;   // per edge: std/mean of its length over time
+  std::vector<double> bone_length;   // per edge: mean length
   double mean_bone_spread = 0.0;     // over edges, each floored at spread_floor
+  double raw_bone_spread = 0.0;      // over edges, not floored: 0 for a rigid skeleton
   double mean_speed = 0.0;           // per point, units/s
   double mean_acceleration = 0.0;    // units/s²
   double mean_jerk = 0.0;            // units/s³
@@ -56,12 +58,19 @@ struct ReferenceStats {
   std::vector<int> feet;              // points recognised as feet (foot_points)
   TakeStats stats;                    // frame-weighted over the reference takes
   KineticFeatures features;
+  // FID_k of real against real: the reference's takes split in two halves (every other take;
+  // the two halves in time for a single take). What a perfect generator would score, to read
+  // every fid_k against. Null when either half has no feature window.
+  std::optional<double> fid_k_baseline;
   MotionEvalOptions options;
 };
 
 struct MotionEvaluation {
   int frames = 0;
   double bone_length_spread_ratio = 0.0;  // mean bone spread / reference's (1 = as rigid as real)
+  // Fraction of frames where some bone is more than 1.5x or less than 1/1.5 of its reference
+  // length (a stretched or collapsed limb a viewer sees).
+  double bone_off_fraction = 0.0;
   double speed_ratio = 0.0;
   double acceleration_ratio = 0.0;
   double jerk_ratio = 0.0;
@@ -69,6 +78,7 @@ struct MotionEvaluation {
   std::optional<double> distance_to_source;  // mean per-point error to the source phrase
   std::optional<double> diversity;        // mean pairwise per-point distance of the K samples
   std::optional<double> fid_k;            // null when either side has no feature window
+  std::optional<double> fid_k_baseline;   // the reference's real-vs-real fid_k (see above)
   std::optional<double> foot_skating;     // generated, units/s
   std::optional<double> foot_skating_ratio;
   TakeStats stats;                        // the generated take's own numbers

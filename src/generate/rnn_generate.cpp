@@ -139,12 +139,30 @@ RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_s
   s.temperature = o.temperature;
   s.sigma_scale = o.sigma_scale;
   s.mean = o.mean;
-  std::vector<float> made = sampler.rollout(seed.data(), o.count, m, o.frames, m, out.stateful, s, rngs);
+  RnnSampler::Constrain constrain;
+  const BodyModel& body = model.body();
+  if (o.keep_body && !body.empty()) {
+    constrain = [&](float* frames, int count) {
+      if (!model.pca()) {
+        for (int i = 0; i < count; ++i) project_onto_body(body, frames + size_t(i) * D);
+        return;
+      }
+      std::vector<float> canonical = model.pca()->inverse(frames, count);  // (count, D)
+      for (int i = 0; i < count; ++i) project_onto_body(body, canonical.data() + size_t(i) * D);
+      const std::vector<float> codes = model.pca()->transform(canonical.data(), count);
+      std::copy(codes.begin(), codes.end(), frames);
+    };
+  }
+  std::vector<float> made =
+      sampler.rollout(seed.data(), o.count, m, o.frames, m, out.stateful, s, rngs, constrain);
 
   for (int b = 0; b < o.count; ++b) {
     const float* rows = made.data() + size_t(b) * o.frames * Dm;
     std::vector<float> canonical = model.pca() ? model.pca()->inverse(rows, o.frames)
                                                : std::vector<float>(rows, rows + size_t(o.frames) * D);
+    // PCA codes cannot hold the body exactly: project once more after the last inverse.
+    if (constrain && model.pca())
+      for (int t = 0; t < o.frames; ++t) project_onto_body(body, canonical.data() + size_t(t) * D);
     out.takes.push_back(invert_pipeline(model.pipeline(), canonical.data(), o.frames,
                                         ctx.transforms.empty() ? nullptr : &ctx.transforms, model.like()));
   }

@@ -35,6 +35,9 @@ struct RnnGenerateOptions {
   float sigma_scale = 1.0f;     // multiplies the picked Gaussian's σ
   bool mean = false;            // --mode mean: the most likely component's mean, no noise
   uint64_t seed = 0;            // take k uses the generator seeded with seed + k
+  // Put every proposed frame back onto the dancer's body (its bone lengths, stored in the
+  // model) before it is kept and fed back. false: the network's raw positions (--free-body).
+  bool keep_body = true;
   // One LSTM step per frame carrying the state (fast), or re-read the last m frames from a zero
   // state per proposal (as sliding-window training saw them). Unset: the model's training mode
   // decides (teacher-forced -> stateful, windows -> sliding window).

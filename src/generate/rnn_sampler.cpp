@@ -89,7 +89,8 @@ void RnnSampler::sample(const MdnSampling& s, std::vector<std::mt19937_64>& rngs
 
 std::vector<float> RnnSampler::rollout(const float* seed, int batch, int seed_frames, int frames,
                                        int lookback, bool stateful, const MdnSampling& s,
-                                       std::vector<std::mt19937_64>& rngs) {
+                                       std::vector<std::mt19937_64>& rngs,
+                                       const Constrain& constrain) {
   if (seed_frames < 1) throw_bad_argument("RNN rollout: the seed needs at least one frame");
   if (int(rngs.size()) < batch) throw_bad_argument("RNN rollout: one random generator per take");
   const int D = dims_, n = predict_;
@@ -116,6 +117,7 @@ std::vector<float> RnnSampler::rollout(const float* seed, int batch, int seed_fr
       for (int t = from; t < have; ++t) feed_frame(t);
     }
     sample(s, rngs, block.data());  // (B, n, Dm)
+    if (constrain) constrain(block.data(), batch * n);
     for (int b = 0; b < batch; ++b)
       std::memcpy(&history[(size_t(b) * total + have) * D], &block[size_t(b) * n * D],
                   sizeof(float) * n * D);

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <random>
 #include <vector>
 
@@ -42,10 +43,13 @@ class RnnSampler {
   // Continues each take's seed (B, S, Dm) by `frames` new frames: returns (B, frames, Dm).
   // stateful: feed the seed once and then each new frame (one LSTM step per frame);
   // otherwise every proposal re-reads the last `lookback` frames from a zero state, as the
-  // sliding-window training saw them.
+  // sliding-window training saw them. `constrain`, when set, rewrites each proposed block
+  // (B * n frames of Dm floats) in place before it is kept and fed back (the body projection).
+  using Constrain = std::function<void(float* frames, int count)>;
   std::vector<float> rollout(const float* seed, int batch, int seed_frames, int frames,
                              int lookback, bool stateful, const MdnSampling& s,
-                             std::vector<std::mt19937_64>& rngs);
+                             std::vector<std::mt19937_64>& rngs,
+                             const Constrain& constrain = nullptr);
 
  private:
   FastLstm lstm_;

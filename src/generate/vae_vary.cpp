@@ -37,22 +37,28 @@ std::vector<float> normal_noise(int count, int latent, uint64_t seed, int stream
 
 }  // namespace
 
-std::vector<float> decode_phrases(const Model& vae, const std::vector<float>& z, int count) {
+std::vector<float> decode_phrases(const Model& vae, const std::vector<float>& z, int count,
+                                  bool keep_body) {
   require_vae(vae, "decoding a phrase");
   torch::NoGradGuard no_grad;
   const auto& impl = vae.impl();
   torch::Tensor zt = torch::from_blob(const_cast<float*>(z.data()), {count, vae.latent()}, torch::kFloat32)
                          .to(impl.device);
-  return tensor_floats(impl.net.seq_vae.ptr()->decode(zt, vae.seq_len()));  // (count, l, D)
+  std::vector<float> x = tensor_floats(impl.net.seq_vae.ptr()->decode(zt, vae.seq_len()));  // (count, l, D)
+  if (keep_body && !vae.body().empty())
+    for (size_t r = 0; r < x.size() / size_t(vae.dims()); ++r)
+      project_onto_body(vae.body(), x.data() + r * size_t(vae.dims()));
+  return x;
 }
 
-std::vector<Motion> sample_phrases(const Model& vae, int count, float sigma, uint64_t seed) {
+std::vector<Motion> sample_phrases(const Model& vae, int count, float sigma, uint64_t seed,
+                                   bool keep_body) {
   require_vae(vae, "sample");
   require_sigma(sigma);
   if (count < 1) throw_bad_argument(fmt::format("--count must be >= 1, got {}", count));
   std::vector<float> z = normal_noise(count, vae.latent(), seed, 0);
   for (float& v : z) v *= sigma;
-  const std::vector<float> x = decode_phrases(vae, z, count);
+  const std::vector<float> x = decode_phrases(vae, z, count, keep_body);
   const int l = vae.seq_len(), D = vae.dims();
   std::vector<Motion> out;
   for (int k = 0; k < count; ++k)
@@ -108,7 +114,7 @@ std::vector<Motion> vary_encoded(const Model& vae, const PhraseEncoding& e, cons
     const float* m = e.means[w].data();
     for (int k = 0; k < o.count; ++k)
       for (int i = 0; i < Z; ++i) z[size_t(k) * Z + i] = m[i] + o.sigma * z[size_t(k) * Z + i];
-    const std::vector<float> dec = decode_phrases(vae, z, o.count);  // (K, l, D)
+    const std::vector<float> dec = decode_phrases(vae, z, o.count, o.keep_body);  // (K, l, D)
     // Triangular-ish weights: ramps over the overlaps so that consecutive windows cross-fade.
     std::vector<double> ramp(l, 1.0);
     for (int t = 0; t < overlap; ++t) {

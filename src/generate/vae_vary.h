@@ -25,6 +25,7 @@ struct VaryOptions {
   int count = 1;          // variations, decoded together in one batch
   uint64_t seed = 0;      // variation k uses the generator seeded with seed + k
   int overlap = -1;       // cross-faded frames between consecutive windows; -1 = l / 4
+  bool keep_body = true;  // decoded frames put back onto the dancer's bone lengths
 };
 
 // The encoder's half of vary_phrase, kept so that one phrase can be varied again and again
@@ -53,10 +54,13 @@ std::vector<Motion> vary_phrase(const Model& vae, const Motion& source, int star
                                 const VaryOptions& options);
 
 // count phrases of l frames decoded from z ~ N(0, sigma² I), at the origin facing forward.
-std::vector<Motion> sample_phrases(const Model& vae, int count, float sigma, uint64_t seed);
+std::vector<Motion> sample_phrases(const Model& vae, int count, float sigma, uint64_t seed,
+                                   bool keep_body = true);
 
 // The decoder's output for the latent codes (count, latent), in canonical space
-// (count, l, D): the building block of the two calls above.
-std::vector<float> decode_phrases(const Model& vae, const std::vector<float>& z, int count);
+// (count, l, D): the building block of the two calls above. keep_body: every frame put back
+// onto the model's body (a no-op for models without one).
+std::vector<float> decode_phrases(const Model& vae, const std::vector<float>& z, int count,
+                                  bool keep_body = true);
 
 }  // namespace choreo

@@ -30,6 +30,14 @@ MdnParams MdnHeadImpl::forward(const torch::Tensor& h) {
   return p;
 }
 
+torch::Tensor mdn_likely_mean(const MdnParams& p) {
+  torch::Tensor k = p.logits.argmax(-1, /*keepdim=*/true);          // (..., 1)
+  auto shape = p.means.sizes().vec();
+  shape[shape.size() - 2] = 1;
+  torch::Tensor idx = k.unsqueeze(-1).expand(shape);                // (..., 1, O)
+  return p.means.gather(-2, idx).squeeze(-2);                       // (..., O)
+}
+
 torch::Tensor mdn_nll(const MdnParams& p, const torch::Tensor& target) {
   const int64_t outputs = p.means.size(-1);
   torch::Tensor diff = target.unsqueeze(-2) - p.means;  // (..., K, O)

@@ -30,6 +30,9 @@ struct MdnHeadImpl : torch::nn::Module {
 };
 TORCH_MODULE(MdnHead);
 
+// (..., O) the mean of each position's most likely component: the network's point prediction.
+torch::Tensor mdn_likely_mean(const MdnParams& p);
+
 // (...,) negative log-likelihood of `target` (..., O) under the mixture; natural log.
 torch::Tensor mdn_nll(const MdnParams& p, const torch::Tensor& target);
 

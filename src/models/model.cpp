@@ -31,6 +31,7 @@ Model Model::load(const std::string& path, const std::string& device) {
     if (meta.contains("pca") && !meta["pca"].is_null()) m->pca = Pca::from_json(meta["pca"]);
     m->like = motion_shape_from_json(meta["shape"], path);
     m->points = m->like.points;
+    if (meta.contains("body")) m->body = BodyModel::from_json(meta["body"], m->points);
     m->dims = m->points * 3;
     int64_t model_dims = m->pca ? m->pca->components : m->dims;
     if (meta.value("model_dims", model_dims) != model_dims)
@@ -56,6 +57,8 @@ const ModelOptions& Model::options() const { return impl_->options; }
 const nlohmann::json& Model::meta() const { return impl_->meta; }
 const PipelineState& Model::pipeline() const { return impl_->pipeline; }
 const std::optional<Pca>& Model::pca() const { return impl_->pca; }
+const BodyModel& Model::body() const { return impl_->body; }
+std::string Model::recipe() const { return impl_->meta.value("recipe", "v1"); }
 const Motion& Model::like() const { return impl_->like; }
 int Model::points() const { return impl_->points; }
 int Model::dims() const { return impl_->dims; }

@@ -24,6 +24,7 @@
 
 #include "models/options.h"
 #include "motion/motion.h"
+#include "preprocess/body.h"
 #include "preprocess/pca.h"
 #include "preprocess/pipeline.h"
 
@@ -65,6 +66,13 @@ class Model {
   const nlohmann::json& meta() const;       // the whole metadata block of the file
   const PipelineState& pipeline() const;
   const std::optional<Pca>& pca() const;    // RNN trained with --pca
+  // The dancer's bone lengths in canonical units, fitted on the training data; generation puts
+  // every frame back onto it. Empty for models written before choreo 0.3 (and for stick figures
+  // without rigid bones).
+  const BodyModel& body() const;
+  // The training recipe that made the model: "v2" (skeleton-aware generation, ELBO VAE, robust
+  // RNN training, augmented pose AE) or "v1" for files written before it.
+  std::string recipe() const;
   // A zero-frame Motion with the training data's names, edges, skeleton, fps, up and unit:
   // the `like` argument of invert_pipeline.
   const Motion& like() const;

@@ -148,6 +148,13 @@ static std::string describe_model_fields(const ModelInfo& info) {
     if (o.contains(key)) s << "options:     " << o[key].dump() << "\n";
     if (o.contains("preset")) s << "preset:      " << o["preset"].get<std::string>() << "\n";
   }
+  // Files written before the recipe key were trained the choreo 0.1 way.
+  s << "recipe:      " << (m.contains("recipe") ? str("recipe") : std::string("v1 (choreo 0.1)"));
+  if (m.contains("body") && m["body"].is_array() && !m["body"].empty())
+    s << ", body of " << m["body"].size() << " fixed bones";
+  else
+    s << ", no stored body (generated frames are not projected)";
+  s << "\n";
   if (m.contains("points")) s << "points:      " << m["points"].dump() << " (dims " << str("dims") << ")\n";
   if (m.contains("fps")) s << "fps:         " << m["fps"].dump() << ", up " << str("up") << ", unit " << str("unit") << "\n";
   if (m.contains("pca") && !m["pca"].is_null())

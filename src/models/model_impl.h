@@ -18,6 +18,7 @@ struct Model::Impl {
   ModelOptions options;
   PipelineState pipeline;
   std::optional<Pca> pca;
+  BodyModel body;  // empty for models trained before bodies were stored
   Motion like;
   Network net;
   torch::Device device{torch::kCPU};

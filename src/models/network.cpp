@@ -1,5 +1,6 @@
 #include "models/network.h"
 
+#include <dlfcn.h>
 #include <fmt/format.h>
 
 #include <sstream>
@@ -72,6 +73,13 @@ void load_optimizer(torch::optim::Optimizer& optimizer, const std::string& bytes
     throw_bad_input(what, fmt::format("optimizer state does not match the model ({})",
                                       e.what_without_backtrace()));
   }
+}
+
+void set_compute_threads(int threads) {
+  torch::set_num_threads(threads);
+  // Looked up at run time: the BLAS behind LibTorch is whatever Debian's alternatives chose.
+  using SetThreads = void (*)(int);
+  if (auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(threads);
 }
 
 torch::Device pick_device(const std::string& name) {

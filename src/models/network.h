@@ -39,4 +39,9 @@ void load_optimizer(torch::optim::Optimizer& optimizer, const std::string& bytes
 // "" -> CUDA when available, else CPU; "cpu" / "cuda" (throws when CUDA is absent).
 torch::Device pick_device(const std::string& name);
 
+// One thread count for both pools a CPU step can use: LibTorch's (OpenMP) and OpenBLAS's own
+// (libopenblas0-pthread starts one thread per core unless told otherwise), so that the two
+// never run side by side on the same cores.
+void set_compute_threads(int threads);
+
 }  // namespace choreo

@@ -154,6 +154,27 @@ void apply_settings(ModelOptions& o, const nlohmann::json& j, const std::string&
     } else if (key == "chunk") {
       if (!rnn) unused();
       o.rnn.chunk = int(i());
+    } else if (key == "self-feed") {
+      if (!rnn) unused();
+      o.rnn.self_feed = d();
+    } else if (key == "augment") {
+      if (!ae) unused();
+      o.pose_ae.augment = b();
+    } else if (key == "vae-loss") {
+      if (!vae) unused();
+      o.seq_vae.loss = get_as<std::string>(v, what, key);
+    } else if (key == "recon-mm") {
+      if (!vae) unused();
+      o.seq_vae.recon_mm = d();
+    } else if (key == "beta") {
+      if (!vae) unused();
+      o.seq_vae.beta = d();
+    } else if (key == "kl-warmup") {
+      if (!vae) unused();
+      o.seq_vae.kl_warmup = d();
+    } else if (key == "free-bits") {
+      if (!vae) unused();
+      o.seq_vae.free_bits = d();
     } else if (key == "offset-augment") {
       if (!ae) unused();
       o.pose_ae.offset_augment = d();
@@ -188,6 +209,7 @@ void validate(const ModelOptions& o) {
       check_range("chunk", o.rnn.chunk, 2, 4096);
       check_range("lr", o.rnn.lr, 1e-12, 10);
       check_range("batch", o.rnn.batch, 1, 1 << 20);
+      check_range("self-feed", o.rnn.self_feed, 0.0, 1.0);
       break;
     case Family::PoseAe:
       check_range("layers", o.pose_ae.layers, 1, 8);
@@ -208,6 +230,12 @@ void validate(const ModelOptions& o) {
       check_range("stride", o.seq_vae.stride, 1, 1 << 20);
       check_range("kl-weight", o.seq_vae.kl_weight, 0, 1e6);
       check_range("resolution-mm", o.seq_vae.resolution_mm, 1e-6, 1e6);
+      if (o.seq_vae.loss != "elbo" && o.seq_vae.loss != "mse")
+        throw_bad_argument(fmt::format("--vae-loss '{}': expected elbo or mse", o.seq_vae.loss));
+      check_range("recon-mm", o.seq_vae.recon_mm, 1e-3, 1e4);
+      check_range("beta", o.seq_vae.beta, 0, 1e3);
+      check_range("kl-warmup", o.seq_vae.kl_warmup, 0.0, 1.0);
+      check_range("free-bits", o.seq_vae.free_bits, 0.0, 10.0);
       break;
   }
 }
@@ -220,17 +248,20 @@ nlohmann::json to_json(const ModelOptions& o) {
               {"hidden", o.rnn.hidden}, {"mixtures", o.rnn.mixtures},
               {"per_dim_sigma", o.rnn.per_dim_sigma}, {"pca", o.rnn.pca},
               {"mode", to_string(o.rnn.mode)}, {"chunk", o.rnn.chunk}, {"lr", o.rnn.lr},
-              {"batch", o.rnn.batch}, {"epochs", o.rnn.epochs}};
+              {"batch", o.rnn.batch}, {"epochs", o.rnn.epochs}, {"self_feed", o.rnn.self_feed}};
   j["pose_ae"] = {{"layers", o.pose_ae.layers}, {"hidden", o.pose_ae.hidden},
                   {"latent", o.pose_ae.latent}, {"lr", o.pose_ae.lr},
                   {"batch", o.pose_ae.batch}, {"epochs", o.pose_ae.epochs},
-                  {"offset_augment", o.pose_ae.offset_augment}};
+                  {"offset_augment", o.pose_ae.offset_augment}, {"augment", o.pose_ae.augment}};
   j["seq_vae"] = {{"seq_len", o.seq_vae.seq_len}, {"layers", o.seq_vae.layers},
                   {"hidden", o.seq_vae.hidden}, {"dense", o.seq_vae.dense},
                   {"latent", o.seq_vae.latent}, {"lr", o.seq_vae.lr},
                   {"batch", o.seq_vae.batch}, {"epochs", o.seq_vae.epochs},
                   {"stride", o.seq_vae.stride}, {"kl_weight", o.seq_vae.kl_weight},
-                  {"resolution_mm", o.seq_vae.resolution_mm}, {"rotate", o.seq_vae.rotate}};
+                  {"resolution_mm", o.seq_vae.resolution_mm}, {"rotate", o.seq_vae.rotate},
+                  {"loss", o.seq_vae.loss}, {"recon_mm", o.seq_vae.recon_mm},
+                  {"beta", o.seq_vae.beta}, {"kl_warmup", o.seq_vae.kl_warmup},
+                  {"free_bits", o.seq_vae.free_bits}};
   j["common"] = {{"val_split", o.common.val_split},
                  {"remove_orientation", o.common.remove_orientation},
                  {"center", o.common.center}, {"normalize", o.common.normalize},
@@ -258,6 +289,8 @@ ModelOptions model_options_from_json(const nlohmann::json& j) {
     o.rnn.lr = r.at("lr");
     o.rnn.batch = r.at("batch");
     o.rnn.epochs = r.at("epochs");
+    // Keys added in choreo 0.2; a file without them was trained the 0.1 way.
+    o.rnn.self_feed = r.value("self_feed", 0.0);
     const auto& a = j.at("pose_ae");
     o.pose_ae.layers = a.at("layers");
     o.pose_ae.hidden = a.at("hidden");
@@ -266,6 +299,7 @@ ModelOptions model_options_from_json(const nlohmann::json& j) {
     o.pose_ae.batch = a.at("batch");
     o.pose_ae.epochs = a.at("epochs");
     o.pose_ae.offset_augment = a.at("offset_augment");
+    o.pose_ae.augment = a.value("augment", false);
     const auto& v = j.at("seq_vae");
     o.seq_vae.seq_len = v.at("seq_len");
     o.seq_vae.layers = v.at("layers");
@@ -279,6 +313,11 @@ ModelOptions model_options_from_json(const nlohmann::json& j) {
     o.seq_vae.kl_weight = v.at("kl_weight");
     o.seq_vae.resolution_mm = v.at("resolution_mm");
     o.seq_vae.rotate = v.at("rotate");
+    o.seq_vae.loss = v.value("loss", "mse");
+    o.seq_vae.recon_mm = v.value("recon_mm", 15.0);
+    o.seq_vae.beta = v.value("beta", 1.0);
+    o.seq_vae.kl_warmup = v.value("kl_warmup", 0.25);
+    o.seq_vae.free_bits = v.value("free_bits", 0.05);
     const auto& c = j.at("common");
     o.common.val_split = c.at("val_split");
     o.common.remove_orientation = c.at("remove_orientation");

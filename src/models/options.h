@@ -36,6 +36,11 @@ struct LstmMdnOptions {
   double pca = 0.0;           // keep this fraction of the variance (e.g. 0.95); 0 = no PCA
   RnnMode mode = RnnMode::Windows;
   int chunk = 64;             // teacher-forced: timesteps per training sequence
+  // Scheduled sampling (parallel, one extra no-grad pass): this fraction of the input frames is
+  // replaced by the network's own prediction of that frame, so that it learns to recover from
+  // its mistakes instead of freezing or drifting once it feeds itself (cf. acLSTM, Zhou et al.
+  // 2018). 0 = plain teacher forcing (choreo 0.1).
+  double self_feed = 0.25;
   double lr = 1e-5;
   int batch = 64;             // windows (or chunks) per step
   int epochs = 10;
@@ -50,6 +55,10 @@ struct PoseAeOptions {
   int batch = 128;
   int epochs = 50;
   double offset_augment = 0.0;  // > 0: random horizontal offsets in [0, this) (canonical units)
+  // Every training pose turned by a random angle about the up axis and stretched by a random
+  // factor in [0.9, 1.1] along the up axis and across it, so that the encoder meets other
+  // dancers' facings and proportions. false = no augmentation (choreo 0.1).
+  bool augment = true;
 };
 
 // Sequence VAE: phrases of l frames; encoder LSTM(3 x 384) -> dense 256 (ReLU) -> mu, log var;
@@ -64,7 +73,19 @@ struct SeqVaeOptions {
   int batch = 32;
   int epochs = 50;
   int stride = 16;            // frames between the starts of consecutive training phrases
-  double kl_weight = 1e-4;
+  // "elbo" (default): the evidence lower bound of a Gaussian decoder with standard deviation
+  // recon_mm, summed over the phrase, + beta * KL, beta ramped up from 0 over the first
+  // kl_warmup of the steps, each latent unit's KL floored at free_bits nats (so that no unit is
+  // switched off early). The prior then is the latent space's real scale and σ = 1 means one
+  // standard deviation of the dancer's phrases. "mse" (the paper's notebook, choreo 0.1):
+  // mean MSE / resolution² + kl_weight * KL; the KL is so light that the posterior becomes a
+  // point and σ moves nothing.
+  std::string loss = "elbo";
+  double recon_mm = 15.0;
+  double beta = 1.0;
+  double kl_warmup = 0.25;
+  double free_bits = 0.05;
+  double kl_weight = 1e-4;            // "mse" only
   // The reconstruction MSE is divided by the square of the capture resolution expressed in
   // canonical units (resolution_mm * scale / millimetres per source unit): an error of one
   // resolution step costs 1. When the source unit is unknown, resolution_mm is read as a
@@ -101,7 +122,8 @@ ModelOptions preset_options(Family family, const std::string& preset);
 
 // Flat keys shared by the CLI flags and --config files: layers hidden latent seq-len lookback
 // predict mixtures pca lr batch kl-weight epochs steps val-split per-dim-sigma mode chunk dense
-// stride offset-augment resolution-mm rotate remove-orientation seed checkpoint-every.
+// stride offset-augment resolution-mm rotate remove-orientation seed checkpoint-every
+// self-feed augment vae-loss recon-mm beta kl-warmup free-bits.
 // Applies every key of `j` to the family's options; unknown keys throw naming `what` and the key.
 void apply_settings(ModelOptions& options, const nlohmann::json& j, const std::string& what);
 // Range checks (lookback 1..128, predict 1..4, ...); throws choreo::Error (BadArgument).

@@ -287,6 +287,7 @@ std::shared_ptr<Job> start_training(Context& ctx, const std::vector<int64_t>& ta
   for (int64_t id : take_ids)
     req.data.push_back(ctx.workspace->resolve(require_take(ctx, id).file));
   req.resume = resume_from;
+  req.serving = true;  // the thread policy keeps a core for the studio's HTTP threads
   ModelRecord model;
   model.name = ctx.workspace->unique_model_name(name);
   model.family = to_string(req.options.family);

@@ -8,10 +8,12 @@
 #include "models/mdn.h"
 #include "models/model.h"
 #include "models/model_impl.h"
+#include "models/network.h"
 #include "motion/error.h"
 #include "preprocess/windows.h"
 #include "train/corpus.h"
 #include "train/losses.h"
+#include "train/thread_policy.h"
 
 namespace choreo {
 
@@ -35,8 +37,10 @@ torch::Tensor point_error_sum(const torch::Tensor& a, const torch::Tensor& b) {
 }  // namespace
 
 EvalResult evaluate_model(const EvalRequest& req) {
-  torch::set_num_threads(req.threads > 0 ? req.threads
-                                         : std::max(1, int(std::thread::hardware_concurrency())));
+  // Evaluation batches are large (thousands of windows at once): every idle core pays.
+  const ThreadMachine machine = current_machine();
+  set_compute_threads(req.threads > 0 ? req.threads
+                                      : std::max(1, machine.cores - machine.busy_cores));
   Model model = Model::load(req.model, req.device);
   const Model::Impl& m = model.impl();
   const ModelOptions& o = m.options;

@@ -21,6 +21,18 @@ double vae_resolution_canonical(const SeqVaeOptions& o, const PipelineState& p) 
   return o.resolution_mm / mm * p.scale;
 }
 
+double vae_recon_sigma_canonical(const SeqVaeOptions& o, const PipelineState& p) {
+  double mm = millimetres_per_unit(p.unit);
+  if (mm <= 0) return o.recon_mm * 1e-3;  // unknown unit: as for the resolution
+  return o.recon_mm / mm * p.scale;
+}
+
+double vae_beta_at(const SeqVaeOptions& o, long long step, long long total_steps) {
+  const double warmup = o.kl_warmup * double(total_steps);
+  if (warmup <= 0) return o.beta;
+  return o.beta * std::min(1.0, double(step) / warmup);
+}
+
 long long frames_per_step_window(const LossSetup& s, int window_length) {
   switch (s.options.family) {
     case Family::Rnn:
@@ -43,14 +55,61 @@ std::pair<int64_t, int64_t> horizontal_axes(UpAxis up) {
   return up == UpAxis::Y ? std::pair<int64_t, int64_t>{0, 2} : std::pair<int64_t, int64_t>{0, 1};
 }
 
+// (3, 3) rotation by theta about the up axis.
+torch::Tensor up_rotation(UpAxis up, double theta) {
+  const double c = std::cos(theta), sn = std::sin(theta);
+  auto [a, b] = horizontal_axes(up);
+  float r[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  r[a * 3 + a] = float(c);
+  r[a * 3 + b] = float(-sn);
+  r[b * 3 + a] = float(sn);
+  r[b * 3 + b] = float(c);
+  return torch::from_blob(r, {3, 3}, torch::kFloat32).clone();
+}
+
+// Parallel scheduled sampling: a no-grad pass predicts every frame from the ones before it;
+// frames 1.. of x are then replaced, each with probability options.rnn.self_feed, by that
+// prediction. x (B, T, Dm) -> (B, T, Dm).
+torch::Tensor self_fed(const Network& net, const LossSetup& s, const torch::Tensor& x,
+                       torch::Generator& gen) {
+  const double p = s.options.rnn.self_feed;
+  if (p <= 0 || x.size(1) < 2) return x;
+  const int64_t B = x.size(0), T = x.size(1), D = x.size(2);
+  torch::Tensor predicted;
+  {
+    torch::NoGradGuard no_grad;
+    predicted = mdn_likely_mean(net.rnn->forward(x)).narrow(-1, 0, D);  // (B, T, D): frame t+1
+  }
+  torch::Tensor pick = (torch::rand({B, T - 1, 1}, gen) < p).to(x.device());  // (B, T-1, 1)
+  torch::Tensor tail = torch::where(pick, predicted.narrow(1, 0, T - 1), x.narrow(1, 1, T - 1));
+  return torch::cat({x.narrow(1, 0, 1), tail}, 1);
+}
+
 // RNN on sliding windows: context (B, m, D), target the next n frames flattened (B, n*D).
-torch::Tensor rnn_window_nll(const Network& net, const LossSetup& s, const torch::Tensor& seq) {
+// With a generator, the context is self-fed (training); without, it is the data (validation).
+torch::Tensor rnn_window_nll(const Network& net, const LossSetup& s, const torch::Tensor& seq,
+                             torch::Generator* gen = nullptr) {
   const int64_t m = s.options.rnn.lookback, n = s.options.rnn.predict, B = seq.size(0);
   torch::Tensor x = seq.narrow(1, 0, m);                         // (B, m, D)
+  if (gen) x = self_fed(net, s, x, *gen);
   torch::Tensor target = seq.narrow(1, m, n).reshape({B, -1});   // (B, n*D)
   MdnParams p = net.rnn->forward(x);
   MdnParams last{p.logits.select(1, m - 1), p.means.select(1, m - 1), p.log_sigma.select(1, m - 1)};
   return mdn_nll(last, target) / double(n);  // (B) per predicted frame
+}
+
+// The negative ELBO per frame: Σ_{t,d} (x̂ - x)² / 2σ_x² summed over the phrase, plus
+// beta · Σ_z max(KL_z, free_bits) with KL_z averaged over the batch, both divided by L so that
+// the number reads per frame whatever the phrase length.
+torch::Tensor vae_elbo(const torch::Tensor& recon, const torch::Tensor& x, const torch::Tensor& mu,
+                       const torch::Tensor& logvar, const LossSetup& s, double beta,
+                       double free_bits) {
+  const double sx = vae_recon_sigma_canonical(s.options.seq_vae, s.pipeline);
+  const double L = double(x.size(1));
+  torch::Tensor rec = (recon - x).square().sum({1, 2}).mean() / (2.0 * sx * sx);       // ()
+  torch::Tensor kl_z = (-0.5 * (1 + logvar - mu.square() - logvar.exp())).mean(0);   // (Z)
+  if (free_bits > 0) kl_z = kl_z.clamp_min(free_bits);
+  return (rec + beta * kl_z.sum()) / L;
 }
 
 }  // namespace
@@ -61,11 +120,12 @@ torch::Tensor training_loss(const Network& net, const LossSetup& s, const torch:
   const int64_t B = starts.size(0);
   switch (o.family) {
     case Family::Rnn: {
+      auto gen = step_generator(seed, step);
       if (o.rnn.mode == RnnMode::Windows)
-        return rnn_window_nll(net, s, gather_windows(data, starts, o.rnn.lookback + o.rnn.predict)).mean();
+        return rnn_window_nll(net, s, gather_windows(data, starts, o.rnn.lookback + o.rnn.predict), &gen).mean();
       const int64_t T = o.rnn.chunk, n = o.rnn.predict;
       torch::Tensor seq = gather_windows(data, starts, T + n);  // (B, T+n, D)
-      torch::Tensor x = seq.narrow(1, 0, T);                     // (B, T, D)
+      torch::Tensor x = self_fed(net, s, seq.narrow(1, 0, T), gen);  // (B, T, D)
       // Target at step t: frames t+1 .. t+n, flattened.        (B, T, n*D)
       torch::Tensor target = seq.narrow(1, 1, T + n - 1).unfold(1, n, 1).transpose(2, 3).reshape({B, T, -1});
       return (mdn_nll(net.rnn->forward(x), target) / double(n)).mean();
@@ -81,6 +141,24 @@ torch::Tensor training_loss(const Network& net, const LossSetup& s, const torch:
         off.select(1, b).copy_(r.select(1, 1));
         x = (x.view({B, -1, 3}) + off.unsqueeze(1)).view({B, -1});  // (B, P*3)
       }
+      if (o.pose_ae.augment) {
+        // Per pose: a turn about the up axis and a stretch along and across it. Rotation
+        // matrices (B, 3, 3) built from the angles, applied as (B, P, 3) x (B, 3, 3)^T.
+        auto gen = step_generator(seed ^ 0xA5A5A5A5ull, step);
+        torch::Tensor theta = torch::rand({B}, gen) * (2.0 * M_PI);                 // (B)
+        torch::Tensor stretch = 0.9 + 0.2 * torch::rand({B, 2}, gen);              // (B, 2)
+        auto [a, b] = horizontal_axes(s.pipeline.up);
+        const int64_t u = 3 - a - b;
+        torch::Tensor rot = torch::zeros({B, 3, 3});
+        torch::Tensor c = theta.cos(), sn = theta.sin();
+        torch::Tensor across = stretch.select(1, 0), along = stretch.select(1, 1);
+        rot.select(1, a).select(1, a).copy_(c * across);
+        rot.select(1, a).select(1, b).copy_(-sn * across);
+        rot.select(1, b).select(1, a).copy_(sn * across);
+        rot.select(1, b).select(1, b).copy_(c * across);
+        rot.select(1, u).select(1, u).copy_(along);
+        x = torch::bmm(x.view({B, -1, 3}), rot.to(x.device()).transpose(1, 2)).reshape({B, -1});
+      }
       return torch::mse_loss(net.pose_ae->forward(x), x);
     }
     case Family::SeqVae: {
@@ -88,22 +166,18 @@ torch::Tensor training_loss(const Network& net, const LossSetup& s, const torch:
       torch::Tensor x = gather_windows(data, starts, L);  // (B, L, D)
       auto gen = step_generator(seed, step);
       if (o.seq_vae.rotate) {
-        double theta = torch::rand({1}, gen).item<double>() * 2.0 * M_PI;
-        double c = std::cos(theta), sn = std::sin(theta);
-        auto [a, b] = horizontal_axes(s.pipeline.up);
-        float r[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-        r[a * 3 + a] = float(c);
-        r[a * 3 + b] = float(-sn);
-        r[b * 3 + a] = float(sn);
-        r[b * 3 + b] = float(c);
-        torch::Tensor rot = torch::from_blob(r, {3, 3}, torch::kFloat32).clone();
+        const double theta = torch::rand({1}, gen).item<double>() * 2.0 * M_PI;
         // (B, L, P, 3) x (3, 3)^T: every point rotated about the up axis through the origin.
-        x = torch::matmul(x.view({B, L, -1, 3}), rot.to(x.device()).t()).reshape({B, L, -1});
+        x = torch::matmul(x.view({B, L, -1, 3}), up_rotation(s.pipeline.up, theta).to(x.device()).t())
+                .reshape({B, L, -1});
       }
       auto [mu, logvar] = net.seq_vae->encode(x);                           // (B, Z)
       torch::Tensor eps = torch::randn(mu.sizes(), gen).to(mu.device());
       torch::Tensor z = mu + torch::exp(0.5 * logvar) * eps;
       torch::Tensor recon = net.seq_vae->decode(z, L);                      // (B, L, D)
+      if (o.seq_vae.loss == "elbo")
+        return vae_elbo(recon, x, mu, logvar, s, vae_beta_at(o.seq_vae, step, s.total_steps),
+                        o.seq_vae.free_bits);
       double res = vae_resolution_canonical(o.seq_vae, s.pipeline);
       torch::Tensor mse = torch::mse_loss(recon, x) / (res * res);
       torch::Tensor kl = (-0.5 * (1 + logvar - mu.square() - logvar.exp()).sum(1)).mean();
@@ -127,6 +201,9 @@ torch::Tensor validation_loss(const Network& net, const LossSetup& s, const torc
       const int64_t L = o.seq_vae.seq_len;
       torch::Tensor x = gather_windows(data, starts, L);
       auto [mu, logvar] = net.seq_vae->encode(x);
+      // Validation: the full KL (no warm-up, no floor), so that numbers compare across steps.
+      if (o.seq_vae.loss == "elbo")
+        return vae_elbo(net.seq_vae->decode(mu, L), x, mu, logvar, s, o.seq_vae.beta, 0.0);
       double res = vae_resolution_canonical(o.seq_vae, s.pipeline);
       torch::Tensor mse = torch::mse_loss(net.seq_vae->decode(mu, L), x) / (res * res);
       torch::Tensor kl = (-0.5 * (1 + logvar - mu.square() - logvar.exp()).sum(1)).mean();

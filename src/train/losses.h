@@ -17,6 +17,7 @@ struct LossSetup {
   PipelineState pipeline;
   int dims = 0;            // points * 3
   int64_t model_dims = 0;  // D of the data tensor
+  long long total_steps = 0;  // of the whole run: the VAE's KL warm-up is a fraction of it
 };
 
 // data (rows, D), starts (B) -> (B, L, D): one index_select, no per-window copies.
@@ -36,5 +37,9 @@ long long frames_per_step_window(const LossSetup& s, int window_length);
 
 // The VAE's divisor of the MSE: the capture resolution in canonical units, squared.
 double vae_resolution_canonical(const SeqVaeOptions& o, const PipelineState& p);
+// The ELBO decoder's standard deviation (recon_mm) in canonical units.
+double vae_recon_sigma_canonical(const SeqVaeOptions& o, const PipelineState& p);
+// β at `step` of the ELBO: ramps linearly from 0 to beta over the first kl_warmup of the run.
+double vae_beta_at(const SeqVaeOptions& o, long long step, long long total_steps);
 
 }  // namespace choreo

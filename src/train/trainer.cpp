@@ -21,11 +21,13 @@
 #include "models/network.h"
 #include "motion/atomic_file.h"
 #include "motion/error.h"
+#include "preprocess/body.h"
 #include "preprocess/pca.h"
 #include "preprocess/windows.h"
 #include "train/corpus.h"
 #include "train/distributed.h"
 #include "train/losses.h"
+#include "train/thread_policy.h"
 
 namespace choreo {
 
@@ -125,8 +127,9 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   validate(options);
   const CommonOptions& common = options.common;
 
-  torch::set_num_threads(req.threads > 0 ? req.threads
-                                         : std::max(1, int(std::thread::hardware_concurrency())));
+  if (req.threads < 0)
+    throw_bad_argument(fmt::format("threads must be >= 1 (or 0 for the automatic choice), got {}",
+                                   req.threads));
   torch::Device device = pick_device(req.device);
 
   // --- data, prepared once ---
@@ -174,6 +177,25 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
                                 "first {:.0f} % of any take", length, 100 * (1 - common.val_split)));
   std::vector<Window> val_windows = thin(vsplit.validation, common.max_val_windows);
 
+  // The dancer's bone lengths, and a stretch of real frames for unprompted generation: both
+  // go into the model file so that generation never needs the training files again.
+  const BodyModel body = fit_body(corpus.data.data(), corpus.rows, corpus.like,
+                                  corpus.pipeline.static_points);
+  nlohmann::json seed_frames = nlohmann::json::array();
+  {
+    size_t longest = 0;
+    for (size_t i = 0; i < corpus.frames_per_take.size(); ++i)
+      if (corpus.frames_per_take[i] > corpus.frames_per_take[longest]) longest = i;
+    const int have = int(corpus.frames_per_take[longest] * (1 - common.val_split));
+    const int want = std::min(have, 128);
+    const long long first = corpus.offsets[longest] + (have - want) / 2;
+    for (int r = 0; r < want; ++r)
+      seed_frames.push_back(std::vector<float>(corpus.data.begin() + (first + r) * corpus.dims,
+                                               corpus.data.begin() + (first + r + 1) * corpus.dims));
+  }
+  if (!body.empty())
+    log(fmt::format("body: {} bones of fixed length (generation keeps them)", body.bones.size()));
+
   // One contiguous tensor (rows, D) on the device; the host copy is released.
   torch::Tensor data =
       torch::from_blob(corpus.data.data(), {corpus.rows, corpus.dims}, torch::kFloat32).clone();
@@ -193,6 +215,16 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   data = data.to(device);
   const int64_t model_dims = data.size(1);
   setup.model_dims = model_dims;
+  ThreadChoice threads;
+  if (req.threads > 0) {
+    threads.threads = req.threads;
+    threads.gemm_mflop = largest_step_gemm_mflop(options, int(model_dims));
+    threads.reason = fmt::format("{} (--threads)", req.threads);
+  } else {
+    threads = choose_threads(options, int(model_dims), current_machine(), req.serving);
+  }
+  set_compute_threads(threads.threads);
+  log(fmt::format("threads: {}", threads.reason));
   torch::Tensor train_starts = global_starts(split.train, corpus).to(device);
   torch::Tensor val_starts = global_starts(val_windows, corpus).to(device);
 
@@ -207,6 +239,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   const long long steps_per_epoch = (n_local + batch - 1) / batch;
   const long long total_steps =
       common.steps > 0 ? common.steps : (long long)family_epochs(options) * steps_per_epoch;
+  setup.total_steps = total_steps;
 
   // --- model and optimizer ---
   torch::manual_seed(common.seed);
@@ -277,6 +310,9 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     meta["format"] = "choreo-model";
     meta["family"] = to_string(options.family);
     meta["choreo_version"] = kChoreoVersion;
+    meta["recipe"] = kRecipe;
+    meta["body"] = body.to_json();
+    meta["seed_frames"] = seed_frames;
     meta["options"] = to_json(options);
     meta["pipeline"] = corpus.pipeline.to_json();
     meta["pca"] = pca ? pca->to_json() : nlohmann::json(nullptr);
@@ -301,6 +337,8 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
                         {"train_windows", n_train},
                         {"val_windows", val_starts.size(0)},
                         {"device", device.str()},
+                        {"threads", threads.threads},
+                        {"threads_reason", threads.reason},
                         {"history", history}};
     return meta;
   };
@@ -393,7 +431,10 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     ++running_count;
     frames_seen += count * frames_per_window;
 
-    const bool end_of_epoch = (step % steps_per_epoch) == 0;
+    // An epoch end checkpoints only when epochs are long: a small corpus has epochs of a few
+    // steps, and validating after each of them made validation most of the training time.
+    const bool end_of_epoch =
+        (step % steps_per_epoch) == 0 && steps_per_epoch >= common.checkpoint_every;
     const bool stopping = cb.stop && cb.stop->load();
     const bool checkpoint = step % common.checkpoint_every == 0 || step == total_steps ||
                             end_of_epoch || stopping;
@@ -410,7 +451,8 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
       nlohmann::json rec = {{"step", step}, {"epoch", double(step) / steps_per_epoch},
                             {"loss", p.loss}, {"val_loss", last_val},
                             {"seconds", seconds_before + elapsed()},
-                            {"frames_per_s", frames_seen / std::max(1e-9, elapsed())}};
+                            {"frames_per_s", frames_seen / std::max(1e-9, elapsed())},
+                            {"threads", threads.threads}};
       history.push_back(rec);
       if (history.size() > 500) history.erase(history.begin());
       running_loss = 0.0;

@@ -30,7 +30,8 @@ struct TrainRequest {
   std::string out;                // the model file; also the latest checkpoint
   std::string resume;             // a model file to continue from ("" = fresh start)
   std::string device;             // "" = CUDA when available, else CPU
-  int threads = 0;                // 0 = hardware cores
+  int threads = 0;                // 0 = the thread policy (train/thread_policy.h); N >= 1 = N
+  bool serving = false;           // the studio trains while it answers requests: keep a core
   bool write_metrics = true;      // OUT.metrics.jsonl, one JSON object per validation
   // Data-parallel run (docs/distributed.md): world_size > 1 joins a c10d/Gloo group; each rank
   // trains on its shard with the per-rank batch, rank 0 alone writes files.

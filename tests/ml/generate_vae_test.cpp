@@ -28,6 +28,7 @@ TEST_F(VaeVary, SigmaZeroIsTheDecodersReconstruction) {
   VaryOptions o;
   o.sigma = 0.0f;
   o.count = 2;
+  o.keep_body = false;  // the decoder's own output, as decode_phrase gives it
   auto v = vary_phrase(vae, take, 200, 0, o);
   ASSERT_EQ(v.size(), 2u);
   ASSERT_EQ(v[0].frames, l);

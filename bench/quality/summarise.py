@@ -1,0 +1,67 @@
+#!/usr/bin/env python3
+"""One JSON line per model from the files bench/quality/run.sh left in DIR/gen.
+
+usage: summarise.py DATASET DIR PRESET THREADS AE_SECONDS RNN_SECONDS VAE_SECONDS
+
+Every eval-motion file is an array with one object per take; each measure is averaged over the
+takes (diversity is already one number per set). "real" is the held-out real takes scored
+against the training takes: the number a perfect generator would get.
+"""
+import json
+import sys
+
+MEASURES = ["bone_length_spread", "bone_length_spread_ratio", "bone_off_fraction", "speed_ratio",
+            "acceleration_ratio", "jerk_ratio", "stagnation", "fid_k", "diversity",
+            "distance_to_source", "foot_skating_ratio"]
+
+
+def load(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def mean_of(rows):
+    out = {}
+    for key in MEASURES:
+        values = [r[key] for r in rows if r.get(key) is not None]
+        if values:
+            out[key] = round(sum(values) / len(values), 4)
+    return out
+
+
+def main():
+    dataset, d, preset, threads = sys.argv[1:5]
+    t_ae, t_rnn, t_vae = (float(x) for x in sys.argv[5:8])
+    gen = d + "/gen/"
+    real = mean_of(load(gen + "real.json"))
+    common = {"dataset": dataset, "preset": preset, "threads": int(threads)}
+
+    def line(**kw):
+        print(json.dumps({**common, **kw}), flush=True)
+
+    line(model="real", what="held-out takes against the training takes", **real)
+    ae = load(gen + "ae_eval.json")
+    line(model="pose-ae", train_seconds=t_ae, heldout_mpjpe_mm=ae.get("mpjpe_mm"),
+         heldout_frames=ae.get("frames"))
+    free, prompted = mean_of(load(gen + "rnn_free.json")), mean_of(load(gen + "rnn_prompted.json"))
+    fid_real = real.get("fid_k")
+    for name, m in (("free", free), ("prompted", prompted)):
+        if fid_real and m.get("fid_k") is not None:
+            m["fid_k_over_real"] = round(m["fid_k"] / fid_real, 3)
+        if real.get("diversity") and m.get("diversity") is not None:
+            m["diversity_over_real"] = round(m["diversity"] / real["diversity"], 3)
+    line(model="rnn", train_seconds=t_rnn, unprompted=free, prompted=prompted)
+    vae = load(gen + "vae_eval.json")
+    sigmas = ["0", "0.5", "1", "2", "3", "4"]
+    dist = {s: mean_of(load(gen + "vary_" + s + ".json")).get("distance_to_source") for s in sigmas}
+    monotone = all(dist[a] is not None and dist[b] is not None and dist[a] <= dist[b]
+                   for a, b in zip(sigmas, sigmas[1:]))
+    ratio = dist["3"] / dist["0.5"] if dist["0.5"] else None
+    sample = mean_of(load(gen + "sample.json"))
+    line(model="seq-vae", train_seconds=t_vae, heldout_recon_mm=vae.get("mpjpe_mm"),
+         distance_to_source=dist, sigma3_over_sigma05=ratio and round(ratio, 3),
+         monotone=monotone, sample=sample)
+
+
+if __name__ == "__main__":
+    main()

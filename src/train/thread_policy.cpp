@@ -1,0 +1,61 @@
+#include "train/thread_policy.h"
+
+#include <fmt/format.h>
+#include <sched.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <thread>
+
+namespace choreo {
+
+double largest_step_gemm_mflop(const ModelOptions& o, int dims) {
+  auto lstm = [](double batch, double hidden) { return 2.0 * batch * 4.0 * hidden * hidden; };
+  double flops = 0;
+  switch (o.family) {
+    case Family::Rnn: flops = lstm(o.rnn.batch, o.rnn.hidden); break;
+    case Family::SeqVae: flops = lstm(o.seq_vae.batch, o.seq_vae.hidden); break;
+    case Family::PoseAe: {
+      const double h = o.pose_ae.hidden;
+      flops = 2.0 * o.pose_ae.batch * std::max({double(dims) * h, h * h, h * o.pose_ae.latent});
+      break;
+    }
+  }
+  return flops / 1e6;
+}
+
+ThreadChoice choose_threads(const ModelOptions& options, int dims, const ThreadMachine& machine,
+                            bool serving) {
+  ThreadChoice c;
+  c.gemm_mflop = largest_step_gemm_mflop(options, dims);
+  if (c.gemm_mflop < kSplitGemmMflop) {
+    c.threads = 1;
+    c.reason = fmt::format("largest GEMM {:.1f} MFLOP < {:.0f}: one thread", c.gemm_mflop,
+                           kSplitGemmMflop);
+    return c;
+  }
+  const int cores = std::max(1, machine.cores);
+  const int idle = std::max(1, cores - std::max(0, machine.busy_cores));
+  c.threads = std::max(1, idle - (serving ? 1 : 0));
+  c.reason = fmt::format("largest GEMM {:.1f} MFLOP: {} of {} cores ({} busy{})", c.gemm_mflop,
+                         c.threads, cores, std::max(0, machine.busy_cores),
+                         serving ? ", one kept for the studio" : "");
+  return c;
+}
+
+ThreadMachine current_machine() {
+  ThreadMachine m;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof(set), &set) == 0)
+    m.cores = std::max(1, CPU_COUNT(&set));
+  else
+    m.cores = std::max(1, int(std::thread::hardware_concurrency()));
+  std::ifstream load("/proc/loadavg");
+  double one_minute = 0;
+  if (load >> one_minute) m.busy_cores = std::clamp(int(std::floor(one_minute)), 0, m.cores);
+  return m;
+}
+
+}  // namespace choreo

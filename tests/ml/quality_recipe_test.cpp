@@ -1,0 +1,194 @@
+// The v2 recipe (docs/models.md, "What makes it dance"): generation keeps the dancer's body, the
+// ELBO VAE answers σ, the thread policy, and v1 model files still loading. Tiny models.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "eval/motion_metrics.h"
+#include "generate/rnn_generate.h"
+#include "generate/vae_vary.h"
+#include "generate_test_models.h"
+#include "models/model.h"
+#include "models/model_file.h"
+#include "motion/error.h"
+#include "motion/io.h"
+#include "train/thread_policy.h"
+#include "train/trainer.h"
+
+namespace choreo {
+namespace {
+
+// ---- the thread policy: a pure function of sizes and the machine ----
+
+TEST(ThreadPolicy, OneThreadForSmallProductsAllIdleCoresForAPaperVae) {
+  const ThreadMachine eight{8, 0};
+  const ModelOptions ae = preset_options(Family::PoseAe, "paper");
+  EXPECT_LT(largest_step_gemm_mflop(ae, 66), kSplitGemmMflop);
+  EXPECT_EQ(choose_threads(ae, 66, eight, false).threads, 1);
+  const ModelOptions quick_rnn = preset_options(Family::Rnn, "quick");
+  EXPECT_EQ(choose_threads(quick_rnn, 66, eight, false).threads, 1);
+  const ModelOptions vae = preset_options(Family::SeqVae, "paper");
+  // 2 * 32 * 4*384 * 384 = 37.7 MFLOP per timestep.
+  EXPECT_NEAR(largest_step_gemm_mflop(vae, 66), 37.75, 0.01);
+  const ThreadChoice c = choose_threads(vae, 66, eight, false);
+  EXPECT_EQ(c.threads, 8);
+  EXPECT_NE(c.reason.find("37.7 MFLOP"), std::string::npos) << c.reason;
+  EXPECT_EQ(choose_threads(vae, 66, ThreadMachine{1, 0}, false).threads, 1);
+}
+
+TEST(ThreadPolicy, BusyCoresAndTheStudioAreLeftAlone) {
+  const ModelOptions vae = preset_options(Family::SeqVae, "paper");
+  EXPECT_EQ(choose_threads(vae, 66, ThreadMachine{8, 3}, false).threads, 5);
+  EXPECT_EQ(choose_threads(vae, 66, ThreadMachine{8, 3}, /*serving=*/true).threads, 4);
+  EXPECT_EQ(choose_threads(vae, 66, ThreadMachine{2, 2}, false).threads, 1);  // never 0
+  EXPECT_EQ(choose_threads(vae, 66, ThreadMachine{2, 0}, true).threads, 1);
+  const ThreadMachine here = current_machine();
+  EXPECT_GE(here.cores, 1);
+  EXPECT_GE(here.busy_cores, 0);
+  EXPECT_LE(here.busy_cores, here.cores);
+}
+
+TEST(ThreadPolicy, NegativeThreadsIsAClearError) {
+  TrainRequest req;
+  req.options = preset_options(Family::PoseAe, "quick");
+  req.data = {"unused.bvh"};
+  req.out = test::scratch_dir("threads") + "/m.choreo";
+  req.threads = -2;
+  try {
+    train_model(req);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("threads must be >= 1"), std::string::npos) << e.what();
+  }
+}
+
+// ---- generation keeps the body ----
+
+// A tiny RNN and VAE on the first 400 frames of a Bandai-Namco take (a BVH: rigid bones).
+std::string tiny_bvh_model(Family family) {
+  static std::map<Family, std::string> cache;
+  if (cache.count(family)) return cache[family];
+  const std::string dir = test::scratch_dir(std::string("body-") + to_string(family));
+  const Motion take =
+      read_motion(test::shared_file("bandai-namco-1/dataset-1_dance-short_normal_001.bvh"));
+  write_motion(dir + "/slice.json", take.slice(0, 400));
+  TrainRequest req;
+  req.options = preset_options(family, "quick");
+  req.options.rnn.hidden = 32;
+  req.options.rnn.batch = 8;
+  req.options.rnn.chunk = 32;
+  req.options.seq_vae.seq_len = 16;
+  req.options.seq_vae.layers = 1;
+  req.options.seq_vae.hidden = 32;
+  req.options.seq_vae.dense = 32;
+  req.options.seq_vae.latent = 8;
+  req.options.seq_vae.batch = 8;
+  req.options.common.steps = 30;
+  req.options.common.checkpoint_every = 1000;
+  req.options.common.max_val_windows = 16;
+  req.data = {dir + "/slice.json"};
+  req.out = dir + "/model.choreo";
+  req.threads = 1;
+  req.write_metrics = false;
+  req.device = "cpu";
+  train_model(req);
+  return cache[family] = req.out;
+}
+
+// Largest std/mean over the skeleton's bones (but the one from the static joint_Root).
+double worst_bone_spread(const Motion& m) {
+  double worst = 0;
+  const auto& parents = m.skeleton->parents;
+  for (int j = 2; j < m.points; ++j) {
+    if (parents[j] < 1) continue;
+    double sum = 0, sq = 0;
+    for (int f = 0; f < m.frames; ++f) {
+      double d2 = 0;
+      for (int k = 0; k < 3; ++k) d2 += std::pow(m.at(f, j)[k] - m.at(f, parents[j])[k], 2);
+      sum += std::sqrt(d2), sq += d2;
+    }
+    const double mean = sum / m.frames;
+    worst = std::max(worst, std::sqrt(std::max(0.0, sq / m.frames - mean * mean)) / mean);
+  }
+  return worst;
+}
+
+TEST(KeepBody, RnnOutputKeepsEveryBoneLengthAndTheRawOutputDoesNot) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const Model model = Model::load(tiny_bvh_model(Family::Rnn), "cpu");
+  ASSERT_FALSE(model.body().empty());
+  EXPECT_EQ(model.recipe(), "v2");
+  RnnGenerateOptions o;
+  o.frames = 60;
+  o.count = 2;
+  o.seed = 4;
+  const RnnGenerated kept = generate_rnn(model, nullptr, 0, o);  // from the stored seed frames
+  EXPECT_EQ(kept.context, "seed_frames");
+  ASSERT_TRUE(kept.takes[0].skeleton.has_value());
+  for (const Motion& m : kept.takes) EXPECT_LT(worst_bone_spread(m), 1e-4);
+  o.keep_body = false;
+  const RnnGenerated raw = generate_rnn(model, nullptr, 0, o);
+  EXPECT_GT(worst_bone_spread(raw.takes[0]), 1e-3);  // 30 steps: the network alone stretches
+}
+
+TEST(KeepBody, VaeSamplesAndVariationsKeepEveryBoneLength) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const Model vae = Model::load(tiny_bvh_model(Family::SeqVae), "cpu");
+  ASSERT_FALSE(vae.body().empty());
+  for (const Motion& m : sample_phrases(vae, 2, 1.0f, 5)) EXPECT_LT(worst_bone_spread(m), 1e-4);
+  EXPECT_GT(worst_bone_spread(sample_phrases(vae, 1, 1.0f, 5, /*keep_body=*/false)[0]), 1e-3);
+}
+
+// ---- the ELBO VAE answers σ ----
+
+TEST(VaeSigma, ThreeSigmaLiesFartherFromTheSourceThanHalfASigma) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const Model vae = Model::load(test::tiny_model(Family::SeqVae), "cpu");
+  EXPECT_EQ(vae.options().seq_vae.loss, "elbo");
+  const Motion take = read_motion(test::mariel_file());
+  auto distance = [&](float sigma) {
+    VaryOptions o;
+    o.sigma = sigma;
+    o.count = 4;
+    o.seed = 9;
+    double d = 0;
+    for (const Motion& m : vary_phrase(vae, take, 500, 0, o)) d += distance_to_source(m, take, 500);
+    return d / 4;
+  };
+  const double half = distance(0.5f), three = distance(3.0f);
+  EXPECT_GT(three, 1.5 * half) << "sigma 0.5: " << half << ", sigma 3: " << three;
+}
+
+// ---- model files of choreo 0.1 ----
+
+TEST(ModelVersions, AVersionOneFileLoadsWithoutBodyAndSaysSo) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  ModelFile file = read_model_file(test::tiny_model(Family::SeqVae));
+  // What a choreo 0.1 file lacks: the recipe, the body, the seed frames, the v2 option keys.
+  for (const char* key : {"recipe", "body", "seed_frames"}) file.meta.erase(key);
+  for (const char* key : {"loss", "recon_mm", "beta", "kl_warmup", "free_bits"})
+    file.meta["options"]["seq_vae"].erase(key);
+  const std::string path = test::scratch_dir("v1-model") + "/old.choreo";
+  write_model_file(path, file);
+  const Model old = Model::load(path, "cpu");
+  EXPECT_EQ(old.recipe(), "v1");
+  EXPECT_TRUE(old.body().empty());
+  EXPECT_EQ(old.options().seq_vae.loss, "mse");  // trained the 0.1 way: kept that way on resume
+  EXPECT_NE(describe_model(read_model_info(path)).find("recipe:      v1"), std::string::npos);
+  EXPECT_EQ(sample_phrases(old, 1, 1.0f, 1)[0].frames, old.seq_len());
+  // A bone that points outside the model's points is the file's fault, named as such.
+  file.meta["body"] = nlohmann::json::parse("[[0, 99, 0.1]]");
+  write_model_file(path, file);
+  try {
+    Model::load(path, "cpu");
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad bone"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace choreo
