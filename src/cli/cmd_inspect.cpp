@@ -42,14 +42,15 @@ nlohmann::json describe(const std::string& path, const Motion& m) {
   j["format"] = to_string(format_from_path(path));
   j["bytes"] = std::filesystem::file_size(path);
   j["frames"] = m.frames;
-  j["fps"] = m.fps;
+  j["fps"] = as_written(m.fps);  // 29.97, not the float's 29.969999313354492
   j["duration_s"] = m.duration_seconds();
   j["point_count"] = m.points;
   j["points"] = m.names;
   j["parents"] = m.skeleton ? nlohmann::json(m.skeleton->parents) : nlohmann::json(nullptr);
   j["edges"] = m.edges.size();
   j["unit"] = to_string(m.unit);
-  j["up"] = to_string(m.up);
+  j["up"] = m.up_known ? to_string(m.up) : "unknown";
+  j["model_outputs_skipped"] = m.skipped_model_outputs;
   std::array<float, 3> lo, hi;
   lo.fill(std::numeric_limits<float>::infinity());
   hi.fill(-std::numeric_limits<float>::infinity());
@@ -66,11 +67,13 @@ nlohmann::json describe(const std::string& path, const Motion& m) {
   j["missing_samples"] = m.missing_samples();
   nlohmann::json gaps = nlohmann::json::object();
   auto all = find_gaps(m);
+  // Keys are point names; a format that allows repeated names still gets one key per point.
+  const std::vector<std::string> keys = unique_names(m.names);
   for (int p = 0; p < m.points; ++p) {
     if (all[p].empty()) continue;
     nlohmann::json list = nlohmann::json::array();
     for (auto& g : all[p]) list.push_back({g.start, g.length});
-    gaps[m.names[p]] = list;
+    gaps[keys[p]] = list;
   }
   j["gaps"] = gaps;  // name -> [[first_frame, length], ...]
   return j;
@@ -81,9 +84,12 @@ void print_human(const nlohmann::json& j, bool all_names) {
   fmt::print("  format    {} ({} bytes)\n", j["format"].get<std::string>(),
              j["bytes"].get<uint64_t>());
   fmt::print("  frames    {} at {:g} fps ({:.2f} s)\n", j["frames"].get<int>(),
-             j["fps"].get<float>(), j["duration_s"].get<double>());
+             j["fps"].get<double>(), j["duration_s"].get<double>());
   fmt::print("  space     up {}, unit {}\n", j["up"].get<std::string>(),
              j["unit"].get<std::string>());
+  if (const int skipped = j["model_outputs_skipped"].get<int>(); skipped > 0)
+    fmt::print("  skipped   {} model outputs (angles, forces ...; --model-outputs reads them)\n",
+               skipped);
   auto names = j["points"].get<std::vector<std::string>>();
   std::string shown;
   for (size_t i = 0; i < names.size(); ++i) {
@@ -137,7 +143,7 @@ void register_inspect(CLI::App& app) {
   cmd->add_option("files", args->files, "Motion files (.bvh .c3d .npy .json .csv)")->required();
   cmd->add_flag("--json", args->json,
                 "Print a JSON array, one object per file (file, frames, fps, points, parents, "
-                "unit, up, bounds, gaps ...)");
+                "unit, up (y, z or unknown), model_outputs_skipped, bounds, gaps ...)");
   cmd->add_flag("--all-names", args->all_names, "List every point name and the whole hierarchy");
   add_read_flags(cmd, args->read);
   cmd->callback([args] {

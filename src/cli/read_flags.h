@@ -22,6 +22,9 @@ inline void add_read_flags(CLI::App* cmd, ReadOptions& read) {
       ->capture_default_str()
       ->check(CLI::Range(0.0f, 10000.0f));
   cmd->add_flag("--end-sites", read.bvh_end_sites, "BVH: also read End Site positions as points");
+  cmd->add_flag("--model-outputs", read.c3d_model_outputs,
+                "C3D: also read model outputs stored as points (POINT:ANGLES, FORCES, MOMENTS, "
+                "POWERS ...); by default only markers are read");
 }
 
 }  // namespace choreo::cli

@@ -30,6 +30,10 @@ constexpr size_t kBlock = 512;
 constexpr uint8_t kKey = 0x50;
 constexpr int kC3dMaxFrames = 65535;  // the header's first/last frame words are 16-bit
 constexpr int kC3dMaxPoints = 32767;  // the header's point count and POINT:USED are int16
+// POINT parameters listing the labels of points that are model outputs, not marker positions
+// (the point types of Vicon's Plug-in Gait, as BTK and ezc3d read them).
+constexpr const char* kModelOutputGroups[] = {"ANGLES", "FORCES",  "MOMENTS",
+                                              "POWERS", "SCALARS", "REACTIONS"};
 
 // A parameter's number as the uint16 it stands for (int16 storage counts up to 65535); 0 for a
 // value no 16-bit word holds (NaN, 1e30 in a float parameter), which the checks then report.
@@ -39,6 +43,13 @@ std::string hex_byte(int v) {
   char buf[8];
   std::snprintf(buf, sizeof buf, "0x%02X", v & 0xff);
   return buf;
+}
+
+// The rate a float32 header field means: writers that compute 25 Hz in float store
+// 25.0000019 (one step of the float above 25); within 1e-5 of an integer rate, that integer.
+float snap_rate(float rate) {
+  const float nearest = std::round(rate);
+  return nearest >= 1 && std::abs(rate - nearest) <= 1e-5f * nearest ? nearest : rate;
 }
 
 std::string number(double v) {
@@ -172,12 +183,19 @@ struct C3dFile {
     return out;
   }
 
-  void parse_parameters(size_t start, size_t end);
+  // Records from `start` up to `end`, the section's declared end (its block count), or beyond it
+  // up to `limit` (the data start) where the records continue past their declared size.
+  void parse_parameters(size_t start, size_t end, size_t limit);
 };
 
-void C3dFile::parse_parameters(size_t start, size_t end) {
+void C3dFile::parse_parameters(size_t start, size_t declared_end, size_t limit) {
   std::map<int, std::string> groups;
   std::vector<std::pair<int, std::pair<std::string, Param>>> members;  // group id, name, param
+  const size_t end = std::max(declared_end, limit);
+  const std::string end_text =
+      end == declared_end ? "the end of the parameter section (byte " + std::to_string(end) + ")"
+                          : "the data start (byte " + std::to_string(end) + ")";
+  size_t reached = start;  // the furthest byte a record's name or data took
   size_t pos = start + 4;
   while (pos + 2 <= end) {
     const size_t record = pos;
@@ -188,9 +206,8 @@ void C3dFile::parse_parameters(size_t start, size_t end) {
     auto need = [&](size_t n) {
       if (pos + n > end)
         throw_at_byte(name, record,
-                      "parameter record '" + record_name +
-                          "' runs past the end of the parameter section (byte " +
-                          std::to_string(end) + ")");
+                      "parameter record '" + printable(record_name) + "' runs past " + end_text);
+      reached = std::max(reached, pos + n);
     };
     pos += 2;
     need(name_length);
@@ -211,7 +228,8 @@ void C3dFile::parse_parameters(size_t start, size_t end) {
       pos += 2;
       if (p.type != -1 && p.type != 1 && p.type != 2 && p.type != 4)
         throw_at_byte(name, record,
-                      "parameter '" + record_name + "' has type " + std::to_string(p.type) +
+                      "parameter '" + printable(record_name) + "' has type " +
+                          std::to_string(p.type) +
                           ", expected -1 (char), 1 (byte), 2 (int16) or 4 (float)");
       need(ndims);
       for (int d = 0; d < ndims; ++d) p.dims.push_back(bytes[pos + d]);
@@ -222,11 +240,17 @@ void C3dFile::parse_parameters(size_t start, size_t end) {
     }
     if (next < 0)
       throw_at_byte(name, record,
-                    "parameter record '" + record_name + "' points " + std::to_string(-next) +
+                    "parameter record '" + printable(record_name) + "' points " +
+                        std::to_string(-next) +
                         " bytes back for the next record, expected a forward offset");
     if (next == 0) break;  // the last record
     pos = next_pos;
   }
+  if (reached > declared_end)
+    warn("the parameter section declares " + std::to_string((declared_end - start) / kBlock) +
+         " block(s), up to byte " + std::to_string(declared_end) +
+         ", but its records continue to byte " + std::to_string(reached) +
+         "; reading them up to the data start, as BTK does");
   // Parameters may come before their group's record, so names are joined only now.
   for (auto& [id, entry] : members) {
     auto g = groups.find(id);
@@ -237,7 +261,7 @@ void C3dFile::parse_parameters(size_t start, size_t end) {
 
 }  // namespace
 
-Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptions&) {
+Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptions& options) {
   const auto* bytes = reinterpret_cast<const uint8_t*>(text.data());
   const size_t size = text.size();
   if (size < kBlock)
@@ -259,9 +283,6 @@ Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptio
 
   C3dFile file{bytes, size, name, Codec{C3dProcessor(processor)}, {}, {}};
   const Codec& c = file.codec;
-  const size_t param_blocks = bytes[param_start + 2];
-  file.parse_parameters(param_start,
-                        std::min(size, param_start + std::max<size_t>(param_blocks, 1) * kBlock));
 
   // Header words (byte offsets): 2 points, 4 analog values per frame, 6/8 first/last frame,
   // 12 scale, 16 DATA_START, 18 analog samples per frame, 20 frame rate.
@@ -271,6 +292,15 @@ Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptio
   const float scale = c.f32(bytes + 12);
   size_t data_block = c.u16(bytes + 16);
   float fps = c.f32(bytes + 20);
+
+  // Some writers (PhoeniX Technologies') declare fewer parameter blocks than their records
+  // fill; the blocks before the data start hold nothing else, so records may run up to there.
+  const size_t param_blocks = bytes[param_start + 2];
+  const size_t declared_end =
+      std::min(size, param_start + std::max<size_t>(param_blocks, 1) * kBlock);
+  const size_t header_data_start = data_block < 2 ? 0 : (data_block - 1) * kBlock;
+  file.parse_parameters(param_start, declared_end,
+                        std::clamp(header_data_start, declared_end, size));
   if (points <= 0)
     throw_at_byte(name, 2,
                   "header declares " + std::to_string(points) +
@@ -334,19 +364,6 @@ Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptio
     frames = int(present);
   }
 
-  check_motion_size(name, uint64_t(frames), uint64_t(points));  // bounded by the bytes present
-  Motion m(frames, points, fps);
-  m.up = UpAxis::Z;  // Vicon's convention; a file can say otherwise with POINT:Y_SCREEN
-  auto y_screen = file.strings_param("POINT:Y_SCREEN");
-  if (!y_screen.empty() && upper_trimmed(y_screen[0]) == "+Y") m.up = UpAxis::Y;
-  auto units = file.strings_param("POINT:UNITS");
-  if (!units.empty()) {
-    const std::string u = upper_trimmed(units[0]);
-    m.unit = u == "MM"   ? Unit::Millimetre
-             : u == "CM" ? Unit::Centimetre
-             : u == "M"  ? Unit::Metre
-                         : Unit::Unknown;
-  }
   // Labels continue in LABELS2, LABELS3 ... when there are more than 255; those past the header's
   // point count are not markers.
   std::vector<std::string> labels = file.strings_param("POINT:LABELS");
@@ -358,14 +375,77 @@ Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptio
   if (int(labels.size()) < points)
     file.warn("POINT:LABELS names " + std::to_string(labels.size()) + " of " +
               std::to_string(points) + " points; the rest are named p<index>");
-  for (int i = 0; i < points && i < int(labels.size()); ++i)
-    if (!labels[i].empty()) m.names[i] = labels[i];
+  labels.resize(std::max<size_t>(labels.size(), size_t(points)));
+  std::vector<std::string> names(points);
+  for (int i = 0; i < points; ++i)
+    names[i] = labels[i].empty() ? "p" + std::to_string(i) : labels[i];
+
+  // Model outputs that Vicon's Plug-in Gait (and others) store as points: each group parameter
+  // lists the labels of its points. They are not positions, so only markers are read by default.
+  std::map<std::string, std::string> output_group;  // label -> the group that lists it
+  if (!options.c3d_model_outputs)
+    for (const char* group : kModelOutputGroups)
+      for (const std::string& label : file.strings_param(std::string("POINT:") + group))
+        if (!label.empty()) output_group.emplace(label, group);
+  std::vector<int> kept;
+  std::map<std::string, std::vector<std::string>> skipped;  // group -> its labels among points
+  for (int i = 0; i < points; ++i) {
+    auto it = labels[i].empty() ? output_group.end() : output_group.find(labels[i]);
+    if (it == output_group.end())
+      kept.push_back(i);
+    else
+      skipped[it->second].push_back(labels[i]);
+  }
+  const int skipped_count = points - int(kept.size());
+  if (skipped_count > 0) {
+    std::string what, example;
+    for (const auto& [group, list] : skipped) {
+      what += (what.empty() ? "" : ", ") + group + " " + std::to_string(list.size());
+      if (example.empty()) example = list.front();
+    }
+    if (kept.empty())
+      throw_bad_input(name, "all " + std::to_string(points) +
+                                " points are model outputs (POINT:" + what +
+                                "), not marker positions; --model-outputs reads them as points");
+    file.warn("skipped " + std::to_string(skipped_count) +
+              " model outputs stored as points (POINT:" + what + "; e.g. '" + printable(example) +
+              "'); reading the " + std::to_string(kept.size()) +
+              " markers (--model-outputs reads them too)");
+  }
+
+  check_motion_size(name, uint64_t(frames), uint64_t(kept.size()));  // bounded by the bytes present
+  Motion m(frames, int(kept.size()), snap_rate(fps));
+  m.skipped_model_outputs = skipped_count;
+  m.up = UpAxis::Z;  // Vicon's convention; a file can say otherwise with POINT:Y_SCREEN
+  auto y_screen = file.strings_param("POINT:Y_SCREEN");
+  if (!y_screen.empty() && upper_trimmed(y_screen[0]) == "+Y") m.up = UpAxis::Y;
+  auto units = file.strings_param("POINT:UNITS");
+  if (!units.empty()) {
+    const std::string u = upper_trimmed(units[0]);
+    m.unit = u == "MM"   ? Unit::Millimetre
+             : u == "CM" ? Unit::Centimetre
+             : u == "M"  ? Unit::Metre
+                         : Unit::Unknown;
+  }
+  // Two markers may share a label (unlabelled trajectories often do): every point is kept, and
+  // repeats are named LABEL~2, LABEL~3 ... (unique_names) so that names stay keys.
+  for (size_t i = 0; i < kept.size(); ++i) m.names[i] = names[kept[i]];
+  if (std::vector<std::string> unique = unique_names(m.names); unique != m.names) {
+    std::string renamed;
+    int count = 0;
+    for (size_t i = 0; i < unique.size(); ++i)
+      if (unique[i] != m.names[i] && ++count <= 4)
+        renamed += (count > 1 ? ", " : "") + printable(m.names[i]) + " -> " + printable(unique[i]);
+    file.warn("POINT:LABELS repeats labels; renamed " + std::to_string(count) +
+              " point(s): " + renamed + (count > 4 ? ", ..." : ""));
+    m.names = std::move(unique);
+  }
 
   for (int f = 0; f < frames; ++f) {
     const uint8_t* record = bytes + data_start + size_t(f) * stride;
-    for (int p = 0; p < points; ++p) {
-      const uint8_t* v = record + size_t(p) * 4 * value_bytes;
-      float* out = m.at(f, p);
+    for (int q = 0; q < m.points; ++q) {
+      const uint8_t* v = record + size_t(kept[q]) * 4 * value_bytes;
+      float* out = m.at(f, q);
       bool ok;
       if (is_float) {
         for (int k = 0; k < 3; ++k) out[k] = c.f32(v + 4 * k);
@@ -377,7 +457,7 @@ Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptio
       ok = ok && std::isfinite(out[0]) && std::isfinite(out[1]) && std::isfinite(out[2]);
       if (!ok) {
         out[0] = out[1] = out[2] = 0.0f;
-        m.set_valid(f, p, false);
+        m.set_valid(f, q, false);
       }
     }
   }

@@ -26,7 +26,17 @@ struct C3dWriteOptions {
 // Gaps (a negative residual) become invalid samples in the mask, with zero positions. Where the
 // header and the parameters disagree (DATA_START, frame count, scale, rate), the header wins and
 // one warning per disagreement goes to stderr, as btk and ezc3d do. A file shorter than the
-// header claims yields the complete frames present (with a warning).
+// header claims yields the complete frames present (with a warning). Also read, each with one
+// warning, as other readers do:
+//   * parameter records that run past the section's declared block count, up to the data start
+//     (PhoeniX Technologies' files);
+//   * repeated labels: every point is kept, the first with its label, the repeats as LABEL~2,
+//     LABEL~3 ... (see unique_names in motion.h);
+//   * model outputs stored as points (labels listed by POINT:ANGLES, FORCES, MOMENTS, POWERS,
+//     SCALARS or REACTIONS, as Vicon's Plug-in Gait writes): skipped unless
+//     ReadOptions::c3d_model_outputs, counted in Motion::skipped_model_outputs.
+// A float32 rate within 1e-5 of an integer is that integer (25.0000019 Hz reads as 25).
+// Parameter names in messages have their non-printable bytes escaped ("LA\x00ELS").
 Motion read_c3d(const std::string& path, const ReadOptions& options = {});
 // `name` is used in error and warning messages ("name: byte N: ...").
 Motion parse_c3d(std::string_view bytes, const std::string& name, const ReadOptions& options = {});

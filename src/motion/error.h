@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace choreo {
 
@@ -35,5 +36,9 @@ class Error : public std::runtime_error {
 [[noreturn]] void throw_bad_input(const std::string& file, const std::string& message);
 [[noreturn]] void throw_bad_argument(const std::string& message);
 [[noreturn]] void throw_io(const std::string& file, const std::string& message);
+
+// `text` for a message: control bytes (NUL, newline ...) and bytes that are not UTF-8 become
+// "\xNN", so a name read from a file can neither cut a message short nor garble it.
+std::string printable(std::string_view text);
 
 }  // namespace choreo

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
+#include <cstdlib>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "motion/error.h"
 
@@ -66,6 +69,8 @@ Motion Motion::select_points(const std::vector<int>& indices) const {
   out.fps = fps;
   out.up = up;
   out.unit = unit;
+  out.up_known = up_known;
+  out.skipped_model_outputs = skipped_model_outputs;
   out.positions.resize(size_t(frames) * out.points * 3);
   for (int f = 0; f < frames; ++f)
     for (int i = 0; i < out.points; ++i) std::copy_n(at(f, indices[i]), 3, out.at(f, i));
@@ -153,6 +158,34 @@ Unit parse_unit(const std::string& text) {
   if (t == "m" || t == "metre" || t == "meter") return Unit::Metre;
   if (t == "unknown" || t.empty()) return Unit::Unknown;
   throw_bad_argument("unit must be mm, cm, m or unknown, got '" + text + "'");
+}
+
+std::vector<std::string> unique_names(const std::vector<std::string>& names) {
+  std::unordered_set<std::string> taken(names.begin(), names.end());
+  if (taken.size() == names.size()) return names;
+  std::vector<std::string> out;
+  out.reserve(names.size());
+  std::unordered_map<std::string, int> next;  // name -> the number its next repeat tries
+  for (const std::string& name : names) {
+    auto [it, first] = next.try_emplace(name, 2);
+    if (first) {
+      out.push_back(name);
+      continue;
+    }
+    std::string candidate;
+    do candidate = name + "~" + std::to_string(it->second++);
+    while (taken.count(candidate));
+    taken.insert(candidate);
+    out.push_back(std::move(candidate));
+  }
+  return out;
+}
+
+double as_written(float value) {
+  char text[32];
+  const auto end = std::to_chars(text, text + sizeof text - 1, value).ptr;  // shortest round trip
+  *end = '\0';
+  return std::strtod(text, nullptr);
 }
 
 double millimetres_per_unit(Unit unit) {

@@ -54,6 +54,10 @@ struct Motion {
   std::vector<Edge> edges;
   UpAxis up = UpAxis::Y;
   Unit unit = Unit::Unknown;
+  // What a reader could not tell or chose to leave out, for reports (`choreo inspect`); no
+  // writer stores these.
+  bool up_known = true;           // false: `up` is the format's convention, the data did not say
+  int skipped_model_outputs = 0;  // C3D: model outputs (angles, forces ...) not read as points
 
   Motion() = default;
   Motion(int frames, int points, float fps);  // zero positions, names "p0".."pN-1"
@@ -85,5 +89,14 @@ UpAxis parse_up_axis(const std::string& text);  // "y" | "z"
 Unit parse_unit(const std::string& text);       // "mm" | "cm" | "m" | "unknown"
 // Millimetres per one unit (1 for mm, 10 for cm, 1000 for m); 0 when unknown.
 double millimetres_per_unit(Unit unit);
+
+// `names` with every repeat made unique: the first keeps its name, the k-th repeat becomes
+// "NAME~k" (k = 2, 3 ...; a k whose name is already taken is skipped). Unique lists come back
+// unchanged.
+std::vector<std::string> unique_names(const std::vector<std::string>& names);
+
+// A float32 as the decimal it was written from: the double whose shortest text is the float's
+// shortest text (29.97f gives 29.97, not 29.969999313354492), for JSON reports and indexes.
+double as_written(float value);
 
 }  // namespace choreo

@@ -10,6 +10,7 @@
 
 #include "motion/error.h"
 #include "test_support.h"
+#include "unit/c3d_bytes.h"
 
 namespace choreo {
 namespace {
@@ -286,6 +287,147 @@ TEST(C3dReader, BadParameterRecordsNameTheByte) {
   EXPECT_EQ(error_of(bad), "bad.c3d: byte " + std::to_string(labels - 2) +
                                ": parameter record 'LABELS' points 4 bytes back for the next "
                                "record, expected a forward offset");
+}
+
+// ---------------------------------------------------------------- files other writers make
+// Each quirk below was found in files that other readers (BTK, ezc3d) accept; each fixture is
+// written byte by byte (tests/unit/c3d_bytes.h).
+
+std::string warnings_of(const std::string& bytes, const std::string& name, Motion* out = nullptr,
+                        const ReadOptions& options = {}) {
+  testing::internal::CaptureStderr();
+  Motion m = parse_c3d(bytes, name, options);
+  if (out) *out = std::move(m);
+  return testing::internal::GetCapturedStderr();
+}
+
+std::vector<std::string> numbered_labels(int n) {
+  std::vector<std::string> labels;
+  for (int i = 0; i < n; ++i) labels.push_back("MARKER_WITH_A_LONG_LABEL_" + std::to_string(i));
+  return labels;
+}
+
+// PhoeniX Technologies' files: the section's block count says 1, its records fill 3 blocks and
+// the data starts at block 8. BTK reads them; so does choreo now, with a warning.
+TEST(C3dQuirks, ParameterSectionPastItsDeclaredBlocksReadsUpToTheDataStart) {
+  test::C3dBytes spec;
+  spec.labels = numbered_labels(40);
+  spec.declared_blocks = 1;
+  spec.empty_blocks = 3;
+  const std::string bytes = spec.build();
+  const size_t labels = find_or_fail(bytes, "LABELS");
+  // The labels' data: after the name, next offset, type, dims count and 2 dims; 40 × 27 bytes.
+  const size_t records_end = labels + 6 + 2 + 2 + 2 + 40 * 27;
+  ASSERT_GT(records_end, 1024u) << "the records must run past the declared block";
+  Motion m;
+  EXPECT_EQ(warnings_of(bytes, "phoenix.c3d", &m),
+            "phoenix.c3d: warning: the parameter section declares 1 block(s), up to byte 1024, "
+            "but its records continue to byte " +
+                std::to_string(records_end) + "; reading them up to the data start, as BTK does\n");
+  ASSERT_EQ(m.points, 40);
+  EXPECT_EQ(m.names[0], "MARKER_WITH_A_LONG_LABEL_0");
+  EXPECT_EQ(m.names[39], "MARKER_WITH_A_LONG_LABEL_39");
+  EXPECT_EQ(m.frames, 4);
+  EXPECT_EQ(m.fps, 50.0f);
+  EXPECT_EQ(m.at(3, 39)[0], test::C3dBytes::x(3, 39));
+
+  // Records that run past even the data start are still an error, which says so.
+  test::C3dBytes tight = spec;
+  tight.empty_blocks = 0;
+  std::string bad = tight.build();
+  bad[16] = 3;  // the header's DATA_START: block 3, inside the labels
+  EXPECT_EQ(error_of(bad), "bad.c3d: byte " + std::to_string(labels - 2) +
+                               ": parameter record 'LABELS' runs past the end of the parameter "
+                               "section (byte 1024)");
+  bad[16] = 4;  // block 4 (byte 1536): past the declared block, still inside the labels
+  EXPECT_EQ(error_of(bad), "bad.c3d: byte " + std::to_string(labels - 2) +
+                               ": parameter record 'LABELS' runs past the data start (byte 1536)");
+}
+
+// A NUL inside a parameter name used to end the message there ("parameter record '").
+TEST(C3dQuirks, NonPrintableBytesInParameterNamesAreEscapedInMessages) {
+  const std::string good = encode_c3d(hand_built(4, 2));
+  const size_t labels = find_or_fail(good, "LABELS");
+  std::string bad = good;
+  bad[labels + 2] = '\0';  // LA?ELS
+  bad[labels + 10] = bad[labels + 11] = char(200);
+  EXPECT_EQ(error_of(bad), "bad.c3d: byte " + std::to_string(labels - 2) +
+                               ": parameter record 'LA\\x00ELS' runs past the end of the parameter "
+                               "section (byte 1024)");
+  bad = good;
+  bad[labels + 2] = '\n';
+  bad[labels + 3] = char(0xff);
+  bad[labels + 8] = 3;
+  EXPECT_EQ(error_of(bad), "bad.c3d: byte " + std::to_string(labels - 2) +
+                               ": parameter 'LA\\x0A\\xFFLS' has type 3, expected -1 (char), 1 "
+                               "(byte), 2 (int16) or 4 (float)");
+}
+
+// Unlabelled trajectories often share a label: every marker is kept and the repeats get
+// LABEL~2, LABEL~3 (the scheme of unique_names), so names stay keys in inspect and the studio.
+TEST(C3dQuirks, RepeatedLabelsKeepEveryMarkerUnderAUniqueName) {
+  test::C3dBytes spec;
+  spec.labels = {"100000", "LKNE", "100000", "100000"};
+  Motion m;
+  EXPECT_EQ(warnings_of(spec.build(), "dup.c3d", &m),
+            "dup.c3d: warning: POINT:LABELS repeats labels; renamed 2 point(s): 100000 -> "
+            "100000~2, 100000 -> 100000~3\n");
+  EXPECT_EQ(m.names, (std::vector<std::string>{"100000", "LKNE", "100000~2", "100000~3"}));
+  for (int p = 0; p < 4; ++p) EXPECT_EQ(m.at(1, p)[0], test::C3dBytes::x(1, p)) << p;
+}
+
+TEST(MotionNames, UniqueNamesNumbersRepeatsAndSkipsTakenNames) {
+  EXPECT_EQ(unique_names({"a", "b"}), (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(unique_names({"a", "a", "a~2", "b", "a", "b"}),
+            (std::vector<std::string>{"a", "a~3", "a~2", "b", "a~4", "b~2"}));
+  EXPECT_EQ(unique_names({"", ""}), (std::vector<std::string>{"", "~2"}));
+}
+
+// Vicon's Plug-in Gait stores angles, forces, moments and powers as points, listed by
+// POINT:ANGLES etc. They are not positions: skipped by default (counted, with a warning), kept
+// with ReadOptions::c3d_model_outputs.
+TEST(C3dQuirks, ModelOutputsStoredAsPointsAreSkippedUnlessAskedFor) {
+  test::C3dBytes spec;
+  spec.labels = {"LASI", "LHipAngles", "RASI", "LKneeForce", "LHipPower", "LKneeMoment"};
+  spec.point_strings = {{"ANGLES", {"LHipAngles", "RHipAngles"}},
+                        {"FORCES", {"LKneeForce"}},
+                        {"MOMENTS", {"LKneeMoment"}},
+                        {"POWERS", {"LHipPower"}}};
+  Motion m;
+  EXPECT_EQ(warnings_of(spec.build(), "pig.c3d", &m),
+            "pig.c3d: warning: skipped 4 model outputs stored as points (POINT:ANGLES 1, "
+            "FORCES 1, MOMENTS 1, POWERS 1; e.g. 'LHipAngles'); reading the 2 markers "
+            "(--model-outputs reads them too)\n");
+  EXPECT_EQ(m.names, (std::vector<std::string>{"LASI", "RASI"}));
+  EXPECT_EQ(m.skipped_model_outputs, 4);
+  EXPECT_EQ(m.at(2, 1)[0], test::C3dBytes::x(2, 2));  // RASI is the file's third point
+
+  ReadOptions all;
+  all.c3d_model_outputs = true;
+  EXPECT_EQ(warnings_of(spec.build(), "pig.c3d", &m, all), "");
+  EXPECT_EQ(m.points, 6);
+  EXPECT_EQ(m.skipped_model_outputs, 0);
+  EXPECT_EQ(m.names[1], "LHipAngles");
+
+  spec.labels = {"LHipAngles"};
+  EXPECT_EQ(error_of(spec.build()),
+            "bad.c3d: all 1 points are model outputs (POINT:ANGLES 1), not marker positions; "
+            "--model-outputs reads them as points");
+}
+
+// 25 Hz computed in float32 is stored as 25.0000019 (one float step above 25).
+TEST(C3dQuirks, AFloatRateOneStepFromAnIntegerIsThatInteger) {
+  test::C3dBytes spec;
+  spec.rate = std::nextafter(25.0f, 26.0f);
+  ASSERT_NE(spec.rate, 25.0f);
+  Motion m;
+  warnings_of(spec.build(), "rate.c3d", &m);
+  EXPECT_EQ(m.fps, 25.0f);
+  spec.rate = 29.97f;  // a real non-integer rate stays
+  warnings_of(spec.build(), "rate.c3d", &m);
+  EXPECT_EQ(m.fps, 29.97f);
+  EXPECT_EQ(as_written(m.fps), 29.97);
+  EXPECT_EQ(as_written(std::nextafter(25.0f, 26.0f)), 25.000002);
 }
 
 }  // namespace
