@@ -4,10 +4,13 @@
 #include "motion/bvh.h"
 
 #include <algorithm>
+#include <array>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <optional>
 #include <vector>
 
 #include "motion/atomic_file.h"
@@ -28,8 +31,9 @@ bool is_inline_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c ==
 // "'token'" for messages, or "end of file" for the empty token; long tokens are cut.
 std::string describe(std::string_view token) {
   if (token.empty()) return "end of file";
-  if (token.size() > kMaxTokenInMessage) return "'" + std::string(token.substr(0, kMaxTokenInMessage)) + "...'";
-  return "'" + std::string(token) + "'";
+  if (token.size() > kMaxTokenInMessage)
+    return "'" + printable(token.substr(0, kMaxTokenInMessage)) + "...'";
+  return "'" + printable(token) + "'";
 }
 
 std::string_view trim(std::string_view s) {
@@ -228,7 +232,7 @@ class HierarchyParser {
     if (tok != "{")
       fail(in_.token_line(), "expected '{' after '" +
                                  (end_site ? std::string("End Site")
-                                           : (parent < 0 ? "ROOT " : "JOINT ") + name) +
+                                           : (parent < 0 ? "ROOT " : "JOINT ") + printable(name)) +
                                  "', got " + describe(tok));
     if (h_.joints.size() >= kMaxPoints)
       fail(line, "more than " + std::to_string(kMaxPoints) + " joints and End Sites (choreo's limit)");
@@ -270,8 +274,9 @@ class HierarchyParser {
         open.pop_back();
       } else {
         const Joint& j = h_.joints[current];
-        const std::string what = j.end_site ? "the End Site of '" + h_.joints[j.parent].name + "'"
-                                            : "joint '" + j.name + "'";
+        const std::string what =
+            j.end_site ? "the End Site of '" + printable(h_.joints[j.parent].name) + "'"
+                       : "joint '" + printable(j.name) + "'";
         if (tok.empty() || tok == "MOTION" || tok == "ROOT")
           fail(line, "expected '}' to close " + what + " (opened on line " +
                          std::to_string(j.line) + "), got " + describe(tok));
@@ -291,7 +296,8 @@ class HierarchyParser {
 
   void read_channels(Joint& j) {
     const size_t line = in_.token_line();
-    if (!j.channels.names.empty()) fail(line, "joint '" + j.name + "' has a second CHANNELS line");
+    if (!j.channels.names.empty())
+      fail(line, "joint '" + printable(j.name) + "' has a second CHANNELS line");
     std::string_view tok = in_.next();
     int declared = 0;
     if (in_.token_line() != line || !parse_count(tok, declared))
@@ -362,23 +368,94 @@ float fps_from_frame_time(double frame_time) {
   return float(rate);
 }
 
-// Guess of the unit from the rest-pose height (max - min Y over all joints and End Sites with
-// every rotation at zero): a human figure is ~1.7 m tall, so 500+ is millimetres, 50+ is
-// centimetres, 0.5..3 is metres; anything else (a hand, a toy, a scaled rig) stays unknown.
-Unit guess_unit(const Hierarchy& h) {
-  std::vector<double> y(h.joints.size());
+// Guess of the unit from the rest-pose height (max - min along the up axis over all joints and
+// End Sites with every rotation at zero): a human figure is ~1.7 m tall, so 500+ is
+// millimetres, 50+ is centimetres, 0.5..3 is metres; anything else (a hand, a toy, a scaled rig)
+// stays unknown.
+Unit guess_unit(const Hierarchy& h, int up) {
+  std::vector<double> height(h.joints.size());
   double lo = 0, hi = 0;
   for (size_t i = 0; i < h.joints.size(); ++i) {
     const Joint& j = h.joints[i];
-    y[i] = (j.parent < 0 ? 0.0 : y[j.parent]) + j.offset[1];
-    lo = i == 0 ? y[i] : std::min(lo, y[i]);
-    hi = i == 0 ? y[i] : std::max(hi, y[i]);
+    height[i] = (j.parent < 0 ? 0.0 : height[j.parent]) + j.offset[up];
+    lo = i == 0 ? height[i] : std::min(lo, height[i]);
+    hi = i == 0 ? height[i] : std::max(hi, height[i]);
   }
-  const double height = hi - lo;
-  if (height >= 500) return Unit::Millimetre;
-  if (height > 50) return Unit::Centimetre;
-  if (height >= 0.5 && height <= 3) return Unit::Metre;
+  const double extent = hi - lo;
+  if (extent >= 500) return Unit::Millimetre;
+  if (extent > 50) return Unit::Centimetre;
+  if (extent >= 0.5 && extent <= 3) return Unit::Metre;
   return Unit::Unknown;
+}
+
+bool name_has(const std::string& name, std::initializer_list<std::string_view> words) {
+  std::string lower = name;
+  for (auto& c : lower) c = char(std::tolower(static_cast<unsigned char>(c)));
+  for (std::string_view w : words)
+    if (lower.find(w) != std::string::npos) return true;
+  return false;
+}
+bool is_head(const std::string& name) { return name_has(name, {"head"}); }
+bool is_foot(const std::string& name) { return name_has(name, {"foot", "toe", "ankle", "heel"}); }
+
+// The axis a head-minus-feet vector points along: Y or Z when one of them clearly dominates
+// (more than 0.7 of the length, i.e. within about 45 degrees) and is positive; otherwise none.
+std::optional<UpAxis> axis_of(const double v[3]) {
+  const double length = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  if (!(length > 0)) return std::nullopt;
+  if (v[1] > 0.7 * length) return UpAxis::Y;
+  if (v[2] > 0.7 * length) return UpAxis::Z;
+  return std::nullopt;
+}
+
+// Head minus the mean of the feet, in the rest pose (every rotation zero); nullopt when the
+// hierarchy names no head or no foot joint.
+std::optional<UpAxis> rest_pose_up(const Hierarchy& h) {
+  std::vector<std::array<double, 3>> at(h.joints.size());
+  double head[3] = {0, 0, 0}, feet[3] = {0, 0, 0};
+  int heads = 0, feet_count = 0;
+  for (size_t i = 0; i < h.joints.size(); ++i) {
+    const Joint& j = h.joints[i];
+    for (int a = 0; a < 3; ++a) at[i][a] = (j.parent < 0 ? 0.0 : at[j.parent][a]) + j.offset[a];
+    if (j.end_site) continue;  // named after its joint ("Head_end"), which already counts
+    const bool at_head = is_head(j.name), at_foot = is_foot(j.name);
+    heads += at_head, feet_count += at_foot;
+    for (int a = 0; a < 3; ++a) {
+      if (at_head) head[a] += at[i][a];
+      if (at_foot) feet[a] += at[i][a];
+    }
+  }
+  if (heads == 0 || feet_count == 0) return std::nullopt;
+  double v[3];
+  for (int a = 0; a < 3; ++a) v[a] = head[a] / heads - feet[a] / feet_count;
+  return axis_of(v);
+}
+
+// The same over the animation: the per-axis median of head minus feet over (up to 2,000 evenly
+// spaced) frames, so that a dancer bending, lying or jumping for a while does not decide it.
+std::optional<UpAxis> animation_up(const Motion& m) {
+  std::vector<int> heads, feet;
+  for (int i = 0; i < m.points; ++i) {
+    if (is_head(m.names[i])) heads.push_back(i);
+    if (is_foot(m.names[i])) feet.push_back(i);
+  }
+  if (heads.empty() || feet.empty() || m.frames == 0) return std::nullopt;
+  const int step = std::max(1, m.frames / 2000);
+  std::array<std::vector<double>, 3> samples;
+  for (int f = 0; f < m.frames; f += step)
+    for (int a = 0; a < 3; ++a) {
+      double head = 0, foot = 0;
+      for (int i : heads) head += m.at(f, i)[a];
+      for (int i : feet) foot += m.at(f, i)[a];
+      samples[a].push_back(head / double(heads.size()) - foot / double(feet.size()));
+    }
+  double v[3];
+  for (int a = 0; a < 3; ++a) {
+    auto mid = samples[a].begin() + samples[a].size() / 2;
+    std::nth_element(samples[a].begin(), mid, samples[a].end());
+    v[a] = *mid;
+  }
+  return axis_of(v);
 }
 
 }  // namespace
@@ -449,8 +526,6 @@ Motion parse_bvh(std::string_view text, const std::string& name, const ReadOptio
   size_t capacity = std::min<size_t>(frame_count, remaining / (2 * size_t(columns)) + 1);
   m.points = points;
   m.fps = fps_from_frame_time(frame_time);
-  m.up = UpAxis::Y;
-  m.unit = guess_unit(h);
   m.positions.assign(capacity * points * 3, 0.0f);
 
   std::vector<double> values(columns);
@@ -547,6 +622,14 @@ Motion parse_bvh(std::string_view text, const std::string& name, const ReadOptio
   m.frames = frame_count;
   m.positions.resize(size_t(frame_count) * points * 3);
   m.skeleton = std::move(skeleton);
+
+  // BVH has no up axis field; Y is the convention. The animation (where the positions are)
+  // decides when it shows head above feet along Y or Z, else the rest pose; else unknown.
+  std::optional<UpAxis> up = animation_up(m);
+  if (!up) up = rest_pose_up(h);
+  m.up = up.value_or(UpAxis::Y);
+  m.up_known = up.has_value();
+  m.unit = guess_unit(h, m.up == UpAxis::Z ? kZ : kY);
   return m;
 }
 

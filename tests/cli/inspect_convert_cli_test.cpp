@@ -1,11 +1,13 @@
 // The real `choreo` executable: inspect and convert on real takes, help text, and bad input
 // (clear message, non-zero exit, no partial output).
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "motion/io.h"
 #include "test_support.h"
+#include "unit/c3d_bytes.h"
 
 namespace fs = std::filesystem;
 using choreo::test::run_choreo;
@@ -18,6 +20,16 @@ std::string quote(const std::string& s) { return "'" + s + "'"; }
 
 void write_text(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
+}
+
+// `inspect --json` output, after any warnings the readers printed (run_choreo merges stderr).
+nlohmann::json inspect_json(const std::string& args, const std::string& what) {
+  auto r = run_choreo("inspect --json " + args);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  const size_t start = r.output.find("[\n");
+  EXPECT_NE(start, std::string::npos) << what << ": " << r.output;
+  return start == std::string::npos ? nlohmann::json::array()
+                                    : nlohmann::json::parse(r.output.substr(start));
 }
 
 }  // namespace
@@ -72,6 +84,94 @@ TEST(CliInspect, HumanReportNamesGaps) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("89 at 50 fps"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("228 of 3204 samples"), std::string::npos) << r.output;
+}
+
+// Two markers labelled 100000 used to share one key: 29 markers gave 19 keys and gaps that did
+// not add up to missing_samples. Every marker keeps its own key now, in C3D and in a choreo
+// JSON with repeated names alike.
+TEST(CliInspect, RepeatedLabelsKeepEveryMarkersGaps) {
+  const std::string dir = scratch_dir("inspect-repeats");
+  choreo::test::C3dBytes spec;
+  spec.labels = {"100000", "LKNE", "100000"};
+  spec.gaps = {{0, 0}, {1, 0}, {1, 1}, {2, 2}, {3, 2}};
+  write_text(dir + "/dup.c3d", spec.build());
+  write_text(dir + "/dup.json",
+             R"({"format": "choreo-motion", "version": 1, "names": ["a", "a"],
+                 "frames": [[0, 0, 0, null, null, null], [1, 1, 1, 2, 2, 2]]})");
+  auto j = inspect_json(quote(dir + "/dup.c3d") + " " + quote(dir + "/dup.json"), "repeats");
+  ASSERT_EQ(j.size(), 2u);
+  EXPECT_EQ(j[0]["points"], (nlohmann::json{"100000", "LKNE", "100000~2"}));
+  EXPECT_EQ(j[0]["gaps"]["100000"], nlohmann::json::parse("[[0, 2]]"));
+  EXPECT_EQ(j[0]["gaps"]["LKNE"], nlohmann::json::parse("[[1, 1]]"));
+  EXPECT_EQ(j[0]["gaps"]["100000~2"], nlohmann::json::parse("[[2, 2]]"));
+  EXPECT_EQ(j[0]["missing_samples"], 5);
+  EXPECT_EQ(j[1]["points"], (nlohmann::json{"a", "a"}));  // JSON names are the file's own
+  EXPECT_EQ(j[1]["gaps"].size(), 1u);
+  EXPECT_EQ(j[1]["gaps"]["a~2"], nlohmann::json::parse("[[0, 1]]"));
+}
+
+// Plug-in Gait's angles, forces and powers are stored as points; their values are not
+// positions and used to widen `bounds`.
+TEST(CliInspect, ModelOutputsAreSkippedAndCountedUnlessAskedFor) {
+  const std::string dir = scratch_dir("inspect-model-outputs");
+  choreo::test::C3dBytes spec;
+  spec.labels = {"LASI", "RASI", "LHipAngles"};
+  spec.point_strings = {{"ANGLES", {"LHipAngles"}}};
+  write_text(dir + "/pig.c3d", spec.build());
+  auto j = inspect_json(quote(dir + "/pig.c3d"), "default");
+  ASSERT_EQ(j.size(), 1u);
+  EXPECT_EQ(j[0]["points"], (nlohmann::json{"LASI", "RASI"}));
+  EXPECT_EQ(j[0]["model_outputs_skipped"], 1);
+  EXPECT_EQ(j[0]["bounds"]["max"][0], choreo::test::C3dBytes::x(3, 1));
+
+  j = inspect_json("--model-outputs " + quote(dir + "/pig.c3d"), "--model-outputs");
+  ASSERT_EQ(j.size(), 1u);
+  EXPECT_EQ(j[0]["point_count"], 3);
+  EXPECT_EQ(j[0]["model_outputs_skipped"], 0);
+  EXPECT_EQ(j[0]["bounds"]["max"][0], choreo::test::C3dBytes::x(3, 2));
+
+  auto human = run_choreo("inspect " + quote(dir + "/pig.c3d"));
+  ASSERT_EQ(human.exit_code, 0) << human.output;
+  EXPECT_NE(human.output.find("skipped   1 model outputs"), std::string::npos) << human.output;
+}
+
+// A float32 rate is printed as the number the file means, not the float's binary expansion.
+TEST(CliInspect, FrameRatesPrintAsTheFileMeansThem) {
+  const std::string dir = scratch_dir("inspect-rates");
+  choreo::test::C3dBytes spec;
+  spec.rate = std::nextafter(25.0f, 26.0f);  // 25.0000019
+  write_text(dir + "/a.c3d", spec.build());
+  spec.rate = 29.97f;
+  write_text(dir + "/b.c3d", spec.build());
+  auto r = run_choreo("inspect --json " + quote(dir + "/a.c3d") + " " + quote(dir + "/b.c3d"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"fps\": 25.0,"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\"fps\": 29.97,"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("25.000001"), std::string::npos) << r.output;
+}
+
+// BVH has no up field: a Z-up file (head above the feet along Z) says "z", a file with no head
+// or feet to tell by says "unknown" rather than guessing "y".
+TEST(CliInspect, BvhUpAxisIsDetectedOrUnknown) {
+  const std::string dir = scratch_dir("inspect-bvh-up");
+  const std::string motion = "}\nMOTION\nFrames: 2\nFrame Time: 0.04\n" +
+                             std::string("0 0 0 0 0 0 0 0 0 0 0 0\n") + "0 0 0 0 0 0 0 0 0 0 0 0\n";
+  auto joint = [](const std::string& name, const std::string& offset) {
+    return "  JOINT " + name + "\n  {\n    OFFSET " + offset +
+           "\n    CHANNELS 3 Zrotation Xrotation Yrotation\n    End Site\n    {\n      OFFSET 0 0 "
+           "0\n    }\n  }\n";
+  };
+  const std::string root =
+      "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition "
+      "Zrotation Xrotation Yrotation\n";
+  write_text(dir + "/z_up.bvh",
+             root + joint("Head", "0 0 70") + joint("LeftFoot", "10 0 -90") + motion);
+  write_text(dir + "/nameless.bvh", root + joint("a", "0 0 70") + joint("b", "10 0 -90") + motion);
+  auto j = inspect_json(quote(dir + "/z_up.bvh") + " " + quote(dir + "/nameless.bvh"), "bvh up");
+  ASSERT_EQ(j.size(), 2u);
+  EXPECT_EQ(j[0]["up"], "z");
+  EXPECT_EQ(j[0]["unit"], "cm");  // 160 tall along z
+  EXPECT_EQ(j[1]["up"], "unknown");
 }
 
 TEST(CliConvert, C3dThroughEveryFormatKeepsMarkersAndGaps) {

@@ -51,6 +51,10 @@ const std::string kTiny =
     "0 0 0 0 0 90 0 0 0 0 0 0\n"                                                    // 27
     "0 0 0 0 90 0 0 0 0 0 0 0\n";                                                   // 28
 
+std::string fmt_offset(double x, double y, double z) {
+  return std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(z);
+}
+
 std::string replace_once(std::string text, const std::string& from, const std::string& to) {
   const size_t at = text.find(from);
   EXPECT_NE(at, std::string::npos) << "fixture lacks '" << from << "'";
@@ -207,6 +211,90 @@ TEST(Bvh, UnitGuessFromRestHeight) {
   EXPECT_EQ(unit_of("0 1700 0"), Unit::Millimetre);
   EXPECT_EQ(unit_of("0 10 0"), Unit::Unknown);
   EXPECT_EQ(unit_of("0 0.1 0"), Unit::Unknown);
+}
+
+// A seven-joint figure 160 units tall, head above the feet along `up` ('X', 'Y' or 'Z') in the rest
+// pose; every frame turns the root by `root_x` degrees about X and `root_z` about Z.
+std::string figure(char up, double root_x = 0, double root_z = 0,
+                   const std::string& head = "Head") {
+  auto offset = [&](double side, double height) {
+    return up == 'X'   ? fmt_offset(height, side, 0)
+           : up == 'Y' ? fmt_offset(side, height, 0)
+                       : fmt_offset(side, 0, height);
+  };
+  std::string s =
+      "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n"
+      "  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n";
+  auto joint = [&](const std::string& name, const std::string& off, const std::string& inner) {
+    return "  JOINT " + name + "\n  {\n    OFFSET " + off +
+           "\n    CHANNELS 3 Zrotation Xrotation Yrotation\n" + inner + "  }\n";
+  };
+  const std::string end = "    End Site\n    {\n      OFFSET 0 0 0\n    }\n";
+  s += joint("Spine", offset(0, 20), joint(head, offset(0, 50), end));
+  s += joint("LeftLeg", offset(10, -45), joint("LeftFoot", offset(0, -45), end));
+  s += joint("RightLeg", offset(-10, -45), joint("RightFoot", offset(0, -45), end));
+  s += "}\nMOTION\nFrames: 3\nFrame Time: 0.04\n";
+  for (int f = 0; f < 3; ++f) {
+    s += "0 0 0 " + std::to_string(root_z) + " " + std::to_string(root_x) + " 0";
+    for (int j = 0; j < 6; ++j) s += " 0 0 0";
+    s += "\n";
+  }
+  return s;
+}
+
+TEST(BvhUp, HeadAboveTheFeetGivesTheUpAxis) {
+  const Motion y = parse_bvh(figure('Y'), "y.bvh");
+  EXPECT_EQ(y.up, UpAxis::Y);
+  EXPECT_TRUE(y.up_known);
+  const Motion z = parse_bvh(figure('Z'), "z.bvh");
+  EXPECT_EQ(z.up, UpAxis::Z);
+  EXPECT_TRUE(z.up_known);
+  // The unit comes from the height along that axis (160): centimetres, for both.
+  EXPECT_EQ(y.unit, Unit::Centimetre);
+  EXPECT_EQ(z.unit, Unit::Centimetre);
+}
+
+// The positions are the animated ones: a Y-up rest pose turned 90 degrees about X in every frame
+// stands along Z, and the other way round.
+TEST(BvhUp, TheAnimationDecidesOverTheRestPose) {
+  EXPECT_EQ(parse_bvh(figure('Y', /*root_x=*/90), "t.bvh").up, UpAxis::Z);
+  EXPECT_EQ(parse_bvh(figure('Z', /*root_x=*/-90), "t.bvh").up, UpAxis::Y);
+  // Lying along X all take long (head towards -X) says nothing: the rest pose decides.
+  const Motion lying = parse_bvh(figure('Y', 0, /*root_z=*/90), "t.bvh");
+  EXPECT_EQ(lying.up, UpAxis::Y);
+  EXPECT_TRUE(lying.up_known);
+  // Standing along X in the rest pose and in every frame: neither Y nor Z, so unknown.
+  EXPECT_FALSE(parse_bvh(figure('X'), "t.bvh").up_known);
+}
+
+TEST(BvhUp, WithoutAHeadOrFeetTheUpAxisIsUnknown) {
+  const Motion m = parse_bvh(kTiny, "t.bvh");  // joints root, a, b
+  EXPECT_FALSE(m.up_known);
+  EXPECT_EQ(m.up, UpAxis::Y);  // the BVH convention, for code that needs an axis
+  const Motion no_head = parse_bvh(figure('Z', 0, 0, "Neck"), "t.bvh");
+  EXPECT_FALSE(no_head.up_known);
+}
+
+TEST(BvhUp, RealTakesAreYUp) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  for (const char* file :
+       {"cmu/60_10_scaled.bvh", "bandai-namco-1/dataset-1_dance-short_normal_001.bvh"}) {
+    const Motion m = read_bvh(test::shared_file(file));
+    EXPECT_EQ(m.up, UpAxis::Y) << file;
+    EXPECT_TRUE(m.up_known) << file;
+  }
+}
+
+TEST(Bvh, NonPrintableBytesAreEscapedInMessages) {
+  EXPECT_EQ(parse_error(replace_once(kTiny, "Zrotation Yrotation Xrotation",
+                                     std::string("Zrot\0ation Yrotation Xrotation", 30))),
+            "t.bvh:9: unknown channel 'Zrot\\x00ation', expected Xposition, Yposition, "
+            "Zposition, Xrotation, Yrotation or Zrotation");
+  std::string bad = replace_once(kTiny, "JOINT a", std::string("JOINT a\x01\0", 9));
+  bad = replace_once(bad, "OFFSET 1 0 0", "OFSET 1 0 0");
+  EXPECT_EQ(parse_error(bad),
+            "t.bvh:8: unexpected 'OFSET' in joint 'a\\x01\\x00', expected OFFSET, CHANNELS, "
+            "JOINT, End Site or '}'");
 }
 
 TEST(Bvh, ErrorsNameFileLineAndWhatWasExpected) {
