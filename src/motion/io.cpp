@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
 
+#include "motion/atomic_file.h"
 #include "motion/bvh.h"
 #include "motion/c3d.h"
 #include "motion/csv.h"
@@ -21,6 +24,57 @@ std::string lower_extension(const std::string& path) {
   for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
   return ext;
 }
+
+// NPY holds no names, skeleton or rate and CSV no skeleton or rate: a take that generate, vary or
+// sample wrote into a directory gets them from the takes.json beside it ("shape", and its entry's
+// "fps"). A CSV whose names differ from the shape's was edited since and keeps its own. A
+// takes.json that cannot be used is a warning, not an error: the take itself is fine.
+void apply_take_index(Motion& m, const std::string& path, Format format,
+                      const ReadOptions& options) {
+  const fs::path dir = fs::path(path).parent_path();
+  const fs::path index = (dir.empty() ? fs::path(".") : dir) / "takes.json";
+  std::error_code ec;
+  if (!fs::is_regular_file(index, ec)) return;
+  const std::string file = fs::path(path).filename().string();
+  auto warn = [&](const std::string& why) {
+    std::cerr << index.string() << ": warning: " << why << "; reading " << file
+              << " without its names and skeleton\n";
+  };
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(read_file(index.string()));
+  } catch (const nlohmann::json::exception& e) {
+    return warn(std::string("not valid JSON (") + e.what() + ")");
+  } catch (const Error& e) {
+    return warn(e.what());
+  }
+  if (!j.is_object() || !j.contains("takes") || !j["takes"].is_array()) return;
+  const nlohmann::json* entry = nullptr;
+  for (const auto& t : j["takes"])
+    if (t.is_object() && t.contains("file") && t["file"] == file) entry = &t;
+  if (!entry || !j.contains("shape")) return;  // not listed, or written before choreo kept shapes
+  Motion shape;
+  try {
+    shape = motion_from_json(j["shape"], index.string() + ": shape");
+  } catch (const Error& e) {
+    return warn(e.what());
+  }
+  if (shape.points != m.points)
+    return warn("its shape has " + std::to_string(shape.points) + " points, " + file + " has " +
+                std::to_string(m.points));
+  if (format == Format::Npy)
+    m.names = shape.names;
+  else if (m.names != shape.names)
+    return;
+  m.skeleton = shape.skeleton;
+  m.edges = shape.edges;
+  m.up = shape.up;
+  m.unit = shape.unit;
+  const nlohmann::json fps = entry->value("fps", nlohmann::json());
+  if (options.fps <= 0 && fps.is_number() && fps.get<double>() > 0 && fps.get<double>() < 1e6)
+    m.fps = fps.get<float>();
+}
+
 }  // namespace
 
 Format format_from_path(const std::string& path) {
@@ -47,13 +101,15 @@ const char* to_string(Format format) {
 
 Motion read_motion(const std::string& path, const ReadOptions& options) {
   Motion m;
-  switch (format_from_path(path)) {
+  const Format format = format_from_path(path);
+  switch (format) {
     case Format::Bvh: m = read_bvh(path, options); break;
     case Format::C3d: m = read_c3d(path, options); break;
     case Format::Npy: m = read_npy(path, options); break;
     case Format::Json: m = read_json(path, options); break;
     case Format::Csv: m = read_csv(path, options); break;
   }
+  if (format == Format::Npy || format == Format::Csv) apply_take_index(m, path, format, options);
   if (options.apply_presets) apply_matching_preset(m);
   m.validate(path);
   return m;

@@ -30,6 +30,9 @@ struct ReadOptions {
 Format format_from_path(const std::string& path);  // throws naming the unknown extension
 const char* to_string(Format format);
 
+// An NPY or CSV take listed in a takes.json beside it (what generate, vary and sample write into
+// an --out directory) gets that index's point names (NPY), skeleton, edges, up, unit and frame
+// rate (unless ReadOptions::fps is set); a takes.json that cannot be used is a warning.
 Motion read_motion(const std::string& path, const ReadOptions& options = {});
 // Writes atomically (temporary file + rename); never leaves a partial file.
 void write_motion(const std::string& path, const Motion& motion);

@@ -1,7 +1,9 @@
 // `choreo generate / sample / vary / latent / eval-motion` run as the real executable on tiny
 // models trained by `choreo train` on the paper's own dancer.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -124,6 +126,122 @@ TEST(GenerateCli, BadInputIsAClearErrorAndWritesNothing) {
             std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(dir + "/d.json"));
+}
+
+// A dancer's take with a named skeleton (what a BVH from Vicon, Rokoko or Mixamo gives): seven
+// joints, 240 frames of swinging limbs at 30 fps.
+std::string dancer_bvh(const std::string& dir) {
+  const std::string path = dir + "/dancer.bvh";
+  std::string s =
+      "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n"
+      "  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n";
+  auto joint = [](const std::string& name, const std::string& offset, const std::string& inner) {
+    return "  JOINT " + name + "\n  {\n    OFFSET " + offset +
+           "\n    CHANNELS 3 Zrotation Xrotation Yrotation\n" + inner + "  }\n";
+  };
+  const std::string end = "    End Site\n    {\n      OFFSET 0 5 0\n    }\n";
+  s += joint("Spine", "0 20 0", joint("Head", "0 50 0", end));
+  s += joint("LeftUpLeg", "10 -5 0", joint("LeftFoot", "0 -85 0", end));
+  s += joint("RightUpLeg", "-10 -5 0", joint("RightFoot", "0 -85 0", end));
+  s += "}\nMOTION\nFrames: 240\nFrame Time: 0.0333333\n";
+  for (int f = 0; f < 240; ++f) {
+    const double t = f / 30.0;
+    s += fmt::format("{} 90 {} 0 0 {}", 10 * std::sin(t), 5 * std::cos(t), 20 * std::sin(0.7 * t));
+    for (int j = 0; j < 6; ++j)
+      s += fmt::format(" {} {} 0", 15 * std::sin(t * (1 + 0.3 * j)),
+                       25 * std::cos(t * (1 + 0.2 * j)));
+    s += "\n";
+  }
+  std::ofstream(path) << s;
+  return path;
+}
+
+const std::vector<std::string> kDancerJoints = {"Hips",     "Spine",      "Head",     "LeftUpLeg",
+                                                "LeftFoot", "RightUpLeg", "RightFoot"};
+
+// The issue: generate/vary/sample wrote NPY takes named p0..pN without a skeleton. Now every
+// output keeps the dancer's names and skeleton: JSON itself, takes.json's "shape" (which the
+// NPY takes beside it pick up), and BVH fitted to the skeleton with the dancer's joint names.
+TEST(GenerateCli, TakesKeepTheDancersNamesAndSkeletonInEveryFormat) {
+  const std::string dir = test::scratch_dir("gen-cli-skeleton");
+  const std::string data = dancer_bvh(dir);
+  const std::string model = dir + "/dancer.choreo";
+  auto r = test::run_choreo(
+      "train rnn --data '" + data + "' --out '" + model +
+      "' --preset quick --layers 1 --hidden 16 --steps 8 --threads 1 --device cpu");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::vector<int> parents = {-1, 0, 1, 0, 3, 0, 5};
+
+  r = test::run_choreo("generate --model '" + model + "' --frames 12 --count 2 --out '" + dir +
+                       "/npy'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(dir + "/npy/takes.json");
+  const auto index = nlohmann::json::parse(in);
+  EXPECT_EQ(index["shape"]["names"].get<std::vector<std::string>>(), kDancerJoints);
+  EXPECT_EQ(index["shape"]["skeleton"]["parents"].get<std::vector<int>>(), parents);
+  EXPECT_EQ(index["takes"][0]["fps"], 30.0);
+
+  for (const std::string format : {"json", "bvh"}) {
+    r = test::run_choreo("generate --model '" + model + "' --frames 12 --format " + format +
+                         " --out '" + dir + "/" + format + "'");
+    ASSERT_EQ(r.exit_code, 0) << format << ": " << r.output;
+  }
+  r = test::run_choreo("generate --model '" + model + "' --frames 12 --out '" + dir + "/one.bvh'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  for (const std::string file :
+       {"npy/take_001.npy", "json/take_000.json", "bvh/take_000.bvh", "one.bvh"}) {
+    SCOPED_TRACE(file);
+    r = test::run_choreo("inspect --json '" + dir + "/" + file + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const auto j = nlohmann::json::parse(r.output)[0];
+    EXPECT_EQ(j["points"].get<std::vector<std::string>>(), kDancerJoints);
+    ASSERT_FALSE(j["parents"].is_null());
+    EXPECT_EQ(j["parents"].get<std::vector<int>>(), parents);
+    EXPECT_EQ(j["frames"], 12);
+    EXPECT_EQ(j["fps"], 30.0);
+    // NPY and JSON carry the model's up axis; a BVH's is read back from the generated motion.
+    if (file.find(".bvh") == std::string::npos) EXPECT_EQ(j["up"], "y");
+  }
+  // The BVH is a hierarchy Blender imports: the root translates, every joint rotates.
+  std::ifstream bvh(dir + "/bvh/take_000.bvh");
+  const std::string text((std::istreambuf_iterator<char>(bvh)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text.rfind("HIERARCHY\nROOT Hips\n", 0), 0u) << text.substr(0, 200);
+  EXPECT_NE(text.find("JOINT LeftFoot"), std::string::npos);
+
+  // sample (and vary, through the same writer) too.
+  const std::string vae = dir + "/dancer.vae.choreo";
+  r = test::run_choreo("train seq-vae --data '" + data + "' --out '" + vae +
+                       "' --preset quick --layers 1 --hidden 16 --latent 8 --seq-len 16 --steps 8 "
+                       "--threads 1 --device cpu");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run_choreo("sample --model '" + vae + "' --count 1 --format bvh --out '" + dir +
+                       "/sampled'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run_choreo("inspect --json '" + dir + "/sampled/take_000.bvh'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(r.output)[0]["points"].get<std::vector<std::string>>(),
+            kDancerJoints);
+}
+
+TEST(GenerateCli, BvhOfAModelWithoutASkeletonIsAClearErrorAndWritesNothing) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string dir = test::scratch_dir("gen-cli-no-skeleton");
+  for (const std::string out :
+       {"--format bvh --out '" + dir + "/takes'", "--out '" + dir + "/one.bvh'"}) {
+    auto r = test::run_choreo("generate --model '" + tiny("rnn") + "' --frames 5 --count 2 " + out);
+    EXPECT_EQ(r.exit_code, 3) << r.output;
+    EXPECT_NE(r.output.find(": BVH needs a skeleton, and these takes have none: the model was "
+                            "trained on 15 points without a hierarchy, and they are not "
+                            "Plug-in-Gait markers ("),
+              std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("`choreo export TAKE OUT.bvh --skeleton SKELETON.bvh`"),
+              std::string::npos)
+        << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir + "/takes"));
+  EXPECT_TRUE(fs::is_empty(dir)) << "no take, no temporary file";
 }
 
 TEST(GenerateCli, LatentEncodeThenDecodeTheTwoDimensionalPath) {

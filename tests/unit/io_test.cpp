@@ -7,9 +7,11 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "motion/atomic_file.h"
 #include "motion/error.h"
+#include "motion/json_io.h"
 #include "motion/presets.h"
 #include "test_support.h"
 
@@ -167,6 +169,70 @@ TEST(Io, WriteThenReadEachFormat) {
   }
   EXPECT_EQ(directory_listing(dir),
             (std::vector<std::string>{"take.csv", "take.json", "take.npy"}));
+}
+
+// What generate, vary and sample write into a directory: takes.json's "shape" carries the
+// model's names and skeleton, which NPY (and CSV) cannot hold.
+TEST(Io, NpyAndCsvTakesGetTheNamesAndSkeletonOfTheirTakesIndex) {
+  const std::string dir = test::scratch_dir("take-index");
+  Motion like(0, 3, 35.0f);
+  like.names = {"Hips", "Spine", "Head"};
+  like.skeleton = Skeleton{{-1, 0, 1}, {Vec3{0, 0, 0}, Vec3{0, 20, 0}, Vec3{0, 30, 0}}, {}};
+  like.up = UpAxis::Z;
+  like.unit = Unit::Centimetre;
+  Motion take = test::swinging_phrase(12, 3, 35.0f);
+  write_motion(dir + "/take_000.npy", take);
+  write_motion(dir + "/take_001.csv", [&] {
+    Motion named = take;
+    named.names = like.names;
+    return named;
+  }());
+  write_motion(dir + "/other.npy", take);
+  nlohmann::json index = {
+      {"shape", motion_to_json(like)},
+      {"takes",
+       {{{"file", "take_000.npy"}, {"fps", 35.0}}, {{"file", "take_001.csv"}, {"fps", 35.0}}}}};
+  write_file_atomically(dir + "/takes.json", index.dump());
+
+  for (const char* file : {"take_000.npy", "take_001.csv"}) {
+    SCOPED_TRACE(file);
+    const Motion m = read_motion(dir + "/" + file);
+    EXPECT_EQ(m.names, like.names);
+    ASSERT_TRUE(m.skeleton.has_value());
+    EXPECT_EQ(m.skeleton->parents, (std::vector<int>{-1, 0, 1}));
+    EXPECT_EQ(m.fps, 35.0f);
+    EXPECT_EQ(m.up, UpAxis::Z);
+    EXPECT_EQ(m.unit, Unit::Centimetre);
+    EXPECT_EQ(m.positions, take.positions);
+  }
+  ReadOptions at_25;
+  at_25.fps = 25.0f;  // an explicit rate still wins
+  EXPECT_EQ(read_motion(dir + "/take_000.npy", at_25).fps, 25.0f);
+  // A file the index does not list is read as it is.
+  const Motion other = read_motion(dir + "/other.npy");
+  EXPECT_EQ(other.names[2], "p2");
+  EXPECT_FALSE(other.skeleton.has_value());
+
+  // A damaged index is a warning naming it; the take itself still reads.
+  write_file_atomically(dir + "/takes.json", "{\"shape\": ");
+  testing::internal::CaptureStderr();
+  const Motion plain = read_motion(dir + "/take_000.npy");
+  const std::string warning = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(warning.rfind(dir + "/takes.json: warning: not valid JSON (", 0), 0u) << warning;
+  EXPECT_NE(warning.find("; reading take_000.npy without its names and skeleton\n"),
+            std::string::npos)
+      << warning;
+  EXPECT_EQ(plain.names[0], "p0");
+  // An index whose shape has other points than the take: a warning, the take as it is.
+  index["shape"]["names"] = {"a", "b"};
+  index["shape"]["skeleton"] = nullptr;
+  write_file_atomically(dir + "/takes.json", index.dump());
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(read_motion(dir + "/take_000.npy").names[0], "p0");
+  EXPECT_EQ(testing::internal::GetCapturedStderr(),
+            dir +
+                "/takes.json: warning: its shape has 2 points, take_000.npy has 3; reading "
+                "take_000.npy without its names and skeleton\n");
 }
 
 }  // namespace
