@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
-# One command: installs every Debian and npm dependency choreo needs, then builds everything
-# (library, `choreo`, tests, benchmarks, the studio's front-end, the unit tests under ASan +
-# UBSan and the fuzz targets). Safe to run again.
+# One command: installs every Debian and npm dependency choreo needs (the tests' too), then
+# builds what using choreo needs: the `choreo` executable (library, CLI, studio server) and the
+# studio's front-end. The tests, benchmarks, the sanitizer tree and the fuzz targets are built by
+# scripts/test.sh, stage by stage. Safe to run again.
+#   CHOREO_JOBS=N   parallel compile jobs (default: all cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 DEBIAN_PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config git
   libtorch-dev libopenblas0-pthread          # models; OpenBLAS, or BLAS falls back to reference
+  libgloo-dev                                # torch.distributed's Gloo headers (src/train/distributed.cpp)
   nlohmann-json3-dev libcli11-dev libfmt-dev libeigen3-dev
   libcpp-httplib-dev libsqlite3-dev libssl-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
@@ -37,23 +40,7 @@ if [ -f web/package-lock.json ]; then
   npm run build --prefix web
 fi
 
-# ccache survives between builds and CI runs on one machine; make hits independent of where the
-# checkout lives, and let it cache objects built against CMake's precompiled torch header.
-export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/ccache}"
-export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=true
-export CCACHE_SLOPPINESS="pch_defines,time_macros,include_file_mtime,include_file_ctime"
-export CCACHE_MAXSIZE="${CCACHE_MAXSIZE:-10G}"
+source scripts/ccache-env.sh
 cmake --preset default
-cmake --build --preset default -j "$(nproc)"
-
-# What scripts/test.sh runs besides the default suite: the unit tests under ASan + UBSan
-# (build-sanitize/; only that target: the whole tree under ASan is `cmake --build --preset
-# sanitize`) and the fuzz targets (build-fuzz/). CHOREO_SETUP_SANITIZERS=0 skips both.
-if [[ "${CHOREO_SETUP_SANITIZERS:-1}" != 0 ]]; then
-  echo "setup: building the unit tests under ASan + UBSan (build-sanitize/)"
-  cmake --preset sanitize
-  cmake --build --preset sanitize-unit -j "$(nproc)"
-  echo "setup: building the fuzz targets (build-fuzz/)"
-  JOBS="$(nproc)" fuzz/build.sh >/dev/null
-fi
-echo "setup: done. Run ./build/choreo --help, or the tests with ./scripts/test.sh"
+cmake --build --preset default --target choreo -j "${CHOREO_JOBS:-$(nproc)}"
+echo "setup: done. Run ./build/choreo --help or ./build/choreo studio; the tests: ./scripts/test.sh"
