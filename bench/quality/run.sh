@@ -74,7 +74,7 @@ for dataset in $DATASETS; do
   esac
   fps=30
   frames=$((SECONDS_GENERATED * fps))
-  prompt=$(ls "$dir"/test/* | head -1)
+  prompt=$(ls -SL "$dir"/test/* | head -1)  # the longest held-out take
   log "$dataset: training pose-ae, rnn, seq-vae ($PRESET, $THREADS thread(s))"
   t_ae=$(train pose-ae "$dir/ae.choreo" "$AE_STEPS")
   t_rnn=$(train rnn "$dir/rnn.choreo" "$RNN_STEPS")
@@ -90,7 +90,7 @@ for dataset in $DATASETS; do
   "$CHOREO" generate --model "$dir/rnn.choreo" --prompt "$prompt" --frames "$frames" --count 4 \
     --seed "$SEED" --format json --out "$dir/gen/rnn_prompted" >/dev/null
   for s in 0 0.5 1 2 3 4; do
-    "$CHOREO" vary --model "$dir/vae.choreo" --input "$prompt" --start 0 --frames 256 \
+    "$CHOREO" vary --model "$dir/vae.choreo" --input "$prompt" --start 0 --frames 128 \
       --sigma "$s" --count 4 --seed "$SEED" --format json --out "$dir/gen/vary_$s" >/dev/null
   done
   "$CHOREO" sample --model "$dir/vae.choreo" --count 8 --seed "$SEED" --format json --out "$dir/gen/sample" >/dev/null

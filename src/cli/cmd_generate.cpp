@@ -36,12 +36,18 @@ void register_generate(CLI::App& app) {
   cmd->add_option("--temperature", args->gen.temperature,
                   "Softmax temperature of the mixture-component pick (0 = most likely)")
       ->capture_default_str();
+  cmd->add_option("--noise-seconds", args->gen.noise_seconds,
+                  "How long the sampling noise drifts before it forgets itself (0 = fresh noise "
+                  "every frame, which trembles)")
+      ->capture_default_str();
   cmd->add_option("--sigma-scale", args->gen.sigma_scale, "Multiplies the chosen Gaussian's σ")
       ->capture_default_str();
   cmd->add_option("--seed", args->gen.seed, "Take k uses seed + k")->capture_default_str();
   cmd->add_option("--mode", args->mode, "sample, or mean (the most likely component's mean)")
       ->capture_default_str()
       ->check(CLI::IsMember({"sample", "mean"}));
+  cmd->add_flag("--free-body", [args](int64_t n) { args->gen.keep_body = n == 0; },
+                "Keep the network's raw positions (default: every frame on the dancer's bone lengths)");
   cmd->add_flag("--stateful", args->stateful, "Carry the LSTM state: one step per frame");
   cmd->add_flag("--windowed", args->windowed, "Re-read the last m frames per proposal");
   add_take_output_flags(cmd, args->out, args->format, args->device);
@@ -62,6 +68,7 @@ void register_generate(CLI::App& app) {
                           {"seed", args->gen.seed + uint64_t(k)},
                           {"temperature", args->gen.temperature},
                           {"sigma_scale", args->gen.sigma_scale},
+                          {"noise_seconds", args->gen.noise_seconds},
                           {"mode", args->mode},
                           {"stateful", g.stateful},
                           {"context", g.context},

@@ -19,17 +19,20 @@ void register_sample(CLI::App& app) {
     int count = 1;
     float sigma = 1.0f;
     uint64_t seed = 0;
+    bool free_body = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("--model", args->model, "A seq-vae model file")->required();
   cmd->add_option("--count", args->count, "Phrases")->capture_default_str();
   cmd->add_option("--sigma", args->sigma, "Standard deviation of z")->capture_default_str();
   cmd->add_option("--seed", args->seed, "Phrase k uses seed + k")->capture_default_str();
+  cmd->add_flag("--free-body", args->free_body,
+                "Keep the decoder's raw positions (default: every frame on the dancer's bone lengths)");
   add_take_output_flags(cmd, args->out, args->format, args->device);
   cmd->callback([args] {
     if (!(args->sigma >= 0)) throw_bad_argument(fmt::format("--sigma must be >= 0, got {}", args->sigma));
     const Model model = Model::load(args->model, args->device);
-    auto takes = sample_phrases(model, args->count, args->sigma, args->seed);
+    auto takes = sample_phrases(model, args->count, args->sigma, args->seed, !args->free_body);
     std::vector<nlohmann::json> settings;
     for (int k = 0; k < args->count; ++k)
       settings.push_back({{"kind", "vae-sample"},

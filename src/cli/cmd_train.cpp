@@ -77,7 +77,8 @@ struct TrainFlags {
   int threads = 0;
   ReadOptions read;
   std::map<std::string, std::string> values;
-  bool per_dim_sigma = false, remove_orientation = false, no_rotate = false, no_augment = false;
+  bool per_dim_sigma = false, remove_orientation = false, no_rotate = false, no_augment = false,
+       no_time_input = false;
   DistributedFlags dist;  // unset fields fall back to WORLD_SIZE, RANK, ... (docs/distributed.md)
 };
 
@@ -130,6 +131,7 @@ void run(TrainFlags& f, CLI::App* cmd) {
   if (f.remove_orientation) explicit_settings["remove-orientation"] = true;
   if (f.no_rotate) explicit_settings["rotate"] = false;
   if (f.no_augment) explicit_settings["augment"] = false;
+  if (f.no_time_input) explicit_settings["time-input"] = false;
   apply_settings(req.options, explicit_settings, "command line");
   req.data = f.data;
   req.read = f.read;
@@ -215,6 +217,8 @@ void register_train(CLI::App& app) {
                 "Rotate every frame to face forward before training");
   cmd->add_flag("--no-rotate", f->no_rotate, "seq-vae: no random rotation augmentation");
   cmd->add_flag("--no-augment", f->no_augment, "pose-ae: no random rotation and proportion changes");
+  cmd->add_flag("--no-time-input", f->no_time_input,
+                "seq-vae: the paper's decoder, which reads only z at every step");
   cmd->add_option("--world-size", f->dist.world_size,
                   "Data-parallel ranks in all (default: $WORLD_SIZE, else 1)")
       ->check(CLI::Range(1, 1 << 20));

@@ -41,6 +41,8 @@ void register_vary(CLI::App& app) {
   cmd->add_option("--seed", args->vary.seed, "Variation k uses seed + k")->capture_default_str();
   cmd->add_option("--overlap", args->vary.overlap, "Cross-faded frames between windows (-1 = l/4)")
       ->capture_default_str();
+  cmd->add_flag("--free-body", [args](int64_t n) { args->vary.keep_body = n == 0; },
+                "Keep the decoder's raw positions (default: every frame on the dancer's bone lengths)");
   cmd->add_option("--sweep", args->sweep, "Comma-separated σ values: variations for each")->delimiter(',');
   add_take_output_flags(cmd, args->out, args->format, args->device);
   add_read_flags(cmd, args->read);

@@ -64,6 +64,32 @@ void bone_spreads(const Motion& m, const std::vector<Edge>& edges, std::vector<d
   }
 }
 
+// Points that do not move in (at least 90 % of) the takes, like Bandai-Namco's joint_Root at the
+// origin while the hips travel: a "bone" to such a point is not part of the body.
+std::vector<char> static_points_of(const std::vector<const Motion*>& takes, int points) {
+  std::vector<int> still(size_t(points), 0);
+  for (const Motion* m : takes) {
+    double size = 0;
+    std::vector<double> range(size_t(points), 0.0);
+    for (int p = 0; p < points; ++p) {
+      double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+      for (int f = 0; f < m->frames; ++f) {
+        if (!m->is_valid(f, p)) continue;
+        for (int k = 0; k < 3; ++k)
+          lo[k] = std::min(lo[k], double(m->at(f, p)[k])), hi[k] = std::max(hi[k], double(m->at(f, p)[k]));
+      }
+      for (int k = 0; k < 3; ++k)
+        if (hi[k] >= lo[k]) range[size_t(p)] = std::max(range[size_t(p)], hi[k] - lo[k]);
+      size = std::max(size, range[size_t(p)]);
+    }
+    for (int p = 0; p < points; ++p)
+      if (m->frames > 1 && range[size_t(p)] <= 1e-6 * size) ++still[size_t(p)];
+  }
+  std::vector<char> out(size_t(points), 0);
+  for (int p = 0; p < points; ++p) out[size_t(p)] = still[size_t(p)] * 10 >= int(takes.size()) * 9;
+  return out;
+}
+
 double floored_mean(const std::vector<double>& spreads, double floor) {
   if (spreads.empty()) return floor;
   double s = 0;
@@ -248,6 +274,15 @@ ReferenceStats reference_stats(const std::vector<const Motion*>& takes,
     check_same_points(*m, r.points, r.names, "reference take");
     if (r.edges.empty()) r.edges = integrity_edges(*m);
   }
+  const std::vector<char> still = static_points_of(takes, r.points);
+  std::vector<Edge> body_edges;
+  for (const Edge& e : r.edges) {
+    bool touches = false;
+    for (int p : e.from) touches = touches || still[size_t(p)];
+    for (int p : e.to) touches = touches || still[size_t(p)];
+    if (!touches) body_edges.push_back(e);
+  }
+  r.edges = body_edges;
   r.feet = foot_points(first);
   // Frame-weighted means of the per-take numbers; the median speed over all transitions.
   double w_total = 0;

@@ -54,7 +54,8 @@ struct TakeStats {
 struct ReferenceStats {
   int points = 0;
   std::vector<std::string> names;
-  std::vector<Edge> edges;            // what body integrity is measured on
+  std::vector<Edge> edges;            // what body integrity is measured on: the takes' edges
+                                      // but those to a point that never moves (Bandai's root)
   std::vector<int> feet;              // points recognised as feet (foot_points)
   TakeStats stats;                    // frame-weighted over the reference takes
   KineticFeatures features;

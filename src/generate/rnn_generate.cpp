@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -103,6 +104,8 @@ RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_s
   if (o.count < 1) throw_bad_argument(fmt::format("--count must be >= 1, got {}", o.count));
   if (!(o.temperature >= 0)) throw_bad_argument(fmt::format("--temperature must be >= 0, got {}", o.temperature));
   if (!(o.sigma_scale >= 0)) throw_bad_argument(fmt::format("--sigma-scale must be >= 0, got {}", o.sigma_scale));
+  if (!(o.noise_seconds >= 0 && o.noise_seconds <= 3600))
+    throw_bad_argument(fmt::format("noise-seconds must be in [0, 3600], got {}", o.noise_seconds));
   const int m = model.lookback();
   const int D = model.dims();
   Context ctx;
@@ -138,6 +141,8 @@ RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_s
   MdnSampling s;
   s.temperature = o.temperature;
   s.sigma_scale = o.sigma_scale;
+  const double fps = model.like().fps > 0 ? model.like().fps : 30.0;
+  s.smoothness = o.noise_seconds > 0 ? float(std::exp(-1.0 / (o.noise_seconds * fps))) : 0.0f;
   s.mean = o.mean;
   RnnSampler::Constrain constrain;
   const BodyModel& body = model.body();

@@ -49,19 +49,30 @@ void RnnSampler::sample(const MdnSampling& s, std::vector<std::mt19937_64>& rngs
   const int K = mixtures_, O = outputs_;
   const int row = int(y_.size(1));
   const float* y = y_.data_ptr<float>();
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  const float rho = std::clamp(s.smoothness, 0.0f, 0.999f), fresh = std::sqrt(1.0f - rho * rho);
+  if (noise_batch_ != batch_) {  // a stationary start: every value already N(0, 1)
+    noise_.resize(size_t(batch_) * (O + 1));
+    for (int b = 0; b < batch_; ++b)
+      for (int i = 0; i <= O; ++i) noise_[size_t(b) * (O + 1) + i] = normal(rngs[b]);
+    noise_batch_ = batch_;
+  }
   std::vector<double> w(K);
   for (int b = 0; b < batch_; ++b) {
     const float* yb = y + size_t(b) * row;
     const float* logits = yb;
     const float* means = yb + K;
     const float* log_sigma = yb + K + size_t(K) * O;
+    float* eps = &noise_[size_t(b) * (O + 1)];  // eps[O] drives the component pick
     // The most likely component, and the tempered weights to pick one by.
     int k = int(std::max_element(logits, logits + K) - logits);
     if (!s.mean && s.temperature > 0.0f) {
+      eps[O] = rho * eps[O] + fresh * normal(rngs[b]);
       double total = 0;
       for (int i = 0; i < K; ++i) total += w[i] = std::exp(double(logits[i] - logits[k]) / s.temperature);
-      std::uniform_real_distribution<double> u(0.0, total);
-      double r = u(rngs[b]);
+      // The pick's uniform number is Φ(ε): correlated ε keeps a take on its component while the
+      // weights allow it, instead of hopping between component means frame by frame.
+      double r = 0.5 * std::erfc(-double(eps[O]) / std::sqrt(2.0)) * total;
       int pick = K - 1;
       for (int i = 0; i < K; ++i) {
         r -= w[i];
@@ -78,12 +89,14 @@ void RnnSampler::sample(const MdnSampling& s, std::vector<std::mt19937_64>& rngs
       std::memcpy(ob, mu, sizeof(float) * O);
       continue;
     }
-    std::normal_distribution<float> normal(0.0f, 1.0f);
     auto sigma_of = [&](int o) {
       const float ls = per_dim_sigma_ ? log_sigma[size_t(k) * O + o] : log_sigma[k];
       return std::exp(std::clamp(ls, float(kMinLogSigma), float(kMaxLogSigma)));
     };
-    for (int o = 0; o < O; ++o) ob[o] = mu[o] + s.sigma_scale * sigma_of(o) * normal(rngs[b]);
+    for (int o = 0; o < O; ++o) {
+      eps[o] = rho * eps[o] + fresh * normal(rngs[b]);
+      ob[o] = mu[o] + s.sigma_scale * sigma_of(o) * eps[o];
+    }
   }
 }
 

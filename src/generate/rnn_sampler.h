@@ -22,6 +22,11 @@ struct MdnSampling {
   float temperature = 1.0f;
   float sigma_scale = 1.0f;  // the chosen Gaussian's σ is multiplied by this
   bool mean = false;         // take the most likely component's mean (no randomness)
+  // Correlation ρ in [0, 1) of the sampling noise from one frame to the next: every frame's
+  // noise is still N(0, 1) (each frame a fair draw from the mixture), but it drifts instead of
+  // jumping, ε_t = ρ ε_{t-1} + √(1-ρ²) η_t, for the Gaussian and for the component pick alike.
+  // 0 = independent draws per frame (choreo 0.1): positions then tremble frame to frame.
+  float smoothness = 0.0f;
 };
 
 class RnnSampler {
@@ -61,6 +66,10 @@ class RnnSampler {
   torch::Tensor h_;        // (B, H) the top LSTM output, wrapped for the GEMM
   torch::Tensor y_;        // (B, K + K*O + S)
   int batch_ = 0;
+  // The correlated noise per take: O Gaussian values and one for the component pick. Kept
+  // across reset(): the sliding-window rollout resets the LSTM before every proposal.
+  std::vector<float> noise_;  // (B, O + 1)
+  int noise_batch_ = 0;
 };
 
 }  // namespace choreo

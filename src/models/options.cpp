@@ -39,7 +39,11 @@ ModelOptions preset_options(Family family, const std::string& preset) {
   ModelOptions o;
   o.family = family;
   o.preset = preset;
-  if (preset == "paper") return o;
+  if (preset == "paper") {
+    // The paper's architectures exactly; what v2 adds to them is training and generation.
+    o.seq_vae.time_input = false;
+    return o;
+  }
   if (preset != "quick")
     throw_bad_argument(fmt::format("unknown preset '{}': expected paper or quick", preset));
   // Sizes that train a usable model on a 2-core CPU in a few minutes.
@@ -47,6 +51,9 @@ ModelOptions preset_options(Family family, const std::string& preset) {
   o.rnn.hidden = 128;
   o.rnn.lr = 1e-3;
   o.rnn.mode = RnnMode::TeacherForced;
+  // One σ per output: the hips are far more predictable than the hands, and one shared σ
+  // shakes them as much.
+  o.rnn.per_dim_sigma = true;
   o.rnn.epochs = 20;
   o.pose_ae.epochs = 20;
   o.pose_ae.lr = 1e-3;
@@ -57,6 +64,9 @@ ModelOptions preset_options(Family family, const std::string& preset) {
   o.seq_vae.latent = 32;
   o.seq_vae.stride = 8;
   o.seq_vae.epochs = 20;
+  // A length in steps, not epochs: about 5-8 minutes on one core of the development machine
+  // whatever the corpus size (docs/benchmarks.md, "Quality"). --epochs or --steps replace it.
+  o.common.steps = family == Family::Rnn ? 1200 : family == Family::SeqVae ? 2500 : 20000;
   return o;
 }
 
@@ -105,6 +115,7 @@ void apply_settings(ModelOptions& o, const nlohmann::json& j, const std::string&
       (rnn ? o.rnn.batch : ae ? o.pose_ae.batch : o.seq_vae.batch) = int(i());
     } else if (key == "epochs") {
       o.common.epochs = int(i());
+      o.common.steps = 0;  // an explicit epoch count replaces a preset's length in steps
     } else if (key == "steps") {
       o.common.steps = i();
     } else if (key == "val-split") {
@@ -172,6 +183,9 @@ void apply_settings(ModelOptions& o, const nlohmann::json& j, const std::string&
     } else if (key == "kl-warmup") {
       if (!vae) unused();
       o.seq_vae.kl_warmup = d();
+    } else if (key == "time-input") {
+      if (!vae) unused();
+      o.seq_vae.time_input = b();
     } else if (key == "free-bits") {
       if (!vae) unused();
       o.seq_vae.free_bits = d();
@@ -261,7 +275,7 @@ nlohmann::json to_json(const ModelOptions& o) {
                   {"resolution_mm", o.seq_vae.resolution_mm}, {"rotate", o.seq_vae.rotate},
                   {"loss", o.seq_vae.loss}, {"recon_mm", o.seq_vae.recon_mm},
                   {"beta", o.seq_vae.beta}, {"kl_warmup", o.seq_vae.kl_warmup},
-                  {"free_bits", o.seq_vae.free_bits}};
+                  {"free_bits", o.seq_vae.free_bits}, {"time_input", o.seq_vae.time_input}};
   j["common"] = {{"val_split", o.common.val_split},
                  {"remove_orientation", o.common.remove_orientation},
                  {"center", o.common.center}, {"normalize", o.common.normalize},
@@ -318,6 +332,7 @@ ModelOptions model_options_from_json(const nlohmann::json& j) {
     o.seq_vae.beta = v.value("beta", 1.0);
     o.seq_vae.kl_warmup = v.value("kl_warmup", 0.25);
     o.seq_vae.free_bits = v.value("free_bits", 0.05);
+    o.seq_vae.time_input = v.value("time_input", false);
     const auto& c = j.at("common");
     o.common.val_split = c.at("val_split");
     o.common.remove_orientation = c.at("remove_orientation");

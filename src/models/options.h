@@ -92,6 +92,10 @@ struct SeqVaeOptions {
   // fraction 1/1000 of the canonical cube (the width of the cube ~ a 1-2 m body).
   double resolution_mm = 1.0;
   bool rotate = true;         // random rotation θ ∈ [0, 2π) about the up axis, one per batch
+  // The decoder's LSTM also reads where in the phrase it is (t/l, sin and cos of 2πt/l, 3
+  // channels beside dense(z)): with z alone repeated over l steps it must invent the phrase's
+  // timing itself and tends to decode a pose that barely moves. false = the paper's decoder.
+  bool time_input = true;
 };
 
 // Settings shared by every family: the data split, preprocessing and the training run.

@@ -1,6 +1,7 @@
 // Sequence VAE: a phrase of l frames -> one latent point -> a phrase. Encoder: LSTM stack over
 // the phrase, its last hidden state -> dense (ReLU) -> mu, log σ². Decoder mirrors it: dense
-// (ReLU) from z, repeated over l timesteps -> LSTM stack -> linear to D.
+// (ReLU) from z, repeated over l timesteps (with time_input: beside 3 channels saying where in
+// the phrase each step is) -> LSTM stack -> linear to D.
 //
 // Legend: B batch, L phrase length, D dims, H LSTM width, E dense width, Z latent.
 #pragma once

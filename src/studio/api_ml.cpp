@@ -493,7 +493,8 @@ void add_ml_routes(httplib::Server& http, Context& ctx) {
     RnnGenerateOptions o;
     o.frames = bounded(body, "frames", 120, 1, kMaxGenerateFrames);
     o.count = bounded(body, "count", 1, 1, kMaxCount);
-    o.temperature = float(json_number(body, "temperature", 1.0));
+    o.temperature = float(json_number(body, "temperature", o.temperature));
+    o.sigma_scale = float(json_number(body, "sigma_scale", o.sigma_scale));
     o.seed = seed_of(body);
     std::optional<int64_t> parent;
     std::shared_ptr<const Motion> prompt;

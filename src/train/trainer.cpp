@@ -271,6 +271,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
 
   long long step = 0;
   double best_val = -1.0, last_val = -1.0, seconds_before = 0.0;
+  bool have_best = false;  // an NLL can be negative: no sentinel value means "none yet"
   long long best_step = 0, last_checkpoint_step = -1;
   nlohmann::json history = nlohmann::json::array();
   if (resuming) {
@@ -278,6 +279,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     step = t.value("step", 0LL);
     best_val = t.value("best_val_loss", -1.0);
     best_step = t.value("best_step", 0LL);
+    have_best = best_step > 0;
     last_val = t.value("val_loss", -1.0);
     seconds_before = t.value("seconds", 0.0);
     history = t.value("history", nlohmann::json::array());
@@ -457,7 +459,8 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
       if (history.size() > 500) history.erase(history.begin());
       running_loss = 0.0;
       running_count = 0;
-      if (best_val < 0 || (last_val >= 0 && last_val < best_val)) {
+      if (!have_best || last_val < best_val) {
+        have_best = true;
         best_val = last_val;
         best_step = step;
         save(best_checkpoint_path(req.out), step);
