@@ -3,8 +3,8 @@
 # the corpus left by earlier runs; exits non-zero when a target crashes, trips a sanitizer,
 # leaks or allocates past the limits.   fuzz/smoke.sh [N]
 # The crashing input is kept in build-fuzz/findings/<target>/; add it to
-# tests/unit/fuzz_regressions_test.cpp once fixed. (CI builds the targets in scripts/setup.sh
-# and runs them from scripts/test.sh's fuzz stage: FUZZ_NO_BUILD=1 fuzz/run.sh 15.)
+# tests/unit/fuzz_regressions_test.cpp once fixed. (CI builds and runs them in scripts/test.sh's
+# fuzz stage: fuzz/run.sh 15.)
 set -uo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 N="${1:-20}"
