@@ -78,7 +78,7 @@ struct TrainFlags {
   ReadOptions read;
   std::map<std::string, std::string> values;
   bool per_dim_sigma = false, remove_orientation = false, no_rotate = false, no_augment = false,
-       no_time_input = false;
+       no_time_input = false, keep_orientation = false;
   DistributedFlags dist;  // unset fields fall back to WORLD_SIZE, RANK, ... (docs/distributed.md)
 };
 
@@ -132,6 +132,7 @@ void run(TrainFlags& f, CLI::App* cmd) {
   if (f.no_rotate) explicit_settings["rotate"] = false;
   if (f.no_augment) explicit_settings["augment"] = false;
   if (f.no_time_input) explicit_settings["time-input"] = false;
+  if (f.keep_orientation) explicit_settings["remove-orientation"] = false;
   apply_settings(req.options, explicit_settings, "command line");
   req.data = f.data;
   req.read = f.read;
@@ -215,6 +216,8 @@ void register_train(CLI::App& app) {
   cmd->add_flag("--per-dim-sigma", f->per_dim_sigma, "rnn: one σ per output dimension");
   cmd->add_flag("--remove-orientation", f->remove_orientation,
                 "Rotate every frame to face forward before training");
+  cmd->add_flag("--keep-orientation", f->keep_orientation,
+                "Train on frames as they face (the quick seq-vae turns them forward by default)");
   cmd->add_flag("--no-rotate", f->no_rotate, "seq-vae: no random rotation augmentation");
   cmd->add_flag("--no-augment", f->no_augment, "pose-ae: no random rotation and proportion changes");
   cmd->add_flag("--no-time-input", f->no_time_input,

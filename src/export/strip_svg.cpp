@@ -71,9 +71,10 @@ std::string render_strip_svg(const std::vector<StripRow>& rows, const StripOptio
     }
   }
   if (!(extent > 0)) extent = 1;
-  const int cell = o.cell_pixels, label_w = 120, pad = 8;
+  const int cell = o.cell_pixels, label_w = 120, pad = 8, time_h = 14;
+  const int row_h = cell + time_h;  // each row's figures, then its own time line
   const double scale = (cell - 2.0 * pad) / extent;
-  const int width = label_w + o.columns * cell, height = int(rows.size()) * cell + 24;
+  const int width = label_w + o.columns * cell, height = int(rows.size()) * row_h + 4;
   std::string svg = fmt::format(
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" viewBox=\"0 0 {} {}\" "
       "font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" "
@@ -82,7 +83,7 @@ std::string render_strip_svg(const std::vector<StripRow>& rows, const StripOptio
   for (size_t r = 0; r < rows.size(); ++r) {
     const Motion& m = rows[r].take;
     const std::vector<Edge> edges = integrity_edges(m);
-    const int top = int(r) * cell;
+    const int top = int(r) * row_h;
     svg += fmt::format("<text x=\"6\" y=\"{}\">{}</text>\n", top + cell / 2, escape_xml(rows[r].label));
     // The ground line of the row: the lowest point of the take's drawn frames.
     double ground = 1e300;
@@ -118,9 +119,9 @@ std::string render_strip_svg(const std::vector<StripRow>& rows, const StripOptio
             svg += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"1.5\"/>",
                                sx(m.at(f, p)[pr.across]), sy(m.at(f, p)[pr.up]));
       svg += "</g>\n";
-      if (r + 1 == rows.size())
-        svg += fmt::format("<text x=\"{:.0f}\" y=\"{}\" text-anchor=\"middle\" fill=\"#666\">{:.1f} s</text>\n",
-                           cx, height - 6, m.fps > 0 ? f / m.fps : double(f));
+      svg += fmt::format("<text x=\"{:.0f}\" y=\"{}\" text-anchor=\"middle\" fill=\"#888\" "
+                         "font-size=\"10\">{:.1f} s</text>\n",
+                         cx, top + cell + time_h - 3, m.fps > 0 ? f / m.fps : double(f));
     }
   }
   svg += "</svg>\n";

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "generate/lstm_pack.h"
@@ -35,6 +36,30 @@ std::vector<float> normal_noise(int count, int latent, uint64_t seed, int stream
   return eps;
 }
 
+// Where the dancer's phrases lie in the latent space, per unit: the model file's latent_stats
+// (choreo 0.2), else the prior N(0, 1) (files of choreo 0.1).
+struct LatentScale {
+  std::vector<float> center, scale;
+};
+
+LatentScale latent_scale(const Model& vae) {
+  const int Z = vae.latent();
+  LatentScale s{std::vector<float>(size_t(Z), 0.0f), std::vector<float>(size_t(Z), 1.0f)};
+  const nlohmann::json& meta = vae.meta();
+  if (!meta.contains("latent_stats") || !meta["latent_stats"].is_object()) return s;
+  const nlohmann::json& ls = meta["latent_stats"];
+  try {
+    auto mean = ls.at("mean").get<std::vector<float>>();
+    auto sd = ls.at("std").get<std::vector<float>>();
+    if (int(mean.size()) != Z || int(sd.size()) != Z) throw_bad_input("model", "latent_stats: wrong size");
+    s.center = std::move(mean);
+    s.scale = std::move(sd);
+  } catch (const nlohmann::json::exception& e) {
+    throw_bad_input("model", fmt::format("latent_stats: {}", e.what()));
+  }
+  return s;
+}
+
 }  // namespace
 
 std::vector<float> decode_phrases(const Model& vae, const std::vector<float>& z, int count,
@@ -56,8 +81,10 @@ std::vector<Motion> sample_phrases(const Model& vae, int count, float sigma, uin
   require_vae(vae, "sample");
   require_sigma(sigma);
   if (count < 1) throw_bad_argument(fmt::format("--count must be >= 1, got {}", count));
-  std::vector<float> z = normal_noise(count, vae.latent(), seed, 0);
-  for (float& v : z) v *= sigma;
+  const int Z = vae.latent();
+  const LatentScale ls = latent_scale(vae);
+  std::vector<float> z = normal_noise(count, Z, seed, 0);
+  for (size_t i = 0; i < z.size(); ++i) z[i] = ls.center[i % Z] + sigma * ls.scale[i % Z] * z[i];
   const std::vector<float> x = decode_phrases(vae, z, count, keep_body);
   const int l = vae.seq_len(), D = vae.dims();
   std::vector<Motion> out;
@@ -105,6 +132,7 @@ std::vector<Motion> vary_encoded(const Model& vae, const PhraseEncoding& e, cons
   const int l = vae.seq_len(), D = vae.dims(), Z = vae.latent();
   const int frames = e.frames, overlap = e.overlap;
   const std::vector<int>& starts = e.window_starts;
+  const LatentScale ls = latent_scale(vae);
   // Accumulated room positions and blend weights per take and frame.
   std::vector<std::vector<double>> acc(o.count, std::vector<double>(size_t(frames) * D, 0.0));
   std::vector<std::vector<double>> wsum(o.count, std::vector<double>(frames, 0.0));
@@ -113,7 +141,8 @@ std::vector<Motion> vary_encoded(const Model& vae, const PhraseEncoding& e, cons
     std::vector<float> z = normal_noise(o.count, Z, o.seed, int(w));
     const float* m = e.means[w].data();
     for (int k = 0; k < o.count; ++k)
-      for (int i = 0; i < Z; ++i) z[size_t(k) * Z + i] = m[i] + o.sigma * z[size_t(k) * Z + i];
+      for (int i = 0; i < Z; ++i)
+        z[size_t(k) * Z + i] = m[i] + o.sigma * ls.scale[size_t(i)] * z[size_t(k) * Z + i];
     const std::vector<float> dec = decode_phrases(vae, z, o.count, o.keep_body);  // (K, l, D)
     // Triangular-ish weights: ramps over the overlaps so that consecutive windows cross-fade.
     std::vector<double> ramp(l, 1.0);

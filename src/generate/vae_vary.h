@@ -1,5 +1,8 @@
-// Sequence-VAE phrases: unprompted samples z ~ N(0, σ²I) and σ-variations of a real phrase
-// (encode to μ, add σ·ε, decode), window by window with cross-fades for inputs longer than l.
+// Sequence-VAE phrases: unprompted samples z ~ N(c, σ²S²) and σ-variations of a real phrase
+// (encode to μ, add σ·S·ε, decode), window by window with cross-fades for inputs longer than l.
+// c and S are where the dancer's training phrases lie in the latent space, per unit (the model
+// file's latent_stats): σ = 1 is one standard deviation of real phrases. Files of choreo 0.1
+// have no stats and use the prior, c = 0 and S = 1.
 // Torch-free header: the CLI (`choreo sample`, `choreo vary`) and the studio (/api/vary) call
 // these.
 //
@@ -21,7 +24,7 @@
 namespace choreo {
 
 struct VaryOptions {
-  float sigma = 1.0f;     // noise scale in units of the prior's standard deviation; >= 0
+  float sigma = 1.0f;     // noise scale in standard deviations of the dancer's phrases; >= 0
   int count = 1;          // variations, decoded together in one batch
   uint64_t seed = 0;      // variation k uses the generator seeded with seed + k
   int overlap = -1;       // cross-faded frames between consecutive windows; -1 = l / 4
@@ -53,7 +56,7 @@ std::vector<Motion> vary_encoded(const Model& vae, const PhraseEncoding& phrase,
 std::vector<Motion> vary_phrase(const Model& vae, const Motion& source, int start, int frames,
                                 const VaryOptions& options);
 
-// count phrases of l frames decoded from z ~ N(0, sigma² I), at the origin facing forward.
+// count phrases of l frames decoded from z ~ N(c, sigma² S²), at the origin facing forward.
 std::vector<Motion> sample_phrases(const Model& vae, int count, float sigma, uint64_t seed,
                                    bool keep_body = true);
 

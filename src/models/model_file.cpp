@@ -155,6 +155,9 @@ static std::string describe_model_fields(const ModelInfo& info) {
   else
     s << ", no stored body (generated frames are not projected)";
   s << "\n";
+ if (m.contains("latent_stats") && m["latent_stats"].is_object())
+    s << "latent:      " << m["latent_stats"].value("active_units", 0) << " active units (std of μ "
+      << "over " << m["latent_stats"].value("phrases", 0) << " training phrases > 0.01)\n";
   if (m.contains("points")) s << "points:      " << m["points"].dump() << " (dims " << str("dims") << ")\n";
   if (m.contains("fps")) s << "fps:         " << m["fps"].dump() << ", up " << str("up") << ", unit " << str("unit") << "\n";
   if (m.contains("pca") && !m["pca"].is_null())

@@ -51,9 +51,6 @@ ModelOptions preset_options(Family family, const std::string& preset) {
   o.rnn.hidden = 128;
   o.rnn.lr = 1e-3;
   o.rnn.mode = RnnMode::TeacherForced;
-  // One σ per output: the hips are far more predictable than the hands, and one shared σ
-  // shakes them as much.
-  o.rnn.per_dim_sigma = true;
   o.rnn.epochs = 20;
   o.pose_ae.epochs = 20;
   o.pose_ae.lr = 1e-3;
@@ -66,7 +63,14 @@ ModelOptions preset_options(Family family, const std::string& preset) {
   o.seq_vae.epochs = 20;
   // A length in steps, not epochs: about 5-8 minutes on one core of the development machine
   // whatever the corpus size (docs/benchmarks.md, "Quality"). --epochs or --steps replace it.
-  o.common.steps = family == Family::Rnn ? 1200 : family == Family::SeqVae ? 2500 : 20000;
+  o.common.steps = family == Family::Rnn ? 1200 : family == Family::SeqVae ? 4000 : 20000;
+  if (family == Family::SeqVae) {
+    // Phrases turned to face forward learn in a third fewer steps than phrases turned at random
+    // (held-out error 74 vs 90 mm after 2500 steps on Bandai-Namco); generation puts the facing
+    // back. The trainer falls back to random turns for figures without named hips/shoulders.
+    o.common.remove_orientation = true;
+    o.seq_vae.rotate = false;
+  }
   return o;
 }
 

@@ -137,7 +137,22 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   popt.center = common.center;
   popt.normalize = common.normalize;
   popt.remove_orientation = common.remove_orientation;
-  Corpus corpus = load_corpus(req.data, req.read, popt, fitted ? &*fitted : nullptr);
+  Corpus corpus;
+  try {
+    corpus = load_corpus(req.data, req.read, popt, fitted ? &*fitted : nullptr);
+  } catch (const Error& e) {
+    // The quick VAE turns every phrase to face forward by default; a figure whose hips and
+    // shoulders have no recognisable names (a bare NPY) learns every facing instead.
+    const bool preset_default = !fitted && options.family == Family::SeqVae &&
+                                options.preset == "quick" && popt.remove_orientation &&
+                                std::string(e.what()).find("cannot remove orientation") != std::string::npos;
+    if (!preset_default) throw;
+    log("warning: no left/right hips or shoulders found by name: the phrases keep their facing "
+        "and every batch is turned at random instead (--no-rotate turns that off)");
+    options.common.remove_orientation = popt.remove_orientation = false;
+    options.seq_vae.rotate = true;
+    corpus = load_corpus(req.data, req.read, popt, nullptr);
+  }
   if (resuming) {
     std::string was = resumed.meta["data"].value("fingerprint", "");
     if (was != corpus.fingerprint["fingerprint"].get<std::string>())
@@ -307,6 +322,39 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   long long frames_seen = 0;
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
 
+  // The sequence VAE's latent space as the dancer's phrases fill it: the mean and standard
+  // deviation of μ per unit over (up to 1024 evenly spaced) training phrases. Generation measures
+  // σ in these units, so that "1σ" is one standard deviation of real phrases whatever the KL
+  // weight made of the prior; a unit whose μ barely varies (std < 0.01) is inactive.
+  nlohmann::json latent_stats;
+  long long latent_stats_step = -1;
+  auto vae_latent_stats = [&](long long at_step) -> const nlohmann::json& {
+    if (options.family != Family::SeqVae || at_step == latent_stats_step) return latent_stats;
+    latent_stats_step = at_step;
+    torch::NoGradGuard no_grad;
+    module->eval();
+    const int64_t n = std::min<int64_t>(train_starts.size(0), 1024);
+    torch::Tensor pick = torch::linspace(0, double(train_starts.size(0) - 1), n).to(torch::kInt64);
+    torch::Tensor starts = train_starts.index_select(0, pick.to(train_starts.device()));
+    std::vector<torch::Tensor> mus;
+    for (int64_t i = 0; i < n; i += 256) {
+      torch::Tensor s = starts.narrow(0, i, std::min<int64_t>(256, n - i));
+      mus.push_back(net.seq_vae->encode(gather_windows(data, s, options.seq_vae.seq_len)).first);
+    }
+    module->train();
+    torch::Tensor mu = torch::cat(mus, 0).to(torch::kCPU);  // (n, Z)
+    torch::Tensor mean = mu.mean(0), sd = n > 1 ? mu.std(0) : torch::ones_like(mean);
+    std::vector<float> m(mean.data_ptr<float>(), mean.data_ptr<float>() + mean.numel());
+    std::vector<float> d(sd.data_ptr<float>(), sd.data_ptr<float>() + sd.numel());
+    int active = 0;
+    for (float& v : d) {
+      active += v > 0.01f;
+      v = std::max(v, 1e-3f);  // an inactive unit still gets a little room to move
+    }
+    latent_stats = {{"mean", m}, {"std", d}, {"active_units", active}, {"phrases", n}};
+    return latent_stats;
+  };
+
   auto make_meta = [&](long long at_step) {
     nlohmann::json meta;
     meta["format"] = "choreo-model";
@@ -315,6 +363,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     meta["recipe"] = kRecipe;
     meta["body"] = body.to_json();
     meta["seed_frames"] = seed_frames;
+    if (options.family == Family::SeqVae) meta["latent_stats"] = vae_latent_stats(at_step);
     meta["options"] = to_json(options);
     meta["pipeline"] = corpus.pipeline.to_json();
     meta["pca"] = pca ? pca->to_json() : nlohmann::json(nullptr);
@@ -485,6 +534,11 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     }
   }
   if (step == total_steps && last_checkpoint_step != step) save(req.out, step);
+  if (options.family == Family::SeqVae && writes_files && step > 0) {
+    const nlohmann::json& ls = vae_latent_stats(step);
+    log(fmt::format("latent: {} of {} units active (std of μ over {} phrases > 0.01)",
+                    ls.value("active_units", 0), options.seq_vae.latent, ls.value("phrases", 0)));
+  }
 
   result.steps = step;
   result.final_loss = last_loss;

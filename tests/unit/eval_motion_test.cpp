@@ -152,3 +152,48 @@ TEST(EvalMotion, MismatchedPointsIsAClearError) {
 
 }  // namespace
 }  // namespace choreo
+
+namespace choreo {
+namespace {
+
+TEST(EvalMotionBaseline, RigidSkeletonScoresZeroSpreadMarkersTheirOwnAndFidHasARealBaseline) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const Motion bvh = read_motion(test::shared_file("cmu/60_10_scaled.bvh"));
+  const ReferenceStats ref = reference_stats({&bvh});
+  const MotionEvaluation e = evaluate_motion(bvh, ref);
+  EXPECT_LT(e.stats.raw_bone_spread, 1e-5);  // BVH bones never change length
+  EXPECT_EQ(e.bone_off_fraction, 0.0);
+  // Markers on skin move against each other: a real spread, the same for the take and itself.
+  const Motion markers = read_motion(test::shared_file("mariel/mariel_selected_15x2000.json"));
+  const ReferenceStats mref = reference_stats({&markers});
+  const MotionEvaluation me = evaluate_motion(markers, mref);
+  EXPECT_GT(me.stats.raw_bone_spread, 0.01);
+  EXPECT_NEAR(me.bone_length_spread_ratio, 1.0, 1e-9);
+  // Real against real (the two halves of the take): positive, and what every fid_k is read by.
+  ASSERT_TRUE(ref.fid_k_baseline.has_value());
+  EXPECT_GT(*ref.fid_k_baseline, 0.0);
+  ASSERT_TRUE(e.fid_k_baseline.has_value());
+  const nlohmann::json j = to_json(e);
+  EXPECT_NEAR(j["fid_k_ratio"].get<double>(), *e.fid_k / *ref.fid_k_baseline, 1e-12);
+  // A stretched figure: one bone twice as long in every frame is off in every frame.
+  Motion stretched = bvh;
+  const Edge& bone = ref.edges.back();
+  for (int f = 0; f < stretched.frames; ++f)
+    for (int k = 0; k < 3; ++k)
+      stretched.at(f, bone.to[0])[k] =
+          2 * stretched.at(f, bone.to[0])[k] - stretched.at(f, bone.from[0])[k];
+  EXPECT_NEAR(evaluate_motion(stretched, ref).bone_off_fraction, 1.0, 1e-12);
+}
+
+TEST(EvalMotionBaseline, EdgesToAPointThatNeverMovesAreNotBones) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  // Bandai-Namco's joint_Root stays at the origin while the hips travel away from it.
+  const Motion take =
+      read_motion(test::shared_file("bandai-namco-1/dataset-1_walk_normal_001.bvh"));
+  const ReferenceStats ref = reference_stats({&take});
+  EXPECT_EQ(int(ref.edges.size()), take.points - 2);
+  EXPECT_LT(evaluate_motion(take, ref).stats.raw_bone_spread, 1e-5);
+}
+
+}  // namespace
+}  // namespace choreo
