@@ -322,10 +322,11 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   long long frames_seen = 0;
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
 
-  // The sequence VAE's latent space as the dancer's phrases fill it: the mean and standard
-  // deviation of μ per unit over (up to 1024 evenly spaced) training phrases. Generation measures
-  // σ in these units, so that "1σ" is one standard deviation of real phrases whatever the KL
-  // weight made of the prior; a unit whose μ barely varies (std < 0.01) is inactive.
+  // The sequence VAE's latent space as the dancer's phrases fill it, per unit over (up to 1024
+  // evenly spaced) training phrases: the mean of μ and the standard deviation of z (the spread
+  // of μ and the posterior's own variance together). Generation measures σ in these units, so
+  // that "1σ" is one standard deviation of real phrases whatever the KL weight made of the
+  // prior; a unit whose μ barely varies (std < 0.01) is inactive.
   nlohmann::json latent_stats;
   long long latent_stats_step = -1;
   auto vae_latent_stats = [&](long long at_step) -> const nlohmann::json& {
@@ -336,21 +337,24 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     const int64_t n = std::min<int64_t>(train_starts.size(0), 1024);
     torch::Tensor pick = torch::linspace(0, double(train_starts.size(0) - 1), n).to(torch::kInt64);
     torch::Tensor starts = train_starts.index_select(0, pick.to(train_starts.device()));
-    std::vector<torch::Tensor> mus;
+    std::vector<torch::Tensor> mus, variances;
     for (int64_t i = 0; i < n; i += 256) {
       torch::Tensor s = starts.narrow(0, i, std::min<int64_t>(256, n - i));
-      mus.push_back(net.seq_vae->encode(gather_windows(data, s, options.seq_vae.seq_len)).first);
+      auto [mu_i, logvar_i] = net.seq_vae->encode(gather_windows(data, s, options.seq_vae.seq_len));
+      mus.push_back(mu_i);
+      variances.push_back(logvar_i.exp());
     }
     module->train();
     torch::Tensor mu = torch::cat(mus, 0).to(torch::kCPU);  // (n, Z)
-    torch::Tensor mean = mu.mean(0), sd = n > 1 ? mu.std(0) : torch::ones_like(mean);
+    // The aggregate posterior's spread: Var z = Var E[z|x] + E Var[z|x] (total variance).
+    torch::Tensor spread = n > 1 ? mu.std(0) : torch::zeros({mu.size(1)});
+    torch::Tensor total = (spread.square() + torch::cat(variances, 0).to(torch::kCPU).mean(0)).sqrt();
+    torch::Tensor mean = mu.mean(0);
     std::vector<float> m(mean.data_ptr<float>(), mean.data_ptr<float>() + mean.numel());
-    std::vector<float> d(sd.data_ptr<float>(), sd.data_ptr<float>() + sd.numel());
+    std::vector<float> d(total.data_ptr<float>(), total.data_ptr<float>() + total.numel());
     int active = 0;
-    for (float& v : d) {
-      active += v > 0.01f;
-      v = std::max(v, 1e-3f);  // an inactive unit still gets a little room to move
-    }
+    for (int64_t z = 0; z < spread.numel(); ++z) active += spread[z].item<float>() > 0.01f;
+    for (float& v : d) v = std::max(v, 1e-3f);
     latent_stats = {{"mean", m}, {"std", d}, {"active_units", active}, {"phrases", n}};
     return latent_stats;
   };
