@@ -39,12 +39,14 @@ std::vector<float> normal_noise(int count, int latent, uint64_t seed, int stream
 // Where the dancer's phrases lie in the latent space, per unit: the model file's latent_stats
 // (choreo 0.2), else the prior N(0, 1) (files of choreo 0.1).
 struct LatentScale {
-  std::vector<float> center, scale;
+  std::vector<float> center, scale;  // scale: z's whole spread, what a variation moves by
+  std::vector<float> mu_scale;       // the spread of the phrases' μ alone: where samples come from
 };
 
 LatentScale latent_scale(const Model& vae) {
   const int Z = vae.latent();
-  LatentScale s{std::vector<float>(size_t(Z), 0.0f), std::vector<float>(size_t(Z), 1.0f)};
+  LatentScale s{std::vector<float>(size_t(Z), 0.0f), std::vector<float>(size_t(Z), 1.0f),
+                std::vector<float>(size_t(Z), 1.0f)};
   const nlohmann::json& meta = vae.meta();
   if (!meta.contains("latent_stats") || !meta["latent_stats"].is_object()) return s;
   const nlohmann::json& ls = meta["latent_stats"];
@@ -54,6 +56,12 @@ LatentScale latent_scale(const Model& vae) {
     if (int(mean.size()) != Z || int(sd.size()) != Z) throw_bad_input("model", "latent_stats: wrong size");
     s.center = std::move(mean);
     s.scale = std::move(sd);
+    s.mu_scale = s.scale;
+    if (ls.contains("mu_std")) {
+      auto mu_sd = ls["mu_std"].get<std::vector<float>>();
+      if (int(mu_sd.size()) != Z) throw_bad_input("model", "latent_stats: wrong size");
+      s.mu_scale = std::move(mu_sd);
+    }
   } catch (const nlohmann::json::exception& e) {
     throw_bad_input("model", fmt::format("latent_stats: {}", e.what()));
   }
@@ -84,7 +92,9 @@ std::vector<Motion> sample_phrases(const Model& vae, int count, float sigma, uin
   const int Z = vae.latent();
   const LatentScale ls = latent_scale(vae);
   std::vector<float> z = normal_noise(count, Z, seed, 0);
-  for (size_t i = 0; i < z.size(); ++i) z[i] = ls.center[i % Z] + sigma * ls.scale[i % Z] * z[i];
+  // From the cloud of the training phrases' μ: drawn with z's whole spread (posterior noise
+  // included), samples fall where the decoder has seen little and come out standing still.
+  for (size_t i = 0; i < z.size(); ++i) z[i] = ls.center[i % Z] + sigma * ls.mu_scale[i % Z] * z[i];
   const std::vector<float> x = decode_phrases(vae, z, count, keep_body);
   const int l = vae.seq_len(), D = vae.dims();
   std::vector<Motion> out;

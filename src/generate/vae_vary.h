@@ -1,8 +1,9 @@
 // Sequence-VAE phrases: unprompted samples z ~ N(c, σ²S²) and σ-variations of a real phrase
 // (encode to μ, add σ·S·ε, decode), window by window with cross-fades for inputs longer than l.
 // c and S are where the dancer's training phrases lie in the latent space, per unit (the model
-// file's latent_stats): σ = 1 is one standard deviation of real phrases. Files of choreo 0.1
-// have no stats and use the prior, c = 0 and S = 1.
+// file's latent_stats): c the mean of their μ, S the standard deviation of z (Var μ + E σ²);
+// samples use the spread of μ alone (S_μ), which keeps them where the decoder has learned to
+// dance. Files of choreo 0.1 have no stats and use the prior, c = 0 and S = S_μ = 1.
 // Torch-free header: the CLI (`choreo sample`, `choreo vary`) and the studio (/api/vary) call
 // these.
 //
@@ -56,7 +57,7 @@ std::vector<Motion> vary_encoded(const Model& vae, const PhraseEncoding& phrase,
 std::vector<Motion> vary_phrase(const Model& vae, const Motion& source, int start, int frames,
                                 const VaryOptions& options);
 
-// count phrases of l frames decoded from z ~ N(c, sigma² S²), at the origin facing forward.
+// count phrases of l frames decoded from z ~ N(c, sigma² S_μ²), at the origin facing forward.
 std::vector<Motion> sample_phrases(const Model& vae, int count, float sigma, uint64_t seed,
                                    bool keep_body = true);
 

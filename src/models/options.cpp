@@ -335,7 +335,7 @@ ModelOptions model_options_from_json(const nlohmann::json& j) {
     o.seq_vae.recon_mm = v.value("recon_mm", 15.0);
     o.seq_vae.beta = v.value("beta", 1.0);
     o.seq_vae.kl_warmup = v.value("kl_warmup", 0.25);
-    o.seq_vae.free_bits = v.value("free_bits", 0.5);
+    o.seq_vae.free_bits = v.value("free_bits", 0.05);
     o.seq_vae.time_input = v.value("time_input", false);
     const auto& c = j.at("common");
     o.common.val_split = c.at("val_split");

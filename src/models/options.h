@@ -84,7 +84,7 @@ struct SeqVaeOptions {
   double recon_mm = 15.0;
   double beta = 1.0;
   double kl_warmup = 0.25;
-  double free_bits = 0.5;
+  double free_bits = 0.05;
   double kl_weight = 1e-4;            // "mse" only
   // The reconstruction MSE is divided by the square of the capture resolution expressed in
   // canonical units (resolution_mm * scale / millimetres per source unit): an error of one

@@ -352,10 +352,13 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     torch::Tensor mean = mu.mean(0);
     std::vector<float> m(mean.data_ptr<float>(), mean.data_ptr<float>() + mean.numel());
     std::vector<float> d(total.data_ptr<float>(), total.data_ptr<float>() + total.numel());
+    std::vector<float> d_mu(spread.data_ptr<float>(), spread.data_ptr<float>() + spread.numel());
     int active = 0;
-    for (int64_t z = 0; z < spread.numel(); ++z) active += spread[z].item<float>() > 0.01f;
+    for (float v : d_mu) active += v > 0.01f;
     for (float& v : d) v = std::max(v, 1e-3f);
-    latent_stats = {{"mean", m}, {"std", d}, {"active_units", active}, {"phrases", n}};
+    for (float& v : d_mu) v = std::max(v, 1e-3f);
+    latent_stats = {{"mean", m}, {"std", d}, {"mu_std", d_mu}, {"active_units", active},
+                    {"phrases", n}};
     return latent_stats;
   };
 

@@ -42,7 +42,8 @@ inline std::string tiny_model(Family family) {
   // The VAE gets more, and faster: an ELBO decoder ignores z until its encoder has learned
   // something (600 steps at 3e-3 take ~4 s; at 200 steps σ 3 moved nothing).
   o.common.steps = family == Family::PoseAe ? 300 : family == Family::SeqVae ? 600 : 40;
-  if (family == Family::SeqVae) o.seq_vae.lr = 3e-3;
+  // A higher KL floor than the shipped 0.05 keeps this tiny VAE's units from collapsing early.
+  if (family == Family::SeqVae) o.seq_vae.lr = 3e-3, o.seq_vae.free_bits = 0.5;
   o.common.checkpoint_every = 1000;
   o.common.max_val_windows = 32;
   req.data = {mariel_file()};
