@@ -92,8 +92,8 @@ std::vector<Motion> sample_phrases(const Model& vae, int count, float sigma, uin
   const int Z = vae.latent();
   const LatentScale ls = latent_scale(vae);
   std::vector<float> z = normal_noise(count, Z, seed, 0);
-  // From the cloud of the training phrases' μ: drawn with z's whole spread (posterior noise
-  // included), samples fall where the decoder has seen little and come out standing still.
+  // A new phrase comes from the cloud of the training phrases' μ, not from that cloud widened
+  // by the posterior's own noise.
   for (size_t i = 0; i < z.size(); ++i) z[i] = ls.center[i % Z] + sigma * ls.mu_scale[i % Z] * z[i];
   const std::vector<float> x = decode_phrases(vae, z, count, keep_body);
   const int l = vae.seq_len(), D = vae.dims();

@@ -4,8 +4,10 @@
 #include <sched.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
+#include <string>
 #include <thread>
 
 namespace choreo {
@@ -44,6 +46,23 @@ ThreadChoice choose_threads(const ModelOptions& options, int dims, const ThreadM
   return c;
 }
 
+namespace {
+
+// Busy and total jiffies of all CPUs from /proc/stat's first line; false when unreadable.
+bool cpu_jiffies(long long* busy, long long* total) {
+  std::ifstream stat("/proc/stat");
+  std::string cpu;
+  long long v[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  if (!(stat >> cpu) || cpu != "cpu") return false;
+  for (long long& x : v) stat >> x;  // user nice system idle iowait irq softirq steal
+  *total = 0;
+  for (long long x : v) *total += x;
+  *busy = *total - v[3] - v[4];
+  return *total > 0;
+}
+
+}  // namespace
+
 ThreadMachine current_machine() {
   ThreadMachine m;
   cpu_set_t set;
@@ -52,9 +71,17 @@ ThreadMachine current_machine() {
     m.cores = std::max(1, CPU_COUNT(&set));
   else
     m.cores = std::max(1, int(std::thread::hardware_concurrency()));
-  std::ifstream load("/proc/loadavg");
-  double one_minute = 0;
-  if (load >> one_minute) m.busy_cores = std::clamp(int(std::floor(one_minute)), 0, m.cores);
+  // What the other processes use right now, over a fifth of a second: the load average lags by
+  // a minute and would count a training that just ended as still running.
+  long long b0 = 0, t0 = 0, b1 = 0, t1 = 0;
+  const int machine_cores = std::max(1, int(std::thread::hardware_concurrency()));
+  if (cpu_jiffies(&b0, &t0)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    if (cpu_jiffies(&b1, &t1) && t1 > t0) {
+      const double busy = double(b1 - b0) / double(t1 - t0) * machine_cores;
+      m.busy_cores = std::clamp(int(std::lround(busy)), 0, m.cores);
+    }
+  }
   return m;
 }
 

@@ -17,7 +17,7 @@ namespace choreo {
 
 struct ThreadMachine {
   int cores = 1;        // CPUs this process may run on (affinity)
-  int busy_cores = 0;   // cores already kept busy by other processes (load average, rounded)
+  int busy_cores = 0;   // cores kept busy by other processes right now (rounded)
 };
 
 struct ThreadChoice {
@@ -31,16 +31,18 @@ struct ThreadChoice {
 // dense layer's 2·B·in·out for the pose autoencoder.
 double largest_step_gemm_mflop(const ModelOptions& options, int dims);
 
-// Products below this many MFLOP run on one thread: measured on this project's 2-core machine
-// (docs/benchmarks.md, "Thread policy").
-constexpr double kSplitGemmMflop = 20.0;
+// Products below this many MFLOP run on one thread. On this project's 2-core development VM two
+// threads were slower for every model that was measured, the paper-size VAE (37.7 MFLOP) too:
+// 905 frames/s on one thread, 465 on two (docs/benchmarks.md, "Thread policy").
+constexpr double kSplitGemmMflop = 200.0;
 
 // One thread below kSplitGemmMflop; otherwise every core that is not busy, less one while the
 // studio serves requests (`serving`), never fewer than one.
 ThreadChoice choose_threads(const ModelOptions& options, int dims, const ThreadMachine& machine,
                             bool serving);
 
-// This process's cores (sched_getaffinity) and the 1-minute load average, rounded down.
+// This process's cores (sched_getaffinity) and how many cores the machine is using now,
+// measured from /proc/stat over 200 ms (the load average lags by a minute).
 ThreadMachine current_machine();
 
 }  // namespace choreo

@@ -22,24 +22,32 @@ namespace {
 
 // ---- the thread policy: a pure function of sizes and the machine ----
 
-TEST(ThreadPolicy, OneThreadForSmallProductsAllIdleCoresForAPaperVae) {
+// A VAE 4x the paper's width and batch: 2 * 128 * 4*1024 * 1024 = 1074 MFLOP per timestep.
+ModelOptions big_vae() {
+  ModelOptions o = preset_options(Family::SeqVae, "paper");
+  o.seq_vae.hidden = 1024;
+  o.seq_vae.batch = 128;
+  return o;
+}
+
+TEST(ThreadPolicy, OneThreadForSmallProductsAllIdleCoresForABigVae) {
   const ThreadMachine eight{8, 0};
   const ModelOptions ae = preset_options(Family::PoseAe, "paper");
   EXPECT_LT(largest_step_gemm_mflop(ae, 66), kSplitGemmMflop);
   EXPECT_EQ(choose_threads(ae, 66, eight, false).threads, 1);
-  const ModelOptions quick_rnn = preset_options(Family::Rnn, "quick");
-  EXPECT_EQ(choose_threads(quick_rnn, 66, eight, false).threads, 1);
+  EXPECT_EQ(choose_threads(preset_options(Family::Rnn, "quick"), 66, eight, false).threads, 1);
+  // The paper's VAE: 2 * 32 * 4*384 * 384 = 37.7 MFLOP per timestep, one thread.
   const ModelOptions vae = preset_options(Family::SeqVae, "paper");
-  // 2 * 32 * 4*384 * 384 = 37.7 MFLOP per timestep.
   EXPECT_NEAR(largest_step_gemm_mflop(vae, 66), 37.75, 0.01);
-  const ThreadChoice c = choose_threads(vae, 66, eight, false);
+  EXPECT_EQ(choose_threads(vae, 66, eight, false).threads, 1);
+  const ThreadChoice c = choose_threads(big_vae(), 66, eight, false);
   EXPECT_EQ(c.threads, 8);
-  EXPECT_NE(c.reason.find("37.7 MFLOP"), std::string::npos) << c.reason;
-  EXPECT_EQ(choose_threads(vae, 66, ThreadMachine{1, 0}, false).threads, 1);
+  EXPECT_NE(c.reason.find("1073.7 MFLOP"), std::string::npos) << c.reason;
+  EXPECT_EQ(choose_threads(big_vae(), 66, ThreadMachine{1, 0}, false).threads, 1);
 }
 
 TEST(ThreadPolicy, BusyCoresAndTheStudioAreLeftAlone) {
-  const ModelOptions vae = preset_options(Family::SeqVae, "paper");
+  const ModelOptions vae = big_vae();
   EXPECT_EQ(choose_threads(vae, 66, ThreadMachine{8, 3}, false).threads, 5);
   EXPECT_EQ(choose_threads(vae, 66, ThreadMachine{8, 3}, /*serving=*/true).threads, 4);
   EXPECT_EQ(choose_threads(vae, 66, ThreadMachine{2, 2}, false).threads, 1);  // never 0
