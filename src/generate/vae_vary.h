@@ -2,8 +2,8 @@
 // (encode to μ, add σ·S·ε, decode), window by window with cross-fades for inputs longer than l.
 // c and S are where the dancer's training phrases lie in the latent space, per unit (the model
 // file's latent_stats): c the mean of their μ, S the standard deviation of z (Var μ + E σ²);
-// samples use the spread of μ alone (S_μ), which keeps them where the decoder has learned to
-// dance. Files of choreo 0.1 have no stats and use the prior, c = 0 and S = S_μ = 1.
+// samples use the spread of μ alone (S_μ): a new phrase comes from the cloud of real phrases'
+// codes. Files of choreo 0.1 have no stats and use the prior, c = 0 and S = S_μ = 1.
 // Torch-free header: the CLI (`choreo sample`, `choreo vary`) and the studio (/api/vary) call
 // these.
 //

@@ -61,13 +61,13 @@ ModelOptions preset_options(Family family, const std::string& preset) {
   o.seq_vae.latent = 32;
   o.seq_vae.stride = 8;
   o.seq_vae.epochs = 20;
-  // A length in steps, not epochs: about 5-8 minutes on one core of the development machine
-  // whatever the corpus size (docs/benchmarks.md, "Quality"). --epochs or --steps replace it.
+  // A length in steps, not epochs, so the time does not grow with the corpus: on one core of
+  // the development machine 14-38 s (pose-ae), 190-304 s (rnn) and 287-319 s (seq-vae) for
+  // Bandai-Namco or salsa (docs/benchmarks.md, "Quality"). --epochs or --steps replace it.
   o.common.steps = family == Family::Rnn ? 1200 : family == Family::SeqVae ? 4000 : 20000;
   if (family == Family::SeqVae) {
-    // Phrases turned to face forward learn in a third fewer steps than phrases turned at random
-    // (held-out error 74 vs 90 mm after 2500 steps on Bandai-Namco); generation puts the facing
-    // back. The trainer falls back to random turns for figures without named hips/shoulders.
+    // Phrases turned to face forward learn faster than phrases turned at random (held-out
+    // error 74 vs 90 mm after 2500 steps on Bandai-Namco); generation puts the facing back. The trainer falls back to random turns for figures without named hips/shoulders.
     o.common.remove_orientation = true;
     o.seq_vae.rotate = false;
   }
