@@ -19,7 +19,8 @@ void register_eval(CLI::App& app) {
   cmd->add_flag("--all", f->req.all_frames,
                 "Score every frame, not only the validation split (for takes not trained on)");
   cmd->add_option("--device", f->req.device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}));
-  cmd->add_option("--threads", f->req.threads, "CPU threads (0 = all cores)");
+  cmd->add_option("--threads", f->req.threads, "CPU threads (default: the machine's idle cores)")
+      ->check(CLI::Range(1, 1024));
   cmd->add_flag("--json", f->json, "Print one JSON object");
   add_read_flags(cmd, f->req.read);
   cmd->callback([f] {

@@ -91,16 +91,18 @@ void register_eval_motion(CLI::App& app) {
     if (!args->source.empty()) shared_source = read_motion(args->source, args->read);
     std::map<std::string, Motion> sources;  // takes.json sources, read once each
 
-    std::optional<double> div;
+    std::optional<double> div, pose_div;
     if (gen.size() >= 2) {
       std::vector<const Motion*> ptrs;
       for (auto& g : gen) ptrs.push_back(&g);
       div = diversity(ptrs);
+      pose_div = diversity(ptrs, /*poses_only=*/true);
     }
     nlohmann::json out = nlohmann::json::array();
     for (size_t i = 0; i < gen.size(); ++i) {
       MotionEvaluation e = evaluate_motion(gen[i], ref);
       e.diversity = div;
+      e.pose_diversity = pose_div;
       std::string source_path;
       if (shared_source) {
         e.distance_to_source = distance_to_source(gen[i], *shared_source, args->start);
@@ -135,8 +137,8 @@ void register_eval_motion(CLI::App& app) {
                  num(j["fid_k_baseline"]), num(j["fid_k_ratio"]));
       fmt::print("  speed ratio {}   acceleration ratio {}   jerk ratio {}\n", num(j["speed_ratio"]),
                  num(j["acceleration_ratio"]), num(j["jerk_ratio"]));
-      fmt::print("  distance to source {}   diversity {}   foot skating {} (ratio {})\n",
-                 num(j["distance_to_source"]), num(j["diversity"]), num(j["foot_skating"]),
+      fmt::print("  distance to source {}   diversity {} (as poses {})   foot skating {} (ratio {})\n",
+                 num(j["distance_to_source"]), num(j["diversity"]), num(j["pose_diversity"]), num(j["foot_skating"]),
                  num(j["foot_skating_ratio"]));
     }
   });

@@ -52,6 +52,7 @@ constexpr ModelFlag kModelFlags[] = {
     {"resolution-mm", Kind::Real, "seq-vae: capture resolution that scales the MSE"},
     {"offset-augment", Kind::Real, "pose-ae: random horizontal offsets in [0, this) (0 = off)"},
     {"self-feed", Kind::Real, "rnn: fraction of inputs replaced by the model's own prediction (0-1)"},
+    {"arch", Kind::Text, "seq-vae: lstm (the paper) or conv (1-D convolutions over time)"},
     {"vae-loss", Kind::Text, "seq-vae: elbo (default) or mse (the paper's notebook)"},
     {"recon-mm", Kind::Real, "seq-vae elbo: the decoder's standard deviation in mm"},
     {"beta", Kind::Real, "seq-vae elbo: weight of the KL term after the warm-up"},
@@ -78,7 +79,8 @@ struct TrainFlags {
   ReadOptions read;
   std::map<std::string, std::string> values;
   bool per_dim_sigma = false, remove_orientation = false, no_rotate = false, no_augment = false,
-       no_time_input = false, keep_orientation = false;
+       no_time_input = false, keep_orientation = false, residual = false,
+       travel = false;
   DistributedFlags dist;  // unset fields fall back to WORLD_SIZE, RANK, ... (docs/distributed.md)
 };
 
@@ -133,6 +135,8 @@ void run(TrainFlags& f, CLI::App* cmd) {
   if (f.no_augment) explicit_settings["augment"] = false;
   if (f.no_time_input) explicit_settings["time-input"] = false;
   if (f.keep_orientation) explicit_settings["remove-orientation"] = false;
+  if (f.residual) explicit_settings["residual"] = true;
+  if (f.travel) explicit_settings["travel"] = true;
   apply_settings(req.options, explicit_settings, "command line");
   req.data = f.data;
   req.read = f.read;
@@ -210,7 +214,9 @@ void register_train(CLI::App& app) {
   cmd->add_option("--resume", f->resume, "Continue training from this model file");
   cmd->add_option("--device", f->device, "cpu or cuda (default: cuda when available)")
       ->check(CLI::IsMember({"cpu", "cuda"}));
-  cmd->add_option("--threads", f->threads, "CPU threads (0 = chosen from the model size and the machine's load)")->check(CLI::Range(0, 1024));
+  cmd->add_option("--threads", f->threads,
+                  "CPU threads (default: chosen from the model size and the machine's load)")
+      ->check(CLI::Range(1, 1024));
   for (const ModelFlag& m : kModelFlags)
     cmd->add_option(std::string("--") + m.name, f->values[m.name], m.help);
   cmd->add_flag("--per-dim-sigma", f->per_dim_sigma, "rnn: one σ per output dimension");
@@ -220,6 +226,10 @@ void register_train(CLI::App& app) {
                 "Train on frames as they face (the quick seq-vae turns them forward by default)");
   cmd->add_flag("--no-rotate", f->no_rotate, "seq-vae: no random rotation augmentation");
   cmd->add_flag("--no-augment", f->no_augment, "pose-ae: no random rotation and proportion changes");
+  cmd->add_flag("--residual", f->residual,
+                "rnn (experimental): propose each frame as an offset from the last one");
+  cmd->add_flag("--travel", f->travel,
+                "rnn (experimental, with --residual): frames keep their place in the room, training windows are shifted at random");
   cmd->add_flag("--no-time-input", f->no_time_input,
                 "seq-vae: the paper's decoder, which reads only z at every step");
   cmd->add_option("--world-size", f->dist.world_size,

@@ -9,6 +9,7 @@
 #include "motion/error.h"
 #include "motion/presets.h"
 #include "preprocess/axes.h"
+#include "preprocess/canonical.h"
 
 namespace choreo {
 
@@ -387,8 +388,18 @@ double distance_to_source(const Motion& generated, const Motion& source, int sta
   return mean_point_distance(generated, 0, source, start, frames);
 }
 
-double diversity(const std::vector<const Motion*>& takes) {
+double diversity(const std::vector<const Motion*>& takes, bool poses_only) {
   if (takes.size() < 2) throw_bad_argument("diversity needs at least 2 takes");
+  if (poses_only) {
+    std::vector<Motion> centred;
+    for (const Motion* m : takes) {
+      centred.push_back(*m);
+      center_frames(centred.back());
+    }
+    std::vector<const Motion*> ptrs;
+    for (const Motion& m : centred) ptrs.push_back(&m);
+    return diversity(ptrs, false);
+  }
   double sum = 0;
   int pairs = 0;
   for (size_t i = 0; i < takes.size(); ++i)
@@ -422,6 +433,7 @@ nlohmann::json to_json(const MotionEvaluation& e) {
   j["stagnation"] = e.stagnation;
   j["distance_to_source"] = opt(e.distance_to_source);
   j["diversity"] = opt(e.diversity);
+  j["pose_diversity"] = opt(e.pose_diversity);
   j["fid_k"] = opt(e.fid_k);
   j["fid_k_baseline"] = opt(e.fid_k_baseline);
   j["fid_k_ratio"] = e.fid_k && e.fid_k_baseline && *e.fid_k_baseline > 0

@@ -78,6 +78,7 @@ struct MotionEvaluation {
   double stagnation = 0.0;                // fraction of stagnant frame transitions
   std::optional<double> distance_to_source;  // mean per-point error to the source phrase
   std::optional<double> diversity;        // mean pairwise per-point distance of the K samples
+  std::optional<double> pose_diversity;   // the same with every frame centred horizontally
   std::optional<double> fid_k;            // null when either side has no feature window
   std::optional<double> fid_k_baseline;   // the reference's real-vs-real fid_k (see above)
   std::optional<double> foot_skating;     // generated, units/s
@@ -107,8 +108,11 @@ MotionEvaluation evaluate_motion(const Motion& generated, const ReferenceStats& 
 double distance_to_source(const Motion& generated, const Motion& source, int start);
 
 // Mean over pairs of takes of their mean per-point distance (over the frames both have).
-// Needs at least 2 takes with the same point count.
-double diversity(const std::vector<const Motion*>& takes);
+// Needs at least 2 takes with the same point count. `poses_only`: every frame of every take is
+// first centred horizontally (as the models' pipeline does), so that the number says how
+// differently the takes move, not where in the room they were captured: real held-out takes
+// score mostly their room positions otherwise (Bandai-Namco: 181 in room, far less as poses).
+double diversity(const std::vector<const Motion*>& takes, bool poses_only = false);
 
 nlohmann::json to_json(const MotionEvaluation& e);
 

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "generate/rnn_sampler.h"
+#include "preprocess/placement.h"
 #include "models/model_impl.h"
 #include "motion/error.h"
 #include "motion/io.h"
@@ -146,14 +147,21 @@ RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_s
   s.mean = o.mean;
   RnnSampler::Constrain constrain;
   const BodyModel& body = model.body();
-  if (o.keep_body && !body.empty()) {
+  const Placement where = model.meta().contains("placement")
+                              ? Placement::from_json(model.meta()["placement"], model.points())
+                              : Placement{};
+  auto keep = [&](float* frame) {
+    project_onto_body(body, frame);
+    keep_in_place(where, frame);
+  };
+  if (o.keep_body && (!body.empty() || !where.empty())) {
     constrain = [&](float* frames, int count) {
       if (!model.pca()) {
-        for (int i = 0; i < count; ++i) project_onto_body(body, frames + size_t(i) * D);
+        for (int i = 0; i < count; ++i) keep(frames + size_t(i) * D);
         return;
       }
       std::vector<float> canonical = model.pca()->inverse(frames, count);  // (count, D)
-      for (int i = 0; i < count; ++i) project_onto_body(body, canonical.data() + size_t(i) * D);
+      for (int i = 0; i < count; ++i) keep(canonical.data() + size_t(i) * D);
       const std::vector<float> codes = model.pca()->transform(canonical.data(), count);
       std::copy(codes.begin(), codes.end(), frames);
     };
@@ -167,7 +175,7 @@ RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_s
                                                : std::vector<float>(rows, rows + size_t(o.frames) * D);
     // PCA codes cannot hold the body exactly: project once more after the last inverse.
     if (constrain && model.pca())
-      for (int t = 0; t < o.frames; ++t) project_onto_body(body, canonical.data() + size_t(t) * D);
+      for (int t = 0; t < o.frames; ++t) keep(canonical.data() + size_t(t) * D);
     out.takes.push_back(invert_pipeline(model.pipeline(), canonical.data(), o.frames,
                                         ctx.transforms.empty() ? nullptr : &ctx.transforms, model.like()));
   }

@@ -32,15 +32,16 @@ struct RnnGenerateOptions {
   int frames = 100;             // new frames per take, any length
   int count = 1;                // K takes, generated together in one batch
   // The defaults are what the quality benchmark found to move like the dancer (docs/
-  // benchmarks.md, "Quality"): a mostly-likely component, half its σ, noise that drifts over a
-  // second. temperature 1, sigma_scale 1, noise_seconds 0 sample the mixture as trained.
+  // benchmarks.md, "Quality"): a mostly-likely component, three quarters of its σ, noise that
+  // drifts smoothly over a fraction of a second. temperature 1, sigma_scale 1, noise_seconds 0
+  // sample the mixture as trained.
   float temperature = 0.3f;     // softmax temperature of the mixture-component pick
-  float sigma_scale = 0.5f;     // multiplies the picked Gaussian's σ
+  float sigma_scale = 0.75f;    // multiplies the picked Gaussian's σ
   bool mean = false;            // --mode mean: the most likely component's mean, no noise
   // How long the sampling noise takes to forget itself, in seconds: its frame-to-frame
   // correlation is exp(-1 / (noise_seconds · fps)) (MdnSampling::smoothness). 0 draws every
   // frame afresh, which trembles: each frame's own noise shows as jerk.
-  float noise_seconds = 1.0f;
+  float noise_seconds = 0.3f;
   uint64_t seed = 0;            // take k uses the generator seeded with seed + k
   // Put every proposed frame back onto the dancer's body (its bone lengths, stored in the
   // model) before it is kept and fed back. false: the network's raw positions (--free-body).

@@ -17,7 +17,8 @@ RnnSampler::RnnSampler(const LstmMdnImpl& net)
       mixtures_(int(net.head->mixtures)),
       hidden_(lstm_.hidden_size()),
       outputs_(int(net.head->outputs)),
-      per_dim_sigma_(net.head->per_dim_sigma) {
+      per_dim_sigma_(net.head->per_dim_sigma),
+      residual_(net.options.residual) {
   torch::NoGradGuard no_grad;
   head_w_ = net.head->proj->weight.detach().to(torch::kCPU, torch::kFloat32).contiguous().clone();
   head_b_ = net.head->proj->bias.detach().to(torch::kCPU, torch::kFloat32).contiguous().clone();
@@ -31,10 +32,12 @@ void RnnSampler::reset(int batch) {
     y_ = torch::empty({batch, head_w_.size(0)}, torch::kFloat32);
     batch_ = batch;
   }
+  last_x_.assign(size_t(batch) * dims_, 0.0f);
 }
 
 void RnnSampler::feed(const float* x) {
   torch::NoGradGuard no_grad;
+  if (residual_) std::memcpy(last_x_.data(), x, sizeof(float) * last_x_.size());
   const float* h = lstm_.step(x);
   torch::Tensor ht = torch::from_blob(const_cast<float*>(h), {batch_, hidden_}, torch::kFloat32);
   if (batch_ == 1) {
@@ -51,28 +54,45 @@ void RnnSampler::sample(const MdnSampling& s, std::vector<std::mt19937_64>& rngs
   const float* y = y_.data_ptr<float>();
   std::normal_distribution<float> normal(0.0f, 1.0f);
   const float rho = std::clamp(s.smoothness, 0.0f, 0.999f), fresh = std::sqrt(1.0f - rho * rho);
-  if (noise_batch_ != batch_) {  // a stationary start: every value already N(0, 1)
-    noise_.resize(size_t(batch_) * (O + 1));
+  // Two AR(1) stages in a row, the second reading the first: the noise then drifts smoothly
+  // (its changes are themselves correlated), not only slowly. One stage moves each frame by a
+  // fresh √(1-ρ²) kick, which the figure shows as jerk (Bandai-Namco: jerk 3.0x real at speed
+  // 0.48x; two stages: 1.2x at 0.60x). The second stage's variance is (1+ρ²)/(1-ρ²) times its
+  // input's; `unit` brings it back to 1, so every frame is still a fair draw from the mixture.
+  const float unit = std::sqrt((1.0f - rho * rho) / (1.0f + rho * rho));
+  const size_t per_take = size_t(O + 1);
+  if (noise_batch_ != batch_) {  // a stationary start: every value already at its own variance
+    noise_.resize(size_t(batch_) * per_take * 2);
     for (int b = 0; b < batch_; ++b)
-      for (int i = 0; i <= O; ++i) noise_[size_t(b) * (O + 1) + i] = normal(rngs[b]);
+      for (size_t i = 0; i < per_take; ++i) {
+        noise_[(size_t(b) * 2) * per_take + i] = normal(rngs[b]);
+        noise_[(size_t(b) * 2 + 1) * per_take + i] = normal(rngs[b]) / unit;
+      }
     noise_batch_ = batch_;
   }
+  // The next N(0, 1) value of take b's noise channel i (O Gaussian values, then the pick).
+  auto draw = [&](int b, int i) {
+    float& first = noise_[(size_t(b) * 2) * per_take + size_t(i)];
+    float& second = noise_[(size_t(b) * 2 + 1) * per_take + size_t(i)];
+    first = rho * first + fresh * normal(rngs[b]);
+    second = rho * second + fresh * first;
+    return second * unit;
+  };
   std::vector<double> w(K);
   for (int b = 0; b < batch_; ++b) {
     const float* yb = y + size_t(b) * row;
     const float* logits = yb;
     const float* means = yb + K;
     const float* log_sigma = yb + K + size_t(K) * O;
-    float* eps = &noise_[size_t(b) * (O + 1)];  // eps[O] drives the component pick
     // The most likely component, and the tempered weights to pick one by.
     int k = int(std::max_element(logits, logits + K) - logits);
     if (!s.mean && s.temperature > 0.0f) {
-      eps[O] = rho * eps[O] + fresh * normal(rngs[b]);
+      const float pick_noise = draw(b, O);
       double total = 0;
       for (int i = 0; i < K; ++i) total += w[i] = std::exp(double(logits[i] - logits[k]) / s.temperature);
       // The pick's uniform number is Φ(ε): correlated ε keeps a take on its component while the
       // weights allow it, instead of hopping between component means frame by frame.
-      double r = 0.5 * std::erfc(-double(eps[O]) / std::sqrt(2.0)) * total;
+      double r = 0.5 * std::erfc(-double(pick_noise) / std::sqrt(2.0)) * total;
       int pick = K - 1;
       for (int i = 0; i < K; ++i) {
         r -= w[i];
@@ -85,17 +105,18 @@ void RnnSampler::sample(const MdnSampling& s, std::vector<std::mt19937_64>& rngs
     }
     const float* mu = means + size_t(k) * O;
     float* ob = out + size_t(b) * O;
-    if (s.mean || s.sigma_scale == 0.0f) {
-      std::memcpy(ob, mu, sizeof(float) * O);
-      continue;
+    std::memcpy(ob, mu, sizeof(float) * O);
+    if (residual_) {  // the head's means are offsets from the frame fed last
+      const float* xb = &last_x_[size_t(b) * dims_];
+      for (int o = 0; o < O; ++o) ob[o] += xb[o % dims_];
     }
+    if (s.mean || s.sigma_scale == 0.0f) continue;
     auto sigma_of = [&](int o) {
       const float ls = per_dim_sigma_ ? log_sigma[size_t(k) * O + o] : log_sigma[k];
       return std::exp(std::clamp(ls, float(kMinLogSigma), float(kMaxLogSigma)));
     };
     for (int o = 0; o < O; ++o) {
-      eps[o] = rho * eps[o] + fresh * normal(rngs[b]);
-      ob[o] = mu[o] + s.sigma_scale * sigma_of(o) * eps[o];
+      ob[o] += s.sigma_scale * sigma_of(o) * draw(b, o);
     }
   }
 }

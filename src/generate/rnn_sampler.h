@@ -24,8 +24,9 @@ struct MdnSampling {
   bool mean = false;         // take the most likely component's mean (no randomness)
   // Correlation ρ in [0, 1) of the sampling noise from one frame to the next: every frame's
   // noise is still N(0, 1) (each frame a fair draw from the mixture), but it drifts instead of
-  // jumping, ε_t = ρ ε_{t-1} + √(1-ρ²) η_t, for the Gaussian and for the component pick alike.
-  // 0 = independent draws per frame (choreo 0.1): positions then tremble frame to frame.
+  // jumping, for the Gaussian and for the component pick alike: two AR(1) stages in a row,
+  // u_t = ρ u_{t-1} + √(1-ρ²) η_t, v_t = ρ v_{t-1} + √(1-ρ²) u_t, ε_t = v_t scaled to unit
+  // variance. 0 = independent draws per frame (choreo 0.1): positions then tremble.
   float smoothness = 0.0f;
 };
 
@@ -60,6 +61,8 @@ class RnnSampler {
   FastLstm lstm_;
   int dims_ = 0, predict_ = 1, mixtures_ = 1, hidden_ = 0, outputs_ = 0;
   bool per_dim_sigma_ = false;
+  bool residual_ = false;  // means are offsets from the last frame fed (LstmMdnOptions::residual)
+  std::vector<float> last_x_;  // (B, Dm) that frame
   torch::Tensor head_wt_;  // (H, K + K*O + S): the head's weight, transposed view
   torch::Tensor head_w_;   // (K + K*O + S, H)
   torch::Tensor head_b_;   // (K + K*O + S)
@@ -68,7 +71,7 @@ class RnnSampler {
   int batch_ = 0;
   // The correlated noise per take: O Gaussian values and one for the component pick. Kept
   // across reset(): the sliding-window rollout resets the LSTM before every proposal.
-  std::vector<float> noise_;  // (B, O + 1)
+  std::vector<float> noise_;  // (B, 2 stages, O + 1)
   int noise_batch_ = 0;
 };
 

@@ -19,7 +19,10 @@ MdnParams LstmMdnImpl::forward(const torch::Tensor& x, std::optional<LstmState>*
   else
     out = lstm->forward(x);
   if (state) *state = std::get<1>(out);
-  return head->forward(std::get<0>(out));  // (B, T, H) -> (B, T, ...)
+  MdnParams p = head->forward(std::get<0>(out));  // (B, T, H) -> (B, T, ...)
+  if (options.residual)  // each of the n proposed frames is an offset from x_t: (B, T, 1, n*D)
+    p.means = p.means + x.repeat({1, 1, options.predict}).unsqueeze(-2);
+  return p;
 }
 
 }  // namespace choreo

@@ -172,6 +172,12 @@ void apply_settings(ModelOptions& o, const nlohmann::json& j, const std::string&
     } else if (key == "self-feed") {
       if (!rnn) unused();
       o.rnn.self_feed = d();
+    } else if (key == "residual") {
+      if (!rnn) unused();
+      o.rnn.residual = b();
+    } else if (key == "travel") {
+      if (!rnn) unused();
+      o.rnn.travel = b();
     } else if (key == "augment") {
       if (!ae) unused();
       o.pose_ae.augment = b();
@@ -190,6 +196,9 @@ void apply_settings(ModelOptions& o, const nlohmann::json& j, const std::string&
     } else if (key == "time-input") {
       if (!vae) unused();
       o.seq_vae.time_input = b();
+    } else if (key == "arch") {
+      if (!vae) unused();
+      o.seq_vae.arch = get_as<std::string>(v, what, key);
     } else if (key == "free-bits") {
       if (!vae) unused();
       o.seq_vae.free_bits = d();
@@ -248,6 +257,10 @@ void validate(const ModelOptions& o) {
       check_range("stride", o.seq_vae.stride, 1, 1 << 20);
       check_range("kl-weight", o.seq_vae.kl_weight, 0, 1e6);
       check_range("resolution-mm", o.seq_vae.resolution_mm, 1e-6, 1e6);
+      if (o.seq_vae.arch != "lstm" && o.seq_vae.arch != "conv")
+        throw_bad_argument(fmt::format("arch '{}': expected lstm or conv", o.seq_vae.arch));
+      if (o.seq_vae.arch == "conv" && o.seq_vae.seq_len % 8 != 0)
+        throw_bad_argument(fmt::format("seq-len {}: the conv VAE needs a multiple of 8", o.seq_vae.seq_len));
       if (o.seq_vae.loss != "elbo" && o.seq_vae.loss != "mse")
         throw_bad_argument(fmt::format("--vae-loss '{}': expected elbo or mse", o.seq_vae.loss));
       check_range("recon-mm", o.seq_vae.recon_mm, 1e-3, 1e4);
@@ -266,7 +279,8 @@ nlohmann::json to_json(const ModelOptions& o) {
               {"hidden", o.rnn.hidden}, {"mixtures", o.rnn.mixtures},
               {"per_dim_sigma", o.rnn.per_dim_sigma}, {"pca", o.rnn.pca},
               {"mode", to_string(o.rnn.mode)}, {"chunk", o.rnn.chunk}, {"lr", o.rnn.lr},
-              {"batch", o.rnn.batch}, {"epochs", o.rnn.epochs}, {"self_feed", o.rnn.self_feed}};
+              {"batch", o.rnn.batch}, {"epochs", o.rnn.epochs}, {"self_feed", o.rnn.self_feed},
+              {"residual", o.rnn.residual}, {"travel", o.rnn.travel}};
   j["pose_ae"] = {{"layers", o.pose_ae.layers}, {"hidden", o.pose_ae.hidden},
                   {"latent", o.pose_ae.latent}, {"lr", o.pose_ae.lr},
                   {"batch", o.pose_ae.batch}, {"epochs", o.pose_ae.epochs},
@@ -279,7 +293,8 @@ nlohmann::json to_json(const ModelOptions& o) {
                   {"resolution_mm", o.seq_vae.resolution_mm}, {"rotate", o.seq_vae.rotate},
                   {"loss", o.seq_vae.loss}, {"recon_mm", o.seq_vae.recon_mm},
                   {"beta", o.seq_vae.beta}, {"kl_warmup", o.seq_vae.kl_warmup},
-                  {"free_bits", o.seq_vae.free_bits}, {"time_input", o.seq_vae.time_input}};
+                  {"free_bits", o.seq_vae.free_bits}, {"time_input", o.seq_vae.time_input},
+                  {"arch", o.seq_vae.arch}};
   j["common"] = {{"val_split", o.common.val_split},
                  {"remove_orientation", o.common.remove_orientation},
                  {"center", o.common.center}, {"normalize", o.common.normalize},
@@ -309,6 +324,8 @@ ModelOptions model_options_from_json(const nlohmann::json& j) {
     o.rnn.epochs = r.at("epochs");
     // Keys added in choreo 0.2; a file without them was trained the 0.1 way.
     o.rnn.self_feed = r.value("self_feed", 0.0);
+    o.rnn.residual = r.value("residual", false);
+    o.rnn.travel = r.value("travel", false);
     const auto& a = j.at("pose_ae");
     o.pose_ae.layers = a.at("layers");
     o.pose_ae.hidden = a.at("hidden");
@@ -337,6 +354,7 @@ ModelOptions model_options_from_json(const nlohmann::json& j) {
     o.seq_vae.kl_warmup = v.value("kl_warmup", 0.25);
     o.seq_vae.free_bits = v.value("free_bits", 0.05);
     o.seq_vae.time_input = v.value("time_input", false);
+    o.seq_vae.arch = v.value("arch", "lstm");
     const auto& c = j.at("common");
     o.common.val_split = c.at("val_split");
     o.common.remove_orientation = c.at("remove_orientation");

@@ -41,6 +41,20 @@ struct LstmMdnOptions {
   // its mistakes instead of freezing or drifting once it feeds itself (cf. acLSTM, Zhou et al.
   // 2018). 0 = plain teacher forcing (choreo 0.1).
   double self_feed = 0.25;
+  // Opt-in, not yet the default: the MDN proposes each next frame as an offset from the frame
+  // just read. Trained on absolute positions (the paper) the means barely move and the noise
+  // does the dancing (the mean rollout stands still in 97 % of frames on Bandai-Namco); as
+  // offsets the validation NLL is far better (-275 vs -231 after the quick preset's 1200
+  // steps), but sampled rollouts accumulate their noise and run away (speed 5x real, jerk 14x):
+  // it needs training on its own multi-step rollouts first. Generation keeps such a model on
+  // the floor (preprocess/placement.h).
+  bool residual = false;
+  // Opt-in, with residual: the dancer travels. Frames are not centred (the pipeline keeps where
+  // in the room they stand) and every training window is shifted by a random horizontal offset
+  // in ±0.5 canonical units, so that the network learns to move across the floor wherever it
+  // starts. Centred frames dance on the spot, and half of a Bandai-Namco dancer's point speed
+  // is travel. Applies without PCA only.
+  bool travel = false;
   double lr = 1e-5;
   int batch = 64;             // windows (or chunks) per step
   int epochs = 10;
@@ -96,6 +110,9 @@ struct SeqVaeOptions {
   // channels beside dense(z)): with z alone repeated over l steps it must invent the phrase's
   // timing itself and tends to decode a pose that barely moves. false = the paper's decoder.
   bool time_input = true;
+  // "lstm" (the paper: LSTM encoder and decoder) or "conv" (1-D convolutions over time, see
+  // models/seq_vae.h; seq_len a multiple of 8).
+  std::string arch = "lstm";
 };
 
 // Settings shared by every family: the data split, preprocessing and the training run.

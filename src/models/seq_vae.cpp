@@ -4,9 +4,29 @@ namespace choreo {
 
 namespace {
 constexpr int64_t kTimeChannels = 3;
+constexpr int64_t kConvShrink = 8;  // three halvings
 }  // namespace
 
+namespace F = torch::nn::functional;
+
 SeqVaeImpl::SeqVaeImpl(int64_t dims_, const SeqVaeOptions& o) : dims(dims_), options(o) {
+  if (conv()) {
+    using torch::nn::Conv1dOptions;
+    const int64_t H = o.hidden, cells = H * (o.seq_len / kConvShrink);
+    enc_conv = register_module("enc_conv", torch::nn::ModuleList());
+    enc_conv->push_back(torch::nn::Conv1d(Conv1dOptions(dims, H, 5).padding(2)));
+    for (int i = 0; i < 3; ++i)
+      enc_conv->push_back(torch::nn::Conv1d(Conv1dOptions(H, H, 4).stride(2).padding(1)));
+    enc_dense = register_module("enc_dense", torch::nn::Linear(cells, o.dense));
+    mu = register_module("mu", torch::nn::Linear(o.dense, o.latent));
+    logvar = register_module("logvar", torch::nn::Linear(o.dense, o.latent));
+    dec_dense = register_module("dec_dense", torch::nn::Linear(o.latent, o.dense));
+    dec_grid = register_module("dec_grid", torch::nn::Linear(o.dense, cells));
+    dec_conv = register_module("dec_conv", torch::nn::ModuleList());
+    for (int i = 0; i < 3; ++i) dec_conv->push_back(torch::nn::Conv1d(Conv1dOptions(H, H, 5).padding(2)));
+    dec_out = register_module("dec_out", torch::nn::Conv1d(Conv1dOptions(H, dims, 5).padding(2)));
+    return;
+  }
   auto lstm = [&](int64_t in) {
     return torch::nn::LSTM(torch::nn::LSTMOptions(in, o.hidden).num_layers(o.layers).batch_first(true));
   };
@@ -20,6 +40,12 @@ SeqVaeImpl::SeqVaeImpl(int64_t dims_, const SeqVaeOptions& o) : dims(dims_), opt
 }
 
 std::pair<torch::Tensor, torch::Tensor> SeqVaeImpl::encode(const torch::Tensor& x) {
+  if (conv()) {
+    torch::Tensor h = x.transpose(1, 2);  // (B, D, L)
+    for (const auto& layer : *enc_conv) h = torch::leaky_relu(layer->as<torch::nn::Conv1d>()->forward(h), 0.2);
+    torch::Tensor e = torch::relu(enc_dense->forward(h.flatten(1)));  // (B, H*L/8) -> (B, E)
+    return {mu->forward(e), logvar->forward(e)};
+  }
   torch::Tensor h = std::get<0>(enc_lstm->forward(x));       // (B, L, H)
   h = h.select(1, h.size(1) - 1);                             // (B, H)
   torch::Tensor e = torch::relu(enc_dense->forward(h));       // (B, E)
@@ -27,6 +53,20 @@ std::pair<torch::Tensor, torch::Tensor> SeqVaeImpl::encode(const torch::Tensor& 
 }
 
 torch::Tensor SeqVaeImpl::decode(const torch::Tensor& z, int64_t length) {
+  if (conv()) {
+    TORCH_CHECK(length == options.seq_len, "the conv VAE decodes phrases of ", options.seq_len,
+                " frames, not ", length);
+    torch::Tensor e = torch::relu(dec_dense->forward(z));                          // (B, E)
+    torch::Tensor h = dec_grid->forward(e).view({z.size(0), options.hidden, -1});  // (B, H, L/8)
+    for (const auto& layer : *dec_conv) {
+      h = F::interpolate(h, F::InterpolateFuncOptions()
+                                .scale_factor(std::vector<double>{2.0})
+                                .mode(torch::kLinear)
+                                .align_corners(false));                           // (B, H, 2x)
+      h = torch::leaky_relu(layer->as<torch::nn::Conv1d>()->forward(h), 0.2);
+    }
+    return dec_out->forward(h).transpose(1, 2);  // (B, D, L) -> (B, L, D)
+  }
   torch::Tensor e = torch::relu(dec_dense->forward(z));              // (B, E)
   torch::Tensor seq = e.unsqueeze(1).expand({e.size(0), length, e.size(1)});  // (B, L, E)
   if (options.time_input) {

@@ -3,7 +3,14 @@
 // (ReLU) from z, repeated over l timesteps (with time_input: beside 3 channels saying where in
 // the phrase each step is) -> LSTM stack -> linear to D.
 //
-// Legend: B batch, L phrase length, D dims, H LSTM width, E dense width, Z latent.
+// arch "conv" (the quick preset) replaces both LSTM stacks by 1-D convolutions over time: the
+// encoder halves the phrase three times (L -> L/8, H channels) and reads all of it, not only a
+// last hidden state that has forgotten how the phrase began; the decoder grows an (H, L/8)
+// grid from z back to L frames (linear upsampling, then a width-5 convolution, so no
+// checkerboard jitter). About a tenth of the LSTM's FLOPs at the same width.
+//
+// Legend: B batch, L phrase length, D dims, H LSTM width (conv: channels), E dense width,
+// Z latent.
 #pragma once
 
 #include <torch/torch.h>
@@ -26,6 +33,14 @@ struct SeqVaeImpl : torch::nn::Module {
   torch::nn::LSTM enc_lstm{nullptr}, dec_lstm{nullptr};
   torch::nn::Linear enc_dense{nullptr}, mu{nullptr}, logvar{nullptr}, dec_dense{nullptr},
       out{nullptr};
+  // arch "conv": enc_conv[0] reads D channels, enc_conv[1..3] halve the length; dec_grid maps
+  // dense(z) to the (H, L/8) grid, dec_conv[0..2] follow each doubling, dec_out writes D.
+  torch::nn::ModuleList enc_conv{nullptr}, dec_conv{nullptr};
+  torch::nn::Linear dec_grid{nullptr};
+  torch::nn::Conv1d dec_out{nullptr};
+
+ private:
+  bool conv() const { return options.arch == "conv"; }
 };
 TORCH_MODULE(SeqVae);
 

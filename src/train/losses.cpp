@@ -67,6 +67,26 @@ torch::Tensor up_rotation(UpAxis up, double theta) {
   return torch::from_blob(r, {3, 3}, torch::kFloat32).clone();
 }
 
+bool travels(const LossSetup& s) {
+  return s.options.rnn.travel && s.options.rnn.pca <= 0 && s.dims % 3 == 0;
+}
+
+// A travelling RNN's windows (B, L, P*3), each shifted by its own random horizontal offset in
+// ±0.5 canonical units (the static points stay where they are, at 0): the network then learns
+// how the dancer moves across the floor, not where in the room each training take stood.
+torch::Tensor shifted_on_floor(const torch::Tensor& seq, const LossSetup& s, torch::Generator& gen) {
+  const int64_t B = seq.size(0), P = seq.size(2) / 3;
+  auto [a, b] = horizontal_axes(s.pipeline.up);
+  torch::Tensor r = torch::rand({B, 2}, gen) - 0.5;  // (B, 2)
+  torch::Tensor off = torch::zeros({B, 1, 1, 3});
+  off.select(3, a).copy_(r.select(1, 0).view({B, 1, 1}));
+  off.select(3, b).copy_(r.select(1, 1).view({B, 1, 1}));
+  torch::Tensor moves = torch::ones({1, 1, P, 1});
+  for (int p : s.pipeline.static_points) moves[0][0][p][0] = 0.0f;
+  off = (off * moves).to(seq.device());  // (B, 1, P, 3)
+  return (seq.view({B, seq.size(1), P, 3}) + off).view(seq.sizes());
+}
+
 // Parallel scheduled sampling: a no-grad pass predicts every frame from the ones before it;
 // frames 1.. of x are then replaced, each with probability options.rnn.self_feed, by that
 // prediction. x (B, T, Dm) -> (B, T, Dm).
@@ -87,9 +107,10 @@ torch::Tensor self_fed(const Network& net, const LossSetup& s, const torch::Tens
 
 // RNN on sliding windows: context (B, m, D), target the next n frames flattened (B, n*D).
 // With a generator, the context is self-fed (training); without, it is the data (validation).
-torch::Tensor rnn_window_nll(const Network& net, const LossSetup& s, const torch::Tensor& seq,
+torch::Tensor rnn_window_nll(const Network& net, const LossSetup& s, const torch::Tensor& seq_in,
                              torch::Generator* gen = nullptr) {
-  const int64_t m = s.options.rnn.lookback, n = s.options.rnn.predict, B = seq.size(0);
+  const int64_t m = s.options.rnn.lookback, n = s.options.rnn.predict, B = seq_in.size(0);
+  torch::Tensor seq = gen && travels(s) ? shifted_on_floor(seq_in, s, *gen) : seq_in;
   torch::Tensor x = seq.narrow(1, 0, m);                         // (B, m, D)
   if (gen) x = self_fed(net, s, x, *gen);
   torch::Tensor target = seq.narrow(1, m, n).reshape({B, -1});   // (B, n*D)
@@ -125,6 +146,7 @@ torch::Tensor training_loss(const Network& net, const LossSetup& s, const torch:
         return rnn_window_nll(net, s, gather_windows(data, starts, o.rnn.lookback + o.rnn.predict), &gen).mean();
       const int64_t T = o.rnn.chunk, n = o.rnn.predict;
       torch::Tensor seq = gather_windows(data, starts, T + n);  // (B, T+n, D)
+      if (travels(s)) seq = shifted_on_floor(seq, s, gen);
       torch::Tensor x = self_fed(net, s, seq.narrow(1, 0, T), gen);  // (B, T, D)
       // Target at step t: frames t+1 .. t+n, flattened.        (B, T, n*D)
       torch::Tensor target = seq.narrow(1, 1, T + n - 1).unfold(1, n, 1).transpose(2, 3).reshape({B, T, -1});

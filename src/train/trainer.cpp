@@ -22,6 +22,7 @@
 #include "motion/atomic_file.h"
 #include "motion/error.h"
 #include "preprocess/body.h"
+#include "preprocess/placement.h"
 #include "preprocess/pca.h"
 #include "preprocess/windows.h"
 #include "train/corpus.h"
@@ -134,7 +135,9 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
 
   // --- data, prepared once ---
   PipelineOptions popt;
-  popt.center = common.center;
+  // A travelling RNN learns where the dancer goes, so its frames keep their place in the room.
+  popt.center = common.center && !(options.family == Family::Rnn && options.rnn.travel);
+  if (!popt.center) options.common.center = false;
   popt.normalize = common.normalize;
   popt.remove_orientation = common.remove_orientation;
   Corpus corpus;
@@ -208,6 +211,9 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
       seed_frames.push_back(std::vector<float>(corpus.data.begin() + (first + r) * corpus.dims,
                                                corpus.data.begin() + (first + r + 1) * corpus.dims));
   }
+  const Placement placement =
+      fit_placement(corpus.data.data(), corpus.rows, corpus.points, corpus.pipeline.static_points,
+                    corpus.pipeline.up, corpus.pipeline.options.center);
   if (!body.empty())
     log(fmt::format("body: {} bones of fixed length (generation keeps them)", body.bones.size()));
 
@@ -369,6 +375,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     meta["choreo_version"] = kChoreoVersion;
     meta["recipe"] = kRecipe;
     meta["body"] = body.to_json();
+    meta["placement"] = placement.to_json();
     meta["seed_frames"] = seed_frames;
     if (options.family == Family::SeqVae) meta["latent_stats"] = vae_latent_stats(at_step);
     meta["options"] = to_json(options);

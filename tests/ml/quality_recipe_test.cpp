@@ -10,6 +10,7 @@
 #include "generate/rnn_generate.h"
 #include "generate/vae_vary.h"
 #include "generate_test_models.h"
+#include "models/lstm_mdn.h"
 #include "models/model.h"
 #include "models/model_file.h"
 #include "motion/error.h"
@@ -75,10 +76,12 @@ TEST(ThreadPolicy, NegativeThreadsIsAClearError) {
 // ---- generation keeps the body ----
 
 // A tiny RNN and VAE on the first 400 frames of a Bandai-Namco take (a BVH: rigid bones).
-std::string tiny_bvh_model(Family family) {
-  static std::map<Family, std::string> cache;
-  if (cache.count(family)) return cache[family];
-  const std::string dir = test::scratch_dir(std::string("body-") + to_string(family));
+// `travels`: the RNN's opt-in residual, travelling recipe.
+std::string tiny_bvh_model(Family family, bool travels = false) {
+  static std::map<std::pair<Family, bool>, std::string> cache;
+  if (cache.count({family, travels})) return cache[{family, travels}];
+  const std::string dir =
+      test::scratch_dir(std::string("body-") + to_string(family) + (travels ? "-travel" : ""));
   const Motion take =
       read_motion(test::shared_file("bandai-namco-1/dataset-1_dance-short_normal_001.bvh"));
   write_motion(dir + "/slice.json", take.slice(0, 400));
@@ -87,6 +90,7 @@ std::string tiny_bvh_model(Family family) {
   req.options.rnn.hidden = 32;
   req.options.rnn.batch = 8;
   req.options.rnn.chunk = 32;
+  req.options.rnn.residual = req.options.rnn.travel = travels;
   req.options.seq_vae.seq_len = 16;
   req.options.seq_vae.layers = 1;
   req.options.seq_vae.hidden = 32;
@@ -102,7 +106,7 @@ std::string tiny_bvh_model(Family family) {
   req.write_metrics = false;
   req.device = "cpu";
   train_model(req);
-  return cache[family] = req.out;
+  return cache[{family, travels}] = req.out;
 }
 
 // Largest std/mean over the skeleton's bones (but the one from the static joint_Root).
@@ -169,6 +173,52 @@ TEST(VaeSigma, ThreeSigmaLiesFartherFromTheSourceThanHalfASigma) {
   EXPECT_GT(three, 1.5 * half) << "sigma 0.5: " << half << ", sigma 3: " << three;
 }
 
+// ---- the RNN proposes motion, and travels ----
+
+TEST(RnnResidual, MeansAreOffsetsFromTheFrameJustRead) {
+  torch::NoGradGuard no_grad;
+  LstmMdnOptions o;
+  o.layers = 1;
+  o.hidden = 8;
+  o.mixtures = 2;
+  o.predict = 2;
+  torch::Tensor x = torch::randn({2, 3, 6});  // (B, T, D)
+  for (bool residual : {true, false}) {
+    o.residual = residual;
+    LstmMdn net(/*dims=*/6, o);
+    net->head->proj->weight.zero_();
+    net->head->proj->bias.zero_();
+    MdnParams p = net->forward(x);  // means (B, T, K, n*D): a zero head proposes "no change"
+    torch::Tensor want = residual ? x.repeat({1, 1, 2}).unsqueeze(2).expand_as(p.means)
+                                  : torch::zeros_like(p.means);
+    EXPECT_TRUE(torch::allclose(p.means, want)) << "residual " << residual;
+  }
+}
+
+TEST(RnnTravel, ATravellingRnnKeepsItsPlaceInTheRoomAndContinuesFromThePrompt) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  EXPECT_FALSE(preset_options(Family::Rnn, "paper").rnn.travel);
+  EXPECT_FALSE(preset_options(Family::Rnn, "quick").rnn.residual);
+  EXPECT_TRUE(Model::load(tiny_bvh_model(Family::Rnn), "cpu").pipeline().options.center);
+  const Model model = Model::load(tiny_bvh_model(Family::Rnn, /*travels=*/true), "cpu");
+  EXPECT_TRUE(model.options().rnn.travel);
+  EXPECT_FALSE(model.pipeline().options.center);  // frames keep where they stand
+  // A prompt 5 m away from anywhere the model saw: the continuation starts where it ends.
+  Motion prompt = read_motion(test::shared_file("bandai-namco-1/dataset-1_dance-short_normal_001.bvh"))
+                      .slice(500, 540);
+  for (int f = 0; f < prompt.frames; ++f)
+    for (int p = 0; p < prompt.points; ++p) prompt.at(f, p)[0] += 500.0f;
+  RnnGenerateOptions o;
+  o.frames = 10;
+  o.mean = true;  // the network's proposal, not a tiny model's wide σ
+  const Motion made = generate_rnn(model, &prompt, 0, o).takes[0];
+  const int hips = 1;
+  double gap = 0;
+  for (int k = 0; k < 3; ++k)
+    gap += std::pow(made.at(0, hips)[k] - prompt.at(prompt.frames - 1, hips)[k], 2);
+  EXPECT_LT(std::sqrt(gap), 50.0) << "cm between the prompt's last hips and the first generated";
+}
+
 // ---- model files of choreo 0.1 ----
 
 TEST(ModelVersions, AVersionOneFileLoadsWithoutBodyAndSaysSo) {
@@ -178,12 +228,16 @@ TEST(ModelVersions, AVersionOneFileLoadsWithoutBodyAndSaysSo) {
   for (const char* key : {"recipe", "body", "seed_frames"}) file.meta.erase(key);
   for (const char* key : {"loss", "recon_mm", "beta", "kl_warmup", "free_bits"})
     file.meta["options"]["seq_vae"].erase(key);
+  for (const char* key : {"self_feed", "residual", "travel"}) file.meta["options"]["rnn"].erase(key);
   const std::string path = test::scratch_dir("v1-model") + "/old.choreo";
   write_model_file(path, file);
   const Model old = Model::load(path, "cpu");
   EXPECT_EQ(old.recipe(), "v1");
   EXPECT_TRUE(old.body().empty());
   EXPECT_EQ(old.options().seq_vae.loss, "mse");  // trained the 0.1 way: kept that way on resume
+  EXPECT_FALSE(old.options().rnn.residual);
+  EXPECT_FALSE(old.options().rnn.travel);
+  EXPECT_EQ(old.options().rnn.self_feed, 0.0);
   EXPECT_NE(describe_model(read_model_info(path)).find("recipe:      v1"), std::string::npos);
   EXPECT_EQ(sample_phrases(old, 1, 1.0f, 1)[0].frames, old.seq_len());
   // A bone that points outside the model's points is the file's fault, named as such.

@@ -83,6 +83,10 @@ TEST(EvalMotion, DiversityIsMeanPairwiseDistance) {
   // Pairs: a-b 1, a-c 2, b-c sqrt(5).
   EXPECT_NEAR(diversity({&a, &b, &c}), (1.0 + 2.0 + std::sqrt(5.0)) / 3.0, 1e-4);
   EXPECT_NEAR(distance_to_source(b.slice(10, 60), a, 10), 1.0, 1e-5);
+  // As poses, b (moved along the floor) is a again; c (lifted) is not.
+  ASSERT_EQ(a.up, UpAxis::Y);
+  EXPECT_NEAR(diversity({&a, &b}, /*poses_only=*/true), 0.0, 1e-4);
+  EXPECT_NEAR(diversity({&a, &b, &c}, true), (0.0 + 2.0 + 2.0) / 3.0, 1e-4);
 }
 
 TEST(EvalMotion, FootSkatingOnNamedFeet) {
