@@ -4,14 +4,15 @@
 usage: summarise.py DATASET DIR PRESET THREADS AE_SECONDS RNN_SECONDS VAE_SECONDS
 
 Every eval-motion file is an array with one object per take; each measure is averaged over the
-takes (diversity is already one number per set). "real" is the held-out real takes scored
+takes (diversity is already one number per set; pose_diversity is the same with every frame
+centred horizontally, so it compares movement, not where in the room the takes were captured). "real" is the held-out real takes scored
 against the training takes: the number a perfect generator would get.
 """
 import json
 import sys
 
 MEASURES = ["bone_length_spread", "bone_length_spread_ratio", "bone_off_fraction", "speed_ratio",
-            "acceleration_ratio", "jerk_ratio", "stagnation", "fid_k", "diversity",
+            "acceleration_ratio", "jerk_ratio", "stagnation", "fid_k", "fid_k_ratio", "diversity", "pose_diversity",
             "distance_to_source", "foot_skating_ratio"]
 
 
@@ -48,8 +49,9 @@ def main():
     for name, m in (("free", free), ("prompted", prompted)):
         if fid_real and m.get("fid_k") is not None:
             m["fid_k_over_real"] = round(m["fid_k"] / fid_real, 3)
-        if real.get("diversity") and m.get("diversity") is not None:
-            m["diversity_over_real"] = round(m["diversity"] / real["diversity"], 3)
+        for key in ("diversity", "pose_diversity"):
+            if real.get(key) and m.get(key) is not None:
+                m[key + "_over_real"] = round(m[key] / real[key], 3)
     line(model="rnn", train_seconds=t_rnn, unprompted=free, prompted=prompted)
     vae = load(gen + "vae_eval.json")
     sigmas = ["0", "0.5", "1", "2", "3", "4"]

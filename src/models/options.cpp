@@ -61,11 +61,14 @@ ModelOptions preset_options(Family family, const std::string& preset) {
   o.seq_vae.latent = 32;
   o.seq_vae.stride = 8;
   o.seq_vae.epochs = 20;
-  // A length in steps, not epochs, so the time does not grow with the corpus: on one core of
-  // the development machine 14-38 s (pose-ae), 190-304 s (rnn) and 287-319 s (seq-vae) for
-  // Bandai-Namco or salsa (docs/benchmarks.md, "Quality"). --epochs or --steps replace it.
-  o.common.steps = family == Family::Rnn ? 1200 : family == Family::SeqVae ? 4000 : 20000;
+  // A length in steps, not epochs, so the time does not grow with the corpus: a few minutes
+  // per family on one core of the development machine (docs/benchmarks.md, "Quality").
+  // --epochs or --steps replace it.
+  o.common.steps = family == Family::Rnn ? 1200 : family == Family::SeqVae ? 8000 : 20000;
   if (family == Family::SeqVae) {
+    // Convolutions over time: on Bandai-Namco, 2000 steps took 59 s instead of 257 s and
+    // reconstructed held-out phrases to 59 mm instead of 80 mm; 8000 steps, 49 mm.
+    o.seq_vae.arch = "conv";
     // Phrases turned to face forward learn faster than phrases turned at random (held-out
     // error 74 vs 90 mm after 2500 steps on Bandai-Namco); generation puts the facing back. The trainer falls back to random turns for figures without named hips/shoulders.
     o.common.remove_orientation = true;

@@ -86,6 +86,27 @@ int family_epochs(const ModelOptions& o) {
   return 1;
 }
 
+// The sequence VAE's loss sums over whole phrases, and one batch now and then sends its gradient
+// norm up a thousandfold: the conv VAE on Bandai-Namco went from a validation loss of 180 to 470
+// (lr 1e-3), or diverged outright with --recon-mm 5, after a single such step. Steps whose norm
+// exceeds 4x the running mean of the norms are scaled down to it; ordinary steps are untouched.
+// Scale-free: no threshold to tune per dataset. The running mean restarts on --resume.
+struct GradientSpikeGuard {
+  double mean = 0;
+  long long seen = 0;
+  void clip(const std::vector<torch::Tensor>& params) {
+    constexpr long long kWarmup = 20;
+    const double limit = 4.0 * mean;
+    const double norm =
+        seen < kWarmup ? torch::nn::utils::clip_grad_norm_(params, 1e30)
+                       : torch::nn::utils::clip_grad_norm_(params, limit);
+    if (!std::isfinite(norm)) return;
+    const double kept = seen < kWarmup ? norm : std::min(norm, limit);
+    mean = seen == 0 ? kept : 0.98 * mean + 0.02 * kept;
+    ++seen;
+  }
+};
+
 double family_lr(const ModelOptions& o) {
   return o.family == Family::Rnn ? o.rnn.lr : o.family == Family::PoseAe ? o.pose_ae.lr : o.seq_vae.lr;
 }
@@ -452,6 +473,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   torch::Tensor order;
   long long order_epoch = -1;
   const long long frames_per_window = frames_per_step_window(setup, length);
+  GradientSpikeGuard guard;
   while (step < total_steps) {
     const long long epoch = step / steps_per_epoch;
     const long long pos = step % steps_per_epoch;
@@ -489,6 +511,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     }
     loss.backward();
     if (averager) averager->average();  // mean gradient over ranks: the step of batch N·B
+    if (options.family == Family::SeqVae) guard.clip(module->parameters());
     adam.step();
     ++step;
     last_loss = loss_value;

@@ -11,6 +11,7 @@
 #include "generate/vae_vary.h"
 #include "generate_test_models.h"
 #include "models/lstm_mdn.h"
+#include "models/seq_vae.h"
 #include "models/model.h"
 #include "models/model_file.h"
 #include "motion/error.h"
@@ -217,6 +218,38 @@ TEST(RnnTravel, ATravellingRnnKeepsItsPlaceInTheRoomAndContinuesFromThePrompt) {
   for (int k = 0; k < 3; ++k)
     gap += std::pow(made.at(0, hips)[k] - prompt.at(prompt.frames - 1, hips)[k], 2);
   EXPECT_LT(std::sqrt(gap), 50.0) << "cm between the prompt's last hips and the first generated";
+}
+
+// ---- the conv sequence VAE ----
+
+TEST(VaeArch, TheConvVaeEncodesAndDecodesWholePhrasesAndTheQuickPresetUsesIt) {
+  EXPECT_EQ(preset_options(Family::SeqVae, "quick").seq_vae.arch, "conv");
+  EXPECT_EQ(preset_options(Family::SeqVae, "paper").seq_vae.arch, "lstm");
+  SeqVaeOptions o;
+  o.arch = "conv";
+  o.seq_len = 24;
+  o.hidden = 16;
+  o.dense = 12;
+  o.latent = 5;
+  SeqVae vae(/*dims=*/9, o);
+  torch::Tensor x = torch::randn({3, 24, 9});  // (B, L, D)
+  auto [mu, logvar] = vae->encode(x);
+  EXPECT_EQ(mu.sizes(), (std::vector<int64_t>{3, 5}));
+  EXPECT_EQ(logvar.sizes(), (std::vector<int64_t>{3, 5}));
+  EXPECT_EQ(vae->decode(mu, 24).sizes(), (std::vector<int64_t>{3, 24, 9}));
+  // Every frame of the phrase reaches z: the encoder reads all of it, not a last state.
+  torch::Tensor first = x.clone();
+  first.select(1, 0).add_(1.0);
+  EXPECT_FALSE(torch::allclose(vae->encode(first).first, mu));
+  EXPECT_THROW(vae->decode(mu, 16), c10::Error);  // the grid is the phrase length
+  ModelOptions bad = preset_options(Family::SeqVae, "quick");
+  bad.seq_vae.seq_len = 20;
+  try {
+    validate(bad);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "seq-len 20: the conv VAE needs a multiple of 8");
+  }
 }
 
 // ---- model files of choreo 0.1 ----
