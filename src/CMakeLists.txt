@@ -2,6 +2,7 @@
 #   choreo_core   motion/ preprocess/ eval/ export/   (no torch)
 #   choreo_ml     models/ train/ generate/            (LibTorch, precompiled headers)
 #   choreo_studio studio/                             (HTTP server, SQLite workspace)
+#   choreo_live   live/                               (OSC streaming, liblo; torch-free sources)
 #   choreo        cli/                                (the executable: parses flags, calls the above)
 # Sources are globbed per folder: a new file pair in a stage folder joins its library.
 
@@ -30,7 +31,13 @@ target_link_libraries(choreo_studio PUBLIC choreo_ml SQLite::SQLite3 PkgConfig::
 set_source_files_properties(studio/server.cpp PROPERTIES COMPILE_DEFINITIONS
   CHOREO_WEB_DIST="${PROJECT_SOURCE_DIR}/web/dist")
 
+# `choreo live`: liblo encodes and decodes OSC (Debian liblo-dev); no LibTorch header is compiled.
+pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
+file(GLOB CHOREO_LIVE_SOURCES CONFIGURE_DEPENDS live/*.cpp)
+add_library(choreo_live STATIC ${CHOREO_LIVE_SOURCES})
+target_link_libraries(choreo_live PUBLIC choreo_ml PkgConfig::LIBLO)
+
 file(GLOB CHOREO_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(choreo ${CHOREO_CLI_SOURCES})
-target_link_libraries(choreo PRIVATE choreo_studio CLI11::CLI11)
+target_link_libraries(choreo PRIVATE choreo_studio choreo_live CLI11::CLI11)
 set_target_properties(choreo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

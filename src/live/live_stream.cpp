@@ -1,0 +1,322 @@
+#include "live/live_stream.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <utility>
+
+#include "live/frame_clock.h"
+#include "live/osc_wire.h"
+#include "motion/error.h"
+#include "motion/io.h"
+
+namespace choreo {
+
+namespace {
+
+// Model frames per regular chunk: half a second keeps the queue short (a control change drops
+// little) while the per-chunk context re-read stays a small part of the work.
+int regular_chunk(double model_fps) { return std::max(4, int(std::lround(model_fps / 2))); }
+// After a control change: a few frames, made in a fraction of a frame's time, so the change
+// shows at the next frame or the one after.
+constexpr int kShortChunk = 4;
+
+}  // namespace
+
+LiveStream::LiveStream(std::shared_ptr<const Model> model, std::optional<Motion> prompt,
+                       int prompt_start, const OscEndpoint& out, LiveStreamOptions options)
+    : sender_(out),
+      options_(std::move(options)),
+      model_(std::move(model)),
+      prompt_(std::move(prompt)),
+      prompt_start_(prompt_start) {
+  source_ = make_live_source(model_, prompt_ ? &*prompt_ : nullptr, prompt_start_);
+  context_frames_ = source_->context_frames();
+  const double model_fps = model_->like().fps > 0 ? model_->like().fps : 30.0;
+  if (options_.fps <= 0) options_.fps = model_fps;
+  if (!(options_.fps <= 1000))
+    throw_bad_argument(fmt::format("--fps must be in (0, 1000], got {}", options_.fps));
+  controls_ = options_.controls;
+  stats_.stream_fps = options_.fps;
+  stats_.model = to_string(model_->family());
+}
+
+LiveStream::~LiveStream() { stop(); }
+
+void LiveStream::start() {
+  producer_ = std::thread([this] { produce(); });
+  sender_thread_ = std::thread([this] { send_loop(); });
+}
+
+void LiveStream::stop() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  wake_producer_.notify_all();
+  first_frame_.notify_all();
+  if (producer_.joinable()) producer_.join();
+  if (sender_thread_.joinable()) sender_thread_.join();
+}
+
+void LiveStream::report_error(const std::string& message, bool ignored_control) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stats_.last_error = message;
+    if (ignored_control) ++stats_.ignored_controls;
+  }
+  if (options_.log) options_.log(message);
+}
+
+void LiveStream::controls_changed() {
+  ++controls_version_;
+  wake_producer_.notify_all();
+}
+
+void LiveStream::set_sigma(float sigma) {
+  if (!(sigma >= 0 && sigma <= 100)) {
+    report_error(fmt::format("/choreo/sigma {}: expected a value in [0, 100], ignored", sigma), true);
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  controls_.sigma = sigma;
+  controls_changed();
+}
+
+void LiveStream::set_temperature(float temperature) {
+  if (!(temperature >= 0 && temperature <= 100)) {
+    report_error(fmt::format("/choreo/temperature {}: expected a value in [0, 100], ignored",
+                             temperature), true);
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  controls_.temperature = temperature;
+  controls_changed();
+}
+
+void LiveStream::set_seed(uint64_t seed) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  controls_.seed = seed;
+  controls_changed();
+}
+
+void LiveStream::set_paused(bool paused) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  controls_.paused = paused;
+  controls_changed();
+}
+
+void LiveStream::set_model(const std::string& path) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  next_model_ = path;
+  wake_producer_.notify_all();
+}
+
+void LiveStream::set_prompt(const std::string& path) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  next_prompt_ = path;
+  wake_producer_.notify_all();
+}
+
+LiveStats LiveStream::stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  LiveStats s = stats_;
+  s.controls = controls_;
+  return s;
+}
+
+Motion LiveStream::recent_frames(int count) const {
+  // Newest first from the queue, then what was played, while the frames are of one model.
+  std::vector<const Queued*> newest_first;
+  for (auto it = queued_.rbegin(); it != queued_.rend() && int(newest_first.size()) < count; ++it)
+    newest_first.push_back(&*it);
+  for (auto it = played_.rbegin(); it != played_.rend() && int(newest_first.size()) < count; ++it)
+    newest_first.push_back(&*it);
+  if (newest_first.empty()) return Motion();
+  const auto& chunk = newest_first.front()->chunk;
+  size_t same = 0;
+  while (same < newest_first.size() &&
+         newest_first[same]->room.size() == size_t(chunk->shape.points) * 3)
+    ++same;
+  Motion recent = chunk->shape;
+  recent.frames = int(same);
+  recent.positions.clear();
+  for (size_t k = same; k-- > 0;)
+    recent.positions.insert(recent.positions.end(), newest_first[k]->room.begin(), newest_first[k]->room.end());
+  return recent;
+}
+
+bool LiveStream::drop_queued_after_next() {
+  if (queued_.size() <= 1) return false;
+  queued_.resize(1);
+  return true;
+}
+
+void LiveStream::switch_source(std::unique_lock<std::mutex>& lock) {
+  const std::optional<std::string> model_path = std::exchange(next_model_, std::nullopt);
+  const std::optional<std::string> prompt_path = std::exchange(next_prompt_, std::nullopt);
+  lock.unlock();
+  std::string what;
+  try {
+    std::shared_ptr<const Model> model = model_;
+    if (model_path) {
+      what = fmt::format("/choreo/model '{}'", printable(*model_path));
+      model = std::make_shared<const Model>(Model::load(*model_path, "cpu"));
+    }
+    std::optional<Motion> prompt = prompt_;
+    int start = prompt_start_;
+    if (prompt_path) {
+      what = fmt::format("/choreo/prompt '{}'", printable(*prompt_path));
+      prompt = read_motion(*prompt_path);
+      start = 0;
+    }
+    // A model of other points cannot continue the old prompt: it starts afresh instead.
+    if (model_path && !prompt_path && prompt && prompt->points != model->points()) prompt.reset();
+    auto source = make_live_source(model, prompt ? &*prompt : nullptr, start);
+    lock.lock();
+    source_ = std::move(source);
+    context_frames_ = source_->context_frames();
+    model_ = std::move(model);
+    prompt_ = std::move(prompt);
+    prompt_start_ = start;
+    stats_.model = to_string(model_->family());
+    drop_queued_after_next();
+  } catch (const std::exception& e) {
+    if (!lock.owns_lock()) lock.lock();
+    stats_.last_error = fmt::format("{}: {} (still playing the previous one)", what, e.what());
+    if (options_.log) options_.log(stats_.last_error);
+  }
+}
+
+// Makes one chunk and queues it; false when generation failed (reported; the caller waits a
+// little before trying again, so a broken model does not spin).
+bool LiveStream::produce_one(std::unique_lock<std::mutex>& lock) {
+  const LiveControls controls = controls_;
+  const bool cut = drop_queued_after_next();
+  const Motion recent = recent_frames(source_->context_frames());
+  const double model_fps = model_->like().fps > 0 ? model_->like().fps : 30.0;
+  const int frames = cut || queued_.empty() ? kShortChunk : regular_chunk(model_fps);
+  lock.unlock();
+  std::vector<Queued> made;
+  std::string error;
+  try {
+    const Motion chunk = source_->next_chunk(recent, controls, frames, cut);
+    auto shared = std::make_shared<Chunk>(Chunk{chunk.slice(0, 0), live_body(chunk)});
+    for (int t = 0; t < chunk.frames; ++t) {
+      const float* p = chunk.at(t, 0);
+      made.push_back({shared, std::vector<float>(p, p + size_t(chunk.points) * 3),
+                      make_live_frame(chunk, t, options_.convention)});
+    }
+  } catch (const std::exception& e) {
+    error = fmt::format("generating: {}", e.what());
+  }
+  lock.lock();
+  if (!error.empty()) {
+    stats_.last_error = error;
+    if (options_.log) options_.log(error);
+    return false;
+  }
+  for (auto& q : made) queued_.push_back(std::move(q));
+  ++stats_.chunks;
+  first_frame_.notify_all();
+  return true;
+}
+
+void LiveStream::produce() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  int64_t made_with = -1;  // the controls version the queued frames were made with
+  while (!stopping_) {
+    const double model_fps = model_->like().fps > 0 ? model_->like().fps : 30.0;
+    const size_t low_water = size_t(regular_chunk(model_fps));
+    wake_producer_.wait(lock, [&] {
+      return stopping_ || next_model_ || next_prompt_ ||
+             (!controls_.paused && (controls_version_ != made_with || queued_.size() < low_water));
+    });
+    if (stopping_) break;
+    if (next_model_ || next_prompt_) {
+      switch_source(lock);
+      made_with = -1;  // the new source's first chunk replaces what was queued
+      continue;
+    }
+    // Frames made with older controls go (all but the next one), unless nothing was made yet.
+    if (made_with != controls_version_ && made_with >= 0) drop_queued_after_next();
+    made_with = controls_version_;
+    if (!produce_one(lock))
+      wake_producer_.wait_for(lock, std::chrono::milliseconds(200), [&] { return stopping_; });
+  }
+}
+
+void LiveStream::send_loop() {
+  {
+    std::unique_lock<std::mutex> lock(mutex_);
+    first_frame_.wait(lock, [&] { return stopping_ || !queued_.empty(); });
+    if (stopping_) return;
+  }
+  FrameClock clock(options_.fps);
+  std::optional<Queued> current;
+  double phase = 0;  // how far (in model frames) the stream is past `current`
+  int64_t last_frame = 0;
+  std::deque<FrameClock::Clock::time_point> recent_sends;
+  std::string last_logged_error;
+  while (true) {
+    const int64_t k = clock.wait_next();
+    LiveFrame frame;
+    std::shared_ptr<const Chunk> chunk;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stopping_) break;
+      if (!current) {
+        current = std::move(queued_.front());
+        queued_.pop_front();
+      } else if (!controls_.paused) {
+        const double model_fps = current->chunk->shape.fps > 0 ? current->chunk->shape.fps : 30.0;
+        phase += double(k - last_frame) * model_fps / options_.fps;
+        while (phase >= 1 && !queued_.empty()) {
+          played_.push_back(std::move(*current));
+          current = std::move(queued_.front());
+          queued_.pop_front();
+          phase -= 1;
+        }
+        if (phase >= 1) {
+          ++stats_.starved;
+          phase = 1;  // hold the pose until generation catches up, then go on from there
+        }
+        while (played_.size() > size_t(std::max(1, context_frames_))) played_.pop_front();
+      }
+      // Between two generated frames of one model: interpolate.
+      if (!queued_.empty() && phase > 0 && phase < 1 && queued_.front().chunk->body.names == current->chunk->body.names)
+        frame = blend_live_frames(current->frame, queued_.front().frame, float(phase));
+      else
+        frame = current->frame;
+      chunk = current->chunk;
+      const double model_fps = chunk->shape.fps > 0 ? chunk->shape.fps : 30.0;
+      if (queued_.size() < size_t(regular_chunk(model_fps))) wake_producer_.notify_all();
+      stats_.dropped = clock.dropped();
+    }
+    last_frame = k;
+    const auto bytes = encode_bundle(
+        layout_messages(options_.layout, chunk->body, frame, clock.seconds(k), options_.actor));
+    std::string error;
+    const bool sent = sender_.send(bytes, error);
+    const auto now = FrameClock::Clock::now();
+    recent_sends.push_back(now);
+    while (recent_sends.size() > 2 && now - recent_sends.front() > std::chrono::seconds(1))
+      recent_sends.pop_front();
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.frames_sent;
+    if (recent_sends.size() > 1)
+      stats_.fps = double(recent_sends.size() - 1) /
+                   std::chrono::duration<double>(recent_sends.back() - recent_sends.front()).count();
+    if (!sent) {
+      ++stats_.send_errors;
+      stats_.last_error = error;
+      // Once per kind of error: a receiver that is down would otherwise fill the log.
+      if (error != last_logged_error && options_.log) options_.log(error);
+      last_logged_error = error;
+    }
+  }
+}
+
+}  // namespace choreo

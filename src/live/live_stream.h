@@ -1,0 +1,124 @@
+// `choreo live`'s engine: a generating thread keeps a short queue of frames ahead (live_source.h)
+// and a sending thread sends one OSC bundle per frame on a steady clock (frame_clock.h) in the
+// chosen layout (osc_layouts.h). Controls may be changed from any thread (the OSC control
+// server, the studio) and take effect at the next frame: queued frames made with the old
+// controls are dropped but for the next one, and a short chunk is made at once.
+//
+//   LiveStreamOptions o; o.layout = OscLayout::Vmc; o.convention = default_convention(o.layout);
+//   LiveStream stream(model, std::nullopt, 0, parse_osc_endpoint("127.0.0.1:39539", "--osc-out"), o);
+//   stream.start();  ...  stream.set_sigma(2.0f);  ...  stream.stop();
+//
+// Between generated frames a stream faster than the model's fps is interpolated; paused, it
+// keeps sending the held pose so receivers stay connected.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "live/live_frame.h"
+#include "live/live_source.h"
+#include "live/osc_layouts.h"
+#include "live/osc_socket.h"
+
+namespace choreo {
+
+struct LiveStreamOptions {
+  OscLayout layout = OscLayout::AiToolbox;
+  ReceiverConvention convention = default_convention(OscLayout::AiToolbox);
+  double fps = 0;  // bundles per second; 0 = the model's fps
+  std::string actor = "choreo";  // RAM's actor name
+  LiveControls controls;         // at the start
+  // Where errors and ignored control messages are reported (one line each, no newline);
+  // unset: dropped. Called from the stream's threads.
+  std::function<void(const std::string&)> log;
+};
+
+struct LiveStats {
+  int64_t frames_sent = 0;
+  int64_t dropped = 0;      // frames the clock skipped because the sender woke up late
+  int64_t starved = 0;      // frames that repeated the last pose because generation lagged
+  int64_t send_errors = 0;
+  int64_t ignored_controls = 0;  // malformed or unknown control messages
+  int64_t chunks = 0;            // chunks generated
+  double fps = 0;                // bundles per second over the last second or so
+  double stream_fps = 0;         // the clock's rate
+  std::string model;             // the model's family, e.g. "rnn"
+  std::string last_error;        // "" when none
+  LiveControls controls;
+};
+
+class LiveStream {
+ public:
+  // Throws choreo::Error as make_live_source does, and when no socket opens.
+  LiveStream(std::shared_ptr<const Model> model, std::optional<Motion> prompt, int prompt_start,
+             const OscEndpoint& out, LiveStreamOptions options);
+  ~LiveStream();  // stops
+  LiveStream(const LiveStream&) = delete;
+  LiveStream& operator=(const LiveStream&) = delete;
+
+  void start();  // starts both threads and returns
+  void stop();   // stops and joins them; idempotent
+
+  void set_sigma(float sigma);              // >= 0, else ignored with an error
+  void set_temperature(float temperature);  // >= 0, else ignored with an error
+  void set_seed(uint64_t seed);
+  void set_paused(bool paused);
+  // Loaded by the generating thread; while it loads the old model keeps playing, and a file
+  // that does not load is reported (stats().last_error) and changes nothing.
+  void set_model(const std::string& path);
+  void set_prompt(const std::string& path);  // a take the stream continues from (frame 0 on)
+  // Reports an error from outside the stream (the control server) like its own.
+  void report_error(const std::string& message, bool ignored_control);
+
+  LiveStats stats() const;
+
+ private:
+  // What a run of frames shares: the model's names, skeleton, unit and fps (a zero-frame
+  // Motion) and the layout's view of them.
+  struct Chunk {
+    Motion shape;
+    LiveBody body;
+  };
+  struct Queued {
+    std::shared_ptr<const Chunk> chunk;
+    std::vector<float> room;  // (J, 3) as generated: the context of the next chunk
+    LiveFrame frame;          // as sent
+  };
+  void produce();
+  void send_loop();
+  bool produce_one(std::unique_lock<std::mutex>& lock);
+  void switch_source(std::unique_lock<std::mutex>& lock);
+  Motion recent_frames(int count) const;
+  bool drop_queued_after_next();
+  void controls_changed();
+
+  OscSender sender_;
+  LiveStreamOptions options_;
+  std::shared_ptr<const Model> model_;
+  std::optional<Motion> prompt_;
+  int prompt_start_ = 0;
+  std::unique_ptr<LiveSource> source_;  // only the generating thread calls it
+  int context_frames_ = 1;              // source_'s, for the sender (under mutex_)
+
+  mutable std::mutex mutex_;
+  std::condition_variable wake_producer_;
+  std::condition_variable first_frame_;
+  bool stopping_ = false;
+  LiveControls controls_;
+  int64_t controls_version_ = 0;
+  std::optional<std::string> next_model_, next_prompt_;
+  std::deque<Queued> queued_;
+  std::deque<Queued> played_;  // the last frames sent, for the next chunk's context
+  LiveStats stats_;
+  std::thread producer_, sender_thread_;
+};
+
+}  // namespace choreo
