@@ -26,4 +26,7 @@ void register_eval_motion(CLI::App& app);
 void register_export(CLI::App& app);
 void register_render(CLI::App& app);
 
+// Streaming generated dance over OSC (docs/live.md).
+void register_live(CLI::App& app);
+
 }  // namespace choreo::cli

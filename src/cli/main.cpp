@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   register_export(app);
   register_render(app);
   register_studio(app);
+  register_live(app);
 
   try {
     app.parse(argc, argv);

@@ -62,7 +62,10 @@ bool apply_control(LiveStream& stream, const OscMessage& m) {
 LiveControlServer::LiveControlServer(const OscEndpoint& at, const std::string& flag,
                                      LiveStream& stream)
     : receiver_(
-          at, flag, [&stream](const OscMessage& m) { apply_control(stream, m); },
+          at, flag,
+          [&stream](const std::vector<OscMessage>& packet) {
+            for (const auto& m : packet) apply_control(stream, m);
+          },
           [&stream](const std::string& error) {
             stream.report_error("control: " + error + ", ignored", /*ignored_control=*/true);
           }) {}

@@ -96,9 +96,9 @@ bool OscSender::send(const std::vector<uint8_t>& packet, std::string& error) {
   return false;
 }
 
-OscReceiver::OscReceiver(const OscEndpoint& at, const std::string& flag, OnMessage on_message,
+OscReceiver::OscReceiver(const OscEndpoint& at, const std::string& flag, OnPacket on_packet,
                          OnError on_error)
-    : on_message_(std::move(on_message)), on_error_(std::move(on_error)) {
+    : on_packet_(std::move(on_packet)), on_error_(std::move(on_error)) {
   fd_ = socket(as_sockaddr(at.address)->sa_family, SOCK_DGRAM, 0);
   if (fd_ < 0) throw_io(at.text(), fmt::format("cannot open a UDP socket: {}", std::strerror(errno)));
   if (bind(fd_, as_sockaddr(at.address), socklen_t(at.address.size())) != 0) {
@@ -133,7 +133,7 @@ void OscReceiver::loop() {
     messages.clear();
     std::string error;
     const bool ok = decode_packet(buffer.data(), size_t(n), messages, error);
-    for (const auto& m : messages) on_message_(m);
+    if (!messages.empty()) on_packet_(messages);
     if (!ok && on_error_) on_error_(error);
   }
 }

@@ -47,12 +47,13 @@ class OscSender {
 
 class OscReceiver {
  public:
-  using OnMessage = std::function<void(const OscMessage&)>;
+  // The messages of one datagram (one bundle, or one message), in order.
+  using OnPacket = std::function<void(const std::vector<OscMessage>&)>;
   using OnError = std::function<void(const std::string&)>;
   // Binds `at` (throws choreo::Error naming `flag` when it cannot) and starts a thread that
-  // decodes every datagram; a malformed one goes to on_error with what was wrong, the thread
-  // carries on.
-  OscReceiver(const OscEndpoint& at, const std::string& flag, OnMessage on_message,
+  // decodes every datagram; a malformed one goes to on_error with what was wrong (after the
+  // messages read before the bad part, if any), the thread carries on.
+  OscReceiver(const OscEndpoint& at, const std::string& flag, OnPacket on_packet,
               OnError on_error);
   ~OscReceiver();  // stops and joins the thread
   OscReceiver(const OscReceiver&) = delete;
@@ -64,7 +65,7 @@ class OscReceiver {
   void loop();
   int fd_ = -1;
   int port_ = 0;
-  OnMessage on_message_;
+  OnPacket on_packet_;
   OnError on_error_;
   std::atomic<bool> stop_{false};
   std::thread thread_;

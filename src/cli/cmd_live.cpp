@@ -1,0 +1,154 @@
+// `choreo live --model M --osc-out HOST:PORT [--layout aitoolbox|vmc|ram] [--fps F]
+// [--osc-in [HOST:]PORT] [--prompt TAKE]`: generates endlessly and streams one OSC bundle per
+// frame until Ctrl-C / SIGTERM (src/live/live_stream.h; receivers: docs/live.md).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <memory>
+#include <optional>
+
+#include "cli/commands.h"
+#include "live/live_control.h"
+#include "live/live_stream.h"
+#include "motion/error.h"
+#include "motion/io.h"
+
+namespace choreo::cli {
+
+namespace {
+
+// SIGINT and SIGTERM are blocked in every thread and taken here with sigtimedwait, so that
+// neither can interrupt a send half-way and the stream always stops through stop().
+class StopSignals {
+ public:
+  StopSignals() {
+    sigemptyset(&set_);
+    sigaddset(&set_, SIGINT);
+    sigaddset(&set_, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &set_, &previous_);
+  }
+  ~StopSignals() { pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
+  // The signal received within `seconds`, 0 for none.
+  int wait(double seconds) {
+    timespec t{time_t(seconds), long((seconds - double(time_t(seconds))) * 1e9)};
+    const int sig = sigtimedwait(&set_, nullptr, &t);
+    return sig > 0 ? sig : 0;
+  }
+
+ private:
+  sigset_t set_{}, previous_{};
+};
+
+}  // namespace
+
+void register_live(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "live", "Generate endlessly and stream one OSC bundle per frame (TouchDesigner, Max, Unity, "
+              "Blender: docs/live.md) until Ctrl-C");
+  struct Args {
+    std::string model, prompt, osc_out, osc_in, layout = "aitoolbox", units, up, actor = "choreo";
+    int start = 0;
+    double fps = 0, seconds = 0;
+    std::optional<float> sigma, temperature;
+    uint64_t seed = 0;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("--model", args->model, "A rnn or seq-vae model file")->required();
+  cmd->add_option("--osc-out", args->osc_out, "Where to send: HOST:PORT, e.g. 127.0.0.1:9000")
+      ->required();
+  cmd->add_option("--layout", args->layout, "OSC addresses: aitoolbox, vmc or ram")
+      ->capture_default_str();
+  cmd->add_option("--prompt", args->prompt, "A take to continue from (RNN) or to vary (VAE)");
+  cmd->add_option("--start", args->start, "First frame of the prompt used")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--fps", args->fps, "Bundles per second (0 = the model's fps)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--osc-in", args->osc_in,
+                  "Listen for /choreo/... control messages on PORT (127.0.0.1) or HOST:PORT "
+                  "(0.0.0.0:PORT for a controller on another machine)");
+  cmd->add_option("--units", args->units,
+                  "The receiver's unit: m, cm or mm (default: m; cm for ram)");
+  cmd->add_option("--up", args->up, "The receiver's up axis: y or z (default: y)");
+  cmd->add_option("--sigma", args->sigma,
+                  "Starting σ (RNN: scale of the sampled Gaussian, default 0.5; VAE: latent "
+                  "noise, default 1)");
+  cmd->add_option("--temperature", args->temperature,
+                  "Starting temperature of the RNN's component pick (default 0.3)");
+  cmd->add_option("--seed", args->seed, "Seed of the generated dance")->capture_default_str();
+  cmd->add_option("--actor", args->actor, "The performer's name in ram's /ram/skeleton")
+      ->capture_default_str();
+  cmd->add_option("--seconds", args->seconds, "Stop after this many seconds (0 = run until Ctrl-C)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->callback([args] {
+    // Everything that can be wrong with the flags fails here, before a model loads.
+    LiveStreamOptions o;
+    o.layout = parse_osc_layout(args->layout);
+    const OscEndpoint out = parse_osc_endpoint(args->osc_out, "--osc-out");
+    std::optional<OscEndpoint> control;
+    if (!args->osc_in.empty())
+      control = parse_osc_endpoint(args->osc_in, "--osc-in", "127.0.0.1");
+    o.convention = default_convention(o.layout);
+    if (!args->units.empty()) {
+      o.convention.unit = parse_unit(args->units);
+      if (o.convention.unit == Unit::Unknown)
+        throw_bad_argument(fmt::format("--units '{}': expected m, cm or mm", args->units));
+    }
+    if (!args->up.empty()) o.convention.up = parse_up_axis(args->up);
+    o.fps = args->fps;
+    o.actor = args->actor;
+    o.controls.sigma = args->sigma;
+    o.controls.temperature = args->temperature;
+    o.controls.seed = args->seed;
+    o.log = [](const std::string& line) { std::fprintf(stderr, "choreo live: %s\n", line.c_str()); };
+    if (o.controls.sigma && !(*o.controls.sigma >= 0))
+      throw_bad_argument(fmt::format("--sigma must be >= 0, got {}", *o.controls.sigma));
+    if (o.controls.temperature && !(*o.controls.temperature >= 0))
+      throw_bad_argument(fmt::format("--temperature must be >= 0, got {}", *o.controls.temperature));
+
+    auto model = std::make_shared<const Model>(Model::load(args->model, "cpu"));
+    std::optional<Motion> prompt;
+    if (!args->prompt.empty()) {
+      ReadOptions read;
+      read.fps = model->like().fps;
+      prompt = read_motion(args->prompt, read);
+    }
+    StopSignals signals;  // before any thread starts, so that they all inherit the mask
+    LiveStream stream(model, std::move(prompt), args->start, out, o);
+    std::unique_ptr<LiveControlServer> server;
+    if (control) server = std::make_unique<LiveControlServer>(*control, "--osc-in", stream);
+    stream.start();
+    const LiveStats first = stream.stats();
+    fmt::print("streaming {} model '{}' to {} ({} layout, {} fps){}; Ctrl-C to stop\n", first.model,
+               args->model, out.text(), to_string(o.layout), first.stream_fps,
+               server ? fmt::format(", control on {}:{}", control->host, server->port()) : "");
+    std::fflush(stdout);
+    const auto began = std::chrono::steady_clock::now();
+    int sig = 0;
+    while (!sig) {
+      double wait = 0.2;
+      if (args->seconds > 0) {
+        const double left = args->seconds -
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+        if (left <= 0) break;
+        wait = std::min(wait, left);
+      }
+      sig = signals.wait(wait);
+    }
+    server.reset();
+    stream.stop();
+    const LiveStats s = stream.stats();
+    fmt::print("stopped{}: {} bundles sent, {} dropped, {} starved, {} send errors, {} control "
+               "messages ignored\n",
+               sig ? fmt::format(" by {}", sig == SIGINT ? "SIGINT" : "SIGTERM") : "",
+               s.frames_sent, s.dropped, s.starved, s.send_errors, s.ignored_controls);
+  });
+}
+
+}  // namespace choreo::cli
