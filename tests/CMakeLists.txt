@@ -53,3 +53,11 @@ endif()
 # The studio in real headless Chromium (label browser); switches itself off when node,
 # web/node_modules or /usr/bin/chromium is missing.
 include(${CMAKE_CURRENT_SOURCE_DIR}/studio/browser.cmake)
+
+# `choreo live` (src/live): OSC on loopback with receivers inside the tests, and the real
+# executable under SIGTERM.
+choreo_test_binary(choreo_live_tests live live/*_test.cpp)
+if(TARGET choreo_live_tests)
+  target_link_libraries(choreo_live_tests PRIVATE choreo_live)
+  add_dependencies(choreo_live_tests choreo)
+endif()
