@@ -14,6 +14,7 @@ DEBIAN_PACKAGES=(
   nlohmann-json3-dev libcli11-dev libfmt-dev libeigen3-dev
   libcpp-httplib-dev libsqlite3-dev libssl-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  liblo-dev liblo-tools                      # `choreo live`: OSC (src/live); oscdump/oscsend (docs/live.md)
   chromium                                   # the studio's browser tests (headless)
   clang-14 libclang-rt-14-dev                # the libFuzzer targets (fuzz/build.sh)
 )

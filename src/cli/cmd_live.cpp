@@ -71,7 +71,7 @@ void register_live(CLI::App& app) {
       ->check(CLI::Range(0.0, 1000.0));
   cmd->add_option("--osc-in", args->osc_in,
                   "Listen for /choreo/... control messages on PORT (127.0.0.1) or HOST:PORT "
-                  "(0.0.0.0:PORT for a controller on another machine)");
+                  "(0.0.0.0:PORT for a controller on another machine; port 0 picks a free one)");
   cmd->add_option("--units", args->units,
                   "The receiver's unit: m, cm or mm (default: m; cm for ram)");
   cmd->add_option("--up", args->up, "The receiver's up axis: y or z (default: y)");
@@ -93,7 +93,7 @@ void register_live(CLI::App& app) {
     const OscEndpoint out = parse_osc_endpoint(args->osc_out, "--osc-out");
     std::optional<OscEndpoint> control;
     if (!args->osc_in.empty())
-      control = parse_osc_endpoint(args->osc_in, "--osc-in", "127.0.0.1");
+      control = parse_osc_endpoint(args->osc_in, "--osc-in", "127.0.0.1", /*allow_any_port=*/true);
     o.convention = default_convention(o.layout);
     if (!args->units.empty()) {
       o.convention.unit = parse_unit(args->units);
