@@ -43,3 +43,10 @@ target_link_libraries(choreo-studio-load PRIVATE PkgConfig::HTTPLIB nlohmann_jso
   Threads::Threads)
 add_dependencies(choreo-studio-load choreo)
 set_target_properties(choreo-studio-load PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# choreo-live-bench (live helper): `choreo live` on loopback for 60 s at 60 fps: drops,
+# inter-bundle interval p50/p99 at a receiver thread, CPU use. Source in bench/live/ (kept out
+# of the glob above). Results: docs/benchmarks.md, "Live".
+add_executable(choreo-live-bench live/live_bench.cpp)
+target_link_libraries(choreo-live-bench PRIVATE choreo_live fmt::fmt)
+set_target_properties(choreo-live-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

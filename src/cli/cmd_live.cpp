@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "cli/commands.h"
+#include "live/generation_threads.h"
 #include "live/live_control.h"
 #include "live/live_stream.h"
 #include "motion/error.h"
@@ -112,6 +113,7 @@ void register_live(CLI::App& app) {
     if (o.controls.temperature && !(*o.controls.temperature >= 0))
       throw_bad_argument(fmt::format("--temperature must be >= 0, got {}", *o.controls.temperature));
 
+    set_generation_threads(1);
     auto model = std::make_shared<const Model>(Model::load(args->model, "cpu"));
     std::optional<Motion> prompt;
     if (!args->prompt.empty()) {

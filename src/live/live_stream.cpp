@@ -154,7 +154,7 @@ bool LiveStream::drop_queued_after_next() {
   return true;
 }
 
-void LiveStream::switch_source(std::unique_lock<std::mutex>& lock) {
+bool LiveStream::switch_source(std::unique_lock<std::mutex>& lock) {
   const std::optional<std::string> model_path = std::exchange(next_model_, std::nullopt);
   const std::optional<std::string> prompt_path = std::exchange(next_prompt_, std::nullopt);
   lock.unlock();
@@ -182,19 +182,20 @@ void LiveStream::switch_source(std::unique_lock<std::mutex>& lock) {
     prompt_ = std::move(prompt);
     prompt_start_ = start;
     stats_.model = to_string(model_->family());
-    drop_queued_after_next();
+    // The new source's first chunk replaces what the old one had queued.
+    return drop_queued_after_next();
   } catch (const std::exception& e) {
     if (!lock.owns_lock()) lock.lock();
     stats_.last_error = fmt::format("{}: {} (still playing the previous one)", what, e.what());
     if (options_.log) options_.log(stats_.last_error);
+    return false;
   }
 }
 
 // Makes one chunk and queues it; false when generation failed (reported; the caller waits a
-// little before trying again, so a broken model does not spin).
-bool LiveStream::produce_one(std::unique_lock<std::mutex>& lock) {
+// little before trying again, so a broken model does not spin). `cut`: see LiveSource.
+bool LiveStream::produce_one(std::unique_lock<std::mutex>& lock, bool cut) {
   const LiveControls controls = controls_;
-  const bool cut = drop_queued_after_next();
   const Motion recent = recent_frames(source_->context_frames());
   const double model_fps = model_->like().fps > 0 ? model_->like().fps : 30.0;
   const int frames = cut || queued_.empty() ? kShortChunk : regular_chunk(model_fps);
@@ -227,6 +228,7 @@ bool LiveStream::produce_one(std::unique_lock<std::mutex>& lock) {
 void LiveStream::produce() {
   std::unique_lock<std::mutex> lock(mutex_);
   int64_t made_with = -1;  // the controls version the queued frames were made with
+  bool cut = false;        // queued frames were dropped since the last chunk
   while (!stopping_) {
     const double model_fps = model_->like().fps > 0 ? model_->like().fps : 30.0;
     const size_t low_water = size_t(regular_chunk(model_fps));
@@ -236,15 +238,14 @@ void LiveStream::produce() {
     });
     if (stopping_) break;
     if (next_model_ || next_prompt_) {
-      switch_source(lock);
-      made_with = -1;  // the new source's first chunk replaces what was queued
+      cut = switch_source(lock) || cut;
       continue;
     }
     // Frames made with older controls go (all but the next one), unless nothing was made yet.
-    if (made_with != controls_version_ && made_with >= 0) drop_queued_after_next();
+    if (made_with != controls_version_ && made_with >= 0) cut = drop_queued_after_next() || cut;
     made_with = controls_version_;
-    if (!produce_one(lock))
-      wake_producer_.wait_for(lock, std::chrono::milliseconds(200), [&] { return stopping_; });
+    if (produce_one(lock, cut)) cut = false;
+    else wake_producer_.wait_for(lock, std::chrono::milliseconds(200), [&] { return stopping_; });
   }
 }
 

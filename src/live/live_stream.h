@@ -94,8 +94,8 @@ class LiveStream {
   };
   void produce();
   void send_loop();
-  bool produce_one(std::unique_lock<std::mutex>& lock);
-  void switch_source(std::unique_lock<std::mutex>& lock);
+  bool produce_one(std::unique_lock<std::mutex>& lock, bool cut);
+  bool switch_source(std::unique_lock<std::mutex>& lock);  // true when queued frames were dropped
   Motion recent_frames(int count) const;
   bool drop_queued_after_next();
   void controls_changed();
