@@ -81,7 +81,17 @@ int main(int argc, char** argv) {
     const double cpu0 = cpu_seconds();
     const auto t0 = Clock::now();
     stream.start();
-    std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+    // σ moves every 2 s (between two values the RNN and the VAE both accept), and each time
+    // the delay until the first bundle made with it is noted.
+    std::vector<double> latencies_ms;
+    for (int change = 1; std::chrono::duration<double>(Clock::now() - t0).count() + 2 < seconds; ++change) {
+      std::this_thread::sleep_for(std::chrono::seconds(2));
+      if (change > 1) latencies_ms.push_back(stream.stats().control_latency_ms);
+      stream.set_sigma(change % 2 ? 1.0f : 0.5f);
+    }
+    std::this_thread::sleep_until(t0 + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(seconds)));
+    latencies_ms.push_back(stream.stats().control_latency_ms);
     stream.stop();
     const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
     const double cpu = cpu_seconds() - cpu0;
@@ -101,6 +111,10 @@ int main(int argc, char** argv) {
                "p99 {:.2f}  max {:.2f}\n",
                1e3 / fps, percentile(intervals_ms, 1), percentile(intervals_ms, 50),
                percentile(intervals_ms, 99), percentile(intervals_ms, 100));
+    fmt::print("σ changes {}: first bundle made with the new σ after, ms: p50 {:.1f}  max {:.1f} "
+               "({:.1f} frames at most)\n",
+               latencies_ms.size(), percentile(latencies_ms, 50), percentile(latencies_ms, 100),
+               percentile(latencies_ms, 100) * fps / 1e3);
     fmt::print("CPU (getrusage, whole process): {:.2f} s in {:.1f} s = {:.1f}% of one core\n", cpu,
                wall, 100.0 * cpu / wall);
   } catch (const Error& e) {

@@ -16,9 +16,10 @@ namespace choreo {
 
 namespace {
 
-// Model frames per regular chunk: half a second keeps the queue short (a control change drops
-// little) while the per-chunk context re-read stays a small part of the work.
-int regular_chunk(double model_fps) { return std::max(4, int(std::lround(model_fps / 2))); }
+// Model frames per regular chunk: one second. Each chunk pays a fixed cost (generate_rnn builds
+// its sampler and re-reads the context), so longer chunks cost less CPU; a control change does
+// not wait for them (it drops the queue and makes a short chunk).
+int regular_chunk(double model_fps) { return std::max(4, int(std::lround(model_fps))); }
 // After a control change: a few frames, made in a fraction of a frame's time, so the change
 // shows at the next frame or the one after.
 constexpr int kShortChunk = 4;
@@ -72,6 +73,7 @@ void LiveStream::report_error(const std::string& message, bool ignored_control) 
 
 void LiveStream::controls_changed() {
   ++controls_version_;
+  controls_changed_at_ = std::chrono::steady_clock::now();
   wake_producer_.notify_all();
 }
 
@@ -148,9 +150,9 @@ Motion LiveStream::recent_frames(int count) const {
   return recent;
 }
 
-bool LiveStream::drop_queued_after_next() {
-  if (queued_.size() <= 1) return false;
-  queued_.resize(1);
+bool LiveStream::drop_queued() {
+  if (queued_.empty()) return false;
+  queued_.clear();
   return true;
 }
 
@@ -183,7 +185,7 @@ bool LiveStream::switch_source(std::unique_lock<std::mutex>& lock) {
     prompt_start_ = start;
     stats_.model = to_string(model_->family());
     // The new source's first chunk replaces what the old one had queued.
-    return drop_queued_after_next();
+    return drop_queued();
   } catch (const std::exception& e) {
     if (!lock.owns_lock()) lock.lock();
     stats_.last_error = fmt::format("{}: {} (still playing the previous one)", what, e.what());
@@ -196,6 +198,7 @@ bool LiveStream::switch_source(std::unique_lock<std::mutex>& lock) {
 // little before trying again, so a broken model does not spin). `cut`: see LiveSource.
 bool LiveStream::produce_one(std::unique_lock<std::mutex>& lock, bool cut) {
   const LiveControls controls = controls_;
+  const int64_t version = controls_version_;
   const Motion recent = recent_frames(source_->context_frames());
   const double model_fps = model_->like().fps > 0 ? model_->like().fps : 30.0;
   const int frames = cut || queued_.empty() ? kShortChunk : regular_chunk(model_fps);
@@ -204,7 +207,7 @@ bool LiveStream::produce_one(std::unique_lock<std::mutex>& lock, bool cut) {
   std::string error;
   try {
     const Motion chunk = source_->next_chunk(recent, controls, frames, cut);
-    auto shared = std::make_shared<Chunk>(Chunk{chunk.slice(0, 0), live_body(chunk)});
+    auto shared = std::make_shared<Chunk>(Chunk{chunk.slice(0, 0), live_body(chunk), version});
     for (int t = 0; t < chunk.frames; ++t) {
       const float* p = chunk.at(t, 0);
       made.push_back({shared, std::vector<float>(p, p + size_t(chunk.points) * 3),
@@ -241,8 +244,9 @@ void LiveStream::produce() {
       cut = switch_source(lock) || cut;
       continue;
     }
-    // Frames made with older controls go (all but the next one), unless nothing was made yet.
-    if (made_with != controls_version_ && made_with >= 0) cut = drop_queued_after_next() || cut;
+    // Frames made with older controls go, unless nothing was made yet: the stream holds its
+    // pose for the few milliseconds a short chunk takes, rather than play them out.
+    if (made_with != controls_version_ && made_with >= 0) cut = drop_queued() || cut;
     made_with = controls_version_;
     if (produce_one(lock, cut)) cut = false;
     else wake_producer_.wait_for(lock, std::chrono::milliseconds(200), [&] { return stopping_; });
@@ -256,11 +260,11 @@ void LiveStream::send_loop() {
     if (stopping_) return;
   }
   FrameClock clock(options_.fps);
-  std::optional<Queued> current;
-  double phase = 0;  // how far (in model frames) the stream is past `current`
+  double phase = 0;  // how far (in model frames) the stream is past the frame playing
   int64_t last_frame = 0;
   std::deque<FrameClock::Clock::time_point> recent_sends;
   std::string last_logged_error;
+  int64_t latency_measured_for = 0;  // the controls version whose first frame was timed
   while (true) {
     const int64_t k = clock.wait_next();
     LiveFrame frame;
@@ -268,30 +272,36 @@ void LiveStream::send_loop() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (stopping_) break;
-      if (!current) {
-        current = std::move(queued_.front());
+      // The frame playing is played_.back(): the next chunk continues from it.
+      auto next = [&] {
+        played_.push_back(std::move(queued_.front()));
         queued_.pop_front();
+      };
+      if (played_.empty()) {
+        next();
       } else if (!controls_.paused) {
-        const double model_fps = current->chunk->shape.fps > 0 ? current->chunk->shape.fps : 30.0;
+        const double model_fps = played_.back().chunk->shape.fps > 0 ? played_.back().chunk->shape.fps : 30.0;
         phase += double(k - last_frame) * model_fps / options_.fps;
-        while (phase >= 1 && !queued_.empty()) {
-          played_.push_back(std::move(*current));
-          current = std::move(queued_.front());
-          queued_.pop_front();
-          phase -= 1;
-        }
+        for (; phase >= 1 && !queued_.empty(); phase -= 1) next();
         if (phase >= 1) {
           ++stats_.starved;
           phase = 1;  // hold the pose until generation catches up, then go on from there
         }
         while (played_.size() > size_t(std::max(1, context_frames_))) played_.pop_front();
       }
+      const Queued& current = played_.back();
       // Between two generated frames of one model: interpolate.
-      if (!queued_.empty() && phase > 0 && phase < 1 && queued_.front().chunk->body.names == current->chunk->body.names)
-        frame = blend_live_frames(current->frame, queued_.front().frame, float(phase));
+      if (!queued_.empty() && phase > 0 && phase < 1 &&
+          queued_.front().chunk->body.names == current.chunk->body.names)
+        frame = blend_live_frames(current.frame, queued_.front().frame, float(phase));
       else
-        frame = current->frame;
-      chunk = current->chunk;
+        frame = current.frame;
+      chunk = current.chunk;
+      if (chunk->controls_version > latency_measured_for && chunk->controls_version == controls_version_) {
+        latency_measured_for = chunk->controls_version;
+        stats_.control_latency_ms =
+            std::chrono::duration<double, std::milli>(FrameClock::Clock::now() - controls_changed_at_).count();
+      }
       const double model_fps = chunk->shape.fps > 0 ? chunk->shape.fps : 30.0;
       if (queued_.size() < size_t(regular_chunk(model_fps))) wake_producer_.notify_all();
       stats_.dropped = clock.dropped();

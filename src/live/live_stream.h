@@ -2,7 +2,7 @@
 // and a sending thread sends one OSC bundle per frame on a steady clock (frame_clock.h) in the
 // chosen layout (osc_layouts.h). Controls may be changed from any thread (the OSC control
 // server, the studio) and take effect at the next frame: queued frames made with the old
-// controls are dropped but for the next one, and a short chunk is made at once.
+// controls are dropped, and a short chunk is made at once from the frame playing.
 //
 //   LiveStreamOptions o; o.layout = OscLayout::Vmc; o.convention = default_convention(o.layout);
 //   LiveStream stream(model, std::nullopt, 0, parse_osc_endpoint("127.0.0.1:39539", "--osc-out"), o);
@@ -12,6 +12,7 @@
 // keeps sending the held pose so receivers stay connected.
 #pragma once
 
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -51,6 +52,9 @@ struct LiveStats {
   double fps = 0;                // bundles per second over the last second or so
   double stream_fps = 0;         // the clock's rate
   std::string model;             // the model's family, e.g. "rnn"
+  // From the last control change to the first bundle sent from frames made with it, ms; -1
+  // before any change.
+  double control_latency_ms = -1;
   std::string last_error;        // "" when none
   LiveControls controls;
 };
@@ -86,6 +90,7 @@ class LiveStream {
   struct Chunk {
     Motion shape;
     LiveBody body;
+    int64_t controls_version = 0;  // of the controls it was made with
   };
   struct Queued {
     std::shared_ptr<const Chunk> chunk;
@@ -97,7 +102,7 @@ class LiveStream {
   bool produce_one(std::unique_lock<std::mutex>& lock, bool cut);
   bool switch_source(std::unique_lock<std::mutex>& lock);  // true when queued frames were dropped
   Motion recent_frames(int count) const;
-  bool drop_queued_after_next();
+  bool drop_queued();
   void controls_changed();
 
   OscSender sender_;
@@ -114,9 +119,10 @@ class LiveStream {
   bool stopping_ = false;
   LiveControls controls_;
   int64_t controls_version_ = 0;
+  std::chrono::steady_clock::time_point controls_changed_at_{};
   std::optional<std::string> next_model_, next_prompt_;
   std::deque<Queued> queued_;
-  std::deque<Queued> played_;  // the last frames sent, for the next chunk's context
+  std::deque<Queued> played_;  // the frame playing (back) and those before: the next context
   LiveStats stats_;
   std::thread producer_, sender_thread_;
 };
