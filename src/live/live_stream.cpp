@@ -20,8 +20,8 @@ namespace {
 // its sampler and re-reads the context), so longer chunks cost less CPU; a control change does
 // not wait for them (it drops the queue and makes a short chunk).
 int regular_chunk(double model_fps) { return std::max(4, int(std::lround(model_fps))); }
-// After a control change: a few frames, made in a fraction of a frame's time, so the change
-// shows at the next frame or the one after.
+// The first chunk after a control change (the queue is empty): a few frames, made quickly, so
+// the change shows at the next frame or the one after.
 constexpr int kShortChunk = 4;
 
 }  // namespace
@@ -201,7 +201,9 @@ bool LiveStream::produce_one(std::unique_lock<std::mutex>& lock, bool cut) {
   const int64_t version = controls_version_;
   const Motion recent = recent_frames(source_->context_frames());
   const double model_fps = model_->like().fps > 0 ? model_->like().fps : 30.0;
-  const int frames = cut || queued_.empty() ? kShortChunk : regular_chunk(model_fps);
+  // Twice what is queued: a chunk never takes longer to make than the queue takes to play, so
+  // after a control change (an empty queue) the stream refills without repeating frames.
+  const int frames = std::clamp(2 * int(queued_.size()), kShortChunk, regular_chunk(model_fps));
   lock.unlock();
   std::vector<Queued> made;
   std::string error;

@@ -27,6 +27,31 @@ LiveStreamOptions options_for(OscLayout layout) {
   return o;
 }
 
+// A tiny RNN streaming aitoolbox bundles to a receiver in the test (started, at least 3
+// bundles received).
+struct RunningRnnStream {
+  test::OscCollector receiver;
+  LiveStream stream{load(test::live_tiny_model("rnn", test::live_mariel())), std::nullopt, 0,
+                    parse_osc_endpoint(receiver.address(), "--osc-out"),
+                    options_for(OscLayout::AiToolbox)};
+  RunningRnnStream() {
+    stream.start();
+    EXPECT_GE(receiver.wait_for(3).size(), 3u);
+  }
+};
+
+// Polls (for at most 6 s, a guard against a hang) until `done()`; returns its last answer.
+template <class Done>
+bool wait_until(Done done) {
+  for (int i = 0; i < 600 && !done(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  return done();
+}
+
+void expect_still_streaming(test::OscCollector& receiver, size_t more) {
+  const size_t before = receiver.count();
+  EXPECT_GE(receiver.wait_for(before + more).size(), before + more);
+}
+
 std::vector<std::vector<OscMessage>> stream_and_collect(const std::string& model, OscLayout layout,
                                                         size_t bundles) {
   test::OscCollector receiver;
@@ -154,14 +179,10 @@ TEST(LiveSource, VaePhrasesAreContinuedFromWhereTheStreamStands) {
 // A control message through the control port reaches the stream, which goes on sending.
 TEST(LiveStream, ControlMessagesActAndBadOnesAreIgnored) {
   CHOREO_REQUIRE_SHARED_DATA();
-  test::OscCollector receiver;
-  LiveStream stream(load(test::live_tiny_model("rnn", test::live_mariel())), std::nullopt, 0,
-                    parse_osc_endpoint(receiver.address(), "--osc-out"),
-                    options_for(OscLayout::AiToolbox));
+  RunningRnnStream running;
+  LiveStream& stream = running.stream;
   LiveControlServer control(parse_osc_endpoint("127.0.0.1:0", "--osc-in", "", true), "--osc-in",
                             stream);
-  stream.start();
-  ASSERT_GE(receiver.wait_for(5).size(), 5u);
 
   OscSender to_control(parse_osc_endpoint("127.0.0.1:" + std::to_string(control.port()), "test"));
   std::string error;
@@ -179,8 +200,7 @@ TEST(LiveStream, ControlMessagesActAndBadOnesAreIgnored) {
   ASSERT_TRUE(to_control.send(encode_message({"/choreo/seed", {int32_t(42)}}), error)) << error;
 
   // UDP on loopback keeps order: once the seed is set, all the messages before it were handled.
-  for (int i = 0; i < 600 && stream.stats().controls.seed != 42; ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  wait_until([&] { return stream.stats().controls.seed == 42; });
   const LiveStats s = stream.stats();
   EXPECT_EQ(s.controls.seed, 42u);
   ASSERT_TRUE(s.controls.sigma.has_value());
@@ -189,52 +209,35 @@ TEST(LiveStream, ControlMessagesActAndBadOnesAreIgnored) {
   EXPECT_EQ(s.ignored_controls, int64_t(bad.size()));
   EXPECT_NE(s.last_error.find("not an OSC packet"), std::string::npos) << s.last_error;
 
-  // Still streaming after all that.
-  const size_t before = receiver.count();
-  EXPECT_GE(receiver.wait_for(before + 10).size(), before + 10);
-  stream.stop();
+  expect_still_streaming(running.receiver, 10);  // after all that
 }
 
 TEST(LiveStream, PauseHoldsThePoseAndKeepsSending) {
   CHOREO_REQUIRE_SHARED_DATA();
-  test::OscCollector receiver;
-  LiveStream stream(load(test::live_tiny_model("rnn", test::live_mariel())), std::nullopt, 0,
-                    parse_osc_endpoint(receiver.address(), "--osc-out"),
-                    options_for(OscLayout::AiToolbox));
-  stream.start();
-  ASSERT_GE(receiver.wait_for(3).size(), 3u);
-  stream.set_paused(true);
+  RunningRnnStream running;
+  test::OscCollector& receiver = running.receiver;
+  running.stream.set_paused(true);
   // The pause takes effect at the next frame: a few bundles later every bundle is the same.
   const size_t at_pause = receiver.wait_for(receiver.count() + 3).size();
   const auto got = receiver.wait_for(at_pause + 5);
-  stream.stop();
   ASSERT_GE(got.size(), at_pause + 5);
   for (size_t i = at_pause + 1; i < got.size(); ++i) EXPECT_EQ(got[i][0].args, got[at_pause][0].args);
 }
 
 TEST(LiveStream, AModelThatDoesNotLoadLeavesTheOldOnePlaying) {
   CHOREO_REQUIRE_SHARED_DATA();
-  test::OscCollector receiver;
-  LiveStream stream(load(test::live_tiny_model("rnn", test::live_mariel())), std::nullopt, 0,
-                    parse_osc_endpoint(receiver.address(), "--osc-out"),
-                    options_for(OscLayout::AiToolbox));
-  stream.start();
-  ASSERT_GE(receiver.wait_for(3).size(), 3u);
+  RunningRnnStream running;
+  LiveStream& stream = running.stream;
   stream.set_model("/nonexistent/model.choreo");
-  for (int i = 0; i < 600 && stream.stats().last_error.empty(); ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  wait_until([&] { return !stream.stats().last_error.empty(); });
   EXPECT_NE(stream.stats().last_error.find("/choreo/model '/nonexistent/model.choreo'"),
             std::string::npos) << stream.stats().last_error;
-  const size_t before = receiver.count();
-  EXPECT_GE(receiver.wait_for(before + 5).size(), before + 5);
+  expect_still_streaming(running.receiver, 5);
   // A model of the other family takes over and keeps the stream going.
   stream.set_model(test::live_tiny_model("seq-vae", test::live_mariel()));
-  for (int i = 0; i < 600 && stream.stats().model != "seq-vae"; ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  wait_until([&] { return stream.stats().model == "seq-vae"; });
   EXPECT_EQ(stream.stats().model, "seq-vae");
-  const size_t after = receiver.count();
-  EXPECT_GE(receiver.wait_for(after + 5).size(), after + 5);
-  stream.stop();
+  expect_still_streaming(running.receiver, 5);
 }
 
 TEST(OscEndpoint, BadAddressesAreClearErrorsNamingTheFlag) {
