@@ -20,6 +20,9 @@ namespace {
 // its sampler and re-reads the context), so longer chunks cost less CPU; a control change does
 // not wait for them (it drops the queue and makes a short chunk).
 int regular_chunk(double model_fps) { return std::max(4, int(std::lround(model_fps))); }
+
+// A model's frame rate; files that store none are taken at 30 fps, as the readers do.
+double model_fps_of(const Motion& like) { return like.fps > 0 ? like.fps : 30.0; }
 // The first chunk after a control change (the queue is empty): a few frames, made quickly, so
 // the change shows at the next frame or the one after.
 constexpr int kShortChunk = 4;
@@ -35,8 +38,7 @@ LiveStream::LiveStream(std::shared_ptr<const Model> model, std::optional<Motion>
       prompt_start_(prompt_start) {
   source_ = make_live_source(model_, prompt_ ? &*prompt_ : nullptr, prompt_start_);
   context_frames_ = source_->context_frames();
-  const double model_fps = model_->like().fps > 0 ? model_->like().fps : 30.0;
-  if (options_.fps <= 0) options_.fps = model_fps;
+  if (options_.fps <= 0) options_.fps = model_fps_of(model_->like());
   if (!(options_.fps <= 1000))
     throw_bad_argument(fmt::format("--fps must be in (0, 1000], got {}", options_.fps));
   controls_ = options_.controls;
@@ -200,7 +202,7 @@ bool LiveStream::produce_one(std::unique_lock<std::mutex>& lock, bool cut) {
   const LiveControls controls = controls_;
   const int64_t version = controls_version_;
   const Motion recent = recent_frames(source_->context_frames());
-  const double model_fps = model_->like().fps > 0 ? model_->like().fps : 30.0;
+  const double model_fps = model_fps_of(model_->like());
   // Twice what is queued: a chunk never takes longer to make than the queue takes to play, so
   // after a control change (an empty queue) the stream refills without repeating frames.
   const int frames = std::clamp(2 * int(queued_.size()), kShortChunk, regular_chunk(model_fps));
@@ -235,8 +237,7 @@ void LiveStream::produce() {
   int64_t made_with = -1;  // the controls version the queued frames were made with
   bool cut = false;        // queued frames were dropped since the last chunk
   while (!stopping_) {
-    const double model_fps = model_->like().fps > 0 ? model_->like().fps : 30.0;
-    const size_t low_water = size_t(regular_chunk(model_fps));
+    const size_t low_water = size_t(regular_chunk(model_fps_of(model_->like())));
     wake_producer_.wait(lock, [&] {
       return stopping_ || next_model_ || next_prompt_ ||
              (!controls_.paused && (controls_version_ != made_with || queued_.size() < low_water));
@@ -282,8 +283,7 @@ void LiveStream::send_loop() {
       if (played_.empty()) {
         next();
       } else if (!controls_.paused) {
-        const double model_fps = played_.back().chunk->shape.fps > 0 ? played_.back().chunk->shape.fps : 30.0;
-        phase += double(k - last_frame) * model_fps / options_.fps;
+        phase += double(k - last_frame) * model_fps_of(played_.back().chunk->shape) / options_.fps;
         for (; phase >= 1 && !queued_.empty(); phase -= 1) next();
         if (phase >= 1) {
           ++stats_.starved;
@@ -304,8 +304,7 @@ void LiveStream::send_loop() {
         stats_.control_latency_ms =
             std::chrono::duration<double, std::milli>(FrameClock::Clock::now() - controls_changed_at_).count();
       }
-      const double model_fps = chunk->shape.fps > 0 ? chunk->shape.fps : 30.0;
-      if (queued_.size() < size_t(regular_chunk(model_fps))) wake_producer_.notify_all();
+      if (queued_.size() < size_t(regular_chunk(model_fps_of(chunk->shape)))) wake_producer_.notify_all();
       stats_.dropped = clock.dropped();
     }
     last_frame = k;

@@ -38,7 +38,8 @@ struct LiveStreamOptions {
   std::string actor = "choreo";  // RAM's actor name
   LiveControls controls;         // at the start
   // Where errors and ignored control messages are reported (one line each, no newline);
-  // unset: dropped. Called from the stream's threads.
+  // unset: dropped. Called from the stream's threads, at times with its lock held: it must not
+  // call back into the stream.
   std::function<void(const std::string&)> log;
 };
 
