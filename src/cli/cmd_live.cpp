@@ -74,8 +74,10 @@ void register_live(CLI::App& app) {
                   "Listen for /choreo/... control messages on PORT (127.0.0.1) or HOST:PORT "
                   "(0.0.0.0:PORT for a controller on another machine; port 0 picks a free one)");
   cmd->add_option("--units", args->units,
-                  "The receiver's unit: m, cm or mm (default: m; cm for ram)");
-  cmd->add_option("--up", args->up, "The receiver's up axis: y or z (default: y)");
+                  "The receiver's unit: m, cm or mm (default: m; cm for ram)")
+      ->check(CLI::IsMember({"m", "cm", "mm"}));
+  cmd->add_option("--up", args->up, "The receiver's up axis: y or z (default: y)")
+      ->check(CLI::IsMember({"y", "z"}));
   cmd->add_option("--sigma", args->sigma,
                   "Starting σ (RNN: scale of the sampled Gaussian, default 0.5; VAE: latent "
                   "noise, default 1)");
@@ -96,11 +98,7 @@ void register_live(CLI::App& app) {
     if (!args->osc_in.empty())
       control = parse_osc_endpoint(args->osc_in, "--osc-in", "127.0.0.1", /*allow_any_port=*/true);
     o.convention = default_convention(o.layout);
-    if (!args->units.empty()) {
-      o.convention.unit = parse_unit(args->units);
-      if (o.convention.unit == Unit::Unknown)
-        throw_bad_argument(fmt::format("--units '{}': expected m, cm or mm", args->units));
-    }
+    if (!args->units.empty()) o.convention.unit = parse_unit(args->units);
     if (!args->up.empty()) o.convention.up = parse_up_axis(args->up);
     o.fps = args->fps;
     o.actor = args->actor;

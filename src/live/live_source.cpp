@@ -48,7 +48,10 @@ class RnnSource : public LiveSource {
     const int m = model_->lookback();
     const Motion* context = nullptr;
     if (prompt_) context = &*prompt_;
-    else if (recent.frames >= m && recent.points == model_->points()) context = &recent;
+    // The stream's frames, unless another dancer's model made them (a model switch).
+    else if (recent.frames >= m && recent.points == model_->points() &&
+             recent.names == model_->like().names)
+      context = &recent;
     Motion out = std::move(
         generate_rnn(*model_, context, context ? context->frames - m : 0, o).takes.front());
     prompt_.reset();  // from now on the stream's own frames are the context
