@@ -22,26 +22,43 @@ namespace choreo::cli {
 
 namespace {
 
-// SIGINT and SIGTERM are blocked in every thread and taken here with sigtimedwait, so that
-// neither can interrupt a send half-way and the stream always stops through stop().
+// SIGINT and SIGTERM are blocked in the threads started from here on and taken with
+// sigtimedwait, so that neither interrupts a send half-way and the stream always stops through
+// stop(). Threads that libraries started earlier (OpenBLAS's pool) do not block them: a handler
+// catches a signal delivered there, so that it cannot kill the process either.
+volatile std::sig_atomic_t caught_signal = 0;
+
+extern "C" void remember_signal(int sig) { caught_signal = sig; }
+
 class StopSignals {
  public:
   StopSignals() {
     sigemptyset(&set_);
     sigaddset(&set_, SIGINT);
     sigaddset(&set_, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &set_, &previous_);
+    struct sigaction action {};
+    action.sa_handler = remember_signal;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &previous_int_);
+    sigaction(SIGTERM, &action, &previous_term_);
+    pthread_sigmask(SIG_BLOCK, &set_, &previous_mask_);
   }
-  ~StopSignals() { pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
+  ~StopSignals() {
+    pthread_sigmask(SIG_SETMASK, &previous_mask_, nullptr);
+    sigaction(SIGINT, &previous_int_, nullptr);
+    sigaction(SIGTERM, &previous_term_, nullptr);
+  }
   // The signal received within `seconds`, 0 for none.
   int wait(double seconds) {
     timespec t{time_t(seconds), long((seconds - double(time_t(seconds))) * 1e9)};
     const int sig = sigtimedwait(&set_, nullptr, &t);
-    return sig > 0 ? sig : 0;
+    if (sig > 0) return sig;
+    return caught_signal;
   }
 
  private:
-  sigset_t set_{}, previous_{};
+  sigset_t set_{}, previous_mask_{};
+  struct sigaction previous_int_ {}, previous_term_ {};
 };
 
 }  // namespace
@@ -111,6 +128,7 @@ void register_live(CLI::App& app) {
     if (o.controls.temperature && !(*o.controls.temperature >= 0))
       throw_bad_argument(fmt::format("--temperature must be >= 0, got {}", *o.controls.temperature));
 
+    StopSignals signals;  // before the model loads: every thread started after inherits it
     set_generation_threads(1);
     auto model = std::make_shared<const Model>(Model::load(args->model, "cpu"));
     std::optional<Motion> prompt;
@@ -119,7 +137,6 @@ void register_live(CLI::App& app) {
       read.fps = model->like().fps;
       prompt = read_motion(args->prompt, read);
     }
-    StopSignals signals;  // before any thread starts, so that they all inherit the mask
     LiveStream stream(model, std::move(prompt), args->start, out, o);
     std::unique_ptr<LiveControlServer> server;
     if (control) server = std::make_unique<LiveControlServer>(*control, "--osc-in", stream);
