@@ -1,8 +1,9 @@
 // `choreo live`'s engine: a generating thread keeps a short queue of frames ahead (live_source.h)
 // and a sending thread sends one OSC bundle per frame on a steady clock (frame_clock.h) in the
 // chosen layout (osc_layouts.h). Controls may be changed from any thread (the OSC control
-// server, the studio) and take effect at the next frame: queued frames made with the old
-// controls are dropped, and a short chunk is made at once from the frame playing.
+// server, the studio): queued frames made with the old controls are dropped and a short chunk
+// is made at once from the frame playing, which shows from the next frame it is ready for (one
+// frame later for the quick VAE, several for the paper-size RNN: docs/benchmarks.md, "Live").
 //
 //   LiveStreamOptions o; o.layout = OscLayout::Vmc; o.convention = default_convention(o.layout);
 //   LiveStream stream(model, std::nullopt, 0, parse_osc_endpoint("127.0.0.1:39539", "--osc-out"), o);
