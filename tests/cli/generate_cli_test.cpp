@@ -26,8 +26,11 @@ std::string tiny(const std::string& family) {
   const std::string sizes = family == "rnn"       ? "--layers 1 --hidden 16"
                             : family == "seq-vae" ? "--layers 1 --hidden 16 --latent 8 --seq-len 16"
                                                   : "--hidden 16 --latent 8";
+  // The VAE trains long enough to use its latent (σ 4 then lies farther than σ 0; after 8
+  // steps of the conv VAE it did not).
+  const std::string steps = family == "seq-vae" ? "40" : "8";
   auto r = test::run_choreo("train " + family + " --data '" + mariel() + "' --out '" + out +
-                            "' --preset quick " + sizes + " --steps 8 --threads 1 --device cpu");
+                            "' --preset quick " + sizes + " --steps " + steps + " --threads 1 --device cpu");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   cache[family] = out;
   return out;

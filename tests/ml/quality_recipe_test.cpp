@@ -92,6 +92,7 @@ std::string tiny_bvh_model(Family family, bool travels = false) {
   req.options.rnn.batch = 8;
   req.options.rnn.chunk = 32;
   req.options.rnn.residual = req.options.rnn.travel = travels;
+  if (travels) req.options.rnn.pca = 0;  // windows shift in point coordinates only
   req.options.seq_vae.seq_len = 16;
   req.options.seq_vae.layers = 1;
   req.options.seq_vae.hidden = 32;
