@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Does the default thread choice (--threads 0, train/thread_policy.h) come within 10 % of the
+# Does the default thread choice (no --threads: train/thread_policy.h) come within 10 % of the
 # best --threads value? Trains a few steps of each family at 1 and 2 threads and with the
 # default, on an idle machine and next to a competing 2-thread training, and prints one JSON
 # line per run. Run on purpose (not in CI); needs build/choreo and ../shared/data.
@@ -17,8 +17,10 @@ trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$OUT"' EXIT
 # family preset steps
 RUNS=("pose-ae quick 3000" "rnn quick 40" "seq-vae quick 150" "seq-vae paper 6")
 
-frames_per_s() {  # family preset steps threads
-  "$CHOREO" train "$1" --preset "$2" --steps "$3" --threads "$4" --data "$DATA" \
+frames_per_s() {  # family preset steps threads ("default": leave --threads out)
+  local threads=(--threads "$4")
+  [[ $4 == default ]] && threads=()
+  "$CHOREO" train "$1" --preset "$2" --steps "$3" "${threads[@]}" --data "$DATA" \
     --out "$OUT/m.choreo" --checkpoint-every 1000000 2>"$OUT/log" |
     sed -n 's/.*(\([0-9.]*\) frames\/s).*/\1/p'
 }
@@ -36,7 +38,7 @@ for load in $LOADS; do
     read -r family preset steps <<<"$run"
     one=$(frames_per_s "$family" "$preset" "$steps" 1)
     two=$(frames_per_s "$family" "$preset" "$steps" 2)
-    auto=$(frames_per_s "$family" "$preset" "$steps" 0)
+    auto=$(frames_per_s "$family" "$preset" "$steps" default)
     chose=$(sed -n 's/^threads: //p' "$OUT/log")
     python3 -c "import json; one, two, auto = $one, $two, $auto; best = max(one, two)
 print(json.dumps({'load': '$load', 'family': '$family', 'preset': '$preset', 'steps': $steps,

@@ -72,6 +72,16 @@ TEST(TrainCli, ConfigFileAndFlagsLayerOverPreset) {
   EXPECT_EQ(j["options"]["pose_ae"]["lr"], 0.002);
 }
 
+TEST(TrainCli, ThreadsZeroOrNegativeIsAClearError) {
+  for (const char* n : {"0", "-2"}) {
+    auto r = test::run_choreo(std::string("train pose-ae --threads=") + n +
+                              " --data unused.bvh --out unused.choreo");
+    EXPECT_NE(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("--threads: Value " + std::string(n) + " not in range 1 to 1024"),
+              std::string::npos) << r.output;
+  }
+}
+
 TEST(TrainCli, RejectsBadSettingsAndFiles) {
   CHOREO_REQUIRE_SHARED_DATA();
   std::string dir = test::scratch_dir("train_cli_bad");
