@@ -20,7 +20,7 @@ namespace choreo {
 
 constexpr char kModelMagic[9] = "CHOREOMD";
 constexpr uint32_t kModelFormatVersion = 1;
-constexpr const char* kChoreoVersion = "0.2.0";
+constexpr const char* kChoreoVersion = "0.2.1";
 // The training recipe written into meta["recipe"]: "v2" = ELBO VAE, self-fed RNN, augmented pose
 // AE, stored body and seed frames. Files without the key were made by "v1" (choreo 0.1).
 constexpr const char* kRecipe = "v2";

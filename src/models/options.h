@@ -46,8 +46,8 @@ struct LstmMdnOptions {
   // does the dancing (the mean rollout stands still in 97 % of frames on Bandai-Namco); as
   // offsets the validation NLL is far better (-275 vs -231 after the quick preset's 1200
   // steps), but sampled rollouts accumulate their noise and run away (speed 5x real, jerk 14x):
-  // it needs training on its own multi-step rollouts first. Generation keeps such a model on
-  // the floor (preprocess/placement.h).
+  // it needs training on its own multi-step rollouts first. Generation keeps every RNN's
+  // frames on the floor (preprocess/placement.h), which such a model needs most.
   bool residual = false;
   // Opt-in, with residual: the dancer travels. Frames are not centred (the pipeline keeps where
   // in the room they stand) and every training window is shifted by a random horizontal offset

@@ -1,7 +1,8 @@
 // Where a generated frame may stand: on the dancer's floor, and (for a model trained on centred
 // frames) at the centre its training frames all had. Fitted once on the training data, stored in
-// the model file (meta "placement") and applied to every frame an RNN feeds itself, beside the
-// body projection. A network that proposes each frame as an offset from the last one otherwise
+// the model file (meta "placement", every RNN trained since choreo 0.2.1) and applied to every
+// frame an RNN feeds itself, beside the body projection. It touches only frames outside the
+// training range; a network that proposes each frame as an offset from the last one otherwise
 // lets a small bias add up: after 30 s the figure floats metres above the floor or sinks below
 // it, leaves the place where every training frame stood, and the LSTM, reading inputs it never
 // saw, runs away. Torch-free; canonical frames.
