@@ -69,6 +69,10 @@ ModelOptions preset_options(Family family, const std::string& preset) {
     // Convolutions over time: on Bandai-Namco, 2000 steps took 59 s instead of 257 s and
     // reconstructed held-out phrases to 59 mm instead of 80 mm; 8000 steps, 49 mm.
     o.seq_vae.arch = "conv";
+    // Each latent unit keeps at least 0.2 nats: on Bandai-Namco (8000 steps) held-out
+    // reconstruction 44.8 instead of 48.7 mm and σ3/σ0.5 2.95 instead of 2.45, samples still
+    // moving (stagnation 0). With the LSTM VAE 0.5 had made samples stand still.
+    o.seq_vae.free_bits = 0.2;
     // Phrases turned to face forward learn faster than phrases turned at random (held-out
     // error 74 vs 90 mm after 2500 steps on Bandai-Namco); generation puts the facing back. The trainer falls back to random turns for figures without named hips/shoulders.
     o.common.remove_orientation = true;
