@@ -67,7 +67,8 @@ ModelOptions preset_options(Family family, const std::string& preset) {
   o.common.steps = family == Family::Rnn ? 1200 : family == Family::SeqVae ? 8000 : 20000;
   if (family == Family::SeqVae) {
     // Convolutions over time: on Bandai-Namco, 2000 steps took 59 s instead of 257 s and
-    // reconstructed held-out phrases to 59 mm instead of 80 mm; 8000 steps, 49 mm.
+    // reconstructed held-out phrases to 59 mm instead of 80 mm; 8000 steps, 49 mm (free bits
+    // 0.05, as the LSTM VAE has).
     o.seq_vae.arch = "conv";
     // Each latent unit keeps at least 0.2 nats: on Bandai-Namco (8000 steps) held-out
     // reconstruction 44.8 instead of 48.7 mm and σ3/σ0.5 2.95 instead of 2.45, samples still
