@@ -7,7 +7,6 @@
 #include <nlohmann/json.hpp>
 
 #include "generate/rnn_sampler.h"
-#include "preprocess/placement.h"
 #include "models/model_impl.h"
 #include "motion/error.h"
 #include "motion/io.h"
@@ -147,9 +146,7 @@ RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_s
   s.mean = o.mean;
   RnnSampler::Constrain constrain;
   const BodyModel& body = model.body();
-  const Placement where = model.meta().contains("placement")
-                              ? Placement::from_json(model.meta()["placement"], model.points())
-                              : Placement{};
+  const Placement& where = impl.placement;
   auto keep = [&](float* frame) {
     project_onto_body(body, frame);
     keep_in_place(where, frame);

@@ -33,7 +33,7 @@ Model Model::load(const std::string& path, const std::string& device) {
     m->like = motion_shape_from_json(meta["shape"], path);
     m->points = m->like.points;
     if (meta.contains("body")) m->body = BodyModel::from_json(meta["body"], m->points);
-    if (meta.contains("placement")) Placement::from_json(meta["placement"], m->points);  // checked here, used by generation
+    if (meta.contains("placement")) m->placement = Placement::from_json(meta["placement"], m->points);
     m->dims = m->points * 3;
     int64_t model_dims = m->pca ? m->pca->components : m->dims;
     if (meta.value("model_dims", model_dims) != model_dims)

@@ -9,6 +9,7 @@
 
 #include "models/model.h"
 #include "models/network.h"
+#include "preprocess/placement.h"
 
 namespace choreo {
 
@@ -19,6 +20,7 @@ struct Model::Impl {
   PipelineState pipeline;
   std::optional<Pca> pca;
   BodyModel body;  // empty for models trained before bodies were stored
+  Placement placement;  // RNNs trained since choreo 0.2.1; empty otherwise
   Motion like;
   Network net;
   torch::Device device{torch::kCPU};

@@ -7,7 +7,9 @@
 // encoder halves the phrase three times (L -> L/8, H channels) and reads all of it, not only a
 // last hidden state that has forgotten how the phrase began; the decoder grows an (H, L/8)
 // grid from z back to L frames (linear upsampling, then a width-5 convolution, so no
-// checkerboard jitter). About a tenth of the LSTM's FLOPs at the same width.
+// checkerboard jitter). At the quick sizes it has about 0.6x the LSTM's multiply-adds per phrase
+// (~10 M vs ~16 M, counted by hand), but each layer is one GEMM over the whole phrase instead of
+// l small sequential steps, so it trains several times faster.
 //
 // Legend: B batch, L phrase length, D dims, H LSTM width (conv: channels), E dense width,
 // Z latent.

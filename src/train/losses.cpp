@@ -68,7 +68,7 @@ torch::Tensor up_rotation(UpAxis up, double theta) {
 }
 
 bool travels(const LossSetup& s) {
-  return s.options.rnn.travel && s.options.rnn.pca <= 0 && s.dims % 3 == 0;
+  return s.options.rnn.travel && s.options.rnn.pca <= 0;
 }
 
 // A travelling RNN's windows (B, L, P*3), each shifted by its own random horizontal offset in

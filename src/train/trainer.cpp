@@ -232,9 +232,13 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
       seed_frames.push_back(std::vector<float>(corpus.data.begin() + (first + r) * corpus.dims,
                                                corpus.data.begin() + (first + r + 1) * corpus.dims));
   }
+  // Only an RNN feeds itself its own frames, so only it needs to be kept in place.
   const Placement placement =
-      fit_placement(corpus.data.data(), corpus.rows, corpus.points, corpus.pipeline.static_points,
-                    corpus.pipeline.up, corpus.pipeline.options.center);
+      options.family == Family::Rnn
+          ? fit_placement(corpus.data.data(), corpus.rows, corpus.points,
+                          corpus.pipeline.static_points, corpus.pipeline.up,
+                          corpus.pipeline.options.center)
+          : Placement{};
   if (!body.empty())
     log(fmt::format("body: {} bones of fixed length (generation keeps them)", body.bones.size()));
 
@@ -396,7 +400,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     meta["choreo_version"] = kChoreoVersion;
     meta["recipe"] = kRecipe;
     meta["body"] = body.to_json();
-    meta["placement"] = placement.to_json();
+    if (!placement.empty()) meta["placement"] = placement.to_json();
     meta["seed_frames"] = seed_frames;
     if (options.family == Family::SeqVae) meta["latent_stats"] = vae_latent_stats(at_step);
     meta["options"] = to_json(options);
