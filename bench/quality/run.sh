@@ -6,6 +6,7 @@
 #   bench/quality/run.sh                      # both datasets, the quick preset, 1 thread
 #   PRESET=paper DATASETS=salsa bench/quality/run.sh
 #   OUT=/tmp/quality THREADS=2 bench/quality/run.sh
+#   FAMILIES=seq-vae VAE_ARGS="--latent 64" OUT=/tmp/q-latent64 bench/quality/run.sh   # one experiment
 #
 # Held out, as whole takes:
 #   bandai  Bandai-Namco dataset 1: every take of the style "old" (11 takes) is held out, the
@@ -29,6 +30,11 @@ RNN_STEPS="${RNN_STEPS:-}"
 VAE_STEPS="${VAE_STEPS:-}"
 AE_STEPS="${AE_STEPS:-}"
 SECONDS_GENERATED="${SECONDS_GENERATED:-60}"
+FAMILIES="${FAMILIES:-pose-ae rnn seq-vae}"  # the families to train and score
+# Extra `choreo train` flags per family, for experiments against the shipped recipe.
+AE_ARGS="${AE_ARGS:-}"
+RNN_ARGS="${RNN_ARGS:-}"
+VAE_ARGS="${VAE_ARGS:-}"
 
 [[ -x "$CHOREO" ]] || { echo "quality: $CHOREO is missing: run scripts/setup.sh" >&2; exit 2; }
 [[ -d "$DATA" ]] || { echo "quality: $DATA is missing (the real data beside the checkout)" >&2; exit 2; }
@@ -52,12 +58,17 @@ split_salsa() {  # resampled copies live in $OUT only
   done
 }
 
-# Trains one model; prints its wall-clock seconds.
-train() {  # family model steps
-  local family=$1 model=$2 steps=$3 start end
+has() { [[ " $FAMILIES " == *" $1 "* ]]; }
+
+# Trains one model; prints its wall-clock seconds (0 for a family not in $FAMILIES).
+train() {  # family model steps extra-flags
+  local family=$1 model=$2 steps=$3 extra=$4 start end
+  has "$family" || { echo 0; return; }
   local args=(train "$family" --preset "$PRESET" --data "$dir/train" --out "$model"
               --threads "$THREADS" --seed "$SEED")
   [[ -n "$steps" ]] && args+=(--steps "$steps")
+  # shellcheck disable=SC2206  # the extra flags are meant to split on spaces
+  [[ -n "$extra" ]] && args+=($extra)
   start=$(date +%s.%N)
   "$CHOREO" "${args[@]}" >"$model.log" 2>&1 || { cat "$model.log" >&2; exit 1; }
   end=$(date +%s.%N)
@@ -75,25 +86,31 @@ for dataset in $DATASETS; do
   fps=30
   frames=$((SECONDS_GENERATED * fps))
   prompt=$(ls -SL "$dir"/test/* | head -1)  # the longest held-out take
-  log "$dataset: training pose-ae, rnn, seq-vae ($PRESET, $THREADS thread(s))"
-  t_ae=$(train pose-ae "$dir/ae.choreo" "$AE_STEPS")
-  t_rnn=$(train rnn "$dir/rnn.choreo" "$RNN_STEPS")
-  t_vae=$(train seq-vae "$dir/vae.choreo" "$VAE_STEPS")
+  log "$dataset: training $FAMILIES ($PRESET, $THREADS thread(s))"
+  t_ae=$(train pose-ae "$dir/ae.choreo" "$AE_STEPS" "$AE_ARGS")
+  t_rnn=$(train rnn "$dir/rnn.choreo" "$RNN_STEPS" "$RNN_ARGS")
+  t_vae=$(train seq-vae "$dir/vae.choreo" "$VAE_STEPS" "$VAE_ARGS")
 
   log "$dataset: generating"
   rm -rf "$dir/gen"
   mkdir -p "$dir/gen"
-  "$CHOREO" eval --model "$dir/ae.choreo" --data "$dir/test" --all --json --threads "$THREADS" >"$dir/gen/ae_eval.json"
-  "$CHOREO" eval --model "$dir/vae.choreo" --data "$dir/test" --all --json --threads "$THREADS" >"$dir/gen/vae_eval.json"
-  "$CHOREO" generate --model "$dir/rnn.choreo" --frames "$frames" --count 4 --seed "$SEED" \
-    --format json --out "$dir/gen/rnn_free" >/dev/null
-  "$CHOREO" generate --model "$dir/rnn.choreo" --prompt "$prompt" --frames "$frames" --count 4 \
-    --seed "$SEED" --format json --out "$dir/gen/rnn_prompted" >/dev/null
-  for s in 0 0.5 1 2 3 4; do
-    "$CHOREO" vary --model "$dir/vae.choreo" --input "$prompt" --start 0 --frames 128 \
-      --sigma "$s" --count 4 --seed "$SEED" --format json --out "$dir/gen/vary_$s" >/dev/null
-  done
-  "$CHOREO" sample --model "$dir/vae.choreo" --count 8 --seed "$SEED" --format json --out "$dir/gen/sample" >/dev/null
+  if has pose-ae; then
+    "$CHOREO" eval --model "$dir/ae.choreo" --data "$dir/test" --all --json --threads "$THREADS" >"$dir/gen/ae_eval.json"
+  fi
+  if has rnn; then
+    "$CHOREO" generate --model "$dir/rnn.choreo" --frames "$frames" --count 4 --seed "$SEED" \
+      --format json --out "$dir/gen/rnn_free" >/dev/null
+    "$CHOREO" generate --model "$dir/rnn.choreo" --prompt "$prompt" --frames "$frames" --count 4 \
+      --seed "$SEED" --format json --out "$dir/gen/rnn_prompted" >/dev/null
+  fi
+  if has seq-vae; then
+    "$CHOREO" eval --model "$dir/vae.choreo" --data "$dir/test" --all --json --threads "$THREADS" >"$dir/gen/vae_eval.json"
+    for s in 0 0.5 1 2 3 4; do
+      "$CHOREO" vary --model "$dir/vae.choreo" --input "$prompt" --start 0 --frames 128 \
+        --sigma "$s" --count 4 --seed "$SEED" --format json --out "$dir/gen/vary_$s" >/dev/null
+    done
+    "$CHOREO" sample --model "$dir/vae.choreo" --count 8 --seed "$SEED" --format json --out "$dir/gen/sample" >/dev/null
+  fi
 
   score() {  # name generated... -> $dir/gen/NAME.json (against the held-out takes)
     local name=$1
@@ -102,16 +119,22 @@ for dataset in $DATASETS; do
   }
   # The real-vs-real baseline: held-out takes scored against the training takes.
   "$CHOREO" eval-motion "$dir/test" --reference "$dir/train" --json >"$dir/gen/real.json"
-  score rnn_free "$dir/gen/rnn_free"
-  score rnn_prompted "$dir/gen/rnn_prompted"
-  for s in 0 0.5 1 2 3 4; do score "vary_$s" "$dir/gen/vary_$s" --source "$prompt" --start 0; done
-  score sample "$dir/gen/sample"
+  if has rnn; then
+    score rnn_free "$dir/gen/rnn_free"
+    score rnn_prompted "$dir/gen/rnn_prompted"
+  fi
+  if has seq-vae; then
+    for s in 0 0.5 1 2 3 4; do score "vary_$s" "$dir/gen/vary_$s" --source "$prompt" --start 0; done
+    score sample "$dir/gen/sample"
+  fi
 
-  # One picture: real, RNN (free), VAE at σ 0 / 1 / 3, a sample.
-  "$CHOREO" render --strip "$prompt" "$dir/gen/rnn_free/take_000.json" "$dir/gen/vary_0/take_000.json" \
-    "$dir/gen/vary_1/take_000.json" "$dir/gen/vary_3/take_000.json" "$dir/gen/sample/take_000.json" \
-    "$dir/strip.svg" --labels "real (held out),rnn,vae σ0,vae σ1,vae σ3,vae sample" \
-    --columns 10 --seconds 8 >/dev/null
+  # One picture: real, RNN (free), VAE at σ 0 / 1 / 3, a sample (only when the RNN and the VAE were trained).
+  if has rnn && has seq-vae; then
+    "$CHOREO" render --strip "$prompt" "$dir/gen/rnn_free/take_000.json" "$dir/gen/vary_0/take_000.json" \
+      "$dir/gen/vary_1/take_000.json" "$dir/gen/vary_3/take_000.json" "$dir/gen/sample/take_000.json" \
+      "$dir/strip.svg" --labels "real (held out),rnn,vae σ0,vae σ1,vae σ3,vae sample" \
+      --columns 10 --seconds 8 >/dev/null
+  fi
 
   python3 "$ROOT/bench/quality/summarise.py" "$dataset" "$dir" "$PRESET" "$THREADS" \
     "$t_ae" "$t_rnn" "$t_vae"

@@ -9,6 +9,7 @@ centred horizontally, so it compares movement, not where in the room the takes w
 against the training takes: the number a perfect generator would get.
 """
 import json
+import os
 import sys
 
 MEASURES = ["bone_length_spread", "bone_length_spread_ratio", "bone_off_fraction", "speed_ratio",
@@ -41,9 +42,22 @@ def main():
         print(json.dumps({**common, **kw}), flush=True)
 
     line(model="real", what="held-out takes against the training takes", **real)
+    # A family run.sh did not train (FAMILIES) left no files and gets no line.
+    if os.path.exists(gen + "ae_eval.json"):
+        pose_ae_line(gen, t_ae, line)
+    if os.path.exists(gen + "rnn_free.json"):
+        rnn_line(gen, t_rnn, real, line)
+    if os.path.exists(gen + "vae_eval.json"):
+        vae_line(gen, t_vae, line)
+
+
+def pose_ae_line(gen, t_ae, line):
     ae = load(gen + "ae_eval.json")
     line(model="pose-ae", train_seconds=t_ae, heldout_mpjpe_mm=ae.get("mpjpe_mm"),
          heldout_frames=ae.get("frames"))
+
+
+def rnn_line(gen, t_rnn, real, line):
     free, prompted = mean_of(load(gen + "rnn_free.json")), mean_of(load(gen + "rnn_prompted.json"))
     fid_real = real.get("fid_k")
     for name, m in (("free", free), ("prompted", prompted)):
@@ -53,6 +67,9 @@ def main():
             if real.get(key) and m.get(key) is not None:
                 m[key + "_over_real"] = round(m[key] / real[key], 3)
     line(model="rnn", train_seconds=t_rnn, unprompted=free, prompted=prompted)
+
+
+def vae_line(gen, t_vae, line):
     vae = load(gen + "vae_eval.json")
     sigmas = ["0", "0.5", "1", "2", "3", "4"]
     dist = {s: mean_of(load(gen + "vary_" + s + ".json")).get("distance_to_source") for s in sigmas}

@@ -2,13 +2,21 @@
 //   throughput   frames/s per family at the paper's sizes (a few steps each)
 //   rnn-modes    seconds for the RNN to reach a held-out NLL in both training modes
 //   memory       peak RSS when training on every Bandai-Namco take twice (~60k frames)
-// Usage: choreo-train-bench [throughput|rnn-modes|memory|all] [--data DIR] [--threads N]
-//        [--seconds S]   (S: time budget of the slower RNN mode, default 120)
+//   peer         PirouNet's LSTM-VAE (../shared/peers/pirounet, PyTorch: Debian's python3-torch)
+//                and choreo's paper-size seq-vae, back to back at the same sizes and threads;
+//                prints both and the ratio (not part of "all": it needs the peer)
+// Usage: choreo-train-bench [throughput|rnn-modes|memory|peer|all] [--data DIR] [--threads N]
+//        [--seconds S] [--steps N] [--rounds R] [--peer FILE] [--python EXE]
+//        S: time budget of the slower RNN mode, default 120. peer: N timed steps after 2
+//        warm-up steps (default 4), R alternating rounds (default 2).
 #include <fmt/format.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -21,13 +29,25 @@ namespace {
 std::string g_data = "../shared/data/bandai-namco-1";
 int g_threads = 2;
 double g_seconds = 120;
+int g_steps = 4;
+int g_rounds = 2;
+std::string g_peer = "../shared/peers/pirounet/vae_train_step.py";
+std::string g_python = "/usr/bin/python3";  // Debian's, where python3-torch installs
 
 struct Trace {
   std::vector<std::pair<double, double>> val;  // (seconds, validation loss)
 };
 
+// Seconds of the steps after `warmup` whose report did not follow a validation or checkpoint:
+// the steady-state cost of a training step, as the peer measures its own.
+struct StepClock {
+  int warmup = 0;
+  double seconds = 0;
+  int steps = 0;
+};
+
 TrainResult run(ModelOptions o, const std::vector<std::string>& data, Trace* trace,
-                double budget_s = 0) {
+                double budget_s = 0, StepClock* clock = nullptr) {
   TrainRequest req;
   req.options = o;
   req.data = data;
@@ -37,12 +57,18 @@ TrainResult run(ModelOptions o, const std::vector<std::string>& data, Trace* tra
   req.write_metrics = false;
   std::atomic<bool> stop{false};
   auto t0 = std::chrono::steady_clock::now();
+  double last_report = -1;
   TrainCallbacks cb;
   cb.stop = &stop;
   cb.on_progress = [&](const TrainProgress& p) {
     double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (trace && p.validated) trace->val.push_back({s, p.val_loss});
     if (budget_s > 0 && s > budget_s) stop = true;
+    if (clock && p.step > clock->warmup && !p.validated && last_report >= 0) {
+      clock->seconds += s - last_report;
+      ++clock->steps;
+    }
+    last_report = s;
   };
   return train_model(req, cb);
 }
@@ -62,6 +88,50 @@ void throughput() {
                  f == Family::Rnn ? to_string(mode) : "", r.steps, r.seconds, r.frames_per_second);
     }
   }
+}
+
+// One run of the peer script; its seconds per step (after its own 2 warm-up steps).
+double peer_step_seconds() {
+  std::string cmd = fmt::format("'{}' '{}' {} {} 22", g_python, g_peer, g_threads, g_steps);
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) throw std::runtime_error("cannot run " + cmd);
+  std::string out;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  const int rc = pclose(pipe);
+  const size_t at = out.find("\"step_s\": ");
+  if (rc != 0 || at == std::string::npos)
+    throw std::runtime_error(fmt::format("the peer failed ({}; exit {}): install Debian's "
+                                         "python3-torch, or give --peer / --python", cmd, rc));
+  return std::atof(out.c_str() + at + 10);
+}
+
+double choreo_step_seconds() {
+  ModelOptions o = preset_options(Family::SeqVae, "paper");  // the peer's sizes (3 x 384, Z 256)
+  o.common.steps = 2 + g_steps + 1;                            // the last step checkpoints
+  o.common.checkpoint_every = 1000000;
+  o.common.max_val_windows = 16;
+  StepClock clock;
+  clock.warmup = 2;
+  run(o, {g_data}, nullptr, 0, &clock);
+  return clock.seconds / std::max(1, clock.steps);
+}
+
+void peer() {
+  constexpr double kFrames = 32 * 128;  // batch x phrase, both sides
+  fmt::print("# seq-vae at the paper's sizes (3 x 384 LSTM, latent 256, 128 frames, batch 32, 22 "
+             "points): PirouNet (PyTorch) vs choreo, {} thread(s), {} timed steps, {} rounds\n",
+             g_threads, g_steps, g_rounds);
+  std::vector<double> ratios;
+  for (int r = 0; r < g_rounds; ++r) {
+    const double p = peer_step_seconds(), c = choreo_step_seconds();
+    ratios.push_back(p / c);
+    fmt::print("round {}: pirounet {:.3f} s/step ({:.0f} frames/s), choreo {:.3f} s/step ({:.0f} "
+               "frames/s): choreo {:.2f}x the peer\n",
+               r + 1, p, kFrames / p, c, kFrames / c, p / c);
+  }
+  std::sort(ratios.begin(), ratios.end());
+  fmt::print("median: choreo {:.2f}x the peer's frames/s\n", ratios[ratios.size() / 2]);
 }
 
 void rnn_modes() {
@@ -119,12 +189,17 @@ int main(int argc, char** argv) {
     if (a == "--data" && i + 1 < argc) g_data = argv[++i];
     else if (a == "--threads" && i + 1 < argc) g_threads = std::atoi(argv[++i]);
     else if (a == "--seconds" && i + 1 < argc) g_seconds = std::atof(argv[++i]);
+    else if (a == "--steps" && i + 1 < argc) g_steps = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--rounds" && i + 1 < argc) g_rounds = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--peer" && i + 1 < argc) g_peer = argv[++i];
+    else if (a == "--python" && i + 1 < argc) g_python = argv[++i];
     else what = a;
   }
   try {
     if (what == "throughput" || what == "all") throughput();
     if (what == "rnn-modes" || what == "all") rnn_modes();
     if (what == "memory" || what == "all") memory();
+    if (what == "peer") peer();
   } catch (const std::exception& e) {
     fmt::print(stderr, "choreo-train-bench: {}\n", e.what());
     return 1;
