@@ -131,7 +131,9 @@ void peer() {
                r + 1, p, kFrames / p, c, kFrames / c, p / c);
   }
   std::sort(ratios.begin(), ratios.end());
-  fmt::print("median: choreo {:.2f}x the peer's frames/s\n", ratios[ratios.size() / 2]);
+  const size_t n = ratios.size();
+  const double median = n % 2 ? ratios[n / 2] : 0.5 * (ratios[n / 2 - 1] + ratios[n / 2]);
+  fmt::print("median: choreo {:.2f}x the peer's frames/s\n", median);
 }
 
 void rnn_modes() {
