@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(choreo VERSION 0.1.0 LANGUAGES CXX)
+project(choreo VERSION 0.2.1 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -29,7 +29,9 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # LibTorch's CMake config adds flags meant for its own build; keep only what consumers need.
 set(CMAKE_CXX_FLAGS "${CMAKE_CXX_FLAGS} -Wall -Wextra -Wno-unused-parameter")
 
+include(GNUInstallDirs)
 add_subdirectory(src)
+include(cmake/install.cmake)
 if(CHOREO_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -17,11 +17,13 @@ mkdir -p "$OUT/obj"
 # -O1 keeps the sanitizers' reports readable while running ~3x faster than -O0; UBSan aborts
 # on the first report so that libFuzzer records it as a crash with its input.
 FLAGS=(-std=c++20 -g -O1 -fno-omit-frame-pointer -fsanitize=address,undefined
-       -fno-sanitize-recover=undefined -I "$ROOT/src" -I "$ROOT/fuzz")
+       -fno-sanitize-recover=undefined -I "$ROOT/src" -I "$ROOT/fuzz" -isystem /usr/include/eigen3)
 
 # The importers and what they use. Objects are rebuilt only when their source is newer.
 SOURCES=("$ROOT"/src/motion/*.cpp)
-[[ " $TARGETS " == *" model "* ]] && SOURCES+=("$ROOT/src/models/model_file.cpp")
+# The model file's metadata reader uses the options and the preprocessing state it stores.
+MODEL_SOURCES=("$ROOT/src/models/model_file.cpp" "$ROOT/src/models/options.cpp" "$ROOT"/src/preprocess/*.cpp)
+[[ " $TARGETS " == *" model "* ]] && SOURCES+=("${MODEL_SOURCES[@]}")
 compile() {
   local src="$1" obj="$OUT/obj/$(basename "${1%.cpp}").o"
   if [[ ! -f "$obj" || "$src" -nt "$obj" || "$ROOT/src/motion/limits.h" -nt "$obj" ]]; then
@@ -42,7 +44,10 @@ for src in "$ROOT"/src/motion/*.cpp; do MOTION_OBJS+=("$OUT/obj/$(basename "${sr
 for t in $TARGETS; do
   objs=("${MOTION_OBJS[@]}")
   libs=()
-  if [[ "$t" == model ]]; then objs+=("$OUT/obj/model_file.o"); libs+=(-lfmt); fi
+  if [[ "$t" == model ]]; then
+    for src in "${MODEL_SOURCES[@]}"; do objs+=("$OUT/obj/$(basename "${src%.cpp}").o"); done
+    libs+=(-lfmt)
+  fi
   bin="$OUT/fuzz_$t" stale=0
   for dep in "${objs[@]}" "$ROOT/fuzz/fuzz_$t.cpp" "$ROOT/fuzz/fuzz_common.h"; do
     [[ ! -f "$bin" || "$dep" -nt "$bin" ]] && stale=1

@@ -1,7 +1,7 @@
 // libFuzzer target: the model-file loader. read_model_file / read_model_info take a path, so
 // each input is written to one scratch file per process first; then the metadata is described
-// (what `choreo info` prints) and its "shape" decoded (what loading a model does before LibTorch
-// sees the weights).
+// (what `choreo info` prints) and read into a ModelMeta (what loading a model does before
+// LibTorch sees the weights).
 #include <unistd.h>
 
 #include <fstream>
@@ -23,10 +23,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   try {
     ModelFile file = read_model_file(path);
-    if (file.meta.contains("shape")) {
-      Motion like = motion_shape_from_json(file.meta["shape"], path);
-      like.validate(path);
-    }
+    ModelMeta meta = model_meta_from_json(file.meta, path);
+    meta.shape.validate(path);
   } catch (const Error&) {
   }
   return 0;

@@ -9,7 +9,11 @@
 file(GLOB CHOREO_CORE_SOURCES CONFIGURE_DEPENDS
   motion/*.cpp preprocess/*.cpp eval/*.cpp export/*.cpp)
 add_library(choreo_core STATIC ${CHOREO_CORE_SOURCES})
-target_include_directories(choreo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${EIGEN3_INCLUDE_DIR})
+# Installed, the stage folders sit under include/choreo/ (see choreo_install below), so that the
+# headers' own "motion/motion.h" includes resolve there as they do here.
+target_include_directories(choreo_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/choreo>
+  ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(choreo_core PUBLIC nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
 target_include_directories(choreo_core SYSTEM PUBLIC /usr/include/eigen3)
 # `choreo render` inlines three.js from the studio's npm install (scripts/setup.sh runs it).
@@ -22,6 +26,14 @@ file(GLOB CHOREO_ML_SOURCES CONFIGURE_DEPENDS models/*.cpp train/*.cpp generate/
 add_library(choreo_ml STATIC ${CHOREO_ML_SOURCES})
 target_link_libraries(choreo_ml PUBLIC choreo_core ${TORCH_LIBRARIES})
 target_precompile_headers(choreo_ml PRIVATE <torch/torch.h>)
+
+# choreo::choreo, the library other programs link (include/choreo/choreo.h): the data layer and
+# the models, training and generation; the studio, `choreo live` and the CLI stay private.
+add_library(choreo_library INTERFACE)
+target_include_directories(choreo_library INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+target_link_libraries(choreo_library INTERFACE choreo_ml)
+set_target_properties(choreo_library PROPERTIES EXPORT_NAME choreo)
+add_library(choreo::choreo ALIAS choreo_library)
 
 file(GLOB CHOREO_STUDIO_SOURCES CONFIGURE_DEPENDS studio/*.cpp)
 add_library(choreo_studio STATIC ${CHOREO_STUDIO_SOURCES})

@@ -34,6 +34,7 @@ choreo_test_binary(choreo_ml_tests ml ml/*_test.cpp)
 if(TARGET choreo_ml_tests)
   target_link_libraries(choreo_ml_tests PRIVATE choreo_ml)
   target_precompile_headers(choreo_ml_tests REUSE_FROM choreo_ml)
+  add_dependencies(choreo_ml_tests choreo)  # settings_test.cpp reads `choreo train --help`
 endif()
 
 choreo_test_binary(choreo_cli_tests cli cli/*_test.cpp)
@@ -61,3 +62,10 @@ if(TARGET choreo_live_tests)
   target_link_libraries(choreo_live_tests PRIVATE choreo_live)
   add_dependencies(choreo_live_tests choreo)
 endif()
+
+# The library as another program links it (label install; cmake/install.cmake): install into a
+# scratch prefix, build examples/dance against find_package(choreo), run it.
+add_test(NAME Install.ExampleBuildsAndRuns
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/installed_example.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install-scratch)
+set_tests_properties(Install.ExampleBuildsAndRuns PROPERTIES LABELS install TIMEOUT 900)

@@ -13,8 +13,8 @@
 #include <cstring>
 #include <string>
 
-#include "generate/rnn_sampler.h"
 #include "models/lstm_mdn.h"
+#include "models/rnn_sampler.h"
 #include "models/seq_vae.h"
 
 using namespace choreo;

@@ -13,7 +13,6 @@
 #include "motion/atomic_file.h"
 #include "motion/error.h"
 #include "motion/io.h"
-#include "motion/npy.h"
 
 namespace choreo::cli {
 
@@ -25,23 +24,10 @@ std::string with_suffix(const std::string& out, const std::string& suffix) {
   return (p.parent_path() / (p.stem().string() + suffix)).string();
 }
 
-void write_array(const std::string& path, const std::vector<float>& data, int rows, int cols) {
-  if (fs::path(path).extension() == ".csv") {
-    std::string text;
-    for (int r = 0; r < rows; ++r) {
-      for (int c = 0; c < cols; ++c) text += fmt::format("{}{}", c ? "," : "", data[size_t(r) * cols + c]);
-      text += "\n";
-    }
-    write_file_atomically(path, text);
-  } else {
-    write_npy_array(path, data, {size_t(rows), size_t(cols)});
-  }
-}
-
 void write_trajectory(const std::string& out, const LatentTrajectory& t) {
-  write_array(out, t.codes, t.frames, t.latent);
-  write_array(with_suffix(out, ".2d") + (fs::path(out).extension() == ".csv" ? ".csv" : ".npy"), t.projected,
-              t.frames, 2);
+  write_path_file(out, t.codes, t.frames, t.latent);
+  write_path_file(with_suffix(out, ".2d") + (fs::path(out).extension() == ".csv" ? ".csv" : ".npy"),
+                  t.projected, t.frames, 2);
   write_file_atomically(with_suffix(out, ".plane.json"), t.plane.to_json() + "\n");
 }
 

@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "cli/commands.h"
+#include "generate/vae_vary.h"
 #include "live/generation_threads.h"
 #include "live/live_control.h"
 #include "live/live_stream.h"
@@ -123,8 +124,7 @@ void register_live(CLI::App& app) {
     o.controls.temperature = args->temperature;
     o.controls.seed = args->seed;
     o.log = [](const std::string& line) { std::fprintf(stderr, "choreo live: %s\n", line.c_str()); };
-    if (o.controls.sigma && !(*o.controls.sigma >= 0))
-      throw_bad_argument(fmt::format("--sigma must be >= 0, got {}", *o.controls.sigma));
+    if (o.controls.sigma) validate_sigma(*o.controls.sigma);
     if (o.controls.temperature && !(*o.controls.temperature >= 0))
       throw_bad_argument(fmt::format("--temperature must be >= 0, got {}", *o.controls.temperature));
 

@@ -30,7 +30,7 @@ void register_sample(CLI::App& app) {
                 "Keep the decoder's raw positions (default: every frame on the dancer's bone lengths)");
   add_take_output_flags(cmd, args->out, args->format, args->device);
   cmd->callback([args] {
-    if (!(args->sigma >= 0)) throw_bad_argument(fmt::format("--sigma must be >= 0, got {}", args->sigma));
+    validate_sigma(args->sigma);  // before the model loads
     const Model model = Model::load(args->model, args->device);
     auto takes = sample_phrases(model, args->count, args->sigma, args->seed, !args->free_body);
     std::vector<nlohmann::json> settings;

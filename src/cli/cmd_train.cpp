@@ -27,46 +27,6 @@ namespace {
 std::atomic<bool> g_stop{false};  // set by SIGINT; the trainer checks it after every step
 extern "C" void on_sigint(int) { g_stop.store(true); }
 
-enum class Kind { Int, Real, Text };
-
-struct ModelFlag {
-  const char* name;  // also the --config key
-  Kind kind;
-  const char* help;
-};
-
-constexpr ModelFlag kModelFlags[] = {
-    {"layers", Kind::Int, "LSTM layers (rnn, seq-vae) or dense layers per side (pose-ae)"},
-    {"hidden", Kind::Int, "Units per LSTM / dense layer"},
-    {"latent", Kind::Int, "Latent dimensions (pose-ae, seq-vae)"},
-    {"seq-len", Kind::Int, "seq-vae: phrase length l in frames"},
-    {"lookback", Kind::Int, "rnn: context frames m (1-128)"},
-    {"predict", Kind::Int, "rnn: frames proposed at once n (1-4)"},
-    {"mixtures", Kind::Int, "rnn: Gaussians K in the MDN"},
-    {"pca", Kind::Real, "rnn: train in the PCA space keeping this fraction of variance (0 = off)"},
-    {"mode", Kind::Text, "rnn: windows (the paper) or teacher-forced"},
-    {"chunk", Kind::Int, "rnn teacher-forced: timesteps per training sequence"},
-    {"dense", Kind::Int, "seq-vae: dense layer width"},
-    {"stride", Kind::Int, "seq-vae: frames between training phrase starts"},
-    {"kl-weight", Kind::Real, "seq-vae: weight of the KL term"},
-    {"resolution-mm", Kind::Real, "seq-vae: capture resolution that scales the MSE"},
-    {"offset-augment", Kind::Real, "pose-ae: random horizontal offsets in [0, this) (0 = off)"},
-    {"self-feed", Kind::Real, "rnn: fraction of inputs replaced by the model's own prediction (0-1)"},
-    {"arch", Kind::Text, "seq-vae: lstm (the paper) or conv (1-D convolutions over time)"},
-    {"vae-loss", Kind::Text, "seq-vae: elbo (default) or mse (the paper's notebook)"},
-    {"recon-mm", Kind::Real, "seq-vae elbo: the decoder's standard deviation in mm"},
-    {"beta", Kind::Real, "seq-vae elbo: weight of the KL term after the warm-up"},
-    {"kl-warmup", Kind::Real, "seq-vae elbo: fraction of the steps over which beta ramps up"},
-    {"free-bits", Kind::Real, "seq-vae elbo: KL floor per latent unit, nats"},
-    {"lr", Kind::Real, "Adam learning rate"},
-    {"batch", Kind::Int, "Windows (frames for pose-ae) per step"},
-    {"epochs", Kind::Int, "Epochs (ignored when --steps is given)"},
-    {"steps", Kind::Int, "Total optimizer steps (counted from 0, also when resuming)"},
-    {"val-split", Kind::Real, "Fraction of every take (its end) held out for validation"},
-    {"checkpoint-every", Kind::Int, "Steps between checkpoints and validations"},
-    {"seed", Kind::Int, "Random seed (initial weights, data order, augmentation)"},
-};
-
 struct TrainFlags {
   std::string family;
   std::string preset = "paper";
@@ -84,13 +44,13 @@ struct TrainFlags {
   DistributedFlags dist;  // unset fields fall back to WORLD_SIZE, RANK, ... (docs/distributed.md)
 };
 
-nlohmann::json parse_value(const ModelFlag& f, const std::string& text) {
+nlohmann::json parse_value(const SettingInfo& s, const std::string& text) {
   try {
     size_t used = 0;
-    if (f.kind == Kind::Int) {
+    if (s.type == SettingType::Int) {
       long long v = std::stoll(text, &used);
       if (used == text.size()) return v;
-    } else if (f.kind == Kind::Real) {
+    } else if (s.type == SettingType::Real) {
       double v = std::stod(text, &used);
       if (used == text.size()) return v;
     } else {
@@ -98,8 +58,8 @@ nlohmann::json parse_value(const ModelFlag& f, const std::string& text) {
     }
   } catch (const std::exception&) {
   }
-  throw_bad_argument(fmt::format("--{} {}: expected {}", f.name, text,
-                                 f.kind == Kind::Int ? "an integer" : "a number"));
+  throw_bad_argument(fmt::format("--{} {}: expected {}", s.key, text,
+                                 s.type == SettingType::Int ? "an integer" : "a number"));
 }
 
 std::string format_duration(double s) {
@@ -127,8 +87,9 @@ void run(TrainFlags& f, CLI::App* cmd) {
     apply_settings(req.options, j, f.config);
   }
   nlohmann::json explicit_settings = nlohmann::json::object();
-  for (const ModelFlag& m : kModelFlags)
-    if (cmd->count(std::string("--") + m.name)) explicit_settings[m.name] = parse_value(m, f.values[m.name]);
+  for (const SettingInfo& s : setting_keys())
+    if (s.type != SettingType::Bool && cmd->count("--" + s.key))
+      explicit_settings[s.key] = parse_value(s, f.values[s.key]);
   if (f.per_dim_sigma) explicit_settings["per-dim-sigma"] = true;
   if (f.remove_orientation) explicit_settings["remove-orientation"] = true;
   if (f.no_rotate) explicit_settings["rotate"] = false;
@@ -217,8 +178,10 @@ void register_train(CLI::App& app) {
   cmd->add_option("--threads", f->threads,
                   "CPU threads (default: chosen from the model size and the machine's load)")
       ->check(CLI::Range(1, 1024));
-  for (const ModelFlag& m : kModelFlags)
-    cmd->add_option(std::string("--") + m.name, f->values[m.name], m.help);
+  // Every setting of the table (models/options.h) that takes a value is a flag of its own name;
+  // the switches below spell their direction (--no-rotate, --residual).
+  for (const SettingInfo& s : setting_keys())
+    if (s.type != SettingType::Bool) cmd->add_option("--" + s.key, f->values[s.key], s.help);
   cmd->add_flag("--per-dim-sigma", f->per_dim_sigma, "rnn: one σ per output dimension");
   cmd->add_flag("--remove-orientation", f->remove_orientation,
                 "Rotate every frame to face forward before training");

@@ -48,8 +48,7 @@ void register_vary(CLI::App& app) {
   add_read_flags(cmd, args->read);
   cmd->callback([args] {
     std::vector<float> sigmas = args->sweep.empty() ? std::vector<float>{args->vary.sigma} : args->sweep;
-    for (float s : sigmas)
-      if (!(s >= 0)) throw_bad_argument(fmt::format("--sigma must be >= 0, got {}", s));
+    for (float s : sigmas) validate_sigma(s);  // before the model loads
     const Model model = Model::load(args->model, args->device);
     const Motion source = read_motion(args->input, args->read);
     std::vector<Motion> takes;

@@ -187,24 +187,6 @@ std::optional<double> foot_skating_of(const Motion& m, const std::vector<int>& f
   return sum / double(n);
 }
 
-bool generic_names(const std::vector<std::string>& names) {
-  for (size_t i = 0; i < names.size(); ++i)
-    if (names[i] != "p" + std::to_string(i)) return false;
-  return true;
-}
-
-void check_same_points(const Motion& m, int points, const std::vector<std::string>& names,
-                       const std::string& what) {
-  if (m.points != points)
-    throw_bad_argument(what + " has " + std::to_string(m.points) + " points, the reference has " +
-                       std::to_string(points));
-  if (!generic_names(m.names) && !generic_names(names))
-    for (int p = 0; p < points; ++p)
-      if (m.names[p] != names[p])
-        throw_bad_argument(what + ": point " + std::to_string(p) + " is '" + m.names[p] +
-                           "', the reference's is '" + names[p] + "'");
-}
-
 double safe_ratio(double a, double b) { return b > 0 ? a / b : (a > 0 ? INFINITY : 1.0); }
 
 double mean_point_distance(const Motion& a, int a_start, const Motion& b, int b_start, int frames) {
@@ -272,7 +254,7 @@ ReferenceStats reference_stats(const std::vector<const Motion*>& takes,
   r.points = first.points;
   r.names = first.names;
   for (const Motion* m : takes) {
-    check_same_points(*m, r.points, r.names, "reference take");
+    require_same_points(*m, r.points, r.names, "reference take", "the reference");
     if (r.edges.empty()) r.edges = integrity_edges(*m);
   }
   const std::vector<char> still = static_points_of(takes, r.points);
@@ -337,7 +319,8 @@ ReferenceStats reference_stats(const std::vector<const Motion*>& takes,
 }
 
 MotionEvaluation evaluate_motion(const Motion& generated, const ReferenceStats& reference) {
-  check_same_points(generated, reference.points, reference.names, "generated take");
+  require_same_points(generated, reference.points, reference.names, "generated take",
+                      "the reference");
   const MotionEvalOptions& o = reference.options;
   MotionEvaluation e;
   e.frames = generated.frames;

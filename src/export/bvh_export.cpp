@@ -312,9 +312,9 @@ BvhExport fit_bvh(const Motion& motion, const Motion& skeleton_source,
   return result;
 }
 
-BvhExportStats export_bvh(const std::string& path, const Motion& motion,
-                          const std::string& motion_name, const std::string& skeleton_path,
-                          const BvhExportOptions& options) {
+std::string export_bvh_text(const Motion& motion, const std::string& motion_name,
+                            const std::string& skeleton_path, const BvhExportOptions& options,
+                            BvhExportStats* stats) {
   BvhExport fitted;
   if (!skeleton_path.empty()) {
     ReadOptions read;
@@ -327,8 +327,16 @@ BvhExportStats export_bvh(const std::string& path, const Motion& motion,
     const Motion joints = joints_from_markers(motion, motion_name);
     fitted = fit_bvh(joints, joints, options, motion_name);
   }
-  write_file_atomically(path, format_bvh(fitted.take));
-  return fitted.stats;
+  if (stats) *stats = fitted.stats;
+  return format_bvh(fitted.take);
+}
+
+BvhExportStats export_bvh(const std::string& path, const Motion& motion,
+                          const std::string& motion_name, const std::string& skeleton_path,
+                          const BvhExportOptions& options) {
+  BvhExportStats stats;
+  write_file_atomically(path, export_bvh_text(motion, motion_name, skeleton_path, options, &stats));
+  return stats;
 }
 
 }  // namespace choreo

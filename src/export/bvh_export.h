@@ -72,5 +72,9 @@ BvhExport fit_bvh(const Motion& motion, const Motion& skeleton, const BvhExportO
 BvhExportStats export_bvh(const std::string& path, const Motion& motion,
                           const std::string& motion_name, const std::string& skeleton_path,
                           const BvhExportOptions& options);
+// The same, as the BVH text in memory (the studio's downloads); `stats` may be null.
+std::string export_bvh_text(const Motion& motion, const std::string& motion_name,
+                            const std::string& skeleton_path = "",
+                            const BvhExportOptions& options = {}, BvhExportStats* stats = nullptr);
 
 }  // namespace choreo

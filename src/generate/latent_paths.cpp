@@ -3,8 +3,10 @@
 #include <fmt/format.h>
 
 #include <Eigen/Dense>
+#include <climits>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
@@ -12,6 +14,7 @@
 #include "generate/rnn_generate.h"
 #include "motion/atomic_file.h"
 #include "motion/error.h"
+#include "motion/npy.h"
 
 namespace choreo {
 
@@ -148,7 +151,8 @@ std::vector<float> perturb_trajectory(const std::vector<float>& codes, int rows,
     for (int d = 0; d < latent; ++d) dims.push_back(d);
   for (int d : dims)
     if (d < 0 || d >= latent)
-      throw_bad_argument(fmt::format("--dims: dimension {} is outside the latent space [0, {})", d, latent));
+      throw_bad_argument(
+          fmt::format("dims: dimension {} is outside the latent space [0, {})", d, latent));
   std::vector<float> out = codes;
   if (p.amplitude == 0.0f) return out;
   std::mt19937_64 rng(p.seed);
@@ -173,53 +177,18 @@ std::vector<float> interpolate_codes(const std::vector<float>& a, const std::vec
 
 std::vector<float> read_path_file(const std::string& path, int* rows, int* dims) {
   const std::string bytes = read_file(path);
-  std::vector<float> out;
   if (bytes.size() >= 6 && std::memcmp(bytes.data(), "\x93NUMPY", 6) == 0) {
-    if (bytes.size() < 10) throw_at_byte(path, bytes.size(), "truncated NPY header");
-    const int major = uint8_t(bytes[6]);
-    size_t hlen = 0, off = 0;
-    if (major == 1) {
-      hlen = uint8_t(bytes[8]) | (size_t(uint8_t(bytes[9])) << 8);
-      off = 10;
-    } else {
-      if (bytes.size() < 12) throw_at_byte(path, bytes.size(), "truncated NPY header");
-      for (int i = 0; i < 4; ++i) hlen |= size_t(uint8_t(bytes[8 + i])) << (8 * i);
-      off = 12;
-    }
-    if (off + hlen > bytes.size()) throw_at_byte(path, bytes.size(), "truncated NPY header");
-    const std::string header = bytes.substr(off, hlen);
-    const bool f8 = header.find("'<f8'") != std::string::npos;
-    if (!f8 && header.find("'<f4'") == std::string::npos)
-      throw_at_byte(path, off, "expected a little-endian float32 or float64 array ('<f4' or '<f8')");
-    if (header.find("'fortran_order': True") != std::string::npos)
-      throw_at_byte(path, off, "Fortran-ordered path arrays are not supported");
-    const size_t sp = header.find("'shape': (");
-    if (sp == std::string::npos) throw_at_byte(path, off, "NPY header has no shape");
-    std::vector<long long> shape;
-    std::istringstream in(header.substr(sp + 10, header.find(')', sp) - sp - 10));
-    std::string tok;
-    while (std::getline(in, tok, ','))
-      if (tok.find_first_not_of(" ") != std::string::npos) shape.push_back(std::stoll(tok));
-    if (shape.size() != 2)
-      throw_at_byte(path, off, fmt::format("expected a 2-D array (points, dims), got {} dims", shape.size()));
-    *rows = int(shape[0]);
-    *dims = int(shape[1]);
-    const size_t n = size_t(shape[0]) * size_t(shape[1]);
-    const size_t data = off + hlen;
-    if (bytes.size() < data + n * (f8 ? 8 : 4))
-      throw_at_byte(path, bytes.size(), fmt::format("truncated: the shape needs {} values", n));
-    out.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-      if (f8) {
-        double v;
-        std::memcpy(&v, bytes.data() + data + 8 * i, 8);
-        out[i] = float(v);
-      } else {
-        std::memcpy(&out[i], bytes.data() + data + 4 * i, 4);
-      }
-    }
-    return out;
+    NpyArray a = parse_npy_array(bytes, path);
+    if (a.shape.size() != 2)
+      throw_bad_input(
+          path, fmt::format("expected a 2-D array (points, dims), got {} dims", a.shape.size()));
+    if (a.shape[0] > size_t(INT32_MAX) || a.shape[1] > size_t(INT32_MAX))
+      throw_bad_input(path, "the path array is too large");
+    *rows = int(a.shape[0]);
+    *dims = int(a.shape[1]);
+    return std::move(a.data);
   }
+  std::vector<float> out;
   // Text: one point per line, values separated by commas or whitespace.
   std::istringstream in(bytes);
   std::string line;
@@ -256,6 +225,20 @@ std::vector<float> read_path_file(const std::string& path, int* rows, int* dims)
   }
   if (*rows == 0) throw_bad_input(path, "the path file holds no points");
   return out;
+}
+
+void write_path_file(const std::string& path, const std::vector<float>& data, int rows, int dims) {
+  if (std::filesystem::path(path).extension() != ".csv") {
+    write_npy_array(path, data, {size_t(rows), size_t(dims)});
+    return;
+  }
+  std::string text;
+  for (int r = 0; r < rows; ++r) {
+    for (int d = 0; d < dims; ++d)
+      text += fmt::format("{}{}", d ? "," : "", data[size_t(r) * dims + d]);
+    text += "\n";
+  }
+  write_file_atomically(path, text);
 }
 
 LatentTrajectory project_into_pose_space(const Model& ae, const Motion& phrase) {

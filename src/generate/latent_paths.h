@@ -70,9 +70,12 @@ std::vector<float> perturb_trajectory(const std::vector<float>& codes, int rows,
 std::vector<float> interpolate_codes(const std::vector<float>& a, const std::vector<float>& b,
                                      int latent, int frames);
 
-// Reads a path file: NPY (rows, dims) float32/float64, or CSV / whitespace text of numbers (a
-// first line that is not numeric is taken as a header). Throws naming the file and line.
+// Reads a path file: NPY (rows, dims) of any dtype parse_npy_array reads, or CSV / whitespace
+// text of numbers (a first line that is not numeric is taken as a header). Throws naming the
+// file and line (or byte).
 std::vector<float> read_path_file(const std::string& path, int* rows, int* dims);
+// Writes (rows, dims) as read_path_file reads it: CSV text for a .csv path, else NPY float32.
+void write_path_file(const std::string& path, const std::vector<float>& data, int rows, int dims);
 
 // The pose-AE trajectory of a phrase given in the room (e.g. a VAE sample or variation).
 LatentTrajectory project_into_pose_space(const Model& ae, const Motion& phrase);

@@ -13,9 +13,10 @@
 // context; the takes continue after them, each in the prompt's room (the last prompt frame's
 // horizontal offset and yaw are held: the models see centred, optionally de-rotated frames and
 // cannot say where the dancer travels). Unconditional (prompt null): the context is a window of
-// the training data (the model's stored "seed_frames" when the file has them, else a window of
-// one of its training files when still readable, chosen by the seed), else the PCA mean pose,
-// repeated; the takes stand at the origin facing forward.
+// the training data stored in the model file (ModelMeta::seed_frames, chosen by the seed; never
+// the training files themselves, which may have moved), else for a file written before choreo
+// 0.2 the PCA mean pose, repeated; the takes stand at the origin facing forward. The frames
+// come from Model::rollout, the one RNN rollout.
 #pragma once
 
 #include <cstdint>
@@ -54,8 +55,7 @@ struct RnnGenerateOptions {
 
 struct RnnGenerated {
   std::vector<Motion> takes;   // count takes of `frames` frames: the model's names, edges, fps
-  std::string context;         // what the takes continue: "prompt", "seed_frames",
-                               // "training file PATH frame F", "mean pose"
+  std::string context;         // what the takes continue: "prompt", "seed_frames", "mean pose"
   int context_frames = 0;
   bool stateful = false;
 };
@@ -66,8 +66,8 @@ struct RnnGenerated {
 RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_start,
                           const RnnGenerateOptions& options);
 
-// Throws unless `take` has the model's point count (and names, when both are named): the
-// message names `what` and the first difference. Used by every generation entry point.
+// require_same_points (motion/motion.h) against the model's points: "the prompt has 43 points,
+// the model has 15". Used by every generation entry point.
 void require_model_points(const Model& model, const Motion& take, const std::string& what);
 
 }  // namespace choreo

@@ -8,12 +8,9 @@
 #include "export/bvh_export.h"
 #include "export/marker_skeleton.h"
 #include "motion/atomic_file.h"
-#include "motion/c3d.h"
-#include "motion/csv.h"
 #include "motion/error.h"
 #include "motion/io.h"
 #include "motion/json_io.h"
-#include "motion/npy.h"
 
 namespace choreo {
 
@@ -46,19 +43,8 @@ std::string encode_bvh(const Motion& take, const std::string& path) {
 
 std::string encode_take(const Motion& take, const std::string& path) {
   take.validate(path);
-  switch (format_from_path(path)) {
-    case Format::Bvh:
-      return encode_bvh(take, path);
-    case Format::C3d:
-      return encode_c3d(take);
-    case Format::Npy:
-      return encode_npy(take);
-    case Format::Json:
-      return encode_json(take);
-    case Format::Csv:
-      return encode_csv(take);
-  }
-  return {};
+  const Format format = format_from_path(path);
+  return format == Format::Bvh ? encode_bvh(take, path) : encode_motion(take, format, path);
 }
 
 }  // namespace

@@ -1,14 +1,12 @@
 #include "generate/vae_vary.h"
 
 #include <fmt/format.h>
-#include <torch/torch.h>
 
-#include <nlohmann/json.hpp>
+#include <algorithm>
+#include <cmath>
 #include <random>
 
-#include "generate/lstm_pack.h"
 #include "generate/rnn_generate.h"
-#include "models/model_impl.h"
 #include "motion/error.h"
 
 namespace choreo {
@@ -19,10 +17,6 @@ void require_vae(const Model& vae, const char* what) {
   if (vae.family() != Family::SeqVae)
     throw_bad_argument(fmt::format("{} needs a seq-vae model, this is a {} model", what,
                                    to_string(vae.family())));
-}
-
-void require_sigma(float sigma) {
-  if (!(sigma >= 0)) throw_bad_argument(fmt::format("--sigma must be >= 0, got {}", sigma));
 }
 
 std::vector<float> normal_noise(int count, int latent, uint64_t seed, int stream) {
@@ -45,39 +39,24 @@ struct LatentScale {
 
 LatentScale latent_scale(const Model& vae) {
   const int Z = vae.latent();
-  LatentScale s{std::vector<float>(size_t(Z), 0.0f), std::vector<float>(size_t(Z), 1.0f),
-                std::vector<float>(size_t(Z), 1.0f)};
-  const nlohmann::json& meta = vae.meta();
-  if (!meta.contains("latent_stats") || !meta["latent_stats"].is_object()) return s;
-  const nlohmann::json& ls = meta["latent_stats"];
-  try {
-    auto mean = ls.at("mean").get<std::vector<float>>();
-    auto sd = ls.at("std").get<std::vector<float>>();
-    if (int(mean.size()) != Z || int(sd.size()) != Z) throw_bad_input("model", "latent_stats: wrong size");
-    s.center = std::move(mean);
-    s.scale = std::move(sd);
-    s.mu_scale = s.scale;
-    if (ls.contains("mu_std")) {
-      auto mu_sd = ls["mu_std"].get<std::vector<float>>();
-      if (int(mu_sd.size()) != Z) throw_bad_input("model", "latent_stats: wrong size");
-      s.mu_scale = std::move(mu_sd);
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw_bad_input("model", fmt::format("latent_stats: {}", e.what()));
-  }
-  return s;
+  const std::optional<LatentStats>& stats = vae.meta().latent_stats;
+  if (!stats)
+    return {std::vector<float>(size_t(Z), 0.0f), std::vector<float>(size_t(Z), 1.0f),
+            std::vector<float>(size_t(Z), 1.0f)};
+  return {stats->mean, stats->std, stats->mu_std};
 }
 
 }  // namespace
 
+void validate_sigma(float sigma) {
+  if (!(sigma >= 0 && std::isfinite(sigma)))
+    throw_bad_argument(fmt::format("sigma must be a finite number >= 0, got {}", sigma));
+}
+
 std::vector<float> decode_phrases(const Model& vae, const std::vector<float>& z, int count,
                                   bool keep_body) {
   require_vae(vae, "decoding a phrase");
-  torch::NoGradGuard no_grad;
-  const auto& impl = vae.impl();
-  torch::Tensor zt = torch::from_blob(const_cast<float*>(z.data()), {count, vae.latent()}, torch::kFloat32)
-                         .to(impl.device);
-  std::vector<float> x = tensor_floats(impl.net.seq_vae.ptr()->decode(zt, vae.seq_len()));  // (count, l, D)
+  std::vector<float> x = vae.decode_phrase(z.data(), count);  // (count, l, D)
   if (keep_body && !vae.body().empty())
     for (size_t r = 0; r < x.size() / size_t(vae.dims()); ++r)
       project_onto_body(vae.body(), x.data() + r * size_t(vae.dims()));
@@ -87,8 +66,8 @@ std::vector<float> decode_phrases(const Model& vae, const std::vector<float>& z,
 std::vector<Motion> sample_phrases(const Model& vae, int count, float sigma, uint64_t seed,
                                    bool keep_body) {
   require_vae(vae, "sample");
-  require_sigma(sigma);
-  if (count < 1) throw_bad_argument(fmt::format("--count must be >= 1, got {}", count));
+  validate_sigma(sigma);
+  if (count < 1) throw_bad_argument(fmt::format("count must be >= 1, got {}", count));
   const int Z = vae.latent();
   const LatentScale ls = latent_scale(vae);
   std::vector<float> z = normal_noise(count, Z, seed, 0);
@@ -107,7 +86,7 @@ PhraseEncoding encode_phrase(const Model& vae, const Motion& source, int start, 
                              int overlap) {
   require_vae(vae, "vary");
   require_model_points(vae, source, "the input");
-  const int l = vae.seq_len(), D = vae.dims(), Z = vae.latent();
+  const int l = vae.seq_len();
   if (frames == 0) frames = l;
   if (frames < l)
     throw_bad_argument(fmt::format("the phrase must be at least the model's {} frames, got {}", l, frames));
@@ -123,13 +102,11 @@ PhraseEncoding encode_phrase(const Model& vae, const Motion& source, int start, 
   for (int s = 0; s + l < frames; s += hop) e.window_starts.push_back(s);
   e.window_starts.push_back(frames - l);  // the last window ends with the phrase
 
-  torch::NoGradGuard no_grad;
-  const auto& impl = vae.impl();
   for (int s : e.window_starts) {
     Prepared p = apply_pipeline(vae.pipeline(), source.slice(start + s, start + s + l));
-    torch::Tensor x = torch::from_blob(p.data.data(), {1, l, D}, torch::kFloat32).to(impl.device);
-    torch::Tensor mu = impl.net.seq_vae.ptr()->encode(x).first.to(torch::kCPU).contiguous();  // (1, Z)
-    e.means.emplace_back(mu.data_ptr<float>(), mu.data_ptr<float>() + Z);
+    std::vector<float> mu;  // (Z)
+    vae.encode_phrase(p.data.data(), &mu, nullptr);
+    e.means.push_back(std::move(mu));
     e.transforms.push_back(std::move(p.transforms));
   }
   return e;
@@ -137,8 +114,8 @@ PhraseEncoding encode_phrase(const Model& vae, const Motion& source, int start, 
 
 std::vector<Motion> vary_encoded(const Model& vae, const PhraseEncoding& e, const VaryOptions& o) {
   require_vae(vae, "vary");
-  require_sigma(o.sigma);
-  if (o.count < 1) throw_bad_argument(fmt::format("--count must be >= 1, got {}", o.count));
+  validate_sigma(o.sigma);
+  if (o.count < 1) throw_bad_argument(fmt::format("count must be >= 1, got {}", o.count));
   const int l = vae.seq_len(), D = vae.dims(), Z = vae.latent();
   const int frames = e.frames, overlap = e.overlap;
   const std::vector<int>& starts = e.window_starts;
@@ -188,8 +165,8 @@ std::vector<Motion> vary_encoded(const Model& vae, const PhraseEncoding& e, cons
 std::vector<Motion> vary_phrase(const Model& vae, const Motion& source, int start, int frames,
                                 const VaryOptions& o) {
   require_vae(vae, "vary");
-  require_sigma(o.sigma);
-  if (o.count < 1) throw_bad_argument(fmt::format("--count must be >= 1, got {}", o.count));
+  validate_sigma(o.sigma);
+  if (o.count < 1) throw_bad_argument(fmt::format("count must be >= 1, got {}", o.count));
   return vary_encoded(vae, encode_phrase(vae, source, start, frames, o.overlap), o);
 }
 

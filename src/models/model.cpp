@@ -8,6 +8,7 @@
 
 #include "models/model_file.h"
 #include "models/model_impl.h"
+#include "models/rnn_sampler.h"
 #include "motion/error.h"
 #include "preprocess/placement.h"
 
@@ -22,30 +23,15 @@ Model Model::load(const std::string& path, const std::string& device) {
   ModelFile file = read_model_file(path);
   auto m = std::make_unique<Impl>();
   m->path = path;
-  m->meta = std::move(file.meta);
+  m->meta = model_meta_from_json(file.meta, path);
+  m->points = m->meta.points();
+  m->dims = m->points * 3;
   try {
-    const auto& meta = m->meta;
-    if (!meta.contains("options") || !meta.contains("pipeline") || !meta.contains("shape"))
-      throw_bad_input(path, "metadata lacks 'options', 'pipeline' or 'shape'");
-    m->options = model_options_from_json(meta["options"]);
-    m->pipeline = PipelineState::from_json(meta["pipeline"]);
-    if (meta.contains("pca") && !meta["pca"].is_null()) m->pca = Pca::from_json(meta["pca"]);
-    m->like = motion_shape_from_json(meta["shape"], path);
-    m->points = m->like.points;
-    if (meta.contains("body")) m->body = BodyModel::from_json(meta["body"], m->points);
-    if (meta.contains("placement")) m->placement = Placement::from_json(meta["placement"], m->points);
-    m->dims = m->points * 3;
-    int64_t model_dims = m->pca ? m->pca->components : m->dims;
-    if (meta.value("model_dims", model_dims) != model_dims)
-      throw_bad_input(path, fmt::format("metadata says {} model dims, the PCA/points give {}",
-                                        meta["model_dims"].dump(), model_dims));
     m->device = pick_device(device);
-    m->net = build_network(m->options, model_dims);
+    m->net = build_network(m->meta.options, m->meta.model_dims());
     load_weights(*m->net.module(), file.weights, m->device, path);
     m->net.module()->to(m->device);
     m->net.module()->eval();
-  } catch (const nlohmann::json::exception& e) {
-    throw_bad_input(path, fmt::format("bad metadata: {}", e.what()));
   } catch (const Error& e) {
     std::string what = e.what();
     if (what.rfind(path, 0) == 0) throw;
@@ -54,29 +40,29 @@ Model Model::load(const std::string& path, const std::string& device) {
   return Model(std::move(m));
 }
 
-Family Model::family() const { return impl_->options.family; }
-const ModelOptions& Model::options() const { return impl_->options; }
-const nlohmann::json& Model::meta() const { return impl_->meta; }
-const PipelineState& Model::pipeline() const { return impl_->pipeline; }
-const std::optional<Pca>& Model::pca() const { return impl_->pca; }
-const BodyModel& Model::body() const { return impl_->body; }
-std::string Model::recipe() const { return impl_->meta.value("recipe", "v1"); }
-const Motion& Model::like() const { return impl_->like; }
+Family Model::family() const { return impl_->meta.options.family; }
+const ModelOptions& Model::options() const { return impl_->meta.options; }
+const ModelMeta& Model::meta() const { return impl_->meta; }
+const PipelineState& Model::pipeline() const { return impl_->meta.pipeline; }
+const std::optional<Pca>& Model::pca() const { return impl_->meta.pca; }
+const BodyModel& Model::body() const { return impl_->meta.body; }
+std::string Model::recipe() const { return impl_->meta.recipe; }
+const Motion& Model::like() const { return impl_->meta.shape; }
 int Model::points() const { return impl_->points; }
 int Model::dims() const { return impl_->dims; }
-int Model::lookback() const { return impl_->options.rnn.lookback; }
-int Model::predict() const { return impl_->options.rnn.predict; }
+int Model::lookback() const { return options().rnn.lookback; }
+int Model::predict() const { return options().rnn.predict; }
 int Model::latent() const {
-  return family() == Family::SeqVae ? impl_->options.seq_vae.latent : impl_->options.pose_ae.latent;
+  return family() == Family::SeqVae ? options().seq_vae.latent : options().pose_ae.latent;
 }
-int Model::seq_len() const { return impl_->options.seq_vae.seq_len; }
+int Model::seq_len() const { return options().seq_vae.seq_len; }
 
 namespace {
 
-void require(const Model::Impl& m, Family f, const char* call) {
-  if (m.options.family != f)
+void require(const ModelImpl& m, Family f, const char* call) {
+  if (m.meta.options.family != f)
     throw_bad_argument(fmt::format("{}: {} needs a {} model, this is a {} model", m.path, call,
-                                   to_string(f), to_string(m.options.family)));
+                                   to_string(f), to_string(m.meta.options.family)));
 }
 
 std::vector<float> to_vector(const torch::Tensor& t) {
@@ -90,18 +76,18 @@ torch::Tensor from_floats(const float* p, int64_t rows, int64_t cols, const torc
 
 }  // namespace
 
-torch::Tensor to_model_space(const Model::Impl& m, const float* frames, int rows) {
-  if (m.pca) {
-    std::vector<float> codes = m.pca->transform(frames, rows);
-    return from_floats(codes.data(), rows, m.pca->components, m.device);
+torch::Tensor to_model_space(const ModelImpl& m, const float* frames, int rows) {
+  if (m.meta.pca) {
+    std::vector<float> codes = m.meta.pca->transform(frames, rows);
+    return from_floats(codes.data(), rows, m.meta.pca->components, m.device);
   }
   return from_floats(frames, rows, m.dims, m.device);
 }
 
-std::vector<float> from_model_space(const Model::Impl& m, const torch::Tensor& x) {
+std::vector<float> from_model_space(const ModelImpl& m, const torch::Tensor& x) {
   std::vector<float> v = to_vector(x);
-  if (!m.pca) return v;
-  return m.pca->inverse(v.data(), int(v.size() / m.pca->components));
+  if (!m.meta.pca) return v;
+  return m.meta.pca->inverse(v.data(), int(v.size() / m.meta.pca->components));
 }
 
 MixtureProposal Model::propose(const float* context, int rows) const {
@@ -109,11 +95,12 @@ MixtureProposal Model::propose(const float* context, int rows) const {
   require(m, Family::Rnn, "propose");
   if (rows < 1) throw_bad_argument("propose: the context needs at least one frame");
   torch::NoGradGuard no_grad;
-  bool whole = m.options.rnn.mode == RnnMode::TeacherForced;
-  int used = whole ? rows : std::min(rows, m.options.rnn.lookback);
+  const LstmMdnOptions& o = m.meta.options.rnn;
+  bool whole = o.mode == RnnMode::TeacherForced;
+  int used = whole ? rows : std::min(rows, o.lookback);
   torch::Tensor x = to_model_space(m, context + size_t(rows - used) * m.dims, used);  // (T, Dm)
   MdnParams p = m.net.rnn->forward(x.unsqueeze(0));
-  const int64_t K = m.options.rnn.mixtures, n = m.options.rnn.predict;
+  const int64_t K = o.mixtures, n = o.predict;
   MixtureProposal out;
   out.mixtures = int(K);
   out.frames = int(n);
@@ -125,60 +112,60 @@ MixtureProposal Model::propose(const float* context, int rows) const {
   return out;
 }
 
-std::vector<float> Model::rollout(const float* seed, int seed_rows,
-                                  const RolloutOptions& options) const {
+std::vector<float> Model::rollout(const float* seed, int seed_rows, const RolloutOptions& o) const {
   const Impl& m = *impl_;
   require(m, Family::Rnn, "rollout");
   if (seed_rows < 1) throw_bad_argument("rollout: the seed needs at least one frame");
-  if (options.frames < 0) throw_bad_argument("rollout: frames must be >= 0");
+  if (o.frames < 0)
+    throw_bad_argument(fmt::format("rollout: frames must be >= 0, got {}", o.frames));
+  if (o.count < 1) throw_bad_argument(fmt::format("rollout: count must be >= 1, got {}", o.count));
   torch::NoGradGuard no_grad;
-  const int64_t K = m.options.rnn.mixtures, n = m.options.rnn.predict;
-  const int lookback = m.options.rnn.lookback;
-  torch::Tensor history = to_model_space(m, seed, seed_rows);  // (S, Dm)
-  const int64_t dm = history.size(1);
-  std::vector<torch::Tensor> produced;
-  int64_t made = 0;
-  std::mt19937_64 rng(options.seed);
-  std::normal_distribution<float> normal(0.0f, 1.0f);
-  std::optional<LstmState> state;
-  torch::Tensor feed = options.stateful ? history : history.narrow(0, std::max<int64_t>(0, seed_rows - lookback),
-                                                                     std::min<int64_t>(seed_rows, lookback));
-  while (made < options.frames) {
-    MdnParams p = m.net.rnn->forward(feed.unsqueeze(0), options.stateful ? &state : nullptr);
-    const int64_t last = feed.size(0) - 1;
-    std::vector<float> w = to_vector(torch::softmax(p.logits[0][last], -1));
-    int64_t k = 0;
-    if (options.temperature <= 0.0f) {
-      k = std::max_element(w.begin(), w.end()) - w.begin();
-    } else {
-      std::discrete_distribution<int64_t> pick(w.begin(), w.end());
-      k = pick(rng);
-    }
-    torch::Tensor mean = p.means[0][last][k];  // (n*Dm)
-    torch::Tensor next = mean;
-    if (options.temperature > 0.0f) {
-      torch::Tensor sigma = p.log_sigma[0][last][k].exp();  // () or (n*Dm)
-      std::vector<float> eps(size_t(n * dm));
-      for (float& e : eps) e = normal(rng);
-      torch::Tensor noise = torch::from_blob(eps.data(), {n * dm}, torch::kFloat32).to(m.device);
-      next = mean + options.temperature * sigma * noise;
-    }
-    next = next.reshape({n, dm});  // (n, Dm)
-    produced.push_back(next);
-    made += n;
-    if (options.stateful) {
-      feed = next;
-    } else {
-      history = torch::cat({history, next}, 0);
-      int64_t take = std::min<int64_t>(history.size(0), lookback);
-      feed = history.narrow(0, history.size(0) - take, take);
-      if (history.size(0) > 4 * lookback) history = feed.clone();
-    }
+  const int D = m.dims, m_rows = seed_rows;
+  const std::optional<Pca>& pca = m.meta.pca;
+  RnnSampler sampler(*m.net.rnn);
+  const int Dm = sampler.dims();
+  // The seed in the model's space (PCA codes for a PCA model), once per take.
+  const std::vector<float> seed_one =
+      pca ? pca->transform(seed, m_rows) : std::vector<float>(seed, seed + size_t(m_rows) * D);
+  std::vector<float> seeds(size_t(o.count) * m_rows * Dm);
+  for (int b = 0; b < o.count; ++b)
+    std::copy(seed_one.begin(), seed_one.end(), seeds.begin() + size_t(b) * m_rows * Dm);
+  std::vector<std::mt19937_64> rngs;
+  for (int b = 0; b < o.count; ++b) rngs.emplace_back(o.seed + uint64_t(b));
+  MdnSampling s;
+  s.temperature = o.temperature;
+  s.sigma_scale = o.sigma_scale;
+  s.smoothness = o.smoothness;
+  s.mean = o.mean;
+
+  const BodyModel& body = m.meta.body;
+  const Placement& where = m.meta.placement;
+  auto keep = [&](float* frame) {  // (D) canonical, in place
+    project_onto_body(body, frame);
+    keep_in_place(where, frame);
+  };
+  RnnSampler::Constrain constrain;
+  if (o.keep_body && (!body.empty() || !where.empty())) {
+    constrain = [&](float* frames, int count) {
+      if (!pca) {
+        for (int i = 0; i < count; ++i) keep(frames + size_t(i) * D);
+        return;
+      }
+      std::vector<float> canonical = pca->inverse(frames, count);  // (count, D)
+      for (int i = 0; i < count; ++i) keep(canonical.data() + size_t(i) * D);
+      const std::vector<float> codes = pca->transform(canonical.data(), count);
+      std::copy(codes.begin(), codes.end(), frames);
+    };
   }
-  (void)K;
-  if (produced.empty()) return {};
-  torch::Tensor all = torch::cat(produced, 0).narrow(0, 0, options.frames);
-  return from_model_space(m, all);
+  const bool stateful = o.stateful;
+  std::vector<float> made = sampler.rollout(seeds.data(), o.count, m_rows, o.frames, lookback(),
+                                            stateful, s, rngs, constrain);  // (B, frames, Dm)
+  if (!pca) return made;
+  std::vector<float> out = pca->inverse(made.data(), o.count * o.frames);  // (B * frames, D)
+  // PCA codes cannot hold the body exactly: project once more after the last inverse.
+  if (constrain)
+    for (size_t t = 0; t < size_t(o.count) * o.frames; ++t) keep(out.data() + t * D);
+  return out;
 }
 
 std::vector<float> Model::encode(const float* frames, int rows) const {
@@ -206,12 +193,14 @@ void Model::encode_phrase(const float* phrase, std::vector<float>* mu,
   if (logvar) *logvar = to_vector(lv);
 }
 
-std::vector<float> Model::decode_phrase(const float* z) const {
+std::vector<float> Model::decode_phrase(const float* z, int count) const {
   const Impl& m = *impl_;
   require(m, Family::SeqVae, "decode_phrase");
+  if (count < 1)
+    throw_bad_argument(fmt::format("decode_phrase: count must be >= 1, got {}", count));
   torch::NoGradGuard no_grad;
-  torch::Tensor zt = from_floats(z, 1, latent(), m.device);
-  return to_vector(m.net.seq_vae->decode(zt, seq_len()));
+  torch::Tensor zt = from_floats(z, count, latent(), m.device);  // (B, Z)
+  return to_vector(m.net.seq_vae->decode(zt, seq_len()));        // (B, l, D)
 }
 
 }  // namespace choreo

@@ -1,5 +1,6 @@
 // choreo::Model: a trained model loaded from its file, behind a torch-free facade. Generation,
-// the studio and the CLI use only this header; LibTorch stays in model.cpp.
+// the studio and the CLI use only this header; LibTorch stays in model.cpp (and, for training
+// and evaluation inside choreo_ml, models/model_impl.h).
 //
 // Every forward pass works on *canonical* frames: rows of D = points*3 floats as produced by
 // apply_pipeline(model.pipeline(), take) (src/preprocess/pipeline.h). To put results back into
@@ -17,11 +18,11 @@
 
 #include <cstdint>
 #include <memory>
-#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "models/model_file.h"
 #include "models/options.h"
 #include "motion/motion.h"
 #include "preprocess/body.h"
@@ -42,13 +43,26 @@ struct MixtureProposal {
   std::vector<float> sigmas;
 };
 
+// How Model::rollout samples the mixture. "temperature" has one meaning in choreo: the softmax
+// temperature of the component pick; the Gaussian's σ is scaled by sigma_scale.
 struct RolloutOptions {
-  int frames = 100;              // new frames to produce
-  float temperature = 1.0f;      // scales σ; 0 = always the mean of the most likely component
-  uint64_t seed = 0;             // sampling is deterministic for a given seed
-  // false: every step re-reads the last `lookback` frames (the paper's sliding window);
-  // true: carry the LSTM state forward and feed one new frame per step (teacher-forced models).
+  int frames = 100;          // new frames per take
+  int count = 1;             // B takes continued together (one batch) from the same seed
+  // Component pick: weights ∝ exp(logit / temperature); 0 = always the most likely component,
+  // 1 = the model's own mixture weights.
+  float temperature = 1.0f;
+  float sigma_scale = 1.0f;  // multiplies the picked Gaussian's σ; 0 = its mean
+  bool mean = false;         // the most likely component's mean, no randomness at all
+  // Correlation in [0, 1) of the sampling noise from one frame to the next (MdnSampling in
+  // models/rnn_sampler.h); 0 draws every frame afresh.
+  float smoothness = 0.0f;
+  uint64_t seed = 0;         // take b draws from a generator seeded with seed + b
+  // false: every proposal re-reads the last `lookback` frames from a zero state (the paper's
+  // sliding window); true: carry the LSTM state forward, one step per frame (fast).
   bool stateful = false;
+  // Put every proposed frame back onto the stored body and floor placement before it is kept
+  // and fed back (a no-op for a model that stores neither).
+  bool keep_body = false;
 };
 
 class Model {
@@ -63,9 +77,9 @@ class Model {
 
   Family family() const;
   const ModelOptions& options() const;
-  const nlohmann::json& meta() const;       // the whole metadata block of the file
+  const ModelMeta& meta() const;             // the file's metadata, typed
   const PipelineState& pipeline() const;
-  const std::optional<Pca>& pca() const;    // RNN trained with --pca
+  const std::optional<Pca>& pca() const;     // RNN trained with --pca
   // The dancer's bone lengths in canonical units, fitted on the training data; generation puts
   // every frame back onto it. Empty for models written before choreo 0.3 (and for stick figures
   // without rigid bones).
@@ -85,7 +99,9 @@ class Model {
   // The proposal for the n frames after `context` (rows, D); uses the last min(rows, lookback)
   // rows (all rows when the model was trained teacher-forced and rows > lookback).
   MixtureProposal propose(const float* context, int rows) const;
-  // Continues `seed` (seed_rows, D) by options.frames new frames; returns (options.frames, D).
+  // The one RNN rollout: continues `seed` (seed_rows, D canonical) by options.frames new frames
+  // for each of options.count takes; returns (count, frames, D) canonical. Throws for a model
+  // that is not an RNN, an empty seed, frames < 0 or count < 1.
   std::vector<float> rollout(const float* seed, int seed_rows, const RolloutOptions& options) const;
 
   // --- pose autoencoder (family() == PoseAe) ---
@@ -97,13 +113,13 @@ class Model {
   int seq_len() const;  // l
   // (l, D) -> mu (latent) and log σ² (latent).
   void encode_phrase(const float* phrase, std::vector<float>* mu, std::vector<float>* logvar) const;
-  std::vector<float> decode_phrase(const float* z) const;  // (latent) -> (l, D)
-
-  struct Impl;  // defined in models/model_impl.h (LibTorch); for evaluation and training
-  explicit Model(std::unique_ptr<Impl> impl);
-  const Impl& impl() const { return *impl_; }
+  // (count, latent) -> (count, l, D), decoded in one batch.
+  std::vector<float> decode_phrase(const float* z, int count = 1) const;
 
  private:
+  struct Impl;  // models/model_impl.h (LibTorch)
+  friend struct ModelInternals;
+  explicit Model(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
 

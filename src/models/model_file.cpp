@@ -5,6 +5,7 @@
 
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "motion/atomic_file.h"
@@ -263,6 +264,159 @@ Motion motion_shape_from_json(const nlohmann::json& j, const std::string& path) 
   } catch (const nlohmann::json::exception& e) {
     throw_bad_input(path, fmt::format("metadata 'shape': {}", e.what()));
   }
+}
+
+}  // namespace choreo
+
+namespace choreo {
+
+nlohmann::json to_json(const ModelMeta& m) {
+  const TrainingRecord& t = m.training;
+  nlohmann::json seed = nlohmann::json::array();
+  const size_t D = size_t(m.points()) * 3;
+  for (int r = 0; r < m.seed_rows; ++r)
+    seed.push_back(
+        std::vector<float>(m.seed_frames.begin() + r * D, m.seed_frames.begin() + (r + 1) * D));
+  nlohmann::json j;
+  j["format"] = "choreo-model";
+  j["family"] = to_string(m.options.family);
+  j["choreo_version"] = m.choreo_version;
+  j["recipe"] = m.recipe;
+  j["body"] = m.body.to_json();
+  if (!m.placement.empty()) j["placement"] = m.placement.to_json();
+  j["seed_frames"] = seed;
+  if (m.latent_stats)
+    j["latent_stats"] = {{"mean", m.latent_stats->mean},
+                         {"std", m.latent_stats->std},
+                         {"mu_std", m.latent_stats->mu_std},
+                         {"active_units", m.latent_stats->active_units},
+                         {"phrases", m.latent_stats->phrases}};
+  j["options"] = to_json(m.options);
+  j["pipeline"] = m.pipeline.to_json();
+  j["pca"] = m.pca ? m.pca->to_json() : nlohmann::json(nullptr);
+  j["shape"] = motion_shape_to_json(m.shape);
+  // Flat copies of the shape for readers without a JSON schema (`choreo info`, the studio).
+  j["points"] = m.points();
+  j["dims"] = m.points() * 3;
+  j["model_dims"] = m.model_dims();
+  j["names"] = m.shape.names;
+  j["fps"] = m.shape.fps;
+  j["up"] = to_string(m.shape.up);
+  j["unit"] = to_string(m.shape.unit);
+  j["data"] = m.data;
+  j["training"] = {
+      {"step", t.step},
+      {"total_steps", t.total_steps},
+      {"steps_per_epoch", t.steps_per_epoch},
+      {"epoch", t.steps_per_epoch > 0 ? double(t.step) / double(t.steps_per_epoch) : 0.0},
+      {"loss", t.loss},
+      {"val_loss", t.val_loss},
+      {"best_val_loss", t.best_val_loss},
+      {"best_step", t.best_step},
+      {"seconds", t.seconds},
+      {"train_windows", t.train_windows},
+      {"val_windows", t.val_windows},
+      {"device", t.device},
+      {"threads", t.threads},
+      {"threads_reason", t.threads_reason},
+      {"history", t.history}};
+  return j;
+}
+
+namespace {
+
+// JSON writes NaN and infinity as null: a checkpoint kept when training diverged holds them in
+// its statistics, and must still load.
+template <typename T>
+T real_or_nan(const nlohmann::json& v) {
+  return v.is_null() ? std::numeric_limits<T>::quiet_NaN() : v.get<T>();
+}
+std::vector<float> reals_or_nan(const nlohmann::json& v) {
+  std::vector<float> out;
+  for (const auto& x : v.get<std::vector<nlohmann::json>>()) out.push_back(real_or_nan<float>(x));
+  return out;
+}
+
+void read_fields(const nlohmann::json& j, const std::string& path, ModelMeta& m) {
+  if (!j.contains("options") || !j.contains("pipeline") || !j.contains("shape"))
+    throw_bad_input(path, "metadata lacks 'options', 'pipeline' or 'shape'");
+  m.choreo_version = j.value("choreo_version", "?");
+  m.recipe = j.value("recipe", "v1");  // files written before the key were trained the 0.1 way
+  m.options = model_options_from_json(j["options"]);
+  m.pipeline = PipelineState::from_json(j["pipeline"]);
+  if (j.contains("pca") && !j["pca"].is_null()) m.pca = Pca::from_json(j["pca"]);
+  m.shape = motion_shape_from_json(j["shape"], path);
+  const int points = m.shape.points, D = points * 3;
+  if (j.contains("body")) m.body = BodyModel::from_json(j["body"], points);
+  if (j.contains("placement")) m.placement = Placement::from_json(j["placement"], points);
+  const int64_t model_dims = m.model_dims();
+  if (j.value("model_dims", model_dims) != model_dims)
+    throw_bad_input(path, fmt::format("metadata says {} model dims, the PCA/points give {}",
+                                      j["model_dims"].dump(), model_dims));
+  if (j.contains("seed_frames") && j["seed_frames"].is_array()) {
+    for (const auto& row : j["seed_frames"]) {
+      std::vector<float> r = row.get<std::vector<float>>();
+      if (int(r.size()) != D)
+        throw_bad_input(path,
+                        fmt::format("seed_frames rows have {} values, expected {}", r.size(), D));
+      m.seed_frames.insert(m.seed_frames.end(), r.begin(), r.end());
+      ++m.seed_rows;
+    }
+  }
+  if (m.options.family == Family::SeqVae && j.contains("latent_stats") &&
+      j["latent_stats"].is_object()) {
+    const nlohmann::json& ls = j["latent_stats"];
+    const size_t Z = size_t(m.options.seq_vae.latent);
+    LatentStats s;
+    s.mean = reals_or_nan(ls.at("mean"));
+    s.std = reals_or_nan(ls.at("std"));
+    s.mu_std = ls.contains("mu_std") ? reals_or_nan(ls["mu_std"]) : s.std;
+    s.active_units = ls.value("active_units", 0);
+    s.phrases = ls.value("phrases", 0LL);
+    if (s.mean.size() != Z || s.std.size() != Z || s.mu_std.size() != Z)
+      throw_bad_input(path,
+                      fmt::format("latent_stats: wrong size (the latent space has {} units)", Z));
+    m.latent_stats = std::move(s);
+  }
+  if (j.contains("data") && j["data"].is_object()) m.data = j["data"];
+  if (j.contains("training") && j["training"].is_object()) {
+    const nlohmann::json& t = j["training"];
+    auto real = [&](const char* key, double fallback) {
+      return t.contains(key) ? real_or_nan<double>(t[key]) : fallback;
+    };
+    TrainingRecord& r = m.training;
+    r.step = t.value("step", 0LL);
+    r.total_steps = t.value("total_steps", 0LL);
+    r.steps_per_epoch = t.value("steps_per_epoch", 0LL);
+    r.loss = real("loss", 0.0);
+    r.val_loss = real("val_loss", -1.0);
+    r.best_val_loss = real("best_val_loss", -1.0);
+    r.best_step = t.value("best_step", 0LL);
+    r.seconds = real("seconds", 0.0);
+    r.train_windows = t.value("train_windows", 0LL);
+    r.val_windows = t.value("val_windows", 0LL);
+    r.device = t.value("device", "");
+    r.threads = t.value("threads", 0);
+    r.threads_reason = t.value("threads_reason", "");
+    r.history = t.value("history", nlohmann::json::array());
+  }
+}
+
+}  // namespace
+
+ModelMeta model_meta_from_json(const nlohmann::json& j, const std::string& path) {
+  ModelMeta m;
+  try {
+    read_fields(j, path, m);
+  } catch (const nlohmann::json::exception& e) {
+    throw_bad_input(path, fmt::format("bad metadata: {}", e.what()));
+  } catch (const Error& e) {
+    // The option, pipeline and body readers do not know the file: name it once.
+    std::string what = e.what();
+    if (what.rfind(path, 0) == 0) throw;
+    throw Error(e.kind(), fmt::format("{}: {}", path, what));
+  }
+  return m;
 }
 
 }  // namespace choreo

@@ -1,9 +1,13 @@
-// Presets, flat settings keys (shared by CLI flags and --config files), range checks and JSON.
+// Presets, the settings table (flat keys shared by CLI flags, --config files and the studio;
+// their ranges and help), and the JSON stored in model files.
 #include "models/options.h"
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <variant>
 
 #include "motion/error.h"
 
@@ -84,199 +88,202 @@ ModelOptions preset_options(Family family, const std::string& preset) {
 
 namespace {
 
+// Where a setting lives in ModelOptions.
+using Member =
+    std::variant<int*, long long*, unsigned long long*, double*, bool*, std::string*, RnnMode*>;
+using Bind = Member (*)(ModelOptions&);
+constexpr double kAny = std::numeric_limits<double>::infinity();
+constexpr Family kRnn = Family::Rnn, kAe = Family::PoseAe, kVae = Family::SeqVae;
+
+struct Setting {
+  const char* key;
+  std::vector<Family> families;  // a key set per family has one row per member
+  Bind member;
+  double min = -kAny, max = kAny;  // checked by validate() for numbers
+  const char* help = "";           // the first row of a key carries it
+  const char* choices = "";        // Text: the allowed values, space-separated ("" = any)
+};
+
+#define CHOREO_MEMBER(expr) [](ModelOptions& o) -> Member { return &o.expr; }
+
+// The one table, one setting per line. Rows of a key appear together; --help lists keys in this
+// order.
+const std::vector<Setting>& table() {
+  // clang-format off
+  static const std::vector<Setting> rows = {
+      {"layers", {kRnn}, CHOREO_MEMBER(rnn.layers), 1, 8, "LSTM layers (rnn, seq-vae) or dense layers per side (pose-ae)"},
+      {"layers", {kAe}, CHOREO_MEMBER(pose_ae.layers), 1, 8},
+      {"layers", {kVae}, CHOREO_MEMBER(seq_vae.layers), 1, 8},
+      {"hidden", {kRnn}, CHOREO_MEMBER(rnn.hidden), 4, 4096, "Units per LSTM / dense layer"},
+      {"hidden", {kAe}, CHOREO_MEMBER(pose_ae.hidden), 1, 4096},
+      {"hidden", {kVae}, CHOREO_MEMBER(seq_vae.hidden), 4, 4096},
+      {"latent", {kAe}, CHOREO_MEMBER(pose_ae.latent), 1, 4096, "Latent dimensions (pose-ae, seq-vae)"},
+      {"latent", {kVae}, CHOREO_MEMBER(seq_vae.latent), 1, 4096},
+      {"seq-len", {kVae}, CHOREO_MEMBER(seq_vae.seq_len), 2, 4096, "seq-vae: phrase length l in frames"},
+      {"lookback", {kRnn}, CHOREO_MEMBER(rnn.lookback), 1, 128, "rnn: context frames m (1-128)"},
+      {"predict", {kRnn}, CHOREO_MEMBER(rnn.predict), 1, 4, "rnn: frames proposed at once n (1-4)"},
+      {"mixtures", {kRnn}, CHOREO_MEMBER(rnn.mixtures), 1, 64, "rnn: Gaussians K in the MDN"},
+      {"pca", {kRnn}, CHOREO_MEMBER(rnn.pca), 0.0, 1.0, "rnn: train in the PCA space keeping this fraction of variance (0 = off)"},
+      {"mode", {kRnn}, CHOREO_MEMBER(rnn.mode), -kAny, kAny, "rnn: windows (the paper) or teacher-forced"},
+      {"chunk", {kRnn}, CHOREO_MEMBER(rnn.chunk), 2, 4096, "rnn teacher-forced: timesteps per training sequence"},
+      {"dense", {kVae}, CHOREO_MEMBER(seq_vae.dense), 1, 4096, "seq-vae: dense layer width"},
+      {"stride", {kVae}, CHOREO_MEMBER(seq_vae.stride), 1, 1 << 20, "seq-vae: frames between training phrase starts"},
+      {"kl-weight", {kVae}, CHOREO_MEMBER(seq_vae.kl_weight), 0, 1e6, "seq-vae: weight of the KL term"},
+      {"resolution-mm", {kVae}, CHOREO_MEMBER(seq_vae.resolution_mm), 1e-6, 1e6, "seq-vae: capture resolution that scales the MSE"},
+      {"offset-augment", {kAe}, CHOREO_MEMBER(pose_ae.offset_augment), 0, 100, "pose-ae: random horizontal offsets in [0, this) (0 = off)"},
+      {"self-feed", {kRnn}, CHOREO_MEMBER(rnn.self_feed), 0.0, 1.0, "rnn: fraction of inputs replaced by the model's own prediction (0-1)"},
+      {"arch", {kVae}, CHOREO_MEMBER(seq_vae.arch), -kAny, kAny, "seq-vae: lstm (the paper) or conv (1-D convolutions over time)", "lstm conv"},
+      {"vae-loss", {kVae}, CHOREO_MEMBER(seq_vae.loss), -kAny, kAny, "seq-vae: elbo (default) or mse (the paper's notebook)", "elbo mse"},
+      {"recon-mm", {kVae}, CHOREO_MEMBER(seq_vae.recon_mm), 1e-3, 1e4, "seq-vae elbo: the decoder's standard deviation in mm"},
+      {"beta", {kVae}, CHOREO_MEMBER(seq_vae.beta), 0, 1e3, "seq-vae elbo: weight of the KL term after the warm-up"},
+      {"kl-warmup", {kVae}, CHOREO_MEMBER(seq_vae.kl_warmup), 0.0, 1.0, "seq-vae elbo: fraction of the steps over which beta ramps up"},
+      {"free-bits", {kVae}, CHOREO_MEMBER(seq_vae.free_bits), 0.0, 10.0, "seq-vae elbo: KL floor per latent unit, nats"},
+      {"lr", {kRnn}, CHOREO_MEMBER(rnn.lr), 1e-12, 10, "Adam learning rate"},
+      {"lr", {kAe}, CHOREO_MEMBER(pose_ae.lr), 1e-12, 10},
+      {"lr", {kVae}, CHOREO_MEMBER(seq_vae.lr), 1e-12, 10},
+      {"batch", {kRnn}, CHOREO_MEMBER(rnn.batch), 1, 1 << 20, "Windows (frames for pose-ae) per step"},
+      {"batch", {kAe}, CHOREO_MEMBER(pose_ae.batch), 1, 1 << 20},
+      {"batch", {kVae}, CHOREO_MEMBER(seq_vae.batch), 1, 1 << 20},
+      // An explicit epoch count also replaces a preset's length in steps (apply_settings).
+      {"epochs", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.epochs), 0, 1e6, "Epochs (ignored when --steps is given)"},
+      {"steps", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.steps), 0, 1e12, "Total optimizer steps (counted from 0, also when resuming)"},
+      {"val-split", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.val_split), 0.0, 0.9, "Fraction of every take (its end) held out for validation"},
+      {"checkpoint-every", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.checkpoint_every), 1, 1e9, "Steps between checkpoints and validations"},
+      {"seed", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.seed), -kAny, kAny, "Random seed (initial weights, data order, augmentation)"},
+      // Switches: `choreo train` spells them as flags of their own (--no-rotate, --residual ...).
+      {"per-dim-sigma", {kRnn}, CHOREO_MEMBER(rnn.per_dim_sigma), -kAny, kAny, "rnn: one σ per output dimension"},
+      {"residual", {kRnn}, CHOREO_MEMBER(rnn.residual), -kAny, kAny, "rnn (experimental): propose each frame as an offset from the last one"},
+      {"travel", {kRnn}, CHOREO_MEMBER(rnn.travel), -kAny, kAny, "rnn (experimental, with residual): frames keep their place in the room"},
+      {"augment", {kAe}, CHOREO_MEMBER(pose_ae.augment), -kAny, kAny, "pose-ae: random rotation and proportion changes"},
+      {"rotate", {kVae}, CHOREO_MEMBER(seq_vae.rotate), -kAny, kAny, "seq-vae: random rotation about the up axis, one per batch"},
+      {"time-input", {kVae}, CHOREO_MEMBER(seq_vae.time_input), -kAny, kAny, "seq-vae: the decoder also reads where in the phrase it is"},
+      {"remove-orientation", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.remove_orientation), -kAny, kAny, "Rotate every frame to face forward before training"},
+  };
+  // clang-format on
+  return rows;
+}
+
+#undef CHOREO_MEMBER
+
+bool applies(const Setting& s, Family f) {
+  return std::find(s.families.begin(), s.families.end(), f) != s.families.end();
+}
+
+SettingType type_of(const Member& m) {
+  if (std::holds_alternative<double*>(m)) return SettingType::Real;
+  if (std::holds_alternative<bool*>(m)) return SettingType::Bool;
+  if (std::holds_alternative<std::string*>(m) || std::holds_alternative<RnnMode*>(m))
+    return SettingType::Text;
+  return SettingType::Int;
+}
+
 template <typename T>
 T get_as(const nlohmann::json& v, const std::string& what, const std::string& key) {
   try {
     return v.get<T>();
   } catch (const nlohmann::json::exception&) {
-    throw_bad_argument(fmt::format("{}: key '{}': expected a {}, got {}", what, key,
-                                   std::is_same_v<T, bool>          ? "boolean"
-                                   : std::is_same_v<T, std::string> ? "string"
-                                   : std::is_integral_v<T>          ? "integer"
-                                                                    : "number",
+    throw_bad_argument(fmt::format("{}: key '{}': expected {}, got {}", what, key,
+                                   std::is_same_v<T, bool>          ? "a boolean"
+                                   : std::is_same_v<T, std::string> ? "a string"
+                                   : std::is_integral_v<T>          ? "an integer"
+                                                                    : "a number",
                                    v.dump()));
   }
 }
 
+void set(const Member& member, const nlohmann::json& v, const std::string& what,
+         const std::string& key) {
+  std::visit(
+      [&](auto* p) {
+        using T = std::remove_pointer_t<decltype(p)>;
+        if constexpr (std::is_same_v<T, RnnMode>)
+          *p = parse_rnn_mode(get_as<std::string>(v, what, key));
+        else if constexpr (std::is_same_v<T, int>)
+          *p = int(get_as<long long>(v, what, key));
+        else if constexpr (std::is_same_v<T, unsigned long long>)
+          *p = static_cast<unsigned long long>(get_as<long long>(v, what, key));
+        else
+          *p = get_as<T>(v, what, key);
+      },
+      member);
+}
+
 }  // namespace
 
+const std::vector<SettingInfo>& setting_keys() {
+  static const std::vector<SettingInfo> keys = [] {
+    std::vector<SettingInfo> out;
+    ModelOptions probe;
+    for (const Setting& s : table()) {
+      auto same = [&](const SettingInfo& i) { return i.key == s.key; };
+      auto it = std::find_if(out.begin(), out.end(), same);
+      if (it == out.end()) {
+        out.push_back({s.key, type_of(s.member(probe)), s.families, s.help});
+      } else {
+        it->families.insert(it->families.end(), s.families.begin(), s.families.end());
+      }
+    }
+    return out;
+  }();
+  return keys;
+}
+
 void apply_settings(ModelOptions& o, const nlohmann::json& j, const std::string& what) {
-  if (!j.is_object()) throw_bad_argument(fmt::format("{}: expected a JSON object of settings", what));
-  const bool rnn = o.family == Family::Rnn, ae = o.family == Family::PoseAe,
-             vae = o.family == Family::SeqVae;
+  if (!j.is_object())
+    throw_bad_argument(fmt::format("{}: expected a JSON object of settings", what));
   for (const auto& [key, v] : j.items()) {
-    auto i = [&] { return get_as<long long>(v, what, key); };
-    auto d = [&] { return get_as<double>(v, what, key); };
-    auto b = [&] { return get_as<bool>(v, what, key); };
-    auto unused = [&] {
+    if (key == "preset" || key == "family") continue;  // chosen before the settings are applied
+    const Setting* row = nullptr;
+    bool known = false;
+    for (const Setting& s : table()) {
+      if (key != s.key) continue;
+      known = true;
+      if (applies(s, o.family)) row = &s;
+    }
+    if (!known) throw_bad_argument(fmt::format("{}: unknown setting '{}'", what, key));
+    if (!row)
       throw_bad_argument(fmt::format("{}: key '{}' does not apply to a {} model", what, key,
                                      to_string(o.family)));
-    };
-    if (key == "preset" || key == "family") {
-      continue;  // chosen before the settings are applied
-    } else if (key == "layers") {
-      (rnn ? o.rnn.layers : ae ? o.pose_ae.layers : o.seq_vae.layers) = int(i());
-    } else if (key == "hidden") {
-      (rnn ? o.rnn.hidden : ae ? o.pose_ae.hidden : o.seq_vae.hidden) = int(i());
-    } else if (key == "latent") {
-      if (rnn) unused();
-      (ae ? o.pose_ae.latent : o.seq_vae.latent) = int(i());
-    } else if (key == "lr") {
-      (rnn ? o.rnn.lr : ae ? o.pose_ae.lr : o.seq_vae.lr) = d();
-    } else if (key == "batch") {
-      (rnn ? o.rnn.batch : ae ? o.pose_ae.batch : o.seq_vae.batch) = int(i());
-    } else if (key == "epochs") {
-      o.common.epochs = int(i());
-      o.common.steps = 0;  // an explicit epoch count replaces a preset's length in steps
-    } else if (key == "steps") {
-      o.common.steps = i();
-    } else if (key == "val-split") {
-      o.common.val_split = d();
-    } else if (key == "seed") {
-      o.common.seed = static_cast<unsigned long long>(i());
-    } else if (key == "checkpoint-every") {
-      o.common.checkpoint_every = int(i());
-    } else if (key == "remove-orientation") {
-      o.common.remove_orientation = b();
-    } else if (key == "seq-len") {
-      if (!vae) unused();
-      o.seq_vae.seq_len = int(i());
-    } else if (key == "stride") {
-      if (!vae) unused();
-      o.seq_vae.stride = int(i());
-    } else if (key == "dense") {
-      if (!vae) unused();
-      o.seq_vae.dense = int(i());
-    } else if (key == "kl-weight") {
-      if (!vae) unused();
-      o.seq_vae.kl_weight = d();
-    } else if (key == "resolution-mm") {
-      if (!vae) unused();
-      o.seq_vae.resolution_mm = d();
-    } else if (key == "rotate") {
-      if (!vae) unused();
-      o.seq_vae.rotate = b();
-    } else if (key == "lookback") {
-      if (!rnn) unused();
-      o.rnn.lookback = int(i());
-    } else if (key == "predict") {
-      if (!rnn) unused();
-      o.rnn.predict = int(i());
-    } else if (key == "mixtures") {
-      if (!rnn) unused();
-      o.rnn.mixtures = int(i());
-    } else if (key == "pca") {
-      if (!rnn) unused();
-      o.rnn.pca = d();
-    } else if (key == "per-dim-sigma") {
-      if (!rnn) unused();
-      o.rnn.per_dim_sigma = b();
-    } else if (key == "mode") {
-      if (!rnn) unused();
-      o.rnn.mode = parse_rnn_mode(get_as<std::string>(v, what, key));
-    } else if (key == "chunk") {
-      if (!rnn) unused();
-      o.rnn.chunk = int(i());
-    } else if (key == "self-feed") {
-      if (!rnn) unused();
-      o.rnn.self_feed = d();
-    } else if (key == "residual") {
-      if (!rnn) unused();
-      o.rnn.residual = b();
-    } else if (key == "travel") {
-      if (!rnn) unused();
-      o.rnn.travel = b();
-    } else if (key == "augment") {
-      if (!ae) unused();
-      o.pose_ae.augment = b();
-    } else if (key == "vae-loss") {
-      if (!vae) unused();
-      o.seq_vae.loss = get_as<std::string>(v, what, key);
-    } else if (key == "recon-mm") {
-      if (!vae) unused();
-      o.seq_vae.recon_mm = d();
-    } else if (key == "beta") {
-      if (!vae) unused();
-      o.seq_vae.beta = d();
-    } else if (key == "kl-warmup") {
-      if (!vae) unused();
-      o.seq_vae.kl_warmup = d();
-    } else if (key == "time-input") {
-      if (!vae) unused();
-      o.seq_vae.time_input = b();
-    } else if (key == "arch") {
-      if (!vae) unused();
-      o.seq_vae.arch = get_as<std::string>(v, what, key);
-    } else if (key == "free-bits") {
-      if (!vae) unused();
-      o.seq_vae.free_bits = d();
-    } else if (key == "offset-augment") {
-      if (!ae) unused();
-      o.pose_ae.offset_augment = d();
-    } else {
-      throw_bad_argument(fmt::format("{}: unknown setting '{}'", what, key));
-    }
+    set(row->member(o), v, what, key);
+    if (key == "epochs") o.common.steps = 0;  // an explicit epoch count replaces a preset's steps
   }
 }
 
 namespace {
 
-void check_range(const char* name, double v, double lo, double hi) {
+void check_range(const char* key, double v, double lo, double hi) {
   if (!(v >= lo && v <= hi))
-    throw_bad_argument(fmt::format("--{} {} is out of range: expected {} to {}", name, v, lo, hi));
+    throw_bad_argument(fmt::format("{} {} is out of range: expected {} to {}", key, v, lo, hi));
 }
 
 }  // namespace
 
 void validate(const ModelOptions& o) {
-  check_range("val-split", o.common.val_split, 0.0, 0.9);
-  check_range("epochs", o.common.epochs, 0, 1e6);
-  check_range("steps", double(o.common.steps), 0, 1e12);
-  check_range("checkpoint-every", o.common.checkpoint_every, 1, 1e9);
-  switch (o.family) {
-    case Family::Rnn:
-      check_range("lookback", o.rnn.lookback, 1, 128);
-      check_range("predict", o.rnn.predict, 1, 4);
-      check_range("layers", o.rnn.layers, 1, 8);
-      check_range("hidden", o.rnn.hidden, 4, 4096);
-      check_range("mixtures", o.rnn.mixtures, 1, 64);
-      check_range("pca", o.rnn.pca, 0.0, 1.0);
-      check_range("chunk", o.rnn.chunk, 2, 4096);
-      check_range("lr", o.rnn.lr, 1e-12, 10);
-      check_range("batch", o.rnn.batch, 1, 1 << 20);
-      check_range("self-feed", o.rnn.self_feed, 0.0, 1.0);
-      break;
-    case Family::PoseAe:
-      check_range("layers", o.pose_ae.layers, 1, 8);
-      check_range("hidden", o.pose_ae.hidden, 1, 4096);
-      check_range("latent", o.pose_ae.latent, 1, 4096);
-      check_range("lr", o.pose_ae.lr, 1e-12, 10);
-      check_range("batch", o.pose_ae.batch, 1, 1 << 20);
-      check_range("offset-augment", o.pose_ae.offset_augment, 0, 100);
-      break;
-    case Family::SeqVae:
-      check_range("seq-len", o.seq_vae.seq_len, 2, 4096);
-      check_range("layers", o.seq_vae.layers, 1, 8);
-      check_range("hidden", o.seq_vae.hidden, 4, 4096);
-      check_range("dense", o.seq_vae.dense, 1, 4096);
-      check_range("latent", o.seq_vae.latent, 1, 4096);
-      check_range("lr", o.seq_vae.lr, 1e-12, 10);
-      check_range("batch", o.seq_vae.batch, 1, 1 << 20);
-      check_range("stride", o.seq_vae.stride, 1, 1 << 20);
-      check_range("kl-weight", o.seq_vae.kl_weight, 0, 1e6);
-      check_range("resolution-mm", o.seq_vae.resolution_mm, 1e-6, 1e6);
-      if (o.seq_vae.arch != "lstm" && o.seq_vae.arch != "conv")
-        throw_bad_argument(fmt::format("arch '{}': expected lstm or conv", o.seq_vae.arch));
-      if (o.seq_vae.arch == "conv" && o.seq_vae.seq_len % 8 != 0)
-        throw_bad_argument(fmt::format("seq-len {}: the conv VAE needs a multiple of 8", o.seq_vae.seq_len));
-      if (o.seq_vae.loss != "elbo" && o.seq_vae.loss != "mse")
-        throw_bad_argument(fmt::format("--vae-loss '{}': expected elbo or mse", o.seq_vae.loss));
-      check_range("recon-mm", o.seq_vae.recon_mm, 1e-3, 1e4);
-      check_range("beta", o.seq_vae.beta, 0, 1e3);
-      check_range("kl-warmup", o.seq_vae.kl_warmup, 0.0, 1.0);
-      check_range("free-bits", o.seq_vae.free_bits, 0.0, 10.0);
-      break;
+  ModelOptions copy = o;  // the table binds to mutable members; nothing is written
+  for (const Setting& s : table()) {
+    if (!applies(s, o.family)) continue;
+    const Member m = s.member(copy);
+    if (const auto* text = std::get_if<std::string*>(&m); text && *s.choices) {
+      const std::string choices = std::string(" ") + s.choices + " ";
+      if ((**text).empty() || choices.find(" " + **text + " ") == std::string::npos) {
+        std::string list = s.choices;
+        list.replace(list.find(' '), 1, " or ");
+        throw_bad_argument(fmt::format("{} '{}': expected {}", s.key, **text, list));
+      }
+      continue;
+    }
+    if (s.min == -kAny && s.max == kAny) continue;
+    std::visit(
+        [&](auto* p) {
+          using T = std::remove_pointer_t<decltype(p)>;
+          if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>)
+            check_range(s.key, double(*p), s.min, s.max);
+        },
+        m);
   }
+  if (o.family == Family::SeqVae && o.seq_vae.arch == "conv" && o.seq_vae.seq_len % 8 != 0)
+    throw_bad_argument(
+        fmt::format("seq-len {}: the conv VAE needs a multiple of 8", o.seq_vae.seq_len));
 }
 
 nlohmann::json to_json(const ModelOptions& o) {

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 #include <string>
+#include <vector>
 
 namespace choreo {
 
@@ -141,13 +142,25 @@ struct ModelOptions {
 // minutes). Throws choreo::Error (BadArgument) for other names.
 ModelOptions preset_options(Family family, const std::string& preset);
 
-// Flat keys shared by the CLI flags and --config files: layers hidden latent seq-len lookback
-// predict mixtures pca lr batch kl-weight epochs steps val-split per-dim-sigma mode chunk dense
-// stride offset-augment resolution-mm rotate remove-orientation seed checkpoint-every
-// self-feed augment vae-loss recon-mm beta kl-warmup free-bits.
-// Applies every key of `j` to the family's options; unknown keys throw naming `what` and the key.
+// The settings table (options.cpp): every tunable option declared once, with its flat key (the
+// --config key, the `choreo train --KEY` flag, the studio's JSON key), the families it applies
+// to, the member it sets, its range and its help. apply_settings, validate and `choreo train
+// --help` all read it; the defaults are the structs' own, the presets' are preset_options.
+enum class SettingType { Int, Real, Bool, Text };
+struct SettingInfo {
+  std::string key;                // "lookback"
+  SettingType type = SettingType::Int;
+  std::vector<Family> families;   // those it applies to
+  std::string help;               // one line, for --help
+};
+// One entry per key, in the order `choreo train --help` lists them.
+const std::vector<SettingInfo>& setting_keys();
+
+// Applies every key of `j` to the family's options; unknown keys throw naming `what` and the
+// key; "preset" and "family" are skipped (chosen before the settings are applied).
 void apply_settings(ModelOptions& options, const nlohmann::json& j, const std::string& what);
-// Range checks (lookback 1..128, predict 1..4, ...); throws choreo::Error (BadArgument).
+// The table's ranges and the few rules across settings; throws choreo::Error (BadArgument)
+// naming the key: "lookback 200 is out of range: expected 1 to 128".
 void validate(const ModelOptions& options);
 
 nlohmann::json to_json(const ModelOptions& options);

@@ -12,6 +12,7 @@
 #include "motion/csv.h"
 #include "motion/error.h"
 #include "motion/json_io.h"
+#include "motion/limits.h"
 #include "motion/npy.h"
 #include "motion/presets.h"
 
@@ -99,33 +100,74 @@ const char* to_string(Format format) {
   return "?";
 }
 
-Motion read_motion(const std::string& path, const ReadOptions& options) {
-  Motion m;
-  const Format format = format_from_path(path);
+Format parse_format(const std::string& name) {
+  for (Format f : {Format::Bvh, Format::C3d, Format::Npy, Format::Json, Format::Csv})
+    if (name == to_string(f)) return f;
+  throw_bad_argument("unknown format '" + name + "', expected bvh, c3d, npy, json or csv");
+}
+
+namespace {
+
+Motion parse_as(Format format, std::string_view bytes, const std::string& name,
+                const ReadOptions& options) {
   switch (format) {
-    case Format::Bvh: m = read_bvh(path, options); break;
-    case Format::C3d: m = read_c3d(path, options); break;
-    case Format::Npy: m = read_npy(path, options); break;
-    case Format::Json: m = read_json(path, options); break;
-    case Format::Csv: m = read_csv(path, options); break;
+    case Format::Bvh:
+      return parse_bvh(bytes, name, options);
+    case Format::C3d:
+      return parse_c3d(bytes, name, options);
+    case Format::Npy:
+      return parse_npy(bytes, name, options);
+    case Format::Json:
+      return parse_json_motion(bytes, name, options);
+    case Format::Csv:
+      return parse_csv(bytes, name, options);
   }
-  if (format == Format::Npy || format == Format::Csv) apply_take_index(m, path, format, options);
+  throw_bad_argument(name + ": unknown format");
+}
+
+// What every reader does after its format's parser: the built-in edges, the invariants.
+void finish(Motion& m, const std::string& name, const ReadOptions& options) {
   if (options.apply_presets) apply_matching_preset(m);
-  m.validate(path);
+  m.validate(name);
+}
+
+}  // namespace
+
+Motion read_motion(const std::string& path, const ReadOptions& options) {
+  const Format format = format_from_path(path);
+  Motion m = parse_as(format, read_motion_file(path), path, options);
+  if (format == Format::Npy || format == Format::Csv) apply_take_index(m, path, format, options);
+  finish(m, path, options);
   return m;
+}
+
+Motion parse_motion(std::string_view bytes, const std::string& name, const ReadOptions& options) {
+  Motion m = parse_as(format_from_path(name), bytes, name, options);
+  finish(m, name, options);
+  return m;
+}
+
+std::string encode_motion(const Motion& motion, Format format, const std::string& name) {
+  switch (format) {
+    case Format::Bvh:
+      throw_bad_argument(name +
+                         ": BVH output needs joint rotations; use `choreo export` "
+                         "(it fits a skeleton to the positions)");
+    case Format::C3d:
+      return encode_c3d(motion);
+    case Format::Npy:
+      return encode_npy(motion);
+    case Format::Json:
+      return encode_json(motion);
+    case Format::Csv:
+      return encode_csv(motion);
+  }
+  throw_bad_argument(name + ": unknown format");
 }
 
 void write_motion(const std::string& path, const Motion& motion) {
   motion.validate(path);
-  switch (format_from_path(path)) {
-    case Format::Bvh:
-      throw_bad_argument(path + ": BVH output needs joint rotations; use `choreo export` "
-                         "(it fits a skeleton to the positions)");
-    case Format::C3d: write_c3d(path, motion); break;
-    case Format::Npy: write_npy(path, motion); break;
-    case Format::Json: write_json(path, motion); break;
-    case Format::Csv: write_csv(path, motion); break;
-  }
+  write_file_atomically(path, encode_motion(motion, format_from_path(path), path));
 }
 
 std::vector<std::string> expand_motion_paths(const std::vector<std::string>& paths) {

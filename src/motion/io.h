@@ -1,9 +1,12 @@
-// One entry point per direction: read any supported file into a Motion, write a Motion to any
-// supported format. The format is chosen by extension (.bvh .c3d .npy .json .csv); each
-// format's own reader/writer lives in its own file pair (bvh.h, c3d.h, npy.h, json_io.h, csv.h).
+// One entry point per direction, on files and on bytes: read any supported file (or bytes, such
+// as a studio upload) into a Motion, write (or encode) a Motion in any supported format. The
+// format is chosen by extension (.bvh .c3d .npy .json .csv) or by name; each format's own
+// parser/encoder lives in its own file pair (bvh.h, c3d.h, npy.h, json_io.h, csv.h). BVH output
+// needs joint rotations fitted to the positions: export/bvh_export.h owns it.
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "motion/motion.h"
@@ -29,6 +32,8 @@ struct ReadOptions {
 
 Format format_from_path(const std::string& path);  // throws naming the unknown extension
 const char* to_string(Format format);
+// "bvh" | "c3d" | "npy" | "json" | "csv" (to_string's inverse); throws naming the expected ones.
+Format parse_format(const std::string& name);
 
 // An NPY or CSV take listed in a takes.json beside it (what generate, vary and sample write into
 // an --out directory) gets that index's point names (NPY), skeleton, edges, up, unit and frame
@@ -36,6 +41,13 @@ const char* to_string(Format format);
 Motion read_motion(const std::string& path, const ReadOptions& options = {});
 // Writes atomically (temporary file + rename); never leaves a partial file.
 void write_motion(const std::string& path, const Motion& motion);
+
+// read_motion on bytes in memory: `name` picks the format by its extension and starts every
+// error message ("bad.bvh:3: expected 'ROOT' ..."). No takes.json is consulted.
+Motion parse_motion(std::string_view bytes, const std::string& name, const ReadOptions& options = {});
+// The bytes write_motion writes; `name` starts error messages. BVH throws (BadArgument): it
+// needs fitted joint rotations, see export_bvh_text in export/bvh_export.h.
+std::string encode_motion(const Motion& motion, Format format, const std::string& name = "motion");
 
 // Every readable file under the given files or directories (recursively), sorted; throws when a
 // path does not exist or a directory holds no motion file. Inside directories, `takes.json` (the

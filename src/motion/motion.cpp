@@ -197,4 +197,24 @@ double millimetres_per_unit(Unit unit) {
   }
 }
 
+namespace {
+bool default_names(const std::vector<std::string>& names) {
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] != "p" + std::to_string(i)) return false;
+  return true;
+}
+}  // namespace
+
+void require_same_points(const Motion& take, int points, const std::vector<std::string>& names,
+                         const std::string& what, const std::string& other) {
+  if (take.points != points)
+    throw_bad_argument(what + " has " + std::to_string(take.points) + " points, " + other +
+                       " has " + std::to_string(points));
+  if (default_names(take.names) || default_names(names)) return;
+  for (int p = 0; p < points && p < int(names.size()); ++p)
+    if (take.names[p] != names[p])
+      throw_bad_argument(what + ": point " + std::to_string(p) + " is '" + take.names[p] + "', " +
+                         other + "'s is '" + names[p] + "'");
+}
+
 }  // namespace choreo

@@ -95,6 +95,14 @@ double millimetres_per_unit(Unit unit);
 // unchanged.
 std::vector<std::string> unique_names(const std::vector<std::string>& names);
 
+// The one same-points check (generation against a model, metrics against a reference): throws
+// choreo::Error (BadArgument) unless `take` has `points` points named as `names`, e.g.
+//   "the prompt has 43 points, the model has 15"
+//   "generated take: point 1 is 'RTOE', the reference's is 'LTOE'"
+// Names are compared only when neither side has the default names p0, p1, ... (NPY).
+void require_same_points(const Motion& take, int points, const std::vector<std::string>& names,
+                         const std::string& what, const std::string& other);
+
 // A float32 as the decimal it was written from: the double whose shortest text is the float's
 // shortest text (29.97f gives 29.97, not 29.969999313354492), for JSON reports and indexes.
 double as_written(float value);

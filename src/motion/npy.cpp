@@ -264,17 +264,12 @@ int smoother_axis(const char* data, const NpyHeader& h, size_t d0, size_t d1, si
 
 }  // namespace
 
-Motion parse_npy(std::string_view bytes, const std::string& name, const ReadOptions& options) {
-  if (options.channels < 3)
-    throw_bad_argument("channels must be at least 3 (x, y, z), got " + std::to_string(options.channels));
-  const std::string& layout = options.npy_layout;
-  if (layout != "auto" && layout != "frames-points-xyz" && layout != "points-frames-xyz")
-    throw_bad_argument("npy layout must be auto, frames-points-xyz or points-frames-xyz, got '" +
-                       layout + "'");
+namespace {
 
+// The header, with the data's size checked against the shape (with overflow checks: a corrupt
+// shape must fail cleanly, not wrap around).
+NpyHeader parse_checked_header(std::string_view bytes, const std::string& name, size_t* count_out) {
   const NpyHeader h = parse_header(bytes, name);
-
-  // Bytes needed, with overflow checks: a corrupt shape must fail cleanly, not wrap around.
   size_t count = 1;
   bool overflow = false;
   for (size_t d : h.shape) overflow = overflow || __builtin_mul_overflow(count, d, &count);
@@ -285,6 +280,48 @@ Motion parse_npy(std::string_view bytes, const std::string& name, const ReadOpti
     throw_at_byte(name, h.data_offset,
                   "data holds " + std::to_string(available) + " bytes, shape " + shape_text(h.shape) +
                       " needs " + (overflow ? std::string("more than 2^64") : std::to_string(needed)));
+  if (count_out) *count_out = count;
+  return h;
+}
+
+}  // namespace
+
+NpyArray parse_npy_array(std::string_view bytes, const std::string& name) {
+  size_t count = 0;
+  const NpyHeader h = parse_checked_header(bytes, name, &count);
+  NpyArray a;
+  a.shape = h.shape;
+  a.data.resize(count);
+  const char* data = bytes.data() + h.data_offset;
+  if (!h.fortran_order || h.shape.size() < 2) {
+    for (size_t i = 0; i < count; ++i) a.data[i] = load_element(data + i * h.item_size, h);
+    return a;
+  }
+  // Fortran order: the first index varies fastest. Walk the C-order index and find its element.
+  const size_t dims = h.shape.size();
+  std::vector<size_t> index(dims, 0);
+  for (size_t i = 0; i < count; ++i) {
+    size_t at = 0, stride = 1;
+    for (size_t d = 0; d < dims; ++d) at += index[d] * stride, stride *= h.shape[d];
+    a.data[i] = load_element(data + at * h.item_size, h);
+    for (size_t d = dims; d-- > 0;) {
+      if (++index[d] < h.shape[d]) break;
+      index[d] = 0;
+    }
+  }
+  return a;
+}
+
+Motion parse_npy(std::string_view bytes, const std::string& name, const ReadOptions& options) {
+  if (options.channels < 3)
+    throw_bad_argument("channels must be at least 3 (x, y, z), got " +
+                       std::to_string(options.channels));
+  const std::string& layout = options.npy_layout;
+  if (layout != "auto" && layout != "frames-points-xyz" && layout != "points-frames-xyz")
+    throw_bad_argument("npy layout must be auto, frames-points-xyz or points-frames-xyz, got '" +
+                       layout + "'");
+
+  const NpyHeader h = parse_checked_header(bytes, name, nullptr);
 
   // View the array as (d0, d1, C); a 2-D (frames, points*C) array is split by `channels`.
   size_t d0 = 0, d1 = 0, channels = 0;

@@ -32,6 +32,15 @@ Motion parse_npy(std::string_view bytes, const std::string& name, const ReadOpti
 void write_npy(const std::string& path, const Motion& motion);
 std::string encode_npy(const Motion& motion);
 
+// Any numeric array NPY readers meet (float32/float64/int16/int32, either byte order, C or
+// Fortran order) as C-ordered floats: latent paths and other plain arrays. Throws naming `name`
+// and the byte, with the same messages as parse_npy.
+struct NpyArray {
+  std::vector<size_t> shape;
+  std::vector<float> data;  // C order
+};
+NpyArray parse_npy_array(std::string_view bytes, const std::string& name);
+
 // Any float32 array of the given shape, C order.
 std::string encode_npy_array(const std::vector<float>& data, const std::vector<size_t>& shape);
 void write_npy_array(const std::string& path, const std::vector<float>& data,

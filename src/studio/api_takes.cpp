@@ -134,7 +134,7 @@ void add_take_routes(httplib::Server& http, Context& ctx) {
         const auto motion = ctx.workspace->load_take(t.id);
         ExportedFile file;
         try {
-          file = export_motion(*motion, format, t.name, ctx.workspace->resolve("tmp"));
+          file = export_motion(*motion, format, t.name);
         } catch (const Error& e) {
           // The take cannot be written as BVH (no skeleton, unknown markers): say why.
           if (format == "bvh" && e.kind() != ErrorKind::Io) throw ApiError(422, e.what());

@@ -1,48 +1,18 @@
 #include "studio/take_io.h"
 
-#include <unistd.h>
-
-#include <atomic>
 #include <cmath>
 #include <cstring>
-#include <filesystem>
 #include <limits>
 
 #include "export/bvh_export.h"
-#include "motion/atomic_file.h"
-#include "motion/bvh.h"
-#include "motion/c3d.h"
-#include "motion/csv.h"
 #include "motion/error.h"
-#include "motion/json_io.h"
-#include "motion/npy.h"
 #include "motion/presets.h"
 
 namespace choreo::studio {
 
 Motion decode_motion(const std::string& bytes, const std::string& name,
                      const ReadOptions& options) {
-  Motion m;
-  switch (format_from_path(name)) {
-    case Format::Bvh:
-      m = parse_bvh(bytes, name, options);
-      break;
-    case Format::C3d:
-      m = parse_c3d(bytes, name, options);
-      break;
-    case Format::Npy:
-      m = parse_npy(bytes, name, options);
-      break;
-    case Format::Json:
-      m = parse_json_motion(bytes, name, options);
-      break;
-    case Format::Csv:
-      m = parse_csv(bytes, name, options);
-      break;
-  }
-  if (options.apply_presets) apply_matching_preset(m);
-  m.validate(name);
-  return m;
+  return parse_motion(bytes, name, options);
 }
 
 nlohmann::json take_metadata(const Motion& m) {
@@ -113,29 +83,19 @@ std::string frames_little_endian(const Motion& m) {
   return bytes;
 }
 
-ExportedFile export_motion(const Motion& motion, const std::string& format, const std::string& name,
-                           const std::string& tmp_dir) {
-  if (format == "npy") return {encode_npy(motion), "npy", "application/octet-stream"};
-  if (format == "json") return {encode_json(motion), "json", "application/json"};
-  if (format == "c3d") return {encode_c3d(motion), "c3d", "application/octet-stream"};
-  if (format == "csv") return {encode_csv(motion), "csv", "text/csv"};
-  if (format == "bvh") {
-    static std::atomic<unsigned> counter{0};
-    const std::string path =
-        (std::filesystem::path(tmp_dir) /
-         ("export-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ".bvh"))
-            .string();
-    struct Remove {
-      std::string path;
-      ~Remove() {
-        std::error_code ec;
-        std::filesystem::remove(path, ec);
-      }
-    } remove{path};
-    export_bvh(path, motion, name, /*skeleton_path=*/"", BvhExportOptions{});
-    return {read_file(path), "bvh", "application/octet-stream"};
+ExportedFile export_motion(const Motion& motion, const std::string& format,
+                           const std::string& name) {
+  if (format == "bvh") return {export_bvh_text(motion, name), "bvh", "application/octet-stream"};
+  Format f;
+  try {
+    f = parse_format(format);
+  } catch (const Error&) {
+    throw_bad_argument("export format '" + format + "': expected npy, json, c3d, csv or bvh");
   }
-  throw_bad_argument("export format '" + format + "': expected npy, json, c3d, csv or bvh");
+  const char* type = f == Format::Json  ? "application/json"
+                     : f == Format::Csv ? "text/csv"
+                                        : "application/octet-stream";
+  return {encode_motion(motion, f, name), to_string(f), type};
 }
 
 }  // namespace choreo::studio

@@ -1,6 +1,6 @@
-// Turning bytes from the browser into a Motion and a Motion into bytes for the browser: the
-// upload decoder (same readers as read_motion, on memory instead of a file), the metadata the
-// viewer needs, the binary frame layout, and downloads in every export format.
+// What the browser sends and gets, over the format code of src/motion and src/export: uploads
+// (parse_motion), the metadata the viewer needs, the binary frame layout, and downloads in
+// every export format with their content types.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -11,7 +11,7 @@
 
 namespace choreo::studio {
 
-// Like read_motion() but on bytes; `name` (the upload's file name) picks the reader by its
+// parse_motion (motion/io.h): `name` (the upload's file name) picks the reader by its
 // extension and starts every error message, e.g. "bad.bvh:3: expected 'ROOT' ...".
 Motion decode_motion(const std::string& bytes, const std::string& name, const ReadOptions& options);
 
@@ -28,10 +28,8 @@ struct ExportedFile {
   std::string content_type;  // "application/octet-stream"
 };
 // format: npy | json | c3d | csv | bvh. Throws choreo::Error (BadArgument) for another one.
-// BVH goes through export_bvh (export/bvh_export.h: the take's own skeleton, or one fitted to
-// its markers), which writes a file: it is written under `tmp_dir` and removed after reading;
-// `name` starts its error messages.
-ExportedFile export_motion(const Motion& motion, const std::string& format, const std::string& name,
-                           const std::string& tmp_dir);
+// BVH goes through export_bvh_text (export/bvh_export.h: the take's own skeleton, or one
+// fitted to its markers); `name` starts its error messages.
+ExportedFile export_motion(const Motion& motion, const std::string& format, const std::string& name);
 
 }  // namespace choreo::studio

@@ -42,17 +42,18 @@ EvalResult evaluate_model(const EvalRequest& req) {
   set_compute_threads(req.threads > 0 ? req.threads
                                       : std::max(1, machine.cores - machine.busy_cores));
   Model model = Model::load(req.model, req.device);
-  const Model::Impl& m = model.impl();
-  const ModelOptions& o = m.options;
-  Corpus corpus = load_corpus(req.data, req.read, m.pipeline.options, &m.pipeline);
+  const ModelImpl& m = ModelInternals::of(model);
+  const ModelOptions& o = m.meta.options;
+  Corpus corpus = load_corpus(req.data, req.read, m.meta.pipeline.options, &m.meta.pipeline);
   torch::NoGradGuard no_grad;
 
   torch::Tensor canon =
       torch::from_blob(corpus.data.data(), {corpus.rows, corpus.dims}, torch::kFloat32).clone();
   torch::Tensor data = canon;
-  if (m.pca) {
-    std::vector<float> codes = m.pca->transform(corpus.data.data(), int(corpus.rows));
-    data = torch::from_blob(codes.data(), {corpus.rows, m.pca->components}, torch::kFloat32).clone();
+  if (m.meta.pca) {
+    std::vector<float> codes = m.meta.pca->transform(corpus.data.data(), int(corpus.rows));
+    data = torch::from_blob(codes.data(), {corpus.rows, m.meta.pca->components}, torch::kFloat32)
+               .clone();
   }
   canon = canon.to(m.device);
   data = data.to(m.device);
@@ -74,10 +75,10 @@ EvalResult evaluate_model(const EvalRequest& req) {
   EvalResult r;
   r.family = o.family;
   r.windows = starts.size(0);
-  r.unit = to_string(m.pipeline.unit);
+  r.unit = to_string(m.meta.pipeline.unit);
   double err_sum = 0.0, nll_sum = 0.0;
   long long frames = 0;
-  LossSetup setup{o, m.pipeline, m.dims, data.size(1)};
+  LossSetup setup{o, m.meta.pipeline, m.dims, data.size(1)};
   const int64_t kBatch = 512;
   for (int64_t i = 0; i < starts.size(0); i += kBatch) {
     torch::Tensor st = starts.narrow(0, i, std::min(kBatch, starts.size(0) - i));
@@ -107,7 +108,7 @@ EvalResult evaluate_model(const EvalRequest& req) {
         torch::Tensor pick = means.gather(1, best.view({B, 1, 1}).expand({B, 1, means.size(2)}))
                                  .reshape({B * n, -1});  // (B*n, Dm)
         torch::Tensor predicted;
-        if (m.pca) {
+        if (m.meta.pca) {
           std::vector<float> back = from_model_space(m, pick);
           predicted = torch::from_blob(back.data(), {B * n, m.dims}, torch::kFloat32).clone().to(m.device);
         } else {
@@ -122,8 +123,8 @@ EvalResult evaluate_model(const EvalRequest& req) {
   }
   r.frames = frames;
   // canonical = (source - shift) * scale: distances in source units are canonical / scale.
-  r.mpjpe = err_sum / (double(frames) * m.points) / m.pipeline.scale;
-  double mm = millimetres_per_unit(m.pipeline.unit);
+  r.mpjpe = err_sum / (double(frames) * m.points) / m.meta.pipeline.scale;
+  double mm = millimetres_per_unit(m.meta.pipeline.unit);
   if (mm > 0) r.mpjpe_mm = r.mpjpe * mm;
   if (o.family == Family::Rnn) r.nll = nll_sum / double(r.windows);
   return r;

@@ -120,29 +120,27 @@ int family_batch(const ModelOptions& o) {
 
 TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   auto log = [&](const std::string& s) { if (cb.on_log) cb.on_log(s); };
-  if (req.out.empty()) throw_bad_argument("train: --out MODEL is required");
-  if (req.data.empty()) throw_bad_argument("train: --data needs at least one file or directory");
+  if (req.out.empty()) throw_bad_argument("train: out (the model file to write) is required");
+  if (req.data.empty()) throw_bad_argument("train: data needs at least one file or directory");
 
   // --- what to train: fresh options, or everything from the file being resumed ---
   ModelOptions options = req.options;
   ModelFile resumed;
+  ModelMeta was;  // the metadata of the file being resumed
   const bool resuming = !req.resume.empty();
   std::optional<PipelineState> fitted;
   std::optional<Pca> pca;
   if (resuming) {
     resumed = read_model_file(req.resume);
-    try {
-      ModelOptions stored = model_options_from_json(resumed.meta.at("options"));
-      // Only the length of the run may change on resume; the architecture comes from the file.
-      stored.common.steps = req.options.common.steps;
-      stored.common.epochs = req.options.common.epochs;
-      stored.common.checkpoint_every = req.options.common.checkpoint_every;
-      options = stored;
-      fitted = PipelineState::from_json(resumed.meta.at("pipeline"));
-      if (!resumed.meta["pca"].is_null()) pca = Pca::from_json(resumed.meta["pca"]);
-    } catch (const nlohmann::json::exception& e) {
-      throw_bad_input(req.resume, fmt::format("cannot resume: bad metadata ({})", e.what()));
-    }
+    was = model_meta_from_json(resumed.meta, req.resume);
+    ModelOptions stored = was.options;
+    // Only the length of the run may change on resume; the architecture comes from the file.
+    stored.common.steps = req.options.common.steps;
+    stored.common.epochs = req.options.common.epochs;
+    stored.common.checkpoint_every = req.options.common.checkpoint_every;
+    options = stored;
+    fitted = was.pipeline;
+    pca = was.pca;
     if (resumed.optimizer.empty())
       throw_bad_input(req.resume, "cannot resume: the file holds no optimizer state");
   }
@@ -178,10 +176,10 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     corpus = load_corpus(req.data, req.read, popt, nullptr);
   }
   if (resuming) {
-    std::string was = resumed.meta["data"].value("fingerprint", "");
-    if (was != corpus.fingerprint["fingerprint"].get<std::string>())
+    const std::string before = was.data.value("fingerprint", "");
+    if (before != corpus.fingerprint["fingerprint"].get<std::string>())
       log(fmt::format("warning: the data differs from what {} was trained on ({} vs {})",
-                      req.resume, corpus.fingerprint["fingerprint"].get<std::string>(), was));
+                      req.resume, corpus.fingerprint["fingerprint"].get<std::string>(), before));
   }
 
   LossSetup setup;
@@ -220,7 +218,8 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   // go into the model file so that generation never needs the training files again.
   const BodyModel body = fit_body(corpus.data.data(), corpus.rows, corpus.like,
                                   corpus.pipeline.static_points);
-  nlohmann::json seed_frames = nlohmann::json::array();
+  std::vector<float> seed_frames;  // (seed_rows, D)
+  int seed_rows = 0;
   {
     size_t longest = 0;
     for (size_t i = 0; i < corpus.frames_per_take.size(); ++i)
@@ -228,9 +227,9 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     const int have = int(corpus.frames_per_take[longest] * (1 - common.val_split));
     const int want = std::min(have, 128);
     const long long first = corpus.offsets[longest] + (have - want) / 2;
-    for (int r = 0; r < want; ++r)
-      seed_frames.push_back(std::vector<float>(corpus.data.begin() + (first + r) * corpus.dims,
-                                               corpus.data.begin() + (first + r + 1) * corpus.dims));
+    seed_frames.assign(corpus.data.begin() + first * corpus.dims,
+                       corpus.data.begin() + (first + want) * corpus.dims);
+    seed_rows = want;
   }
   // Only an RNN feeds itself its own frames, so only it needs to be kept in place.
   const Placement placement =
@@ -321,14 +320,14 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   long long best_step = 0, last_checkpoint_step = -1;
   nlohmann::json history = nlohmann::json::array();
   if (resuming) {
-    const auto& t = resumed.meta["training"];
-    step = t.value("step", 0LL);
-    best_val = t.value("best_val_loss", -1.0);
-    best_step = t.value("best_step", 0LL);
+    const TrainingRecord& t = was.training;
+    step = t.step;
+    best_val = t.best_val_loss;
+    best_step = t.best_step;
     have_best = best_step > 0;
-    last_val = t.value("val_loss", -1.0);
-    seconds_before = t.value("seconds", 0.0);
-    history = t.value("history", nlohmann::json::array());
+    last_val = t.val_loss;
+    seconds_before = t.seconds;
+    history = t.history;
     last_checkpoint_step = step;
     log(fmt::format("resuming {} at step {} of {}", req.resume, step, total_steps));
   }
@@ -394,43 +393,39 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   };
 
   auto make_meta = [&](long long at_step) {
-    nlohmann::json meta;
-    meta["format"] = "choreo-model";
-    meta["family"] = to_string(options.family);
-    meta["choreo_version"] = kChoreoVersion;
-    meta["recipe"] = kRecipe;
-    meta["body"] = body.to_json();
-    if (!placement.empty()) meta["placement"] = placement.to_json();
-    meta["seed_frames"] = seed_frames;
-    if (options.family == Family::SeqVae) meta["latent_stats"] = vae_latent_stats(at_step);
-    meta["options"] = to_json(options);
-    meta["pipeline"] = corpus.pipeline.to_json();
-    meta["pca"] = pca ? pca->to_json() : nlohmann::json(nullptr);
-    meta["shape"] = motion_shape_to_json(corpus.like);
-    meta["points"] = corpus.points;
-    meta["dims"] = corpus.dims;
-    meta["model_dims"] = model_dims;
-    meta["names"] = corpus.like.names;
-    meta["fps"] = corpus.like.fps;
-    meta["up"] = to_string(corpus.like.up);
-    meta["unit"] = to_string(corpus.like.unit);
-    meta["data"] = corpus.fingerprint;
-    meta["training"] = {{"step", at_step},
-                        {"total_steps", total_steps},
-                        {"steps_per_epoch", steps_per_epoch},
-                        {"epoch", double(at_step) / steps_per_epoch},
-                        {"loss", last_loss},
-                        {"val_loss", last_val},
-                        {"best_val_loss", best_val},
-                        {"best_step", best_step},
-                        {"seconds", seconds_before + elapsed()},
-                        {"train_windows", n_train},
-                        {"val_windows", val_starts.size(0)},
-                        {"device", device.str()},
-                        {"threads", threads.threads},
-                        {"threads_reason", threads.reason},
-                        {"history", history}};
-    return meta;
+    ModelMeta meta;
+    meta.options = options;
+    meta.pipeline = corpus.pipeline;
+    meta.pca = pca;
+    meta.shape = corpus.like;
+    meta.body = body;
+    meta.placement = placement;
+    meta.seed_frames = seed_frames;
+    meta.seed_rows = seed_rows;
+    if (options.family == Family::SeqVae) {
+      const nlohmann::json& ls = vae_latent_stats(at_step);
+      meta.latent_stats =
+          LatentStats{ls["mean"].get<std::vector<float>>(), ls["std"].get<std::vector<float>>(),
+                      ls["mu_std"].get<std::vector<float>>(), ls["active_units"].get<int>(),
+                      ls["phrases"].get<long long>()};
+    }
+    meta.data = corpus.fingerprint;
+    TrainingRecord& t = meta.training;
+    t.step = at_step;
+    t.total_steps = total_steps;
+    t.steps_per_epoch = steps_per_epoch;
+    t.loss = last_loss;
+    t.val_loss = last_val;
+    t.best_val_loss = best_val;
+    t.best_step = best_step;
+    t.seconds = seconds_before + elapsed();
+    t.train_windows = n_train;
+    t.val_windows = val_starts.size(0);
+    t.device = device.str();
+    t.threads = threads.threads;
+    t.threads_reason = threads.reason;
+    t.history = history;
+    return to_json(meta);
   };
   auto save = [&](const std::string& path, long long at_step) {
     if (!writes_files) return;  // rank 0 alone writes checkpoints and the final model
@@ -564,7 +559,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     p.val_loss = last_val;
     p.best_val_loss = best_val;
     p.frames_per_second = frames_seen / std::max(1e-9, elapsed());
-    double per_step = elapsed() / double(step - (resuming ? resumed.meta["training"].value("step", 0LL) : 0));
+    double per_step = elapsed() / double(step - (resuming ? was.training.step : 0));
     p.eta_seconds = per_step * double(total_steps - step);
     if (cb.on_progress) cb.on_progress(p);
     if (stopping) {

@@ -110,13 +110,13 @@ TEST(GenerateCli, BadInputIsAClearErrorAndWritesNothing) {
   r = test::run_choreo("vary --model '" + tiny("seq-vae") + "' --input '" + mariel() +
                        "' --sigma=-1 --out '" + dir + "/v'");
   EXPECT_EQ(r.exit_code, 3) << r.output;
-  EXPECT_NE(r.output.find("--sigma must be >= 0, got -1"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("sigma must be a finite number >= 0, got -1"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir + "/v"));
 
   r = test::run_choreo("generate --model '" + tiny("rnn") + "' --prompt '" +
                        test::shared_file("cmu/60_10_scaled.bvh") + "' --frames 5 --out '" + dir + "/g.json'");
   EXPECT_EQ(r.exit_code, 3) << r.output;
-  EXPECT_NE(r.output.find("the prompt has 43 points, the model was trained on 15 points"), std::string::npos)
+  EXPECT_NE(r.output.find("the prompt has 43 points, the model has 15"), std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(dir + "/g.json"));
 

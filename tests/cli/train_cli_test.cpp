@@ -94,7 +94,7 @@ TEST(TrainCli, RejectsBadSettingsAndFiles) {
   auto l = test::run_choreo("train rnn --lookback 200 --steps 2 --data '" + test::shared_file(kTake) +
                             "' --out '" + dir + "/m.choreo'");
   EXPECT_EQ(l.exit_code, 3) << l.output;
-  EXPECT_NE(l.output.find("--lookback 200 is out of range: expected 1 to 128"), std::string::npos)
+  EXPECT_NE(l.output.find("lookback 200 is out of range: expected 1 to 128"), std::string::npos)
       << l.output;
 
   std::ofstream(dir + "/junk.choreo") << "not a model at all, just some text of some length";

@@ -2,12 +2,12 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "generate/fast_lstm.h"
-#include "generate/lstm_pack.h"
 #include "generate/rnn_generate.h"
-#include "generate/rnn_sampler.h"
 #include "generate_test_models.h"
+#include "models/fast_lstm.h"
+#include "models/lstm_pack.h"
 #include "models/model.h"
+#include "models/rnn_sampler.h"
 #include "motion/error.h"
 #include "motion/io.h"
 
@@ -150,7 +150,7 @@ TEST_F(RnnGenerate, BadPromptsAndModelsAreClearErrors) {
     generate_rnn(model, &other, 0, o);
     FAIL();
   } catch (const Error& e) {
-    EXPECT_STREQ(e.what(), "the prompt has 43 points, the model was trained on 15 points");
+    EXPECT_STREQ(e.what(), "the prompt has 43 points, the model has 15");
   }
   o.sigma_scale = -1;
   EXPECT_THROW(generate_rnn(model, &prompt, 0, o), Error);

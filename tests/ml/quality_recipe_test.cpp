@@ -203,8 +203,8 @@ TEST(RnnTravel, ATravellingRnnKeepsItsPlaceInTheRoomAndContinuesFromThePrompt) {
   EXPECT_FALSE(preset_options(Family::Rnn, "quick").rnn.residual);
   EXPECT_TRUE(Model::load(tiny_bvh_model(Family::Rnn), "cpu").pipeline().options.center);
   // Only RNNs store where their frames may stand: nothing else feeds itself its own output.
-  EXPECT_TRUE(Model::load(tiny_bvh_model(Family::Rnn), "cpu").meta().contains("placement"));
-  EXPECT_FALSE(Model::load(tiny_bvh_model(Family::SeqVae), "cpu").meta().contains("placement"));
+  EXPECT_FALSE(Model::load(tiny_bvh_model(Family::Rnn), "cpu").meta().placement.empty());
+  EXPECT_TRUE(Model::load(tiny_bvh_model(Family::SeqVae), "cpu").meta().placement.empty());
   const Model model = Model::load(tiny_bvh_model(Family::Rnn, /*travels=*/true), "cpu");
   EXPECT_TRUE(model.options().rnn.travel);
   EXPECT_FALSE(model.pipeline().options.center);  // frames keep where they stand

@@ -107,7 +107,8 @@ TEST(Train, RnnSlidingWindowModeLearns) {
 std::vector<torch::Tensor> parameters_of(const std::string& path) {
   Model m = Model::load(path, "cpu");
   std::vector<torch::Tensor> out;
-  for (auto& p : m.impl().net.module()->parameters()) out.push_back(p.detach().clone());
+  for (auto& p : ModelInternals::of(m).net.module()->parameters())
+    out.push_back(p.detach().clone());
   return out;
 }
 
@@ -200,7 +201,7 @@ TEST(ModelFile, SaveLoadGivesBitIdenticalOutputs) {
   Model a = Model::load(dir + "/ae.choreo", "cpu");
   // Rewriting the file from the loaded weights and loading again changes nothing.
   ModelFile f = read_model_file(dir + "/ae.choreo");
-  f.weights = save_weights(*a.impl().net.module());
+  f.weights = save_weights(*ModelInternals::of(a).net.module());
   write_model_file(dir + "/again.choreo", f);
   Model b = Model::load(dir + "/again.choreo", "cpu");
   std::vector<float> x(size_t(a.dims()) * 7);

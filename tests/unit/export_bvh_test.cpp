@@ -1,16 +1,16 @@
 // BVH export: Euler conversions in every order, the fit's continuity through full turns about
 // each axis, degenerate frames, the missing-joint error, and read -> export -> read round trips
 // of the real CMU and Bandai-Namco takes through choreo's own reader.
-#include "export/bvh_export.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <random>
 
+#include "export/bvh_export.h"
 #include "export/bvh_writer.h"
 #include "export/rotation.h"
+#include "motion/atomic_file.h"
 #include "motion/bvh.h"
 #include "motion/error.h"
 #include "motion/io.h"
@@ -289,6 +289,21 @@ TEST(ExportBvh, CmuTakeRoundTrip) {
   // The source's orders are kept: ZYX at the root, ZXY elsewhere.
   EXPECT_EQ(back.skeleton->channels[0].rotation_order, "ZYX");
   EXPECT_EQ(back.skeleton->channels[1].rotation_order, "ZXY");
+}
+
+// The studio's downloads: the same BVH as the file export_bvh writes, without the file.
+TEST(ExportBvh, TextInMemoryIsTheFileExportBvhWrites) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  ReadOptions read;
+  read.bvh_end_sites = true;
+  const Motion take =
+      read_bvh(choreo::test::shared_file("cmu/60_10_scaled.bvh"), read).slice(0, 20);
+  const std::string path = choreo::test::scratch_dir("bvh_text") + "/take.bvh";
+  const BvhExportStats written = export_bvh(path, take, "take", "", {});
+  BvhExportStats stats;
+  EXPECT_EQ(export_bvh_text(take, "take", "", {}, &stats), read_file(path));
+  EXPECT_EQ(stats.frames, written.frames);
+  EXPECT_EQ(stats.frames, 20);
 }
 
 std::vector<std::string> bandai_takes() {

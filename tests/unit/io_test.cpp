@@ -171,6 +171,46 @@ TEST(Io, WriteThenReadEachFormat) {
             (std::vector<std::string>{"take.csv", "take.json", "take.npy"}));
 }
 
+// Bytes in memory go through the same format code as files: what write_motion writes is
+// encode_motion's bytes, and parse_motion reads them back as read_motion does.
+TEST(Io, BytesAndFilesAreOneFormatCode) {
+  const std::string dir = test::scratch_dir("bytes_files");
+  Motion m(4, 2, 25.0f);
+  for (size_t i = 0; i < m.positions.size(); ++i) m.positions[i] = float(i) * 0.5f;
+  m.names = {"a", "b"};
+  for (Format f : {Format::Npy, Format::Json, Format::Csv, Format::C3d}) {
+    const std::string path = dir + "/take." + to_string(f);
+    write_motion(path, m);
+    const std::string bytes = encode_motion(m, f, path);
+    EXPECT_EQ(read_file(path), bytes) << to_string(f);
+    const Motion a = parse_motion(bytes, path);
+    const Motion b = read_motion(path);
+    EXPECT_EQ(a.positions, b.positions) << to_string(f);
+    EXPECT_EQ(a.names, b.names) << to_string(f);
+    EXPECT_EQ(parse_format(to_string(f)), f);
+  }
+  EXPECT_EQ(error_text([&] { encode_motion(m, Format::Bvh, "t.bvh"); }),
+            "t.bvh: BVH output needs joint rotations; use `choreo export` (it fits a skeleton to "
+            "the positions)");
+  EXPECT_EQ(error_text([&] { parse_format("gif"); }),
+            "unknown format 'gif', expected bvh, c3d, npy, json or csv");
+  EXPECT_EQ(error_text([&] { parse_motion("HIERARCHY\n", "bad.bvh"); }).rfind("bad.bvh:", 0), 0u);
+}
+
+TEST(Io, OneSamePointsCheck) {
+  Motion take(2, 3, 30.0f);
+  take.names = {"LTOE", "RTOE", "HEAD"};
+  EXPECT_NO_THROW(require_same_points(take, 3, {"LTOE", "RTOE", "HEAD"}, "the take", "the model"));
+  EXPECT_NO_THROW(require_same_points(take, 3, {"p0", "p1", "p2"}, "the take", "the model"));
+  EXPECT_EQ(
+      error_text([&] { require_same_points(take, 4, {}, "generated take", "the reference"); }),
+      "generated take has 3 points, the reference has 4");
+  EXPECT_EQ(error_text([&] {
+              require_same_points(take, 3, {"LTOE", "LTOE", "HEAD"}, "the prompt", "the model");
+            }),
+            "the prompt: point 1 is 'RTOE', the model's is 'LTOE'");
+}
+
 // What generate, vary and sample write into a directory: takes.json's "shape" carries the
 // model's names and skeleton, which NPY (and CSV) cannot hold.
 TEST(Io, NpyAndCsvTakesGetTheNamesAndSkeletonOfTheirTakesIndex) {

@@ -364,5 +364,34 @@ TEST(Npy, WriteAndReadAFile) {
             1);
 }
 
+// Plain arrays (latent paths): every dtype and order the Motion reader takes, as C-order floats.
+TEST(NpyArray, AnyDtypeAndOrderAsCOrderFloats) {
+  // (2, 3) with value 10*row + column, stored Fortran order (columns first), big-endian float64.
+  const std::string fortran =
+      npy_file(1, dict(">f8", true, "(2, 3)"), elements<double>({0, 10, 1, 11, 2, 12}, true));
+  NpyArray a = parse_npy_array(fortran, "f.npy");
+  EXPECT_EQ(a.shape, (std::vector<size_t>{2, 3}));
+  EXPECT_EQ(a.data, (std::vector<float>{0, 1, 2, 10, 11, 12}));
+  const std::string ints =
+      npy_file(2, dict("<i2", false, "(4,)"), elements<int16_t>({-1, 0, 7, 300}, false));
+  EXPECT_EQ(parse_npy_array(ints, "i.npy").data, (std::vector<float>{-1, 0, 7, 300}));
+  // What encode_npy_array writes reads back.
+  const std::vector<float> values = {1.5f, -2.0f, 3.25f, 4.0f, 5.0f, 6.0f};
+  NpyArray back = parse_npy_array(encode_npy_array(values, {3, 2}), "w.npy");
+  EXPECT_EQ(back.shape, (std::vector<size_t>{3, 2}));
+  EXPECT_EQ(back.data, values);
+  // The errors are the Motion reader's, naming the byte.
+  const std::string short_data =
+      npy_file(1, dict("<f4", false, "(2, 3)"), elements<float>({1, 2}, false));
+  try {
+    parse_npy_array(short_data, "s.npy");
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("data holds 8 bytes, shape (2, 3) needs 24"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace choreo

@@ -1,6 +1,6 @@
 // FastLstm on ATen's BLAS entry points (addmv_/addmm_ out= into fixed buffers), which reach the
 // same OpenBLAS LibTorch links, with the gate nonlinearities fused into one loop.
-#include "generate/fast_lstm.h"
+#include "models/fast_lstm.h"
 
 #include <torch/torch.h>
 

@@ -1,6 +1,7 @@
 // The LSTM+MDN generation loop in the model's own space: a FastLstm copy of the network's LSTM,
 // the MDN head as one GEMV/GEMM, and sampling from the mixture. Internal to choreo_ml (LibTorch
-// types in the constructor only); rnn_generate.h is the public, torch-free entry point.
+// types in the constructor only): Model::rollout (models/model.h) is the one RNN rollout that
+// everything else calls, generate_rnn (generate/rnn_generate.h) the public entry point.
 //
 // Legend: B takes generated together, S seed frames, Dm model dims (points*3, or PCA
 // components), K mixtures, n frames proposed per step, O = n*Dm.
@@ -11,11 +12,12 @@
 #include <random>
 #include <vector>
 
-#include "generate/fast_lstm.h"
+#include "models/fast_lstm.h"
 #include "models/lstm_mdn.h"
 
 namespace choreo {
 
+// The fields mean what RolloutOptions' fields of the same names mean (models/model.h).
 struct MdnSampling {
   // Softmax temperature of the component pick: weights ∝ exp(logit / τ). τ → 0 picks the most
   // likely component; τ = 1 samples the model's own mixture weights.

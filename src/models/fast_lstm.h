@@ -4,7 +4,7 @@
 // GEMM (batch > 1) of [W_ih | W_hh] with [x; h] into preallocated buffers, then one pass of
 // sigmoid/tanh over the gates. Torch-free header.
 //
-//   FastLstm lstm(pack_lstm(module));           // generate/lstm_pack.h, or LstmWeights by hand
+//   FastLstm lstm(pack_lstm(module));           // models/lstm_pack.h, or LstmWeights by hand
 //   lstm.reset(/*batch=*/64);                   // zero state
 //   const float* h = lstm.step(x);              // x (B, input) -> top layer's h (B, H)
 //

@@ -1,10 +1,10 @@
-#include "generate/rnn_sampler.h"
+#include "models/rnn_sampler.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 
-#include "generate/lstm_pack.h"
+#include "models/lstm_pack.h"
 #include "models/mdn.h"
 #include "motion/error.h"
 

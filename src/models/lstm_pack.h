@@ -6,7 +6,7 @@
 
 #include <vector>
 
-#include "generate/fast_lstm.h"
+#include "models/fast_lstm.h"
 
 namespace choreo {
 

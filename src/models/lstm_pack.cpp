@@ -1,4 +1,4 @@
-#include "generate/lstm_pack.h"
+#include "models/lstm_pack.h"
 
 #include "motion/error.h"
 

@@ -1,0 +1,84 @@
+// The settings table (models/options.cpp): every key is declared once and the same table
+// answers --config files, `choreo train` flags, validation and --help.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "models/options.h"
+#include "motion/error.h"
+#include "test_support.h"
+
+namespace choreo {
+namespace {
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(Settings, EveryKeyAppliesToItsFamiliesAndOnlyThose) {
+  std::set<std::string> seen;
+  for (const SettingInfo& s : setting_keys()) {
+    EXPECT_TRUE(seen.insert(s.key).second) << "twice in setting_keys(): " << s.key;
+    EXPECT_FALSE(s.help.empty()) << s.key;
+    for (Family f : {Family::Rnn, Family::PoseAe, Family::SeqVae}) {
+      ModelOptions o = preset_options(f, "quick");
+      if (std::count(s.families.begin(), s.families.end(), f) == 0) {
+        EXPECT_EQ(error_of([&] {
+                    apply_settings(o, {{s.key, 1}}, "c.json");
+                  }),
+                  "c.json: key '" + s.key + "' does not apply to a " + to_string(f) + " model");
+      } else if (s.type == SettingType::Bool) {
+        apply_settings(o, {{s.key, true}}, "c.json");
+        EXPECT_NO_THROW(validate(o)) << s.key;
+      }
+    }
+  }
+  for (const char* key : {"lookback", "latent", "seq-len", "free-bits", "arch", "epochs", "seed"})
+    EXPECT_TRUE(seen.count(key)) << key;
+}
+
+TEST(Settings, ErrorsNameTheKeyNotAFlag) {
+  ModelOptions rnn = preset_options(Family::Rnn, "paper");
+  apply_settings(rnn, {{"lookback", 200}}, "c.json");
+  EXPECT_EQ(error_of([&] { validate(rnn); }), "lookback 200 is out of range: expected 1 to 128");
+  ModelOptions ae = preset_options(Family::PoseAe, "paper");
+  apply_settings(ae, {{"hidden", 0}}, "c.json");  // the pose AE's own range starts at 1
+  EXPECT_EQ(error_of([&] { validate(ae); }), "hidden 0 is out of range: expected 1 to 4096");
+  ModelOptions vae = preset_options(Family::SeqVae, "paper");
+  apply_settings(vae, {{"vae-loss", "l1"}}, "c.json");
+  EXPECT_EQ(error_of([&] { validate(vae); }), "vae-loss 'l1': expected elbo or mse");
+  EXPECT_EQ(error_of([&] {
+              apply_settings(vae, {{"latnet", 8}}, "c.json");
+            }),
+            "c.json: unknown setting 'latnet'");
+  EXPECT_EQ(error_of([&] {
+              apply_settings(vae, {{"latent", "big"}}, "c.json");
+            }),
+            "c.json: key 'latent': expected an integer, got \"big\"");
+  // An explicit epoch count replaces the quick preset's length in steps.
+  ModelOptions quick = preset_options(Family::Rnn, "quick");
+  ASSERT_GT(quick.common.steps, 0);
+  apply_settings(quick, {{"epochs", 3}}, "c.json");
+  EXPECT_EQ(quick.common.steps, 0);
+  EXPECT_EQ(quick.common.epochs, 3);
+}
+
+TEST(Settings, TrainHelpListsEveryValueKeyWithItsHelp) {
+  const auto r = test::run_choreo("train --help");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const SettingInfo& s : setting_keys()) {
+    if (s.type == SettingType::Bool) continue;  // spelled as switches (--no-rotate, --residual)
+    EXPECT_NE(r.output.find("--" + s.key), std::string::npos) << s.key;
+    EXPECT_NE(r.output.find(s.help.substr(0, 20)), std::string::npos) << s.key;
+  }
+}
+
+}  // namespace
+}  // namespace choreo
