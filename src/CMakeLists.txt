@@ -1,5 +1,5 @@
 # Libraries by stage, so that tests of the data layer never compile LibTorch headers:
-#   choreo_core   motion/ preprocess/ eval/ export/   (no torch)
+#   choreo_core   motion/ preprocess/ eval/ export/ compose/   (no torch)
 #   choreo_ml     models/ train/ generate/            (LibTorch, precompiled headers)
 #   choreo_studio studio/                             (HTTP server, SQLite workspace)
 #   choreo_live   live/                               (OSC streaming, liblo; torch-free sources)
@@ -7,7 +7,7 @@
 # Sources are globbed per folder: a new file pair in a stage folder joins its library.
 
 file(GLOB CHOREO_CORE_SOURCES CONFIGURE_DEPENDS
-  motion/*.cpp preprocess/*.cpp eval/*.cpp export/*.cpp)
+  motion/*.cpp preprocess/*.cpp eval/*.cpp export/*.cpp compose/*.cpp)
 add_library(choreo_core STATIC ${CHOREO_CORE_SOURCES})
 target_include_directories(choreo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${EIGEN3_INCLUDE_DIR})
 target_link_libraries(choreo_core PUBLIC nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)

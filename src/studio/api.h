@@ -20,7 +20,7 @@ struct ApiError : std::runtime_error {
   int status;
 };
 
-struct MlState;  // models cache and jobs (api_ml.cpp)
+struct MlState;  // models cache and jobs (ml_state.h)
 
 struct Context {
   Workspace* workspace = nullptr;
@@ -35,6 +35,8 @@ void send_error(httplib::Response& res, int status, const std::string& message);
 nlohmann::json parse_json_body(const httplib::Request& req);
 // The numeric id in req.matches[index]; throws ApiError(400) when it does not parse.
 int64_t path_id(const httplib::Request& req, int index = 1);
+// The id in the query parameter `key` (?take_id=3); throws ApiError(400) when it is not one.
+int64_t query_id(const httplib::Request& req, const char* key);
 // A field of a JSON object with its type checked; `fallback` when absent.
 double json_number(const nlohmann::json& body, const char* key, double fallback);
 int64_t json_integer(const nlohmann::json& body, const char* key, int64_t fallback);
@@ -44,7 +46,10 @@ TakeRecord require_take(Context& ctx, int64_t id);  // ApiError(404) when unknow
 
 // Route registration, one call per handler file.
 void add_take_routes(httplib::Server& server, Context& ctx);
-void add_ml_routes(httplib::Server& server, Context& ctx);
+void add_train_routes(httplib::Server& server, Context& ctx);     // api_train.cpp
+void add_generate_routes(httplib::Server& server, Context& ctx);  // api_generate.cpp
+void add_latent_routes(httplib::Server& server, Context& ctx);    // api_latent.cpp
+void add_piece_routes(httplib::Server& server, Context& ctx);     // api_pieces.cpp
 std::shared_ptr<MlState> make_ml_state();
 void stop_ml_jobs(MlState& ml);  // asks running jobs to stop and waits for them
 

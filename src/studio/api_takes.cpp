@@ -31,6 +31,17 @@ int64_t path_id(const httplib::Request& req, int index) {
   throw ApiError(400, req.path + ": '" + text + "' is not an id");
 }
 
+int64_t query_id(const httplib::Request& req, const char* key) {
+  const std::string text = req.get_param_value(key);
+  try {
+    size_t used = 0;
+    const long long id = std::stoll(text, &used);
+    if (used == text.size()) return id;
+  } catch (const std::exception&) {
+  }
+  throw ApiError(400, std::string("?") + key + "=" + text + ": expected a numeric id");
+}
+
 double json_number(const nlohmann::json& body, const char* key, double fallback) {
   if (!body.contains(key)) return fallback;
   const auto& v = body[key];

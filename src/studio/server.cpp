@@ -1,5 +1,6 @@
 // The studio's HTTP server: routing, access control, error replies and the static front-end.
-// The routes themselves live in api_takes.cpp (data) and api_ml.cpp (training and generation).
+// The routes themselves live in api_takes.cpp (data), api_train.cpp, api_generate.cpp and
+// api_latent.cpp (the ML layer) and api_pieces.cpp (the timeline).
 #include "studio/server.h"
 
 #include <cstdio>
@@ -96,7 +97,11 @@ namespace studio {
 
 void send_json(httplib::Response& res, const nlohmann::json& body, int status) {
   res.status = status;
-  res.set_content(body.dump(), "application/json");
+  // With the charset named, cpp-httplib (0.11, which compares the type as a whole string) does
+  // not compress the reply. It would use Brotli at its slowest quality whenever the browser
+  // offers "br": 160 ms for the 84 kB of a variation's frames, against 12 ms for the request
+  // itself. On loopback, where the studio runs, compression only costs time.
+  res.set_content(body.dump(), "application/json; charset=utf-8");
 }
 
 void send_error(httplib::Response& res, int status, const std::string& message) {
@@ -193,7 +198,10 @@ StudioServer::StudioServer(Workspace& workspace, StudioOptions options)
   });
 
   studio::add_take_routes(http, s.ctx);
-  studio::add_ml_routes(http, s.ctx);
+  studio::add_train_routes(http, s.ctx);
+  studio::add_generate_routes(http, s.ctx);
+  studio::add_latent_routes(http, s.ctx);
+  studio::add_piece_routes(http, s.ctx);
 
   std::error_code ec;
   s.front_end = fs::is_regular_file(fs::path(s.options.web_dist) / "index.html", ec);

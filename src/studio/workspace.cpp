@@ -1,9 +1,8 @@
-// The workspace folder and its SQLite catalogue. All SQL lives here; callers see records.
+// The workspace folder and its catalogue of takes, models and jobs: opening and migrating it,
+// resolving paths, and every row's SQL. Checking and recovery after a kill live in
+// workspace_recovery.cpp, the SQLite wrapper in sqlite.h.
 #include "studio/workspace.h"
 
-#include <fcntl.h>
-#include <sqlite3.h>
-#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -20,15 +19,17 @@
 #include "motion/atomic_file.h"
 #include "motion/error.h"
 #include "motion/io.h"
+#include "studio/sqlite.h"
 
 namespace choreo {
 namespace fs = std::filesystem;
+using sqlite::exec;
+using sqlite::Statement;
+using sqlite::Transaction;
 
 namespace {
 
 constexpr size_t kTakeCacheSize = 8;
-constexpr const char* kLockFile = "studio.lock";
-constexpr const char* kLostAndFound = "lost+found";
 
 const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS schema_version (version INTEGER NOT NULL);
@@ -71,95 +72,23 @@ CREATE TABLE IF NOT EXISTS jobs (
   created TEXT NOT NULL,
   updated TEXT NOT NULL
 );
+-- A piece (the timeline): every save is a new version; `version` is the one shown, so undo
+-- and redo only move it, and survive a reload. Saving after an undo drops the versions after.
+CREATE TABLE IF NOT EXISTS pieces (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  name TEXT NOT NULL UNIQUE,
+  version INTEGER NOT NULL,
+  created TEXT NOT NULL,
+  updated TEXT NOT NULL
+);
+CREATE TABLE IF NOT EXISTS piece_versions (
+  piece_id INTEGER NOT NULL REFERENCES pieces(id) ON DELETE CASCADE,
+  version INTEGER NOT NULL,
+  body TEXT NOT NULL,
+  created TEXT NOT NULL,
+  PRIMARY KEY (piece_id, version)
+);
 )sql";
-
-[[noreturn]] void throw_sqlite(sqlite3* db, const std::string& what) {
-  throw_io(kCatalogueFile, what + ": " + (db ? sqlite3_errmsg(db) : "out of memory"));
-}
-
-void exec(sqlite3* db, const char* sql) {
-  char* err = nullptr;
-  if (sqlite3_exec(db, sql, nullptr, nullptr, &err) != SQLITE_OK) {
-    std::string message = err ? err : "unknown error";
-    sqlite3_free(err);
-    throw_io(kCatalogueFile, std::string("cannot run '") + sql + "': " + message);
-  }
-}
-
-// One prepared statement; binds are 1-based like SQLite's.
-class Statement {
- public:
-  Statement(sqlite3* db, const char* sql) : db_(db) {
-    if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK)
-      throw_sqlite(db, std::string("cannot prepare '") + sql + "'");
-  }
-  ~Statement() { sqlite3_finalize(stmt_); }
-  Statement& bind(int i, int64_t v) {
-    sqlite3_bind_int64(stmt_, i, v);
-    return *this;
-  }
-  Statement& bind(int i, double v) {
-    sqlite3_bind_double(stmt_, i, v);
-    return *this;
-  }
-  Statement& bind(int i, const std::string& v) {
-    sqlite3_bind_text(stmt_, i, v.data(), int(v.size()), SQLITE_TRANSIENT);
-    return *this;
-  }
-  Statement& bind(int i, const std::optional<int64_t>& v) {
-    if (v)
-      sqlite3_bind_int64(stmt_, i, *v);
-    else
-      sqlite3_bind_null(stmt_, i);
-    return *this;
-  }
-  // true while there is a row; throws on error.
-  bool step() {
-    const int rc = sqlite3_step(stmt_);
-    if (rc == SQLITE_ROW) return true;
-    if (rc == SQLITE_DONE) return false;
-    throw_sqlite(db_, "query failed");
-  }
-  void run() {
-    while (step()) {
-    }
-  }
-  int64_t integer(int col) const { return sqlite3_column_int64(stmt_, col); }
-  double real(int col) const { return sqlite3_column_double(stmt_, col); }
-  bool is_null(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
-  std::optional<int64_t> optional_integer(int col) const {
-    if (is_null(col)) return std::nullopt;
-    return integer(col);
-  }
-  std::string text(int col) const {
-    const unsigned char* t = sqlite3_column_text(stmt_, col);
-    return t ? std::string(reinterpret_cast<const char*>(t)) : std::string();
-  }
-  nlohmann::json json(int col) const {
-    return nlohmann::json::parse(text(col), nullptr, /*allow_exceptions=*/false);
-  }
-
- private:
-  sqlite3* db_;
-  sqlite3_stmt* stmt_ = nullptr;
-};
-
-// BEGIN IMMEDIATE ... COMMIT, rolled back if anything throws before commit().
-class Transaction {
- public:
-  explicit Transaction(sqlite3* db) : db_(db) { exec(db_, "BEGIN IMMEDIATE"); }
-  ~Transaction() {
-    if (!done_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-  }
-  void commit() {
-    exec(db_, "COMMIT");
-    done_ = true;
-  }
-
- private:
-  sqlite3* db_;
-  bool done_ = false;
-};
 
 const char* kTakeColumns =
     "id, name, file, source, format, frames, points, fps, created, notes, favourite, parent_id, "
@@ -288,6 +217,43 @@ nlohmann::json ModelRecord::to_json() const {
           {"settings", settings},
           {"created", created},
           {"metrics", metrics}};
+}
+
+nlohmann::json TrainJobSettings::model_settings() const {
+  nlohmann::json j = options.is_object() ? options : nlohmann::json::object();
+  j["family"] = family;
+  j["preset"] = preset;
+  return j;
+}
+
+nlohmann::json TrainJobSettings::to_json() const {
+  nlohmann::json j = model_settings();
+  j["take_ids"] = take_ids;
+  j["model_name"] = model_name;
+  j["model_file"] = model_file;
+  if (!resumed_from.empty()) j["resumed_from"] = resumed_from;
+  return j;
+}
+
+TrainJobSettings TrainJobSettings::from_json(const nlohmann::json& j) {
+  TrainJobSettings s;
+  if (!j.is_object()) return s;
+  auto text = [&](const char* key, std::string& out) {
+    if (j.contains(key) && j[key].is_string()) out = j[key].get<std::string>();
+  };
+  text("family", s.family);
+  text("preset", s.preset);
+  text("model_name", s.model_name);
+  text("model_file", s.model_file);
+  text("resumed_from", s.resumed_from);
+  if (j.contains("take_ids") && j["take_ids"].is_array())
+    for (const auto& id : j["take_ids"])
+      if (id.is_number_integer()) s.take_ids.push_back(id.get<int64_t>());
+  for (const auto& [key, value] : j.items())
+    if (key != "family" && key != "preset" && key != "model_name" && key != "model_file" &&
+        key != "resumed_from" && key != "take_ids")
+      s.options[key] = value;
+  return s;
 }
 
 nlohmann::json JobRecord::to_json() const {
@@ -718,226 +684,6 @@ std::vector<JobRecord> Workspace::list_jobs() {
   std::vector<JobRecord> out;
   while (q.step()) out.push_back(job_from_row(q));
   return out;
-}
-
-// --- check -----------------------------------------------------------------------------------
-
-namespace {
-
-// The pid written into studio.lock by the studio holding it, or 0 when nobody holds it.
-int lock_holder(const fs::path& lock_path) {
-  const int fd = ::open(lock_path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return 0;
-  int pid = 0;
-  if (::flock(fd, LOCK_SH | LOCK_NB) != 0) {
-    char buf[32] = {};
-    const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
-    pid = n > 0 ? std::atoi(buf) : -1;
-    if (pid == 0) pid = -1;  // held, but the pid is not written yet
-  }
-  ::close(fd);
-  return pid;
-}
-
-}  // namespace
-
-Workspace::Leftovers Workspace::find_leftovers() {
-  Leftovers left;
-  std::set<std::string> referenced;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    Statement q(db_, "SELECT file FROM takes UNION ALL SELECT file FROM models");
-    while (q.step()) referenced.insert(fs::path(q.text(0)).lexically_normal().string());
-    Statement jobs(db_, (std::string("SELECT ") + kJobColumns +
-                         " FROM jobs WHERE status = 'running' ORDER BY id").c_str());
-    while (jobs.step()) left.running_jobs.push_back(job_from_row(jobs));
-  }
-  for (const char* folder : {"takes", "models"}) {
-    std::error_code ec;
-    std::vector<std::string> files;
-    for (const auto& entry : fs::directory_iterator(fs::path(root_) / folder, ec))
-      files.push_back(entry.path().filename().string());
-    std::sort(files.begin(), files.end());
-    for (const auto& name : files) {
-      const std::string rel = (fs::path(folder) / name).string();
-      if (is_atomic_write_temporary(name)) {
-        left.temporaries.push_back(rel);
-        continue;
-      }
-      if (referenced.count(rel)) continue;
-      // A model's side files (metrics log, best checkpoint) belong to its row.
-      bool side_file = false;
-      if (std::string(folder) == "models")
-        for (const auto& ref : referenced) {
-          if (ref.rfind("models/", 0) != 0) continue;
-          const std::string stem = fs::path(ref).replace_extension().string();
-          if (rel.rfind(stem + ".", 0) == 0) side_file = true;
-        }
-      if (!side_file) left.unreferenced.push_back(rel);
-    }
-  }
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(fs::path(root_) / "tmp", ec))
-    left.temporaries.push_back((fs::path("tmp") / entry.path().filename()).string());
-  return left;
-}
-
-CheckReport Workspace::check() {
-  CheckReport report;
-  auto check_rows = [&](const char* table, const char* what, int* count) {
-    std::vector<std::tuple<int64_t, std::string, std::string>> rows;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      Statement q(db_,
-                  (std::string("SELECT id, name, file FROM ") + table + " ORDER BY id").c_str());
-      while (q.step()) rows.emplace_back(q.integer(0), q.text(1), q.text(2));
-    }
-    for (const auto& [id, name, file] : rows) {
-      ++*count;
-      const std::string where = std::string(what) + " " + std::to_string(id) + " (" + name + ")";
-      std::string path;
-      try {
-        path = resolve(file);
-      } catch (const Error& e) {
-        report.problems.push_back(where + ": " + e.what());
-        continue;
-      }
-      std::error_code ec;
-      if (!fs::is_regular_file(path, ec))
-        report.problems.push_back(where + ": file " + file + " is missing");
-    }
-  };
-  check_rows("takes", "take", &report.takes);
-  check_rows("models", "model", &report.models);
-
-  report.serving_pid = lock_fd_ >= 0 ? int(::getpid()) : lock_holder(fs::path(root_) / kLockFile);
-  const Leftovers left = find_leftovers();
-  for (const auto& rel : left.temporaries)
-    report.leftovers.push_back("temporary file " + rel + " (from an interrupted write)");
-  for (const auto& rel : left.unreferenced)
-    report.leftovers.push_back("file " + rel + " has no catalogue row (an interrupted import, "
-                               "save or training)");
-  for (const auto& job : left.running_jobs)
-    if (report.serving_pid == 0)
-      report.leftovers.push_back("job " + std::to_string(job.id) +
-                                 " is marked running but no studio is serving the workspace "
-                                 "(the studio was stopped while it trained)");
-
-  std::lock_guard<std::mutex> lock(mutex_);
-  Statement q(db_, "PRAGMA integrity_check");
-  while (q.step())
-    if (q.text(0) != "ok")
-      report.problems.push_back(std::string(kCatalogueFile) + ": " + q.text(0));
-  Statement fk(db_, "PRAGMA foreign_key_check");
-  while (fk.step())
-    report.problems.push_back(std::string(kCatalogueFile) + ": table " + fk.text(0) + " row " +
-                              std::to_string(fk.integer(1)) + " points at a missing " + fk.text(2));
-  return report;
-}
-
-void Workspace::lock_for_serving() {
-  if (lock_fd_ >= 0) return;
-  const fs::path lock_path = fs::path(root_) / kLockFile;
-  const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) throw_io(lock_path.string(), std::string("cannot open: ") + std::strerror(errno));
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    ::close(fd);
-    const int pid = lock_holder(lock_path);
-    throw Error(ErrorKind::BadInput,
-                root_ + ": the workspace is in use by another choreo studio" +
-                    (pid > 0 ? " (pid " + std::to_string(pid) + ")" : std::string()) +
-                    "; stop it first, or pick another --workspace");
-  }
-  const std::string pid = std::to_string(::getpid()) + "\n";
-  if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) < 0) {
-    // The lock holds without the pid; only the message naming the holder is poorer.
-  }
-  lock_fd_ = fd;
-}
-
-std::vector<std::string> Workspace::recover() {
-  if (lock_fd_ < 0) throw_bad_argument("Workspace::recover needs lock_for_serving() first");
-  std::vector<std::string> actions;
-  Leftovers left = find_leftovers();
-  for (const auto& rel : left.temporaries) {
-    std::error_code ec;
-    fs::remove_all(fs::path(root_) / rel, ec);
-    if (!ec) actions.push_back("removed the temporary file " + rel);
-  }
-
-  // A training job the studio did not see end: keep the checkpoint it wrote as a model.
-  for (JobRecord& job : left.running_jobs) {
-    job.status = "interrupted";
-    job.message = "the studio stopped while this job was training";
-    const std::string file = job.settings.value("model_file", "");
-    std::error_code ec;
-    std::string path;
-    try {
-      path = file.empty() ? "" : resolve(file);
-    } catch (const Error&) {
-    }
-    if (!path.empty() && fs::is_regular_file(path, ec)) {
-      ModelRecord model;
-      model.name = job.settings.value("model_name", fs::path(file).stem().string());
-      model.family = job.settings.value("family", "");
-      model.file = file;
-      if (job.settings.contains("take_ids") && job.settings["take_ids"].is_array())
-        for (const auto& id : job.settings["take_ids"])
-          if (id.is_number_integer()) model.trained_from.push_back(id.get<int64_t>());
-      model.settings = job.settings;
-      long long step = -1;
-      try {
-        const ModelInfo info = read_model_info(path);
-        const nlohmann::json& meta = info.meta;
-        if (model.family.empty() && meta.contains("family") && meta["family"].is_string())
-          model.family = meta["family"].get<std::string>();
-        if (meta.contains("training") && meta["training"].is_object() &&
-            meta["training"].contains("step") && meta["training"]["step"].is_number_integer())
-          step = meta["training"]["step"].get<long long>();
-      } catch (const Error& e) {
-        actions.push_back("left " + file + " of job " + std::to_string(job.id) +
-                          " uncatalogued: " + e.what());
-        update_job(job);
-        continue;
-      }
-      bool catalogued = false;
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        Statement q(db_, "SELECT id FROM models WHERE file = ?");
-        q.bind(1, file);
-        if (q.step()) {
-          job.model_id = q.integer(0);
-          catalogued = true;
-        }
-      }
-      if (!catalogued) {
-        model.metrics = {{"status", "interrupted"}, {"steps", step}};
-        job.model_id = add_model(model).id;
-        actions.push_back("catalogued " + file + ", the last checkpoint of interrupted job " +
-                          std::to_string(job.id) + " (step " + std::to_string(step) + "), as model " +
-                          std::to_string(*job.model_id));
-      }
-      job.message += "; its last checkpoint (step " + std::to_string(step) + ") is model " +
-                     std::to_string(*job.model_id);
-    }
-    update_job(job);
-    actions.push_back("marked job " + std::to_string(job.id) + " interrupted");
-  }
-
-  // Side files of a model catalogued just now are no longer strays.
-  const std::vector<std::string> strays = find_leftovers().unreferenced;
-  for (const auto& rel : strays) {
-    const fs::path to = fs::path(root_) / kLostAndFound / rel;
-    std::error_code ec;
-    fs::create_directories(to.parent_path(), ec);
-    fs::path target = to;
-    for (int n = 2; fs::exists(target, ec); ++n) target = to.string() + "." + std::to_string(n);
-    fs::rename(fs::path(root_) / rel, target, ec);
-    if (!ec)
-      actions.push_back("moved " + rel + " (no catalogue row) to " +
-                        fs::relative(target, root_).string());
-  }
-  return actions;
 }
 
 }  // namespace choreo

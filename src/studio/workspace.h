@@ -85,6 +85,26 @@ struct ModelRecord {
   nlohmann::json to_json() const;
 };
 
+// What a training job's row records about it (JobRecord::settings), written when the job
+// starts and read back by /api/jobs/:id/resume and by recover(): one struct instead of JSON
+// keys spelled out in three places. Stored flat, the training settings beside the job's own
+// keys, as rows written by earlier versions have it.
+struct TrainJobSettings {
+  std::string family;                                 // "pose-ae" | "seq-vae" | "rnn"
+  std::string preset = "quick";
+  nlohmann::json options = nlohmann::json::object();  // training settings given (steps, lr ...)
+  std::vector<int64_t> take_ids;
+  std::string model_name;
+  std::string model_file;    // relative to the workspace
+  std::string resumed_from;  // the model file a resumed run started from; "" otherwise
+
+  nlohmann::json to_json() const;
+  // The model row's settings: the training settings with the family and preset.
+  nlohmann::json model_settings() const;
+  // Keys it does not know are training settings; absent ones keep their defaults.
+  static TrainJobSettings from_json(const nlohmann::json& j);
+};
+
 struct JobRecord {
   int64_t id = 0;
   std::string kind;    // "train"
@@ -93,6 +113,20 @@ struct JobRecord {
   nlohmann::json settings = nlohmann::json::object();
   nlohmann::json progress = nlohmann::json::object();
   std::string message;
+  std::string created;
+  std::string updated;
+
+  nlohmann::json to_json() const;
+};
+
+// A piece on the timeline at one of its versions. The body is what the studio saved (clips and
+// seams, see api_pieces.cpp); the catalogue keeps every version of it.
+struct PieceRecord {
+  int64_t id = 0;
+  std::string name;
+  int version = 0;  // the version shown (undo / redo move it)
+  int latest = 0;   // the newest version kept
+  nlohmann::json body = nlohmann::json::object();
   std::string created;
   std::string updated;
 
@@ -154,6 +188,18 @@ class Workspace {
   void update_job(const JobRecord& record);
   std::optional<JobRecord> find_job(int64_t id);
   std::vector<JobRecord> list_jobs();
+
+  // --- pieces (workspace_pieces.cpp) ---
+  std::vector<PieceRecord> list_pieces();  // each at its current version
+  std::optional<PieceRecord> find_piece(int64_t id);
+  // Version 1 of a new piece; the name is made unique ("piece-2").
+  PieceRecord add_piece(const std::string& name, const nlohmann::json& body);
+  // A new version after the current one (versions after it, undone ones, are dropped); a
+  // `name` other than "" renames the piece. Throws BadArgument for an unknown id or a taken name.
+  PieceRecord save_piece(int64_t id, const nlohmann::json& body, const std::string& name = "");
+  // Moves the current version by `delta` (-1 undo, +1 redo); BadArgument when there is none.
+  PieceRecord step_piece(int64_t id, int delta);
+  bool delete_piece(int64_t id);
 
   // Rows pointing at missing files, files with no row, SQLite's own integrity check.
   CheckReport check();

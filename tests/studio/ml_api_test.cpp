@@ -102,6 +102,11 @@ TEST_F(StudioMl, PoseAutoencoderTrainsThenDrawsAndPerturbsTheLatentMap) {
     ASSERT_LE(std::abs(p[0].get<double>()), 1.0);
     ASSERT_LE(std::abs(p[1].get<double>()), 1.0);
   }
+  // A take id that is not a number is the caller's mistake, not the server's.
+  auto bad_id = client_->Get(("/api/models/" + std::to_string(model) + "/latent?take_id=abc").c_str());
+  ASSERT_TRUE(bad_id);
+  EXPECT_EQ(bad_id->status, 400);
+  EXPECT_EQ(json::parse(bad_id->body)["error"], "?take_id=abc: expected a numeric id");
 
   const json drawn =
       post("/api/latent/decode",
@@ -195,6 +200,11 @@ TEST_F(StudioMl, RnnContinuesATakeIntoANewCataloguedTake) {
   EXPECT_EQ(g["take"]["parent_id"], take);
   EXPECT_EQ(g["take"]["name"], "mariel-continued");
   EXPECT_EQ(ws_->list_takes().size(), 2u);
+  // From scratch (no take): the model dances from its own seed frames.
+  const json scratch = post("/api/generate", {{"model_id", model}, {"frames", 20}, {"seed", 2}}, 201);
+  EXPECT_EQ(scratch["take"]["frames"], 20);
+  EXPECT_TRUE(scratch["take"]["parent_id"].is_null());
+  EXPECT_EQ(scratch["take"]["model_id"], model);
   EXPECT_TRUE(ws_->check().ok());
 }
 

@@ -1,0 +1,144 @@
+// The pose AE's latent map (/api/models/:id/latent), drawing a path on it (/api/latent/decode)
+// and the paper's sinusoidal perturbation (/api/latent/perturb), through the library's
+// encode_trajectory, fit_latent_plane, resample_path, lift_from_plane and decode_trajectory.
+#include <algorithm>
+#include <cmath>
+
+#include "studio/ml_state.h"
+
+namespace choreo::studio {
+
+namespace {
+
+std::shared_ptr<LatentMap> latent_map(Context& ctx, CachedModel& m) {
+  {
+    std::lock_guard<std::mutex> lock(ctx.ml->mutex);
+    auto it = ctx.ml->latent_maps.find(m.record.id);
+    if (it != ctx.ml->latent_maps.end()) return it->second;
+  }
+  std::vector<float> codes;
+  std::vector<float> times;
+  int rows = 0;
+  const int latent = m.model.latent();
+  for (int64_t id : m.record.trained_from) {
+    if (!ctx.workspace->find_take(id)) continue;  // deleted since: its poses are no longer known
+    const auto take = ctx.workspace->load_take(id);
+    LatentTrajectory tr;
+    {
+      std::lock_guard<std::mutex> lock(m.mutex);
+      tr = encode_trajectory(m.model, *take);
+    }
+    codes.insert(codes.end(), tr.codes.begin(), tr.codes.end());
+    for (int f = 0; f < tr.frames; ++f)
+      times.push_back(tr.frames > 1 ? float(f) / (tr.frames - 1) : 0.0f);
+    rows += tr.frames;
+  }
+  if (rows < 2)
+    throw ApiError(409, "model " + std::to_string(m.record.id) + " (" + m.record.name +
+                            "): none of the takes it was trained on are in the workspace any more");
+  auto map = std::make_shared<LatentMap>();
+  map->plane = fit_latent_plane(codes, rows, latent);
+  const std::vector<float> p2 = project_to_plane(map->plane, codes, rows);
+  float extent = 1e-6f;
+  for (float v : p2) extent = std::max(extent, std::abs(v));
+  map->scale = 0.95f / extent;
+  const int stride = std::max(1, int((rows + kLatentMapPoints - 1) / kLatentMapPoints));
+  nlohmann::json points = nlohmann::json::array(), t = nlohmann::json::array();
+  for (int r = 0; r < rows; r += stride) {
+    points.push_back({p2[size_t(r) * 2] * map->scale, p2[size_t(r) * 2 + 1] * map->scale});
+    t.push_back(times[r]);
+  }
+  map->body = {
+      {"model_id", m.record.id}, {"poses", rows}, {"points", points}, {"t", t}, {"latent", latent}};
+  std::lock_guard<std::mutex> lock(ctx.ml->mutex);
+  return ctx.ml->latent_maps.emplace(m.record.id, map).first->second;
+}
+
+}  // namespace
+
+void add_latent_routes(httplib::Server& http, Context& ctx) {
+  http.Get(
+      R"(/api/models/([^/]+)/latent)", [&ctx](const httplib::Request& req, httplib::Response& res) {
+        auto m = cached_model(ctx, {{"model_id", path_id(req)}});
+        require_family(*m, Family::PoseAe, "the latent map");
+        auto map = latent_map(ctx, *m);
+        nlohmann::json body = map->body;
+        if (req.has_param("take_id")) {
+          const int64_t id = query_id(req, "take_id");
+          const auto take = ctx.workspace->load_take(require_take(ctx, id).id);
+          LatentTrajectory tr;
+          {
+            std::lock_guard<std::mutex> lock(m->mutex);
+            tr = encode_trajectory(m->model, *take);
+          }
+          const std::vector<float> p2 = project_to_plane(map->plane, tr.codes, tr.frames);
+          nlohmann::json path = nlohmann::json::array();
+          for (int f = 0; f < tr.frames; ++f)
+            path.push_back({p2[size_t(f) * 2] * map->scale, p2[size_t(f) * 2 + 1] * map->scale});
+          body["take_path"] = path;
+        }
+        send_json(res, body);
+      });
+
+  http.Post("/api/latent/decode", [&ctx](const httplib::Request& req, httplib::Response& res) {
+    const nlohmann::json body = parse_json_body(req);
+    auto m = cached_model(ctx, body);
+    require_family(*m, Family::PoseAe, "/api/latent/decode");
+    if (!body.contains("path") || !body["path"].is_array() || body["path"].size() < 2)
+      throw ApiError(400, "'path' must be an array of at least two [x, y] points");
+    auto map = latent_map(ctx, *m);
+    std::vector<float> points;
+    for (const auto& p : body["path"]) {
+      if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
+        throw ApiError(400, "'path' points must be [x, y] number pairs");
+      points.push_back(p[0].get<float>() / map->scale);
+      points.push_back(p[1].get<float>() / map->scale);
+    }
+    const int frames = bounded(body, "frames", 120, 2, kMaxGenerateFrames);
+    const int rows = int(points.size() / 2);
+    const std::vector<float> smooth = resample_path(points, rows, 2, frames);
+    const std::vector<float> codes = lift_from_plane(map->plane, smooth, frames);
+    Motion dance;
+    {
+      std::lock_guard<std::mutex> lock(m->mutex);
+      dance = decode_trajectory(m->model, codes, frames, nullptr);
+    }
+    const nlohmann::json settings = {
+        {"kind", "latent-path"}, {"path", body["path"]}, {"frames", frames}};
+    send_json(
+        res,
+        {{"variations",
+          {loose_reply(ctx, std::move(dance), generated_info(m->record, std::nullopt, settings, 0),
+                       m->record.name + "-drawn")}}});
+  });
+
+  http.Post("/api/latent/perturb", [&ctx](const httplib::Request& req, httplib::Response& res) {
+    const nlohmann::json body = parse_json_body(req);
+    auto m = cached_model(ctx, body);
+    require_family(*m, Family::PoseAe, "/api/latent/perturb");
+    const int64_t take_id = take_id_of(body);
+    const TakeRecord t = require_take(ctx, take_id);
+    const auto take = ctx.workspace->load_take(take_id);
+    Perturbation p;
+    p.amplitude = float(json_number(body, "amplitude", 0.5));
+    p.frequency = float(json_number(body, "frequency", 1.0));
+    p.seed = seed_of(body);
+    Motion out;
+    {
+      std::lock_guard<std::mutex> lock(m->mutex);
+      const LatentTrajectory tr = encode_trajectory(m->model, *take);
+      const std::vector<float> codes =
+          perturb_trajectory(tr.codes, tr.frames, tr.latent, p, take->fps);
+      out = decode_trajectory(m->model, codes, tr.frames, &tr.transforms);
+    }
+    const nlohmann::json settings = {
+        {"kind", "perturb"}, {"amplitude", p.amplitude}, {"frequency", p.frequency}};
+    send_json(
+        res,
+        {{"variations",
+          {loose_reply(ctx, std::move(out), generated_info(m->record, take_id, settings, p.seed),
+                       t.name + "-perturbed")}}});
+  });
+}
+
+}  // namespace choreo::studio
