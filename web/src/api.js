@@ -1,6 +1,7 @@
-// The studio's JSON API from the browser. Every call sends the access token when the page was
-// opened with ?token= (needed when the studio listens beyond loopback) and turns an error reply
-// into an Error carrying the server's words.
+// The studio's API from the browser, one function per route: panels call these and never build
+// URLs themselves. Every call sends the access token when the page was opened with ?token=
+// (needed when the studio listens beyond loopback) and turns an error reply into an Error
+// carrying the server's words.
 const token = new URLSearchParams(location.search).get('token') || '';
 
 function headers(extra = {}) {
@@ -43,9 +44,9 @@ export const takeMeta = (id) => getJson(`/api/takes/${id}`);
 export const patchTake = (id, patch) => sendJson('PATCH', `/api/takes/${id}`, patch);
 export const deleteTake = (id) => sendJson('DELETE', `/api/takes/${id}`);
 
-// Frames as a Float32Array (frames × points × 3, NaN for gaps).
-export async function takeFrames(id) {
-  const res = await check(await fetch(`/api/takes/${id}/frames`, { headers: headers() }));
+// Frames from a binary route as a Float32Array (frames × points × 3, NaN for gaps).
+async function binaryFrames(url) {
+  const res = await check(await fetch(url, { headers: headers() }));
   const buf = await res.arrayBuffer();
   return {
     frames: Number(res.headers.get('X-Frames')),
@@ -53,6 +54,7 @@ export async function takeFrames(id) {
     data: new Float32Array(buf),
   };
 }
+export const takeFrames = (id) => binaryFrames(`/api/takes/${id}/frames`);
 
 export async function importFile(file) {
   const form = new FormData();
@@ -61,8 +63,10 @@ export async function importFile(file) {
   return (await check(res)).json().then((j) => j.take);
 }
 
-export async function download(id, format, filename) {
-  const res = await check(await fetch(`/api/takes/${id}/export?format=${format}`, { headers: headers() }));
+export const download = (id, format, filename) => saveDownload(`/api/takes/${id}/export?format=${format}`, filename);
+
+async function saveDownload(url, filename) {
+  const res = await check(await fetch(url, { headers: headers() }));
   const blob = await res.blob();
   const a = document.createElement('a');
   a.href = URL.createObjectURL(blob);
@@ -87,3 +91,46 @@ export async function withLoading(statusEl, label, promise) {
     statusEl.classList.remove('busy');
   }
 }
+
+// --- training ---
+export const train = (body) => sendJson('POST', '/api/train', body).then((j) => j.job);
+export const listJobs = () => getJson('/api/jobs').then((j) => j.jobs);
+export const stopJob = (id) => sendJson('POST', `/api/jobs/${id}/stop`, {}).then((j) => j.job);
+export const resumeJob = (id) => sendJson('POST', `/api/jobs/${id}/resume`, {}).then((j) => j.job);
+// Server-sent events of a job: `progress` while it runs, `end` with the final job row.
+export const jobEvents = (id) => new EventSource(withToken(`/api/jobs/${id}/events`));
+
+// --- generation ---
+// A variation the server keeps in memory until it is kept: {vid, name, meta, frames} with
+// frames as takeFrames() gives them. The reply's `data` is a plain array of numbers.
+function loose(v) {
+  return { vid: v.vid, name: v.name, meta: v.meta, seed: v.seed, settings: v.settings,
+    frames: { frames: v.frames, points: v.points, data: Float32Array.from(v.data) } };
+}
+// RNN: continue `take_id`, or dance from the model's own seed frames when take_id is null.
+export const generate = (body) => sendJson('POST', '/api/generate', body).then((j) => j.takes);
+export const vary = (body) => sendJson('POST', '/api/vary', body)
+  .then((j) => ({ start: j.start, variations: j.variations.map(loose) }));
+export const sample = (body) => sendJson('POST', '/api/sample', body).then((j) => j.variations.map(loose));
+export const keepVariation = (vid) => sendJson('POST', '/api/vary/keep', { vid }).then((j) => j.take);
+
+// --- the pose-AE latent map ---
+export const latentMap = (modelId, takeId) =>
+  getJson(`/api/models/${modelId}/latent${takeId === undefined || takeId === null ? '' : `?take_id=${takeId}`}`);
+export const latentDecode = (body) => sendJson('POST', '/api/latent/decode', body).then((j) => j.variations.map(loose));
+export const latentPerturb = (body) => sendJson('POST', '/api/latent/perturb', body).then((j) => j.variations.map(loose));
+
+// --- pieces (the timeline) ---
+export const listPieces = () => getJson('/api/pieces').then((j) => j.pieces);
+export const getPiece = (id) => getJson(`/api/pieces/${id}`).then((j) => j.piece);
+export const createPiece = (body) => sendJson('POST', '/api/pieces', body).then((j) => j.piece);
+export const savePiece = (id, body) => sendJson('PUT', `/api/pieces/${id}`, body).then((j) => j.piece);
+export const undoPiece = (id) => sendJson('POST', `/api/pieces/${id}/undo`, {}).then((j) => j.piece);
+export const redoPiece = (id) => sendJson('POST', `/api/pieces/${id}/redo`, {}).then((j) => j.piece);
+export const pieceAsTake = (id) => sendJson('POST', `/api/pieces/${id}/take`, {}).then((j) => j.take);
+// The composed piece as the stage draws it: {meta, frames}.
+export async function pieceForStage(id) {
+  const [meta, frames] = await Promise.all([getJson(`/api/pieces/${id}/meta`), binaryFrames(`/api/pieces/${id}/frames`)]);
+  return { meta, frames };
+}
+export const downloadPiece = (id, format, filename) => saveDownload(`/api/pieces/${id}/export?format=${format}`, filename);

@@ -1,7 +1,10 @@
 // The stage: a three.js scene with a floor grid, an orbit camera and one stick figure per take.
 // A figure's lines join the *average* positions of each edge's two point groups (a group of one
 // is a plain bone), as the paper's figures draw them. The first take is solid; the others are
-// translucent ghosts laid over it, or stand beside it.
+// translucent ghosts laid over it, or stand beside it. The scene is drawn only when something
+// changed (a new frame, new figures, the camera moved, a resize): a page that redraws an idle
+// scene sixty times a second keeps the main thread busy in software WebGL, and every reply from
+// the server then waits for the draw in progress.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 
@@ -119,6 +122,9 @@ export class Viewer {
     this.loop = true;
     this.time = 0;  // seconds into the primary take
     this.last = performance.now();
+    this.dirty = true;      // the scene changed since it was last drawn
+    this.drawnWaiters = []; // resolved after the next render (nextFrameDrawn)
+    this.controls.addEventListener('change', () => { this.dirty = true; });
     new ResizeObserver(() => this.resize()).observe(canvas.parentElement);
     this.resize();
     this.renderer.setAnimationLoop(() => this.tick());
@@ -130,6 +136,13 @@ export class Viewer {
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
+    this.dirty = true;
+  }
+
+  // Resolves once the scene as it is now has been rendered to the canvas.
+  nextFrameDrawn() {
+    this.dirty = true;
+    return new Promise((resolve) => this.drawnWaiters.push(resolve));
   }
 
   get primary() { return this.figures[0] || null; }
@@ -189,6 +202,7 @@ export class Viewer {
     const f = this.frame;
     // Every take plays in its own time at the primary's clock.
     for (const fig of this.figures) fig.setFrame(Math.floor(this.time * fig.fps + 1e-6) % Math.max(fig.frames, 1));
+    this.dirty = true;
     this.onFrame?.();
     return f;
   }
@@ -207,6 +221,11 @@ export class Viewer {
       this.draw();
     }
     this.controls.update();
+    if (!this.dirty) return;
+    this.dirty = false;
     this.renderer.render(this.scene, this.camera);
+    const waiters = this.drawnWaiters;
+    this.drawnWaiters = [];
+    for (const resolve of waiters) resolve();
   }
 }

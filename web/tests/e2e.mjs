@@ -32,6 +32,17 @@ async function test(name, fn) {
 }
 function expect(cond, message) { if (!cond) throw new Error(message); }
 
+// The library's rows: the name shows a take; everything else is in the row's ⋯ menu.
+async function viewTake(page, n, name) {
+  await page.click(`#takes li:nth-child(${n}) .take-name`);
+  if (name) await page.waitForFunction((want) => window.choreoStudio.state.stage[0]?.meta.name === want, name);
+}
+async function takeMenu(page, n, label) {
+  await page.click(`#takes li:nth-child(${n}) button.more`);
+  await page.click(`#take-menu button:text-is("${label}")`);
+}
+const quantile = (sorted, p) => sorted[Math.min(sorted.length - 1, Math.floor(p * sorted.length))];
+
 function freePort() {
   return new Promise((resolve, reject) => {
     const s = net.createServer();
@@ -131,9 +142,8 @@ async function main() {
       await page.setInputFiles('#file-input', path.join(shared, 'data', 'c3d-org', 'pc_real.c3d'));
       await page.waitForFunction(() => document.querySelectorAll('#takes li').length === 2, null, { timeout: 20000 });
       // Put the BVH back as the reference and the C3D over it.
-      await page.click('#takes li:nth-child(1) button:has-text("View")');
-      await page.waitForFunction(() => window.choreoStudio.state.stage[0]?.meta.name === '60_10_scaled');
-      await page.click('#takes li:nth-child(2) button:has-text("Compare")');
+      await viewTake(page, 1, '60_10_scaled');
+      await takeMenu(page, 2, 'Compare');
       await page.waitForFunction(() => window.choreoStudio.state.stage.length === 2);
       await page.screenshot({ path: path.join(artifacts, 'studio-ghost.png') });
       await page.selectOption('#layout', 'side');
@@ -143,10 +153,9 @@ async function main() {
     });
 
     await test('export downloads an NPY file', async () => {
-      await page.selectOption('#takes li:nth-child(1) select', 'npy');
       const [download] = await Promise.all([
         page.waitForEvent('download'),
-        page.click('#takes li:nth-child(1) button:has-text("Export")'),
+        takeMenu(page, 1, 'Export NPY'),
       ]);
       const out = path.join(artifacts, 'exported.npy');
       await download.saveAs(out);
@@ -175,16 +184,16 @@ async function main() {
       }
       throw new Error(`${family} training did not finish`);
     }
-    let vae = null, ae = null;
+    let vae = null, ae = null, rnn = null;
     await test('tiny models train in the background', async () => {
       vae = await trainTiny('seq-vae', { steps: 10, 'seq-len': 32, layers: 1, hidden: 16, dense: 16, latent: 8, batch: 8, stride: 64, 'checkpoint-every': 5 });
       ae = await trainTiny('pose-ae', { steps: 40, hidden: 32, latent: 8, lr: 0.003, 'checkpoint-every': 20 });
+      rnn = await trainTiny('rnn', { steps: 12, lookback: 4, layers: 1, hidden: 16, batch: 8, 'checkpoint-every': 6 });
       if (vae !== null) await page.evaluate(() => window.choreoStudio.refresh());
     });
 
     await test('releasing the σ slider shows a new variation (or the server\'s reason)', async () => {
-      await page.click('#takes li:nth-child(1) button:has-text("View")');
-      await page.waitForFunction(() => window.choreoStudio.state.stage[0]?.meta.name === '60_10_scaled');
+      await viewTake(page, 1, '60_10_scaled');
       await page.click('#tabs button[data-tab="vary"]');
       if (vae !== null) await page.selectOption('#vary-model', String(vae));
       await page.locator('#vary-sigma').fill('2');
@@ -211,25 +220,148 @@ async function main() {
       expect(n === 6, `expected 2 imported + 4 kept takes, got ${n}`);
     });
 
+    const visibleRows = () => page.evaluate(() => [...document.querySelectorAll('#takes li')].filter((li) => !li.hidden).length);
+    await test('the library filters by name, kind, model and star', async () => {
+      const total = await page.evaluate(() => window.choreoStudio.state.takes.length);
+      await page.fill('#take-search', 'pc_real');
+      expect(await visibleRows() === 1, `search 'pc_real': ${await visibleRows()} rows shown`);
+      expect((await page.textContent('#take-count')).trim() === `1 of ${total} takes`, 'count line not updated');
+      await page.fill('#take-search', '');
+      expect(await visibleRows() === total, 'clearing the search does not show every take');
+      await page.selectOption('#take-kind', 'imported');
+      expect(await visibleRows() === 2, `kind imported: ${await visibleRows()} rows`);
+      await page.selectOption('#take-kind', 'kept');
+      expect(await visibleRows() === total - 2, `kind kept: ${await visibleRows()} rows`);
+      await page.selectOption('#take-kind', '');
+      if (vae !== null) {
+        await page.selectOption('#take-model', String(vae));
+        expect(await visibleRows() === 4, `model filter: ${await visibleRows()} rows`);
+        await page.selectOption('#take-model', '');
+      }
+      await page.click('#takes li:nth-child(2) button.star');
+      await page.waitForFunction(() => window.choreoStudio.state.takes[1].favourite === true);
+      await page.check('#take-starred');
+      expect(await visibleRows() === 1, `starred: ${await visibleRows()} rows`);
+      await page.screenshot({ path: path.join(artifacts, 'studio-library-filter.png') });
+      await page.uncheck('#take-starred');
+      expect(await visibleRows() === total, 'unticking ★ only does not show every take');
+    });
+
+    await test('"Sample K phrases" puts K new phrases in the library (or the server\'s reason)', async () => {
+      await page.click('#tabs button[data-tab="sample"]');
+      const before = await page.evaluate(() => window.choreoStudio.state.takes.length);
+      if (vae !== null) await page.selectOption('#sample-model', String(vae));
+      await page.fill('#sample-count', '3');
+      await page.click('#sample-run');
+      await page.waitForFunction(() => document.querySelector('#sample-msg').textContent.length > 0, null, { timeout: 30000 });
+      const text = await page.textContent('#sample-msg');
+      if (vae === null) return expect(/model/.test(text), `unexpected sample message: ${text}`);
+      expect(/^sampled 3 phrase\(s\)/.test(text), `unexpected sample message: ${text}`);
+      await page.waitForFunction(() => window.choreoStudio.state.stage.length === 3);
+      const after = await page.evaluate(() => window.choreoStudio.state.takes.length);
+      expect(after === before + 3, `library grew from ${before} to ${after}, expected 3 more`);
+      await page.screenshot({ path: path.join(artifacts, 'studio-sample.png') });
+      await page.selectOption('#layout', 'ghost');
+    });
+
+    await test('"Generate from scratch" dances a new take from the RNN (or the server\'s reason)', async () => {
+      await page.click('#tabs button[data-tab="sample"]');
+      if (rnn !== null) await page.selectOption('#scratch-model', String(rnn));
+      await page.fill('#scratch-length', '60');
+      await page.evaluate(() => { document.querySelector('#sample-msg').textContent = ''; });
+      await page.click('#scratch-run');
+      await page.waitForFunction(() => document.querySelector('#sample-msg').textContent.length > 0, null, { timeout: 60000 });
+      const text = await page.textContent('#sample-msg');
+      if (rnn === null) return expect(/model/.test(text), `unexpected generate message: ${text}`);
+      expect(/^generated 1 take\(s\) from scratch/.test(text), `unexpected generate message: ${text}`);
+      const last = await page.evaluate(() => window.choreoStudio.state.takes.at(-1));
+      expect(last.frames === 60 && last.parent_id === null && last.model_id === rnn, `unexpected take ${JSON.stringify(last)}`);
+      expect(await page.evaluate(() => window.choreoStudio.viewer.frameCount) === 60, 'the new take is not on stage');
+    });
+
+    await test('a piece of three clips with blended seams: saved, reloaded, undone, exported, re-imported', async () => {
+      const clips = () => page.evaluate(() => window.choreoStudio.state.piece?.body.clips.length ?? 0);
+      for (let k = 1; k <= 3; k++) {
+        await takeMenu(page, 1, 'Add to timeline');
+        await page.waitForFunction((n) => (window.choreoStudio.state.piece?.body.clips.length ?? 0) === n, k);
+      }
+      expect(await clips() === 3, 'three clips expected');
+      const commit = async (label, value) => {
+        const input = page.locator(`#track input[aria-label="${label}"]`);
+        await input.fill(String(value));
+        await input.dispatchEvent('change');
+      };
+      await commit('clip 2 in', 100);
+      await page.waitForFunction(() => window.choreoStudio.state.piece.body.clips[1].in === 100);
+      await commit('seam 1 frames', 20);
+      await page.waitForFunction(() => window.choreoStudio.state.piece.body.seams[0].frames === 20);
+      const piece = await page.evaluate(() => window.choreoStudio.state.piece);
+      expect(piece.layout.frames === 1197 + 1097 + 1197 - 20 - 15, `piece length ${piece.layout.frames}`);
+      expect(JSON.stringify(piece.layout.starts) === JSON.stringify([0, 1177, 2259]), `clip starts ${piece.layout.starts}`);
+      // A bad edit is refused in words and changes nothing.
+      await commit('seam 2 frames', 0);
+      await page.waitForFunction(() => /seam 2 must be at least 1 frame, got 0/.test(document.querySelector('#timeline-msg').textContent));
+      expect(await page.evaluate(() => window.choreoStudio.state.piece.version) === piece.version, 'a refused edit made a version');
+
+      await page.click('#piece-play');
+      await page.waitForFunction((n) => window.choreoStudio.viewer.frameCount === n, piece.layout.frames);
+      await page.waitForTimeout(300);
+      await page.screenshot({ path: path.join(artifacts, 'studio-timeline.png') });
+
+      await page.reload();
+      await page.waitForFunction((id) => window.choreoStudio.state.piece?.id === id, piece.id);
+      expect(await page.evaluate(() => window.choreoStudio.state.piece.version) === piece.version, 'reload lost the version');
+      await page.click('#piece-undo');
+      await page.waitForFunction((v) => window.choreoStudio.state.piece.version === v - 1, piece.version);
+      expect(await page.evaluate(() => window.choreoStudio.state.piece.body.seams[0].frames) === 15, 'undo did not restore the seam');
+      await page.reload();
+      await page.waitForFunction((id) => window.choreoStudio.state.piece?.id === id, piece.id);
+      const undone = await page.evaluate(() => window.choreoStudio.state.piece);
+      expect(undone.version === piece.version - 1 && undone.body.seams[0].frames === 15 && undone.can_redo, 'the undo did not survive a reload');
+
+      const download = async (format) => {
+        await page.selectOption('#piece-format', format);
+        const [d] = await Promise.all([page.waitForEvent('download'), page.click('#piece-export')]);
+        const out = path.join(artifacts, `piece.${format}`);
+        await d.saveAs(out);
+        return out;
+      };
+      const npy = await download('npy');
+      expect(fs.readFileSync(npy).subarray(0, 6).toString('latin1') === '\x93NUMPY', 'piece NPY is not an NPY file');
+      const bvhOut = fs.readFileSync(await download('bvh'), 'latin1');
+      expect(bvhOut.startsWith('HIERARCHY') && bvhOut.includes(`Frames: ${undone.layout.frames}`), 'piece BVH has the wrong header or length');
+      const html = fs.readFileSync(await download('html'), 'utf8');
+      expect(html.includes('<html') && html.length > 100000, 'piece HTML is not a player page');
+      await page.setInputFiles('#file-input', npy);
+      await page.waitForFunction((n) => document.querySelector('#frame-counter').textContent.includes(`/ ${n}`), undone.layout.frames, { timeout: 30000 });
+    });
+
     if (BENCH_MOVES > 0 && vae !== null) {
       await test(`benchmark: σ release → drawn over ${BENCH_MOVES} moves`, async () => {
-        await page.click('#takes li:nth-child(1) button:has-text("View")');
-        await page.waitForFunction(() => window.choreoStudio.state.stage[0]?.meta.name === '60_10_scaled');
+        await viewTake(page, 1, '60_10_scaled');
         await page.selectOption('#layout', 'ghost');
-        const times = await page.evaluate(async (moves) => {
+        // Paused, as when a choreographer tries σ values: a playing stage redraws every frame,
+        // and in headless Chromium's software WebGL each draw takes tens of milliseconds.
+        await page.evaluate(() => { window.choreoStudio.viewer.playing = false; });
+        const details = await page.evaluate(async (moves) => {
           const out = [];
           const slider = document.querySelector('#vary-sigma');
           for (let i = 0; i < moves; i++) {
-            const done = new Promise((r) => window.addEventListener('choreo:varied', (ev) => r(ev.detail.ms), { once: true }));
+            const done = new Promise((r) => window.addEventListener('choreo:varied', (ev) => r(ev.detail), { once: true }));
             slider.value = String(((i * 37) % 400) / 100);
             slider.dispatchEvent(new Event('change'));
             out.push(await done);
           }
           return out;
         }, BENCH_MOVES);
-        times.sort((a, b) => a - b);
-        const q = (p) => times[Math.min(times.length - 1, Math.floor(p * times.length))];
-        console.log(`bench: σ release → drawn, ${times.length} moves: median ${q(0.5).toFixed(1)} ms, p95 ${q(0.95).toFixed(1)} ms`);
+        const summary = (key) => {
+          const v = details.map((d) => d[key]).sort((a, b) => a - b);
+          return `median ${quantile(v, 0.5).toFixed(1)} ms, p95 ${quantile(v, 0.95).toFixed(1)} ms`;
+        };
+        console.log(`bench: σ release → drawn, ${details.length} moves: ${summary('ms')}`);
+        // Where the time goes: the request (fetch and JSON), putting it on stage, the draw.
+        for (const key of ['requestMs', 'stageMs', 'drawMs'])
+          console.log(`bench:   ${key}: ${summary(key)}`);
         // Requests per second for /api/vary from 4 concurrent clients.
         const take = await page.evaluate(() => window.choreoStudio.state.stage[0].meta.id);
         const per = 25;
@@ -245,11 +377,41 @@ async function main() {
         const secs = (performance.now() - t0) / 1000;
         console.log(`bench: /api/vary, 4 concurrent clients, ${4 * per} requests: ${(4 * per / secs).toFixed(1)} requests/s`);
       });
+
+      await test('benchmark: filtering a 200-take library', async () => {
+        const take = await page.evaluate(() => window.choreoStudio.state.takes[0].id);
+        let count = (await (await fetch(url + 'api/takes')).json()).takes.length;
+        while (count < 200) {
+          const res = await fetch(url + 'api/vary', { method: 'POST', headers: { 'Content-Type': 'application/json' },
+            body: JSON.stringify({ model_id: vae, take_id: take, sigma: 1.0, count: Math.min(16, 200 - count) }) });
+          for (const v of (await res.json()).variations) {
+            await fetch(url + 'api/vary/keep', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ vid: v.vid }) });
+            count++;
+          }
+        }
+        await page.evaluate(() => window.choreoStudio.refresh());
+        await page.waitForFunction(() => document.querySelectorAll('#takes li').length >= 200);
+        const times = await page.evaluate(async () => {
+          const box = document.querySelector('#take-search');
+          const out = [];
+          for (let round = 0; round < 5; round++)
+            for (const q of ['v', 'va', 'var', 'vary-s1', 'pc', '60_10', 'zzz', '']) {
+              const t0 = performance.now();
+              box.value = q;
+              box.dispatchEvent(new Event('input'));
+              // Until the filtered list has been laid out and painted.
+              await new Promise((r) => requestAnimationFrame(() => setTimeout(r, 0)));
+              out.push(performance.now() - t0);
+            }
+          return out.sort((a, b) => a - b);
+        });
+        const rows = await page.evaluate(() => document.querySelectorAll('#takes li').length);
+        console.log(`bench: ${rows}-take library, search typed → list painted, ${times.length} filters: median ${quantile(times, 0.5).toFixed(1)} ms, p95 ${quantile(times, 0.95).toFixed(1)} ms`);
+      });
     }
 
     await test('drawing on the latent map decodes a dance (or the server\'s reason)', async () => {
-      await page.click('#takes li:nth-child(1) button:has-text("View")');
-      await page.waitForFunction(() => window.choreoStudio.state.stage[0]?.meta.name === '60_10_scaled');
+      await viewTake(page, 1, '60_10_scaled');
       await page.click('#tabs button[data-tab="latent"]');
       if (ae !== null) {
         await page.selectOption('#latent-model', String(ae));
