@@ -12,6 +12,19 @@ const COLOURS = [0xf2c14e, 0x5fb3f9, 0xf78154, 0x4d9078, 0xb4a0e5, 0xe56399];
 const FIGURE_HEIGHT = 1.7;  // every take is scaled to about this tall, in scene units
 const SIDE_SPACING = 1.6;
 
+// Materials are shared and never disposed: disposing the last material of a kind makes three.js
+// delete its shader program, and the next figure then compiles it again, which in software
+// WebGL (headless Chromium) costs more than a hundred milliseconds on every σ release.
+const materials = new Map();
+function material(kind, colour, ghost) {
+  const key = `${kind}:${colour}:${ghost}`;
+  if (!materials.has(key)) {
+    const options = { color: colour, transparent: ghost, opacity: ghost ? 0.35 : 1.0, depthWrite: !ghost };
+    materials.set(key, kind === 'line' ? new THREE.LineBasicMaterial(options) : new THREE.PointsMaterial({ ...options, size: 0.035 }));
+  }
+  return materials.get(key);
+}
+
 class Figure {
   constructor(take, frames, index, ghost) {
     this.take = take;
@@ -31,20 +44,15 @@ class Figure {
     this.floor = lo[up];
 
     const colour = COLOURS[index % COLOURS.length];
-    const opacity = ghost ? 0.35 : 1.0;
     this.group = new THREE.Group();
     const lineGeom = new THREE.BufferGeometry();
     this.linePositions = new Float32Array(Math.max(this.edges.length, 1) * 6);
     lineGeom.setAttribute('position', new THREE.BufferAttribute(this.linePositions, 3));
-    this.lines = new THREE.LineSegments(lineGeom, new THREE.LineBasicMaterial({
-      color: colour, transparent: ghost, opacity, depthWrite: !ghost,
-    }));
+    this.lines = new THREE.LineSegments(lineGeom, material('line', colour, ghost));
     const pointGeom = new THREE.BufferGeometry();
     this.pointPositions = new Float32Array(this.points * 3);
     pointGeom.setAttribute('position', new THREE.BufferAttribute(this.pointPositions, 3));
-    this.dots = new THREE.Points(pointGeom, new THREE.PointsMaterial({
-      color: colour, size: 0.035, transparent: ghost, opacity, depthWrite: !ghost,
-    }));
+    this.dots = new THREE.Points(pointGeom, material('points', colour, ghost));
     this.group.add(this.lines, this.dots);
   }
 
@@ -95,8 +103,8 @@ class Figure {
   }
 
   dispose() {
-    this.lines.geometry.dispose(); this.lines.material.dispose();
-    this.dots.geometry.dispose(); this.dots.material.dispose();
+    this.lines.geometry.dispose();
+    this.dots.geometry.dispose();
   }
 }
 

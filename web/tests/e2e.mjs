@@ -362,6 +362,19 @@ async function main() {
         // Where the time goes: the request (fetch and JSON), putting it on stage, the draw.
         for (const key of ['requestMs', 'stageMs', 'drawMs'])
           console.log(`bench:   ${key}: ${summary(key)}`);
+        // The same request from the page without the panel, then from node: what is left of
+        // requestMs above is the page's own work between the reply and the panel.
+        const alone = await page.evaluate(async ([model, take]) => {
+          const out = [];
+          for (let i = 0; i < 20; i++) {
+            const t0 = performance.now();
+            await (await fetch('/api/vary', { method: 'POST', headers: { 'Content-Type': 'application/json' },
+              body: JSON.stringify({ model_id: model, take_id: take, sigma: 1, start: 0, count: 1 }) })).json();
+            out.push(performance.now() - t0);
+          }
+          return out.sort((a, b) => a - b);
+        }, [vae, await page.evaluate(() => window.choreoStudio.state.takes[0].id)]);
+        console.log(`bench:   /api/vary fetched by the page alone: median ${quantile(alone, 0.5).toFixed(1)} ms, p95 ${quantile(alone, 0.95).toFixed(1)} ms`);
         // Requests per second for /api/vary from 4 concurrent clients.
         const take = await page.evaluate(() => window.choreoStudio.state.stage[0].meta.id);
         const per = 25;

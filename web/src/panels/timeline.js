@@ -148,19 +148,17 @@ export function setupTimeline(ctx) {
     const title = document.createElement('div');
     title.className = 'clip-name';
     title.textContent = t ? t.name : `take ${c.take_id} (deleted)`;
-    title.title = `${c.out - c.in} frames`;
-    const trims = document.createElement('div');
-    trims.className = 'clip-trim';
-    trims.append('in ', numberInput(c.in, `clip ${k + 1} in`, (v) => edit((b) => { b.clips[k].in = v; })),
-      ' out ', numberInput(c.out, `clip ${k + 1} out`, (v) => edit((b) => { b.clips[k].out = v; })));
-    const moves = document.createElement('div');
-    moves.className = 'clip-moves';
+    title.title = `frames ${c.in} to ${c.out} (${c.out - c.in} frames); in and out trim the take`;
+    const controls = document.createElement('div');
+    controls.className = 'clip-controls';
+    controls.append(numberInput(c.in, `clip ${k + 1} in`, (v) => edit((b) => { b.clips[k].in = v; })),
+      '–', numberInput(c.out, `clip ${k + 1} out`, (v) => edit((b) => { b.clips[k].out = v; })));
     const btn = (label, title, disabled, fn) => {
       const b = document.createElement('button');
       b.textContent = label; b.title = title; b.disabled = disabled; b.onclick = fn;
       return b;
     };
-    moves.append(
+    controls.append(
       btn('◀', 'Move earlier', k === 0, () => edit((b) => swap(b.clips, k - 1, k))),
       btn('▶', 'Move later', k === n - 1, () => edit((b) => swap(b.clips, k, k + 1))),
       btn('×', 'Remove from the piece', false, () => edit((b) => {
@@ -169,7 +167,7 @@ export function setupTimeline(ctx) {
         if (b.seams.length) b.seams.splice(Math.max(0, k - 1), 1);
       })),
     );
-    el.append(title, trims, moves);
+    el.append(title, controls);
     return el;
   }
 
