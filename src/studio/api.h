@@ -50,6 +50,7 @@ void add_train_routes(httplib::Server& server, Context& ctx);     // api_train.c
 void add_generate_routes(httplib::Server& server, Context& ctx);  // api_generate.cpp
 void add_latent_routes(httplib::Server& server, Context& ctx);    // api_latent.cpp
 void add_piece_routes(httplib::Server& server, Context& ctx);     // api_pieces.cpp
+void add_recording_routes(httplib::Server& server, Context& ctx); // api_recordings.cpp
 std::shared_ptr<MlState> make_ml_state();
 void stop_ml_jobs(MlState& ml);  // asks running jobs to stop and waits for them
 

@@ -202,6 +202,7 @@ StudioServer::StudioServer(Workspace& workspace, StudioOptions options)
   studio::add_generate_routes(http, s.ctx);
   studio::add_latent_routes(http, s.ctx);
   studio::add_piece_routes(http, s.ctx);
+  studio::add_recording_routes(http, s.ctx);
 
   std::error_code ec;
   s.front_end = fs::is_regular_file(fs::path(s.options.web_dist) / "index.html", ec);

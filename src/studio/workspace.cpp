@@ -289,7 +289,7 @@ std::unique_ptr<Workspace> Workspace::open(const std::string& dir, bool create) 
   const std::string db_path = (root / kCatalogueFile).string();
   if (!create && !fs::exists(db_path, ec))
     throw_io(dir, std::string("is not a choreo workspace: it has no ") + kCatalogueFile);
-  for (const char* sub : {"takes", "models", "tmp"}) {
+  for (const char* sub : {"takes", "models", "tmp", "recordings"}) {
     fs::create_directories(root / sub, ec);
     if (ec) throw_io((root / sub).string(), "cannot create: " + ec.message());
   }

@@ -67,7 +67,11 @@ export const download = (id, format, filename) => saveDownload(`/api/takes/${id}
 
 async function saveDownload(url, filename) {
   const res = await check(await fetch(url, { headers: headers() }));
-  const blob = await res.blob();
+  saveBlob(await res.blob(), filename);
+}
+
+// Hands `blob` to the browser as a download named `filename`.
+export function saveBlob(blob, filename) {
   const a = document.createElement('a');
   a.href = URL.createObjectURL(blob);
   a.download = filename;
@@ -134,3 +138,12 @@ export async function pieceForStage(id) {
   return { meta, frames };
 }
 export const downloadPiece = (id, format, filename) => saveDownload(`/api/pieces/${id}/export?format=${format}`, filename);
+
+// --- recordings (WebM videos of the stage) ---
+export async function saveRecording(blob, name) {
+  const res = await fetch(`/api/recordings?name=${encodeURIComponent(name)}`, {
+    method: 'POST', headers: headers({ 'Content-Type': 'video/webm' }), body: blob,
+  });
+  return (await check(res)).json().then((j) => j.recording);
+}
+export const listRecordings = () => getJson('/api/recordings').then((j) => j.recordings);

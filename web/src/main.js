@@ -13,6 +13,7 @@ import { setupVary } from './panels/vary.js';
 import { setupLatent } from './panels/latent.js';
 import { setupSample } from './panels/sample.js';
 import { setupTimeline } from './panels/timeline.js';
+import { setupRecord } from './panels/record.js';
 
 const status = document.getElementById('status');
 
@@ -48,6 +49,7 @@ setupVary(ctx);
 setupLatent(ctx);
 setupSample(ctx);
 setupTimeline(ctx);
+setupRecord(ctx);
 
 window.choreoStudio = { viewer, state: store.state, store, refresh };  // for the browser tests and the console
 refresh().then(() => {

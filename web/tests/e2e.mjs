@@ -443,6 +443,33 @@ async function main() {
       expect(await page.evaluate(() => window.choreoStudio.viewer.frameCount) === 120, 'the drawn dance is not on stage');
     });
 
+    await test('recording the stage gives a WebM kept in the workspace that plays in a <video>', async () => {
+      await viewTake(page, 1, '60_10_scaled');
+      const [download] = await Promise.all([
+        page.waitForEvent('download', { timeout: 30000 }),
+        (async () => { await page.click('#record'); await page.waitForTimeout(2500); await page.click('#record'); })(),
+      ]);
+      const out = path.join(artifacts, 'stage.webm');
+      await download.saveAs(out);
+      const bytes = fs.readFileSync(out);
+      expect(bytes.length > 1000 && bytes.readUInt32BE(0) === 0x1a45dfa3, `not a WebM file (${bytes.length} bytes)`);
+      const list = (await (await fetch(url + 'api/recordings')).json()).recordings;
+      expect(list.length === 1 && list[0].bytes === bytes.length, `workspace recordings: ${JSON.stringify(list)}`);
+      const played = await page.evaluate(async (name) => {
+        const v = document.createElement('video');
+        v.muted = true;
+        v.src = `/api/recordings/${name}`;
+        document.body.append(v);
+        await new Promise((ok, bad) => { v.onloadeddata = ok; v.onerror = () => bad(new Error(`video error: ${v.error && v.error.message}`)); });
+        await v.play();
+        await new Promise((r) => setTimeout(r, 800));
+        const result = { width: v.videoWidth, height: v.videoHeight, time: v.currentTime };
+        v.remove();
+        return result;
+      }, list[0].name);
+      expect(played.width > 0 && played.height > 0 && played.time > 0, `the recording does not play: ${JSON.stringify(played)}`);
+    });
+
     await test('no uncaught errors in the page', async () => {
       expect(consoleErrors.length === 0, consoleErrors.join('\n'));
     });
