@@ -1,9 +1,11 @@
-// The pose AE's latent map (/api/models/:id/latent), drawing a path on it (/api/latent/decode)
-// and the paper's sinusoidal perturbation (/api/latent/perturb), through the library's
+// The pose AE's latent map (/api/models/:id/latent), two dancers compared on it
+// (/api/models/:id/compare: both trajectories and their distance after time warping), drawing a
+// path on it (/api/latent/decode) and the paper's sinusoidal perturbation (/api/latent/perturb), through the library's
 // encode_trajectory, fit_latent_plane, resample_path, lift_from_plane and decode_trajectory.
 #include <algorithm>
 #include <cmath>
 
+#include "eval/dtw.h"
 #include "studio/ml_state.h"
 
 namespace choreo::studio {
@@ -79,6 +81,49 @@ void add_latent_routes(httplib::Server& http, Context& ctx) {
         }
         send_json(res, body);
       });
+
+  // "By comparing trajectories in the same latent space, students can track their mastery":
+  // both takes on the model's map, aligned in time (DTW on the latent codes), the distance per
+  // aligned pair and the moments where it is largest.
+  http.Get(R"(/api/models/([^/]+)/compare)", [&ctx](const httplib::Request& req,
+                                                   httplib::Response& res) {
+    auto m = cached_model(ctx, {{"model_id", path_id(req)}});
+    require_family(*m, Family::PoseAe, "comparing two dancers");
+    if (!req.has_param("a") || !req.has_param("b"))
+      throw ApiError(400, "comparing two dancers needs ?a=TAKE_ID&b=TAKE_ID");
+    const TakeRecord ra = require_take(ctx, query_id(req, "a"));
+    const TakeRecord rb = require_take(ctx, query_id(req, "b"));
+    const auto ta = ctx.workspace->load_take(ra.id), tb = ctx.workspace->load_take(rb.id);
+    auto map = latent_map(ctx, *m);
+    LatentTrajectory ea, eb;
+    {
+      std::lock_guard<std::mutex> lock(m->mutex);
+      ea = encode_trajectory(m->model, *ta);
+      eb = encode_trajectory(m->model, *tb);
+    }
+    const DtwAlignment al = align_dtw(ea.codes, ea.frames, eb.codes, eb.frames, ea.latent);
+    auto path = [&](const LatentTrajectory& tr) {
+      const std::vector<float> p2 = project_to_plane(map->plane, tr.codes, tr.frames);
+      nlohmann::json out = nlohmann::json::array();
+      for (int f = 0; f < tr.frames; ++f)
+        out.push_back({p2[size_t(f) * 2] * map->scale, p2[size_t(f) * 2 + 1] * map->scale});
+      return out;
+    };
+    nlohmann::json pairs = nlohmann::json::array(), moments = nlohmann::json::array();
+    for (const auto& [i, j] : al.pairs) pairs.push_back({i, j});
+    const int gap = std::max(1, int(al.pairs.size() / 20));
+    for (int k : largest_differences(al, /*k=*/3, gap))
+      moments.push_back({{"a_frame", al.pairs[k].first},
+                         {"b_frame", al.pairs[k].second},
+                         {"distance", al.distance[k]},
+                         {"step", k}});
+    send_json(res, {{"a", {{"take_id", ra.id}, {"name", ra.name}, {"path", path(ea)}}},
+                    {"b", {{"take_id", rb.id}, {"name", rb.name}, {"path", path(eb)}}},
+                    {"pairs", pairs},
+                    {"distance", al.distance},
+                    {"mean_distance", al.total / double(al.pairs.size())},
+                    {"moments", moments}});
+  });
 
   http.Post("/api/latent/decode", [&ctx](const httplib::Request& req, httplib::Response& res) {
     const nlohmann::json body = parse_json_body(req);

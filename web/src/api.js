@@ -147,3 +147,7 @@ export async function saveRecording(blob, name) {
   return (await check(res)).json().then((j) => j.recording);
 }
 export const listRecordings = () => getJson('/api/recordings').then((j) => j.recordings);
+
+// Two takes on a pose AE's latent map, aligned in time: paths, the distance per aligned pair
+// and the moments where they differ most.
+export const compareTakes = (modelId, a, b) => getJson(`/api/models/${modelId}/compare?a=${a}&b=${b}`);

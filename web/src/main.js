@@ -14,6 +14,7 @@ import { setupLatent } from './panels/latent.js';
 import { setupSample } from './panels/sample.js';
 import { setupTimeline } from './panels/timeline.js';
 import { setupRecord } from './panels/record.js';
+import { setupCompare } from './panels/compare.js';
 
 const status = document.getElementById('status');
 
@@ -48,6 +49,7 @@ setupContinue(ctx);
 setupVary(ctx);
 setupLatent(ctx);
 setupSample(ctx);
+setupCompare(ctx);
 setupTimeline(ctx);
 setupRecord(ctx);
 

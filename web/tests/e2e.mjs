@@ -443,6 +443,30 @@ async function main() {
       expect(await page.evaluate(() => window.choreoStudio.viewer.frameCount) === 120, 'the drawn dance is not on stage');
     });
 
+    await test('comparing two dancers draws both paths, the distance and 3 moments (or the server\'s reason)', async () => {
+      await page.click('#tabs button[data-tab="compare"]');
+      if (ae !== null) await page.selectOption('#compare-model', String(ae));
+      const [a, b] = await page.evaluate(() => {
+        const t = window.choreoStudio.state.takes;
+        return [t.find((x) => x.name === '60_10_scaled').id, (t.find((x) => /vary/.test(x.name)) || t[0]).id];
+      });
+      await page.selectOption('#compare-a', String(a));
+      await page.selectOption('#compare-b', String(b));
+      await page.click('#compare-run');
+      await page.waitForFunction(() => document.querySelector('#compare-msg').textContent.length > 0, null, { timeout: 60000 });
+      const text = await page.textContent('#compare-msg');
+      if (ae === null) return expect(/pose autoencoder|model/.test(text), `unexpected compare message: ${text}`);
+      expect(/aligned frame pairs, mean distance/.test(text), `unexpected compare message: ${text}`);
+      const moments = page.locator('#compare-moments button');
+      expect(await moments.count() === 3, `expected 3 moments, got ${await moments.count()}`);
+      const first = await moments.first().textContent();
+      const aFrame = Number(/A frame (\d+)/.exec(first)[1]);
+      await moments.first().click();
+      await page.waitForFunction(() => window.choreoStudio.state.stage.length === 2);
+      expect(await page.evaluate(() => window.choreoStudio.viewer.frame) === aFrame, 'the stage is not at the moment');
+      await page.screenshot({ path: path.join(artifacts, 'studio-compare.png') });
+    });
+
     await test('recording the stage gives a WebM kept in the workspace that plays in a <video>', async () => {
       await viewTake(page, 1, '60_10_scaled');
       const [download] = await Promise.all([
