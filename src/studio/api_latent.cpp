@@ -46,12 +46,15 @@ std::shared_ptr<LatentMap> latent_map(Context& ctx, CachedModel& m) {
   map->scale = 0.95f / extent;
   const int stride = std::max(1, int((rows + kLatentMapPoints - 1) / kLatentMapPoints));
   nlohmann::json points = nlohmann::json::array(), t = nlohmann::json::array();
+  nlohmann::json drawn_codes = nlohmann::json::array();  // for t-SNE / UMAP in the browser
   for (int r = 0; r < rows; r += stride) {
     points.push_back({p2[size_t(r) * 2] * map->scale, p2[size_t(r) * 2 + 1] * map->scale});
     t.push_back(times[r]);
+    drawn_codes.push_back(std::vector<float>(codes.begin() + size_t(r) * latent,
+                                             codes.begin() + size_t(r + 1) * latent));
   }
-  map->body = {
-      {"model_id", m.record.id}, {"poses", rows}, {"points", points}, {"t", t}, {"latent", latent}};
+  map->body = {{"model_id", m.record.id}, {"poses", rows},        {"points", points},
+               {"t", t},                  {"latent", latent},     {"codes", drawn_codes}};
   std::lock_guard<std::mutex> lock(ctx.ml->mutex);
   return ctx.ml->latent_maps.emplace(m.record.id, map).first->second;
 }
@@ -65,6 +68,10 @@ void add_latent_routes(httplib::Server& http, Context& ctx) {
         require_family(*m, Family::PoseAe, "the latent map");
         auto map = latent_map(ctx, *m);
         nlohmann::json body = map->body;
+        // ?codes=1: the latent codes of the drawn poses (and of the take), for the browser's
+        // own projections (t-SNE, UMAP); without it the reply stays small.
+        const bool with_codes = req.has_param("codes") && req.get_param_value("codes") == "1";
+        if (!with_codes) body.erase("codes");
         if (req.has_param("take_id")) {
           const int64_t id = query_id(req, "take_id");
           const auto take = ctx.workspace->load_take(require_take(ctx, id).id);
@@ -78,6 +85,13 @@ void add_latent_routes(httplib::Server& http, Context& ctx) {
           for (int f = 0; f < tr.frames; ++f)
             path.push_back({p2[size_t(f) * 2] * map->scale, p2[size_t(f) * 2 + 1] * map->scale});
           body["take_path"] = path;
+          if (with_codes) {
+            nlohmann::json take_codes = nlohmann::json::array();
+            for (int f = 0; f < tr.frames; ++f)
+              take_codes.push_back(std::vector<float>(tr.codes.begin() + size_t(f) * tr.latent,
+                                                      tr.codes.begin() + size_t(f + 1) * tr.latent));
+            body["take_codes"] = take_codes;
+          }
         }
         send_json(res, body);
       });
@@ -129,27 +143,47 @@ void add_latent_routes(httplib::Server& http, Context& ctx) {
     const nlohmann::json body = parse_json_body(req);
     auto m = cached_model(ctx, body);
     require_family(*m, Family::PoseAe, "/api/latent/decode");
-    if (!body.contains("path") || !body["path"].is_array() || body["path"].size() < 2)
-      throw ApiError(400, "'path' must be an array of at least two [x, y] points");
-    auto map = latent_map(ctx, *m);
-    std::vector<float> points;
-    for (const auto& p : body["path"]) {
-      if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
-        throw ApiError(400, "'path' points must be [x, y] number pairs");
-      points.push_back(p[0].get<float>() / map->scale);
-      points.push_back(p[1].get<float>() / map->scale);
-    }
     const int frames = bounded(body, "frames", 120, 2, kMaxGenerateFrames);
-    const int rows = int(points.size() / 2);
-    const std::vector<float> smooth = resample_path(points, rows, 2, frames);
-    const std::vector<float> codes = lift_from_plane(map->plane, smooth, frames);
+    std::vector<float> codes;
+    if (body.contains("codes")) {
+      // A path drawn on a map the browser made (t-SNE, UMAP), already lifted to latent codes.
+      const int latent = m->model.latent();
+      const std::string expected = "'codes' must be an array of at least two arrays of " +
+                                   std::to_string(latent) + " numbers (the model's latent size)";
+      if (!body["codes"].is_array() || body["codes"].size() < 2) throw ApiError(400, expected);
+      std::vector<float> raw;
+      for (const auto& c : body["codes"]) {
+        if (!c.is_array() || c.size() != size_t(latent)) throw ApiError(400, expected);
+        for (const auto& v : c) {
+          if (!v.is_number()) throw ApiError(400, expected);
+          raw.push_back(v.get<float>());
+        }
+      }
+      codes = resample_path(raw, int(body["codes"].size()), latent, frames);
+    } else {
+      if (!body.contains("path") || !body["path"].is_array() || body["path"].size() < 2)
+        throw ApiError(400, "'path' must be an array of at least two [x, y] points");
+      auto map = latent_map(ctx, *m);
+      std::vector<float> points;
+      for (const auto& p : body["path"]) {
+        if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
+          throw ApiError(400, "'path' points must be [x, y] number pairs");
+        points.push_back(p[0].get<float>() / map->scale);
+        points.push_back(p[1].get<float>() / map->scale);
+      }
+      const int rows = int(points.size() / 2);
+      const std::vector<float> smooth = resample_path(points, rows, 2, frames);
+      codes = lift_from_plane(map->plane, smooth, frames);
+    }
     Motion dance;
     {
       std::lock_guard<std::mutex> lock(m->mutex);
       dance = decode_trajectory(m->model, codes, frames, nullptr);
     }
-    const nlohmann::json settings = {
-        {"kind", "latent-path"}, {"path", body["path"]}, {"frames", frames}};
+    const nlohmann::json settings = {{"kind", "latent-path"},
+                                     {"path", body.contains("path") ? body["path"] : nlohmann::json()},
+                                     {"projection", json_string(body, "projection", "pca")},
+                                     {"frames", frames}};
     send_json(
         res,
         {{"variations",

@@ -119,8 +119,13 @@ export const sample = (body) => sendJson('POST', '/api/sample', body).then((j) =
 export const keepVariation = (vid) => sendJson('POST', '/api/vary/keep', { vid }).then((j) => j.take);
 
 // --- the pose-AE latent map ---
-export const latentMap = (modelId, takeId) =>
-  getJson(`/api/models/${modelId}/latent${takeId === undefined || takeId === null ? '' : `?take_id=${takeId}`}`);
+// {codes: true} adds the latent codes of the mapped poses (and of the take), for t-SNE / UMAP.
+export function latentMap(modelId, takeId, { codes = false } = {}) {
+  const q = [];
+  if (takeId !== undefined && takeId !== null) q.push(`take_id=${takeId}`);
+  if (codes) q.push('codes=1');
+  return getJson(`/api/models/${modelId}/latent${q.length ? `?${q.join('&')}` : ''}`);
+}
 export const latentDecode = (body) => sendJson('POST', '/api/latent/decode', body).then((j) => j.variations.map(loose));
 export const latentPerturb = (body) => sendJson('POST', '/api/latent/perturb', body).then((j) => j.variations.map(loose));
 

@@ -443,6 +443,35 @@ async function main() {
       expect(await page.evaluate(() => window.choreoStudio.viewer.frameCount) === 120, 'the drawn dance is not on stage');
     });
 
+    await test('t-SNE and UMAP maps of the same poses are drawn off the page\'s thread, and a path drawn on one dances', async () => {
+      if (ae === null) return;
+      await page.click('#tabs button[data-tab="latent"]');
+      await page.waitForFunction(() => /training poses/.test(document.querySelector('#latent-msg').textContent), null, { timeout: 60000 });
+      await page.click('#latent-embed');
+      await page.waitForFunction(() => /poses in/.test(document.querySelector('#latent-tsne-info').textContent)
+        && /poses in/.test(document.querySelector('#latent-umap-info').textContent), null, { timeout: 120000 });
+      console.log(`     t-SNE: ${await page.textContent('#latent-tsne-info')}; UMAP: ${await page.textContent('#latent-umap-info')}`);
+      for (const id of ['#latent-map-tsne', '#latent-map-umap']) {
+        const lit = await page.evaluate((sel) => {
+          const c = document.querySelector(sel), d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+          let n = 0;
+          for (let i = 0; i < d.length; i += 4) if (d[i + 2] > 60) n++;
+          return n;
+        }, id);
+        expect(lit > 200, `${id}: only ${lit} lit pixels, the map is not drawn`);
+      }
+      const box = await page.locator('#latent-map-tsne').boundingBox();
+      await page.mouse.move(box.x + 60, box.y + 60);
+      await page.mouse.down();
+      for (let i = 0; i < 15; i++) await page.mouse.move(box.x + 60 + i * 10, box.y + 100 + Math.sin(i / 3) * 40);
+      await page.mouse.up();
+      await page.waitForFunction(() => /decoded|error|must/.test(document.querySelector('#latent-msg').textContent), null, { timeout: 30000 });
+      const text = await page.textContent('#latent-msg');
+      expect(/decoded a 120-frame dance from the path on the t-SNE map/.test(text), `unexpected message: ${text}`);
+      expect(await page.evaluate(() => window.choreoStudio.viewer.frameCount) === 120, 'the drawn dance is not on stage');
+      await page.screenshot({ path: path.join(artifacts, 'studio-latent-maps.png'), fullPage: true });
+    });
+
     await test('comparing two dancers draws both paths, the distance and 3 moments (or the server\'s reason)', async () => {
       await page.click('#tabs button[data-tab="compare"]');
       if (ae !== null) await page.selectOption('#compare-model', String(ae));
