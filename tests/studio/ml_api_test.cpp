@@ -116,6 +116,39 @@ TEST_F(StudioMl, PoseAutoencoderTrainsThenDrawsAndPerturbsTheLatentMap) {
   EXPECT_EQ(drawn["variations"][0]["frames"], 40);
   EXPECT_EQ(drawn["variations"][0]["data"].size(), 40u * 15 * 3);
 
+  // The codes behind the map (for t-SNE / UMAP in the browser), and a path given as codes.
+  auto with_codes = client_->Get(
+      ("/api/models/" + std::to_string(model) + "/latent?codes=1&take_id=" + std::to_string(take)).c_str());
+  ASSERT_TRUE(with_codes && with_codes->status == 200);
+  const json mc = json::parse(with_codes->body);
+  ASSERT_EQ(mc["codes"].size(), mc["points"].size());
+  EXPECT_EQ(mc["codes"][0].size(), 8u);
+  EXPECT_EQ(mc["take_codes"].size(), 2000u);
+  EXPECT_FALSE(m.contains("codes"));  // not sent unless asked for
+  const json lifted = post("/api/latent/decode",
+                           {{"model_id", model}, {"codes", {mc["codes"][0], mc["codes"][50], mc["codes"][99]}},
+                            {"frames", 30}, {"projection", "umap"}},
+                           200);
+  EXPECT_EQ(lifted["variations"][0]["frames"], 30);
+  EXPECT_EQ(post("/api/latent/decode", {{"model_id", model}, {"codes", {{1, 2}, {3, 4}}}}, 400)["error"],
+            "'codes' must be an array of at least two arrays of 8 numbers (the model's latent size)");
+
+  // Two dancers compared: a take with itself aligns on the diagonal at distance 0.
+  auto same = client_->Get(("/api/models/" + std::to_string(model) + "/compare?a=" +
+                            std::to_string(take) + "&b=" + std::to_string(take)).c_str());
+  ASSERT_TRUE(same);
+  ASSERT_EQ(same->status, 200) << same->body;
+  const json cmp = json::parse(same->body);
+  EXPECT_EQ(cmp["pairs"].size(), 2000u);
+  EXPECT_EQ(cmp["pairs"][7], json({7, 7}));
+  EXPECT_DOUBLE_EQ(cmp["mean_distance"].get<double>(), 0.0);
+  EXPECT_EQ(cmp["moments"].size(), 3u);
+  EXPECT_EQ(cmp["a"]["path"].size(), 2000u);
+  auto half = client_->Get(("/api/models/" + std::to_string(model) + "/compare?a=" + std::to_string(take)).c_str());
+  ASSERT_TRUE(half);
+  EXPECT_EQ(half->status, 400);
+  EXPECT_EQ(json::parse(half->body)["error"], "comparing two dancers needs ?a=TAKE_ID&b=TAKE_ID");
+
   const json wavy = post(
       "/api/latent/perturb",
       {{"model_id", model}, {"take_id", take}, {"amplitude", 0.5}, {"frequency", 1.0}, {"seed", 3}},
