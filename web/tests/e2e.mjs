@@ -168,10 +168,10 @@ async function main() {
     // Vary and Latent panels have something to run; a build without the ML layer says 501.
     const takes = (await (await fetch(url + 'api/takes')).json()).takes;
     const bvhTake = takes.find((t) => t.name === '60_10_scaled');
-    async function trainTiny(family, settings) {
+    async function trainTiny(family, settings, preset = 'quick') {
       const res = await fetch(url + 'api/train', {
         method: 'POST', headers: { 'Content-Type': 'application/json' },
-        body: JSON.stringify({ take_ids: [bvhTake.id], family, preset: 'quick', name: `e2e-${family}`, settings }),
+        body: JSON.stringify({ take_ids: [bvhTake.id], family, preset, name: `e2e-${family}`, settings }),
       });
       if (res.status === 501) return null;
       const job = (await res.json()).job;
@@ -186,7 +186,11 @@ async function main() {
     }
     let vae = null, ae = null, rnn = null;
     await test('tiny models train in the background', async () => {
-      vae = await trainTiny('seq-vae', { steps: 10, 'seq-len': 32, layers: 1, hidden: 16, dense: 16, latent: 8, batch: 8, stride: 64, 'checkpoint-every': 5 });
+      // CHOREO_BENCH_PAPER_VAE=1: the paper preset's network (a few steps: the bench times its
+      // inference, not what it learned) instead of the tiny one.
+      vae = process.env.CHOREO_BENCH_PAPER_VAE === '1'
+        ? await trainTiny('seq-vae', { steps: 2, stride: 64, 'checkpoint-every': 2 }, 'paper')
+        : await trainTiny('seq-vae', { steps: 10, 'seq-len': 32, layers: 1, hidden: 16, dense: 16, latent: 8, batch: 8, stride: 64, 'checkpoint-every': 5 });
       ae = await trainTiny('pose-ae', { steps: 40, hidden: 32, latent: 8, lr: 0.003, 'checkpoint-every': 20 });
       rnn = await trainTiny('rnn', { steps: 12, lookback: 4, layers: 1, hidden: 16, batch: 8, 'checkpoint-every': 6 });
       if (vae !== null) await page.evaluate(() => window.choreoStudio.refresh());
