@@ -97,10 +97,8 @@ namespace studio {
 
 void send_json(httplib::Response& res, const nlohmann::json& body, int status) {
   res.status = status;
-  // With the charset named, cpp-httplib (0.11, which compares the type as a whole string) does
-  // not compress the reply. It would use Brotli at its slowest quality whenever the browser
-  // offers "br": 160 ms for the 84 kB of a variation's frames, against 12 ms for the request
-  // itself. On loopback, where the studio runs, compression only costs time.
+  // JSON is UTF-8; naming it also keeps cpp-httplib 0.11 from compressing the reply (it
+  // compares the type as a whole string), should a request reach here with Accept-Encoding.
   res.set_content(body.dump(), "application/json; charset=utf-8");
 }
 
@@ -142,6 +140,13 @@ StudioServer::StudioServer(Workspace& workspace, StudioOptions options)
 
   const std::string token = s.options.token;
   http.set_pre_routing_handler([token](const httplib::Request& req, httplib::Response& res) {
+    // No compressed replies: cpp-httplib 0.11 compresses text and JSON with Brotli at its
+    // slowest quality whenever the browser offers "br", 2 s for the page's script on each load
+    // (measured on a 2-core machine) and 160 ms for a variation's reply, for a studio that
+    // runs on loopback or a LAN. httplib decides from the request's Accept-Encoding after this
+    // handler and offers no switch, so the header is dropped here (the Request is the server's
+    // own mutable object, handed to handlers as const).
+    const_cast<httplib::Request&>(req).headers.erase("Accept-Encoding");
     if (req.path.rfind("/api/", 0) != 0) return httplib::Server::HandlerResponse::Unhandled;
     const std::string query = req.has_param("token") ? req.get_param_value("token") : "";
     if (request_authorized(token, req.get_header_value("Authorization"), query))

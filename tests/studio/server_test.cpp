@@ -54,6 +54,18 @@ TEST_F(StudioApi, HealthAndSetupPage) {
   EXPECT_NE(page->body.find("npm ci --prefix web"), std::string::npos);
 }
 
+// The studio runs on loopback: a compressed reply only costs time (cpp-httplib would use
+// Brotli at its slowest quality, 160 ms for one variation's frames).
+TEST_F(StudioApi, RepliesAreNotCompressedEvenWhenTheBrowserOffersBrotli) {
+  start();
+  auto res = client_->Get("/api/takes", {{"Accept-Encoding", "gzip, deflate, br"}});
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+  EXPECT_EQ(res->get_header_value("Content-Encoding"), "");
+  EXPECT_EQ(res->get_header_value("Content-Type"), "application/json; charset=utf-8");
+  EXPECT_EQ(body(res)["takes"], json::array());
+}
+
 TEST_F(StudioApi, ImportsABvhListsItAndServesItsFrames) {
   CHOREO_REQUIRE_SHARED_DATA();
   start();
