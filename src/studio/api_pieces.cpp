@@ -1,13 +1,16 @@
 // /api/pieces: the timeline. A piece's body is {"clips":[{"take_id","in","out"}],
-// "seams":[{"frames"}]}: clips play in order, seam k cross-fades clip k into clip k + 1
-// (compose/piece.h). The catalogue keeps every saved version (undo/redo survive a reload);
+// "seams":[{"frames", "model_id"?}]}: clips play in order, seam k cross-fades clip k into clip
+// k + 1 (compose/piece.h); a seam naming a pose AE instead walks its latent space in a straight
+// line from the seam's first pose to its last, so the join passes through poses the model
+// knows rather than through averages of two bodies. The catalogue keeps every saved version (undo/redo survive a reload);
 // frames and exports compose the piece from its takes on each request.
 #include <algorithm>
 
 #include "compose/piece.h"
 #include "export/html_player.h"
+#include "generate/latent_paths.h"
 #include "motion/error.h"
-#include "studio/api.h"
+#include "studio/ml_state.h"
 #include "studio/take_io.h"
 
 namespace choreo::studio {
@@ -21,6 +24,7 @@ struct ParsedPiece {
   std::vector<int64_t> take_ids;
   std::vector<ClipSpan> spans;
   std::vector<int> seams;
+  std::vector<std::optional<int64_t>> seam_models;  // a pose AE per latent seam
 };
 
 int clip_field(const nlohmann::json& clip, const char* key, int fallback, size_t k) {
@@ -63,7 +67,23 @@ ParsedPiece parse_piece(Context& ctx, const nlohmann::json& body) {
       throw ApiError(400, "seam " + std::to_string(k + 1) + ": expected {\"frames\": N}");
     const int frames = int(std::clamp<int64_t>(s["frames"].get<int64_t>(), -1, 1 << 30));
     p.seams.push_back(frames);
-    p.body["seams"].push_back({{"frames", frames}});
+    nlohmann::json seam = {{"frames", frames}};
+    std::optional<int64_t> model;
+    if (s.contains("model_id") && !s["model_id"].is_null()) {
+      if (!s["model_id"].is_number_integer())
+        throw ApiError(400, "seam " + std::to_string(k + 1) +
+                                ": 'model_id' must be the id of a pose autoencoder, or null for "
+                                "a cross-fade");
+      model = s["model_id"].get<int64_t>();
+      const auto record = ctx.workspace->find_model(*model);
+      if (!record || record->family != "pose-ae")
+        throw ApiError(400, "seam " + std::to_string(k + 1) + ": model " + std::to_string(*model) +
+                                (record ? " is a " + record->family + " model" : " does not exist") +
+                                "; a latent seam needs a pose autoencoder");
+      seam["model_id"] = *model;
+    }
+    p.seam_models.push_back(model);
+    p.body["seams"].push_back(seam);
   }
   if (!p.spans.empty() || !p.seams.empty()) lay_out_piece(p.spans, p.seams);  // throws (400)
   return p;
@@ -103,7 +123,37 @@ Motion compose(Context& ctx, const PieceRecord& piece) {
     takes.push_back(ctx.workspace->load_take(p.take_ids[k]));
     clips.push_back({takes.back().get(), p.spans[k].begin, p.spans[k].end});
   }
-  return compose_piece(clips, p.seams);
+  Motion out = compose_piece(clips, p.seams);
+  const PieceLayout layout = lay_out_piece(p.spans, p.seams);
+  for (size_t k = 0; k < p.seams.size(); ++k) {
+    if (!p.seam_models[k]) continue;
+    // The cross-faded seam gives the frames' places in the room (their transforms) and the two
+    // ends; its poses are replaced by the AE's decoding of the straight line between the ends.
+    const int n = p.seams[k], at = layout.starts[k + 1];
+    auto m = cached_model(ctx, {{"model_id", *p.seam_models[k]}});
+    require_family(*m, Family::PoseAe, "a latent seam");
+    const Motion seam = out.slice(at, at + n);
+    Motion walked;
+    {
+      std::lock_guard<std::mutex> lock(m->mutex);
+      const LatentTrajectory tr = encode_trajectory(m->model, seam);
+      std::vector<float> codes(tr.codes.size());
+      for (int f = 0; f < n; ++f) {
+        const float t = n > 1 ? float(f) / (n - 1) : 0.0f;
+        for (int z = 0; z < tr.latent; ++z)
+          codes[size_t(f) * tr.latent + z] = (1.0f - t) * tr.codes[z] +
+                                             t * tr.codes[size_t(n - 1) * tr.latent + z];
+      }
+      walked = decode_trajectory(m->model, codes, n, &tr.transforms);
+    }
+    if (walked.frames != n || walked.points != out.points)
+      throw ApiError(500, "a latent seam decoded to " + std::to_string(walked.frames) + " frames of " +
+                              std::to_string(walked.points) + " points, expected " +
+                              std::to_string(n) + " of " + std::to_string(out.points));
+    std::copy(walked.positions.begin(), walked.positions.end(),
+              out.positions.begin() + size_t(at) * out.points * 3);
+  }
+  return out;
 }
 
 std::string piece_name(const nlohmann::json& body) {

@@ -1,5 +1,6 @@
 // The studio's ML routes end to end: train tiny models through /api/train (a background job
 // followed over server-sent events), then continue, vary, keep, sample and use the latent map.
+#include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -132,6 +133,33 @@ TEST_F(StudioMl, PoseAutoencoderTrainsThenDrawsAndPerturbsTheLatentMap) {
   EXPECT_EQ(lifted["variations"][0]["frames"], 30);
   EXPECT_EQ(post("/api/latent/decode", {{"model_id", model}, {"codes", {{1, 2}, {3, 4}}}}, 400)["error"],
             "'codes' must be an array of at least two arrays of 8 numbers (the model's latent size)");
+
+  // A piece whose seam walks the AE's latent space: same length as a cross-fade, other poses
+  // inside the seam, the same poses outside it.
+  const json clips = {{{"take_id", take}, {"out", 100}}, {{"take_id", take}, {"in", 500}, {"out", 600}}};
+  const json faded = post("/api/pieces", {{"clips", clips}, {"seams", {{{"frames", 10}}}}}, 201)["piece"];
+  const json walked = post("/api/pieces", {{"name", "walked"}, {"clips", clips},
+                                           {"seams", {{{"frames", 10}, {"model_id", model}}}}}, 201)["piece"];
+  EXPECT_EQ(walked["body"]["seams"][0]["model_id"], model);
+  auto frames_of = [&](const json& piece) {
+    auto r = client_->Get(("/api/pieces/" + std::to_string(piece["id"].get<int64_t>()) + "/frames").c_str());
+    EXPECT_TRUE(r && r->status == 200) << (r ? r->body : "no reply");
+    EXPECT_EQ(r->get_header_value("X-Frames"), "190");
+    std::vector<float> v(r->body.size() / 4);
+    std::memcpy(v.data(), r->body.data(), r->body.size());
+    return v;
+  };
+  const std::vector<float> f_fade = frames_of(faded), f_walk = frames_of(walked);
+  ASSERT_EQ(f_fade.size(), size_t(190) * 15 * 3);
+  const size_t frame = 15 * 3;
+  EXPECT_EQ(std::vector<float>(f_fade.begin(), f_fade.begin() + 90 * frame),
+            std::vector<float>(f_walk.begin(), f_walk.begin() + 90 * frame));
+  EXPECT_NE(std::vector<float>(f_fade.begin() + 92 * frame, f_fade.begin() + 98 * frame),
+            std::vector<float>(f_walk.begin() + 92 * frame, f_walk.begin() + 98 * frame));
+  EXPECT_EQ(std::vector<float>(f_fade.begin() + 100 * frame, f_fade.end()),
+            std::vector<float>(f_walk.begin() + 100 * frame, f_walk.end()));
+  EXPECT_EQ(post("/api/pieces", {{"clips", clips}, {"seams", {{{"frames", 10}, {"model_id", 99}}}}}, 400)["error"],
+            "seam 1: model 99 does not exist; a latent seam needs a pose autoencoder");
 
   // Two dancers compared: a take with itself aligns on the diagonal at distance 0.
   auto same = client_->Get(("/api/models/" + std::to_string(model) + "/compare?a=" +

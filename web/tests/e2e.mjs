@@ -338,6 +338,15 @@ async function main() {
       expect(html.includes('<html') && html.length > 100000, 'piece HTML is not a player page');
       await page.setInputFiles('#file-input', npy);
       await page.waitForFunction((n) => document.querySelector('#frame-counter').textContent.includes(`/ ${n}`), undone.layout.frames, { timeout: 30000 });
+      if (ae !== null) {
+        // A seam that walks the pose AE's latent space instead of cross-fading: same length.
+        await page.selectOption('#track select[aria-label="seam 1 blend"]', String(ae));
+        await page.waitForFunction((m) => window.choreoStudio.state.piece.body.seams[0].model_id === m, ae);
+        const latest = await page.evaluate(() => window.choreoStudio.state.piece);
+        await page.click('#piece-play');
+        await page.waitForFunction((want) => window.choreoStudio.state.stage[0]?.meta.name === want, `${latest.name} (v${latest.version})`, { timeout: 30000 });
+        expect(await page.evaluate(() => window.choreoStudio.viewer.frameCount) === undone.layout.frames, 'the latent seam changed the length');
+      }
     });
 
     if (BENCH_MOVES > 0 && vae !== null) {

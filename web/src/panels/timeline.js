@@ -124,7 +124,7 @@ export function setupTimeline(ctx) {
     }
     const total = Math.max(piece.layout.frames, 1);
     clips.forEach((c, k) => {
-      if (k > 0) track.append(seamEditor(k - 1, piece.body.seams[k - 1]?.frames ?? 1));
+      if (k > 0) track.append(seamEditor(k - 1, piece.body.seams[k - 1] || { frames: 1 }));
       track.append(clipBlock(c, k, clips.length, total));
     });
   }
@@ -171,17 +171,28 @@ export function setupTimeline(ctx) {
     return el;
   }
 
-  function seamEditor(k, frames) {
+  // A seam: its length in frames, and how it blends: a cross-fade, or a straight walk through
+  // a pose autoencoder's latent space between the seam's first and last pose.
+  function seamEditor(k, seam) {
     const el = document.createElement('div');
     el.className = 'seam';
-    el.title = 'Cross-fade length in frames';
-    el.append('⤫', numberInput(frames, `seam ${k + 1} frames`, (v) => edit((b) => { b.seams[k] = { frames: v }; })));
+    el.title = 'Seam length in frames, and how it blends';
+    const how = document.createElement('select');
+    how.setAttribute('aria-label', `seam ${k + 1} blend`);
+    how.append(new Option('fade', ''));
+    for (const m of store.state.models.filter((x) => x.family === 'pose-ae')) how.append(new Option(`latent: ${m.name}`, String(m.id)));
+    how.value = seam.model_id ? String(seam.model_id) : '';
+    how.onchange = () => edit((b) => {
+      b.seams[k] = { frames: b.seams[k].frames };
+      if (how.value) b.seams[k].model_id = Number(how.value);
+    });
+    el.append(numberInput(seam.frames, `seam ${k + 1} frames`, (v) => edit((b) => { b.seams[k] = { ...b.seams[k], frames: v }; })), how);
     return el;
   }
 
   const swap = (a, i, j) => { [a[i], a[j]] = [a[j], a[i]]; };
 
-  store.subscribe(['piece', 'pieces', 'takes'], render);
+  store.subscribe(['piece', 'pieces', 'takes', 'models'], render);
 
   // --- the bar ---
   $('piece-new').onclick = async () => {
