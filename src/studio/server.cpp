@@ -1,5 +1,6 @@
 // The studio's HTTP server: routing, access control, error replies and the static front-end.
-// The routes themselves live in api_takes.cpp (data) and api_ml.cpp (training and generation).
+// The routes themselves live in api_takes.cpp (data), api_train.cpp, api_generate.cpp and
+// api_latent.cpp (the ML layer) and api_pieces.cpp (the timeline).
 #include "studio/server.h"
 
 #include <cstdio>
@@ -96,7 +97,9 @@ namespace studio {
 
 void send_json(httplib::Response& res, const nlohmann::json& body, int status) {
   res.status = status;
-  res.set_content(body.dump(), "application/json");
+  // JSON is UTF-8; naming it also keeps cpp-httplib 0.11 from compressing the reply (it
+  // compares the type as a whole string), should a request reach here with Accept-Encoding.
+  res.set_content(body.dump(), "application/json; charset=utf-8");
 }
 
 void send_error(httplib::Response& res, int status, const std::string& message) {
@@ -137,6 +140,13 @@ StudioServer::StudioServer(Workspace& workspace, StudioOptions options)
 
   const std::string token = s.options.token;
   http.set_pre_routing_handler([token](const httplib::Request& req, httplib::Response& res) {
+    // No compressed replies: cpp-httplib 0.11 compresses text and JSON with Brotli at its
+    // slowest quality whenever the browser offers "br", 2 s for the page's script on each load
+    // (measured on a 2-core machine) and 160 ms for a variation's reply, for a studio that
+    // runs on loopback or a LAN. httplib decides from the request's Accept-Encoding after this
+    // handler and offers no switch, so the header is dropped here (the Request is the server's
+    // own mutable object, handed to handlers as const).
+    const_cast<httplib::Request&>(req).headers.erase("Accept-Encoding");
     if (req.path.rfind("/api/", 0) != 0) return httplib::Server::HandlerResponse::Unhandled;
     const std::string query = req.has_param("token") ? req.get_param_value("token") : "";
     if (request_authorized(token, req.get_header_value("Authorization"), query))
@@ -193,7 +203,11 @@ StudioServer::StudioServer(Workspace& workspace, StudioOptions options)
   });
 
   studio::add_take_routes(http, s.ctx);
-  studio::add_ml_routes(http, s.ctx);
+  studio::add_train_routes(http, s.ctx);
+  studio::add_generate_routes(http, s.ctx);
+  studio::add_latent_routes(http, s.ctx);
+  studio::add_piece_routes(http, s.ctx);
+  studio::add_recording_routes(http, s.ctx);
 
   std::error_code ec;
   s.front_end = fs::is_regular_file(fs::path(s.options.web_dist) / "index.html", ec);

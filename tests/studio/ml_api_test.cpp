@@ -1,5 +1,6 @@
 // The studio's ML routes end to end: train tiny models through /api/train (a background job
 // followed over server-sent events), then continue, vary, keep, sample and use the latent map.
+#include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -102,6 +103,11 @@ TEST_F(StudioMl, PoseAutoencoderTrainsThenDrawsAndPerturbsTheLatentMap) {
     ASSERT_LE(std::abs(p[0].get<double>()), 1.0);
     ASSERT_LE(std::abs(p[1].get<double>()), 1.0);
   }
+  // A take id that is not a number is the caller's mistake, not the server's.
+  auto bad_id = client_->Get(("/api/models/" + std::to_string(model) + "/latent?take_id=abc").c_str());
+  ASSERT_TRUE(bad_id);
+  EXPECT_EQ(bad_id->status, 400);
+  EXPECT_EQ(json::parse(bad_id->body)["error"], "?take_id=abc: expected a numeric id");
 
   const json drawn =
       post("/api/latent/decode",
@@ -110,6 +116,66 @@ TEST_F(StudioMl, PoseAutoencoderTrainsThenDrawsAndPerturbsTheLatentMap) {
   ASSERT_EQ(drawn["variations"].size(), 1u);
   EXPECT_EQ(drawn["variations"][0]["frames"], 40);
   EXPECT_EQ(drawn["variations"][0]["data"].size(), 40u * 15 * 3);
+
+  // The codes behind the map (for t-SNE / UMAP in the browser), and a path given as codes.
+  auto with_codes = client_->Get(
+      ("/api/models/" + std::to_string(model) + "/latent?codes=1&take_id=" + std::to_string(take)).c_str());
+  ASSERT_TRUE(with_codes && with_codes->status == 200);
+  const json mc = json::parse(with_codes->body);
+  ASSERT_EQ(mc["codes"].size(), mc["points"].size());
+  EXPECT_EQ(mc["codes"][0].size(), 8u);
+  EXPECT_EQ(mc["take_codes"].size(), 2000u);
+  EXPECT_FALSE(m.contains("codes"));  // not sent unless asked for
+  const json lifted = post("/api/latent/decode",
+                           {{"model_id", model}, {"codes", {mc["codes"][0], mc["codes"][50], mc["codes"][99]}},
+                            {"frames", 30}, {"projection", "umap"}},
+                           200);
+  EXPECT_EQ(lifted["variations"][0]["frames"], 30);
+  EXPECT_EQ(post("/api/latent/decode", {{"model_id", model}, {"codes", {{1, 2}, {3, 4}}}}, 400)["error"],
+            "'codes' must be an array of at least two arrays of 8 numbers (the model's latent size)");
+
+  // A piece whose seam walks the AE's latent space: same length as a cross-fade, other poses
+  // inside the seam, the same poses outside it.
+  const json clips = {{{"take_id", take}, {"out", 100}}, {{"take_id", take}, {"in", 500}, {"out", 600}}};
+  const json faded = post("/api/pieces", {{"clips", clips}, {"seams", {{{"frames", 10}}}}}, 201)["piece"];
+  const json walked = post("/api/pieces", {{"name", "walked"}, {"clips", clips},
+                                           {"seams", {{{"frames", 10}, {"model_id", model}}}}}, 201)["piece"];
+  EXPECT_EQ(walked["body"]["seams"][0]["model_id"], model);
+  auto frames_of = [&](const json& piece) {
+    auto r = client_->Get(("/api/pieces/" + std::to_string(piece["id"].get<int64_t>()) + "/frames").c_str());
+    EXPECT_TRUE(r && r->status == 200) << (r ? r->body : "no reply");
+    EXPECT_EQ(r->get_header_value("X-Frames"), "190");
+    std::vector<float> v(r->body.size() / 4);
+    std::memcpy(v.data(), r->body.data(), r->body.size());
+    return v;
+  };
+  const std::vector<float> f_fade = frames_of(faded), f_walk = frames_of(walked);
+  ASSERT_EQ(f_fade.size(), size_t(190) * 15 * 3);
+  const size_t frame = 15 * 3;
+  EXPECT_EQ(std::vector<float>(f_fade.begin(), f_fade.begin() + 90 * frame),
+            std::vector<float>(f_walk.begin(), f_walk.begin() + 90 * frame));
+  EXPECT_NE(std::vector<float>(f_fade.begin() + 92 * frame, f_fade.begin() + 98 * frame),
+            std::vector<float>(f_walk.begin() + 92 * frame, f_walk.begin() + 98 * frame));
+  EXPECT_EQ(std::vector<float>(f_fade.begin() + 100 * frame, f_fade.end()),
+            std::vector<float>(f_walk.begin() + 100 * frame, f_walk.end()));
+  EXPECT_EQ(post("/api/pieces", {{"clips", clips}, {"seams", {{{"frames", 10}, {"model_id", 99}}}}}, 400)["error"],
+            "seam 1: model 99 does not exist; a latent seam needs a pose autoencoder");
+
+  // Two dancers compared: a take with itself aligns on the diagonal at distance 0.
+  auto same = client_->Get(("/api/models/" + std::to_string(model) + "/compare?a=" +
+                            std::to_string(take) + "&b=" + std::to_string(take)).c_str());
+  ASSERT_TRUE(same);
+  ASSERT_EQ(same->status, 200) << same->body;
+  const json cmp = json::parse(same->body);
+  EXPECT_EQ(cmp["pairs"].size(), 2000u);
+  EXPECT_EQ(cmp["pairs"][7], json({7, 7}));
+  EXPECT_DOUBLE_EQ(cmp["mean_distance"].get<double>(), 0.0);
+  EXPECT_EQ(cmp["moments"].size(), 3u);
+  EXPECT_EQ(cmp["a"]["path"].size(), 2000u);
+  auto half = client_->Get(("/api/models/" + std::to_string(model) + "/compare?a=" + std::to_string(take)).c_str());
+  ASSERT_TRUE(half);
+  EXPECT_EQ(half->status, 400);
+  EXPECT_EQ(json::parse(half->body)["error"], "comparing two dancers needs ?a=TAKE_ID&b=TAKE_ID");
 
   const json wavy = post(
       "/api/latent/perturb",
@@ -162,7 +228,7 @@ TEST_F(StudioMl, SequenceVaeVariesAPhraseAndSamples) {
   const json s = post("/api/sample", {{"model_id", model}, {"count", 2}, {"seed", 5}}, 200);
   EXPECT_EQ(s["variations"].size(), 2u);
   const json bad = post("/api/vary", {{"model_id", model}, {"take_id", take}, {"sigma", -1}}, 400);
-  EXPECT_EQ(bad["error"], "'sigma' must be between 0 and 10");
+  EXPECT_EQ(bad["error"], "sigma must be a finite number >= 0, got -1");
 }
 
 TEST_F(StudioMl, RnnContinuesATakeIntoANewCataloguedTake) {
@@ -195,6 +261,11 @@ TEST_F(StudioMl, RnnContinuesATakeIntoANewCataloguedTake) {
   EXPECT_EQ(g["take"]["parent_id"], take);
   EXPECT_EQ(g["take"]["name"], "mariel-continued");
   EXPECT_EQ(ws_->list_takes().size(), 2u);
+  // From scratch (no take): the model dances from its own seed frames.
+  const json scratch = post("/api/generate", {{"model_id", model}, {"frames", 20}, {"seed", 2}}, 201);
+  EXPECT_EQ(scratch["take"]["frames"], 20);
+  EXPECT_TRUE(scratch["take"]["parent_id"].is_null());
+  EXPECT_EQ(scratch["take"]["model_id"], model);
   EXPECT_TRUE(ws_->check().ok());
 }
 

@@ -1,13 +1,29 @@
 // The stage: a three.js scene with a floor grid, an orbit camera and one stick figure per take.
 // A figure's lines join the *average* positions of each edge's two point groups (a group of one
 // is a plain bone), as the paper's figures draw them. The first take is solid; the others are
-// translucent ghosts laid over it, or stand beside it.
+// translucent ghosts laid over it, or stand beside it. The scene is drawn only when something
+// changed (a new frame, new figures, the camera moved, a resize): a page that redraws an idle
+// scene sixty times a second keeps the main thread busy in software WebGL, and every reply from
+// the server then waits for the draw in progress.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 
 const COLOURS = [0xf2c14e, 0x5fb3f9, 0xf78154, 0x4d9078, 0xb4a0e5, 0xe56399];
 const FIGURE_HEIGHT = 1.7;  // every take is scaled to about this tall, in scene units
 const SIDE_SPACING = 1.6;
+
+// Materials are shared and never disposed: disposing the last material of a kind makes three.js
+// delete its shader program, and the next figure then compiles it again, which in software
+// WebGL (headless Chromium) costs more than a hundred milliseconds on every σ release.
+const materials = new Map();
+function material(kind, colour, ghost) {
+  const key = `${kind}:${colour}:${ghost}`;
+  if (!materials.has(key)) {
+    const options = { color: colour, transparent: ghost, opacity: ghost ? 0.35 : 1.0, depthWrite: !ghost };
+    materials.set(key, kind === 'line' ? new THREE.LineBasicMaterial(options) : new THREE.PointsMaterial({ ...options, size: 0.035 }));
+  }
+  return materials.get(key);
+}
 
 class Figure {
   constructor(take, frames, index, ghost) {
@@ -28,20 +44,15 @@ class Figure {
     this.floor = lo[up];
 
     const colour = COLOURS[index % COLOURS.length];
-    const opacity = ghost ? 0.35 : 1.0;
     this.group = new THREE.Group();
     const lineGeom = new THREE.BufferGeometry();
     this.linePositions = new Float32Array(Math.max(this.edges.length, 1) * 6);
     lineGeom.setAttribute('position', new THREE.BufferAttribute(this.linePositions, 3));
-    this.lines = new THREE.LineSegments(lineGeom, new THREE.LineBasicMaterial({
-      color: colour, transparent: ghost, opacity, depthWrite: !ghost,
-    }));
+    this.lines = new THREE.LineSegments(lineGeom, material('line', colour, ghost));
     const pointGeom = new THREE.BufferGeometry();
     this.pointPositions = new Float32Array(this.points * 3);
     pointGeom.setAttribute('position', new THREE.BufferAttribute(this.pointPositions, 3));
-    this.dots = new THREE.Points(pointGeom, new THREE.PointsMaterial({
-      color: colour, size: 0.035, transparent: ghost, opacity, depthWrite: !ghost,
-    }));
+    this.dots = new THREE.Points(pointGeom, material('points', colour, ghost));
     this.group.add(this.lines, this.dots);
   }
 
@@ -92,8 +103,8 @@ class Figure {
   }
 
   dispose() {
-    this.lines.geometry.dispose(); this.lines.material.dispose();
-    this.dots.geometry.dispose(); this.dots.material.dispose();
+    this.lines.geometry.dispose();
+    this.dots.geometry.dispose();
   }
 }
 
@@ -119,6 +130,9 @@ export class Viewer {
     this.loop = true;
     this.time = 0;  // seconds into the primary take
     this.last = performance.now();
+    this.dirty = true;      // the scene changed since it was last drawn
+    this.drawnWaiters = []; // resolved after the next render (nextFrameDrawn)
+    this.controls.addEventListener('change', () => { this.dirty = true; });
     new ResizeObserver(() => this.resize()).observe(canvas.parentElement);
     this.resize();
     this.renderer.setAnimationLoop(() => this.tick());
@@ -130,6 +144,13 @@ export class Viewer {
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
+    this.dirty = true;
+  }
+
+  // Resolves once the scene as it is now has been rendered to the canvas.
+  nextFrameDrawn() {
+    this.dirty = true;
+    return new Promise((resolve) => this.drawnWaiters.push(resolve));
   }
 
   get primary() { return this.figures[0] || null; }
@@ -189,6 +210,7 @@ export class Viewer {
     const f = this.frame;
     // Every take plays in its own time at the primary's clock.
     for (const fig of this.figures) fig.setFrame(Math.floor(this.time * fig.fps + 1e-6) % Math.max(fig.frames, 1));
+    this.dirty = true;
     this.onFrame?.();
     return f;
   }
@@ -207,6 +229,11 @@ export class Viewer {
       this.draw();
     }
     this.controls.update();
+    if (!this.dirty) return;
+    this.dirty = false;
     this.renderer.render(this.scene, this.camera);
+    const waiters = this.drawnWaiters;
+    this.drawnWaiters = [];
+    for (const resolve of waiters) resolve();
   }
 }
