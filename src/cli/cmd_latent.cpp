@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <optional>
 
 #include "cli/commands.h"
 #include "cli/read_flags.h"
@@ -84,23 +85,22 @@ void register_latent(CLI::App& app) {
   dec->callback([args] {
     const Model ae = Model::load(args->model, args->device);
     int rows = 0, dims = 0;
-    std::vector<float> pts = read_path_file(args->path, &rows, &dims);
+    const std::vector<float> pts = read_path_file(args->path, &rows, &dims);
+    std::optional<LatentPlane> plane;
+    // The checks here name the files; decode_drawn_path repeats them without names.
     if (!args->plane.empty()) {
-      LatentPlane plane = LatentPlane::from_json(read_file(args->plane), args->plane);
-      if (plane.latent != ae.latent())
-        throw_bad_input(args->plane, fmt::format("the plane is {}-D, the model's latent space is {}-D", plane.latent, ae.latent()));
+      plane = LatentPlane::from_json(read_file(args->plane), args->plane);
+      if (plane->latent != ae.latent())
+        throw_bad_input(args->plane, fmt::format("the plane is {}-D, the model's latent space is {}-D", plane->latent, ae.latent()));
       if (dims != 2)
         throw_bad_input(args->path, fmt::format("rows have {} values, expected 2 (points in the --plane)", dims));
-      pts = lift_from_plane(plane, pts, rows);
-      dims = ae.latent();
     } else if (dims != ae.latent()) {
       throw_bad_input(args->path, fmt::format("rows have {} values, expected {} (the model's latent size), or 2 with --plane",
                                               dims, ae.latent()));
     }
     const float fps = ae.like().fps;
     const int frames = args->duration > 0 ? std::max(1, int(std::lround(args->duration * fps)) + 1) : rows;
-    auto codes = resample_path(pts, rows, dims, frames);
-    Motion m = decode_trajectory(ae, codes, frames, nullptr);
+    Motion m = decode_drawn_path(ae, pts, rows, dims, frames, plane ? &*plane : nullptr);
     write_motion(args->out, m);
     fmt::print("decoded a path of {} points into {} frames at {:g} fps: {}\n", rows, frames, fps, args->out);
   });

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <climits>
 #include <cmath>
 #include <cstring>
@@ -243,6 +244,50 @@ void write_path_file(const std::string& path, const std::vector<float>& data, in
 
 LatentTrajectory project_into_pose_space(const Model& ae, const Motion& phrase) {
   return encode_trajectory(ae, phrase);
+}
+
+LatentMap fit_latent_map(const Model& ae, const std::vector<const Motion*>& takes) {
+  LatentMap map;
+  map.latent = ae.latent();
+  for (const Motion* take : takes) {
+    const LatentTrajectory tr = encode_trajectory(ae, *take);
+    map.codes.insert(map.codes.end(), tr.codes.begin(), tr.codes.end());
+    for (int f = 0; f < tr.frames; ++f)
+      map.times.push_back(tr.frames > 1 ? float(f) / float(tr.frames - 1) : 0.0f);
+    map.rows += tr.frames;
+  }
+  if (map.rows < 2)
+    throw_bad_argument(fmt::format("a latent map needs at least two poses, got {}", map.rows));
+  map.plane = fit_latent_plane(map.codes, map.rows, map.latent);
+  map.points = project_to_plane(map.plane, map.codes, map.rows);
+  float extent = 1e-6f;
+  for (float v : map.points) extent = std::max(extent, std::abs(v));
+  map.scale = 0.95f / extent;
+  for (float& v : map.points) v *= map.scale;
+  return map;
+}
+
+Motion decode_drawn_path(const Model& ae, const std::vector<float>& points, int rows, int dims,
+                         int frames, const LatentPlane* plane) {
+  const int latent = ae.latent();
+  if (plane && plane->latent != latent)
+    throw_bad_argument(fmt::format("the plane is {}-D, the model's latent space is {}-D",
+                                   plane->latent, latent));
+  const int expected = plane ? 2 : latent;
+  if (dims != expected)
+    throw_bad_argument(plane ? fmt::format("path points have {} values, expected 2 (points in "
+                                           "the plane)", dims)
+                             : fmt::format("path points have {} values, expected {} (the "
+                                           "model's latent size)", dims, latent));
+  if (rows < 1 || frames < 1)
+    throw_bad_argument(fmt::format("a drawn path needs at least 1 point and 1 frame, got {} "
+                                   "and {}", rows, frames));
+  if (points.size() != size_t(rows) * size_t(dims))
+    throw_bad_argument(fmt::format("a path of {} x {} needs {} values, got {}", rows, dims,
+                                   size_t(rows) * size_t(dims), points.size()));
+  std::vector<float> smooth = resample_path(points, rows, dims, frames);
+  if (plane) smooth = lift_from_plane(*plane, smooth, frames);
+  return decode_trajectory(ae, smooth, frames, nullptr);
 }
 
 }  // namespace choreo

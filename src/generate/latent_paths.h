@@ -9,6 +9,8 @@
 //   Motion back = decode_trajectory(ae, tr.codes, tr.frames, &tr.transforms);
 //   std::vector<float> wavy = perturb_trajectory(tr.codes, tr.frames, ae.latent(), {...}, fps);
 //   std::vector<float> path = resample_path(points, rows, dims, frames);   // Catmull-Rom
+//   LatentMap map = fit_latent_map(ae, {&take_a, &take_b});           // a plane for many takes
+//   Motion drawn = decode_drawn_path(ae, xy, rows, 2, frames, &map.plane);
 #pragma once
 
 #include <cstdint>
@@ -76,6 +78,32 @@ std::vector<float> interpolate_codes(const std::vector<float>& a, const std::vec
 std::vector<float> read_path_file(const std::string& path, int* rows, int* dims);
 // Writes (rows, dims) as read_path_file reads it: CSV text for a .csv path, else NPY float32.
 void write_path_file(const std::string& path, const std::vector<float>& data, int rows, int dims);
+
+// The map of a dancer's poses: every frame of `takes` encoded, the plane of their two leading
+// axes fitted to all of them, and each pose's place in it scaled so the farthest lies at 0.95
+// (a drawing surface of [-1, 1]²). The studio draws it; a drawn path comes back through
+// decode_drawn_path with `plane` and points divided by `scale`.
+struct LatentMap {
+  int rows = 0;                 // poses, all takes in order
+  int latent = 0;
+  std::vector<float> codes;     // (rows, Z)
+  std::vector<float> points;    // (rows, 2) in the plane, times `scale`
+  std::vector<float> times;     // (rows) each pose's place in its take, 0 .. 1
+  LatentPlane plane;
+  float scale = 1.0f;
+};
+// Throws choreo::Error (BadArgument) with fewer than two poses in all, or as encode_trajectory.
+LatentMap fit_latent_map(const Model& ae, const std::vector<const Motion*>& takes);
+
+// A path drawn by hand into a dance, the one composition the CLI (`latent decode`) and the
+// studio (/api/latent/decode) share: `rows` points of `dims` values — latent codes (dims = the
+// model's latent size) or 2-D points in `plane` (dims = 2) — resampled to `frames` with
+// resample_path, lifted to latent codes when in a plane, decoded at the origin. Resampling
+// before lifting is the same curve (a Catmull-Rom spline commutes with the affine lift) on two
+// values instead of Z. Throws choreo::Error (BadArgument) naming what was expected for dims
+// that fit neither, a plane of another latent size, rows < 1 or frames < 1.
+Motion decode_drawn_path(const Model& ae, const std::vector<float>& points, int rows, int dims,
+                         int frames, const LatentPlane* plane);
 
 // The pose-AE trajectory of a phrase given in the room (e.g. a VAE sample or variation).
 LatentTrajectory project_into_pose_space(const Model& ae, const Motion& phrase);

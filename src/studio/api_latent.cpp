@@ -1,7 +1,8 @@
 // The pose AE's latent map (/api/models/:id/latent), two dancers compared on it
 // (/api/models/:id/compare: both trajectories and their distance after time warping), drawing a
-// path on it (/api/latent/decode) and the paper's sinusoidal perturbation (/api/latent/perturb), through the library's
-// encode_trajectory, fit_latent_plane, resample_path, lift_from_plane and decode_trajectory.
+// path on it (/api/latent/decode) and the paper's sinusoidal perturbation (/api/latent/perturb),
+// through the library's fit_latent_map, decode_drawn_path (the same composition as `choreo
+// latent decode`), encode_trajectory and project_to_plane.
 #include <algorithm>
 #include <cmath>
 
@@ -12,46 +13,41 @@ namespace choreo::studio {
 
 namespace {
 
-std::shared_ptr<LatentMap> latent_map(Context& ctx, CachedModel& m) {
+std::shared_ptr<LatentMapReply> latent_map(Context& ctx, CachedModel& m) {
   {
     std::lock_guard<std::mutex> lock(ctx.ml->mutex);
     auto it = ctx.ml->latent_maps.find(m.record.id);
     if (it != ctx.ml->latent_maps.end()) return it->second;
   }
-  std::vector<float> codes;
-  std::vector<float> times;
-  int rows = 0;
-  const int latent = m.model.latent();
+  std::vector<std::shared_ptr<const Motion>> takes;  // deleted since: their poses are gone
+  std::vector<const Motion*> views;
   for (int64_t id : m.record.trained_from) {
-    if (!ctx.workspace->find_take(id)) continue;  // deleted since: its poses are no longer known
-    const auto take = ctx.workspace->load_take(id);
-    LatentTrajectory tr;
-    {
-      std::lock_guard<std::mutex> lock(m.mutex);
-      tr = encode_trajectory(m.model, *take);
-    }
-    codes.insert(codes.end(), tr.codes.begin(), tr.codes.end());
-    for (int f = 0; f < tr.frames; ++f)
-      times.push_back(tr.frames > 1 ? float(f) / (tr.frames - 1) : 0.0f);
-    rows += tr.frames;
+    if (!ctx.workspace->find_take(id)) continue;
+    takes.push_back(ctx.workspace->load_take(id));
+    views.push_back(takes.back().get());
   }
-  if (rows < 2)
+  int poses = 0;
+  for (const Motion* t : views) poses += t->frames;
+  if (poses < 2)
     throw ApiError(409, "model " + std::to_string(m.record.id) + " (" + m.record.name +
                             "): none of the takes it was trained on are in the workspace any more");
-  auto map = std::make_shared<LatentMap>();
-  map->plane = fit_latent_plane(codes, rows, latent);
-  const std::vector<float> p2 = project_to_plane(map->plane, codes, rows);
-  float extent = 1e-6f;
-  for (float v : p2) extent = std::max(extent, std::abs(v));
-  map->scale = 0.95f / extent;
+  LatentMap fit;
+  {
+    std::lock_guard<std::mutex> lock(m.mutex);
+    fit = fit_latent_map(m.model, views);
+  }
+  auto map = std::make_shared<LatentMapReply>();
+  map->plane = fit.plane;
+  map->scale = fit.scale;
+  const int rows = fit.rows, latent = fit.latent;
   const int stride = std::max(1, int((rows + kLatentMapPoints - 1) / kLatentMapPoints));
   nlohmann::json points = nlohmann::json::array(), t = nlohmann::json::array();
   nlohmann::json drawn_codes = nlohmann::json::array();  // for t-SNE / UMAP in the browser
   for (int r = 0; r < rows; r += stride) {
-    points.push_back({p2[size_t(r) * 2] * map->scale, p2[size_t(r) * 2 + 1] * map->scale});
-    t.push_back(times[r]);
-    drawn_codes.push_back(std::vector<float>(codes.begin() + size_t(r) * latent,
-                                             codes.begin() + size_t(r + 1) * latent));
+    points.push_back({fit.points[size_t(r) * 2], fit.points[size_t(r) * 2 + 1]});
+    t.push_back(fit.times[r]);
+    drawn_codes.push_back(std::vector<float>(fit.codes.begin() + size_t(r) * latent,
+                                             fit.codes.begin() + size_t(r + 1) * latent));
   }
   map->body = {{"model_id", m.record.id}, {"poses", rows},        {"points", points},
                {"t", t},                  {"latent", latent},     {"codes", drawn_codes}};
@@ -144,41 +140,43 @@ void add_latent_routes(httplib::Server& http, Context& ctx) {
     auto m = cached_model(ctx, body);
     require_family(*m, Family::PoseAe, "/api/latent/decode");
     const int frames = bounded(body, "frames", 120, 2, kMaxGenerateFrames);
-    std::vector<float> codes;
+    // A path drawn on a map the browser made (t-SNE, UMAP) comes already lifted to latent
+    // codes; one drawn on the PCA map comes as 2-D points in the map's plane.
+    std::vector<float> points;
+    int rows = 0, dims = 0;
+    const LatentPlane* plane = nullptr;
+    std::shared_ptr<LatentMapReply> map;
     if (body.contains("codes")) {
-      // A path drawn on a map the browser made (t-SNE, UMAP), already lifted to latent codes.
-      const int latent = m->model.latent();
+      dims = m->model.latent();
       const std::string expected = "'codes' must be an array of at least two arrays of " +
-                                   std::to_string(latent) + " numbers (the model's latent size)";
+                                   std::to_string(dims) + " numbers (the model's latent size)";
       if (!body["codes"].is_array() || body["codes"].size() < 2) throw ApiError(400, expected);
-      std::vector<float> raw;
       for (const auto& c : body["codes"]) {
-        if (!c.is_array() || c.size() != size_t(latent)) throw ApiError(400, expected);
+        if (!c.is_array() || c.size() != size_t(dims)) throw ApiError(400, expected);
         for (const auto& v : c) {
           if (!v.is_number()) throw ApiError(400, expected);
-          raw.push_back(v.get<float>());
+          points.push_back(v.get<float>());
         }
       }
-      codes = resample_path(raw, int(body["codes"].size()), latent, frames);
+      rows = int(body["codes"].size());
     } else {
       if (!body.contains("path") || !body["path"].is_array() || body["path"].size() < 2)
         throw ApiError(400, "'path' must be an array of at least two [x, y] points");
-      auto map = latent_map(ctx, *m);
-      std::vector<float> points;
+      map = latent_map(ctx, *m);
       for (const auto& p : body["path"]) {
         if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
           throw ApiError(400, "'path' points must be [x, y] number pairs");
         points.push_back(p[0].get<float>() / map->scale);
         points.push_back(p[1].get<float>() / map->scale);
       }
-      const int rows = int(points.size() / 2);
-      const std::vector<float> smooth = resample_path(points, rows, 2, frames);
-      codes = lift_from_plane(map->plane, smooth, frames);
+      rows = int(points.size() / 2);
+      dims = 2;
+      plane = &map->plane;
     }
     Motion dance;
     {
       std::lock_guard<std::mutex> lock(m->mutex);
-      dance = decode_trajectory(m->model, codes, frames, nullptr);
+      dance = decode_drawn_path(m->model, points, rows, dims, frames, plane);
     }
     const nlohmann::json settings = {{"kind", "latent-path"},
                                      {"path", body.contains("path") ? body["path"] : nlohmann::json()},

@@ -61,7 +61,9 @@ struct Loose {
 
 // The latent map of a pose AE: the PCA plane of its training poses and the scale that puts the
 // projected points into [-1, 1] for drawing.
-struct LatentMap {
+// A model's fitted map (generate/latent_paths.h fit_latent_map) as the studio serves it: the
+// plane and scale a drawn path comes back through, and the reply, thinned to kLatentMapPoints.
+struct LatentMapReply {
   LatentPlane plane;
   float scale = 1.0f;
   nlohmann::json body;
@@ -82,7 +84,7 @@ struct MlState {
   std::map<int64_t, std::shared_ptr<CachedModel>> models;
   std::map<std::string, Loose> loose;
   std::list<std::string> loose_order;
-  std::map<int64_t, std::shared_ptr<LatentMap>> latent_maps;
+  std::map<int64_t, std::shared_ptr<LatentMapReply>> latent_maps;
   std::map<int64_t, std::shared_ptr<Job>> jobs;
   uint64_t next_loose = 1;
   std::atomic<bool> shutting_down{false};

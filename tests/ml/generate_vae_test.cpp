@@ -1,5 +1,9 @@
 // Sequence-VAE variations and samples, and the pose-AE latent space, on tiny trained models.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
 
 #include "eval/motion_metrics.h"
 #include "generate/latent_paths.h"
@@ -178,6 +182,41 @@ TEST_F(PoseLatent, PerturbationWithZeroAmplitudeIsTheIdentity) {
   EXPECT_NEAR(maxd, 0.5, 0.01);
   p.dims = {t.latent};
   EXPECT_THROW(perturb_trajectory(t.codes, t.frames, t.latent, p, 35.0f), Error);
+}
+
+TEST_F(PoseLatent, ADrawnPathDecodesTheSameInThePlaneAsLiftedFirst) {
+  const Model ae = Model::load(path, "cpu");
+  const Motion a = read_motion(test::mariel_file()).slice(0, 60);
+  const Motion b = read_motion(test::mariel_file()).slice(300, 340);
+  const LatentMap map = fit_latent_map(ae, {&a, &b});
+  ASSERT_EQ(map.rows, 100);
+  ASSERT_EQ(int(map.points.size()), 200);
+  float extent = 0;
+  for (float v : map.points) extent = std::max(extent, std::abs(v));
+  EXPECT_NEAR(extent, 0.95f, 1e-5);  // the farthest pose at the drawing surface's edge
+  EXPECT_EQ(map.times.front(), 0.0f);
+  EXPECT_EQ(map.times[59], 1.0f);  // each take's own 0 .. 1
+  EXPECT_EQ(map.times[60], 0.0f);
+  // Four points drawn in the plane: resampled there and lifted (the studio's order before) or
+  // lifted and resampled in latent space (the CLI's) is one curve, decoded to one dance.
+  const std::vector<float> drawn = {-0.5f, 0.1f, 0.2f, 0.6f, 0.7f, -0.3f, 0.1f, -0.8f};
+  std::vector<float> in_plane(drawn.size());
+  for (size_t i = 0; i < drawn.size(); ++i) in_plane[i] = drawn[i] / map.scale;
+  const Motion dance = decode_drawn_path(ae, in_plane, 4, 2, 50, &map.plane);
+  ASSERT_EQ(dance.frames, 50);
+  const std::vector<float> lifted = lift_from_plane(map.plane, in_plane, 4);
+  const Motion same = decode_drawn_path(ae, lifted, 4, ae.latent(), 50, nullptr);
+  EXPECT_LT(distance_to_source(dance, same, 0), 1e-3);
+  // What does not fit names what was expected.
+  try {
+    decode_drawn_path(ae, lifted, 4, ae.latent(), 50, &map.plane);
+    FAIL() << "latent-size points accepted as plane points";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), fmt::format("path points have {} values, expected 2 (points in the "
+                                       "plane)", ae.latent()).c_str());
+  }
+  EXPECT_THROW(decode_drawn_path(ae, in_plane, 4, 2, 50, nullptr), Error);
+  EXPECT_THROW(fit_latent_map(ae, {}), Error);
 }
 
 TEST(LatentPaths, CatmullRomPassesThroughItsPointsAndInterpolates) {
