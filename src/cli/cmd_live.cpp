@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "cli/commands.h"
+#include "cli/flag_errors.h"
 #include "generate/vae_vary.h"
 #include "live/generation_threads.h"
 #include "live/live_control.h"
@@ -110,7 +111,8 @@ void register_live(CLI::App& app) {
   cmd->callback([args] {
     // Everything that can be wrong with the flags fails here, before a model loads.
     LiveStreamOptions o;
-    o.layout = parse_osc_layout(args->layout);
+    o.layout =
+        naming_flags({{"layout", "--layout"}}, [&] { return parse_osc_layout(args->layout); });
     const OscEndpoint out = parse_osc_endpoint(args->osc_out, "--osc-out");
     std::optional<OscEndpoint> control;
     if (!args->osc_in.empty())

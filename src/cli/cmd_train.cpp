@@ -14,8 +14,10 @@
 
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
+#include "cli/flag_errors.h"
 #include "cli/read_flags.h"
 #include "models/options.h"
+#include "models/setting_switches.h"
 #include "motion/atomic_file.h"
 #include "motion/error.h"
 #include "train/distributed_options.h"
@@ -37,10 +39,8 @@ struct TrainFlags {
   std::string device;
   int threads = 0;
   ReadOptions read;
-  std::map<std::string, std::string> values;
-  bool per_dim_sigma = false, remove_orientation = false, no_rotate = false, no_augment = false,
-       no_time_input = false, keep_orientation = false, residual = false,
-       travel = false;
+  std::map<std::string, std::string> values;  // by key: the value flags' text
+  std::map<std::string, bool> switches;       // by flag: whether the switch was given
   DistributedFlags dist;  // unset fields fall back to WORLD_SIZE, RANK, ... (docs/distributed.md)
 };
 
@@ -90,14 +90,8 @@ void run(TrainFlags& f, CLI::App* cmd) {
   for (const SettingInfo& s : setting_keys())
     if (s.type != SettingType::Bool && cmd->count("--" + s.key))
       explicit_settings[s.key] = parse_value(s, f.values[s.key]);
-  if (f.per_dim_sigma) explicit_settings["per-dim-sigma"] = true;
-  if (f.remove_orientation) explicit_settings["remove-orientation"] = true;
-  if (f.no_rotate) explicit_settings["rotate"] = false;
-  if (f.no_augment) explicit_settings["augment"] = false;
-  if (f.no_time_input) explicit_settings["time-input"] = false;
-  if (f.keep_orientation) explicit_settings["remove-orientation"] = false;
-  if (f.residual) explicit_settings["residual"] = true;
-  if (f.travel) explicit_settings["travel"] = true;
+  for (const SettingSwitch& s : setting_switches())
+    if (f.switches[s.flag]) explicit_settings[s.key] = s.value;
   apply_settings(req.options, explicit_settings, "command line");
   req.data = f.data;
   req.read = f.read;
@@ -105,7 +99,8 @@ void run(TrainFlags& f, CLI::App* cmd) {
   req.resume = f.resume;
   req.device = f.device;
   req.threads = f.threads;
-  req.distributed = resolve_distributed_options(f.dist);
+  req.distributed = naming_flags({{"world_size", "--world-size"}, {"master", "--master"}},
+                                 [&] { return resolve_distributed_options(f.dist); });
 
   const bool tty = isatty(fileno(stderr));
   auto last_draw = std::chrono::steady_clock::now() - std::chrono::seconds(10);
@@ -138,7 +133,7 @@ void run(TrainFlags& f, CLI::App* cmd) {
   // after the current step with a checkpoint.
   auto previous = std::signal(SIGINT, on_sigint);
   auto previous_term = std::signal(SIGTERM, on_sigint);
-  TrainResult r = train_model(req, cb);
+  TrainResult r = naming_flags({{"device", "--device"}}, [&] { return train_model(req, cb); });
   std::signal(SIGINT, previous);
   std::signal(SIGTERM, previous_term);
   if (tty) fmt::print(stderr, "\n");
@@ -179,22 +174,11 @@ void register_train(CLI::App& app) {
                   "CPU threads (default: chosen from the model size and the machine's load)")
       ->check(CLI::Range(1, 1024));
   // Every setting of the table (models/options.h) that takes a value is a flag of its own name;
-  // the switches below spell their direction (--no-rotate, --residual).
+  // the boolean ones are switches that spell their direction (--no-rotate, --residual).
   for (const SettingInfo& s : setting_keys())
     if (s.type != SettingType::Bool) cmd->add_option("--" + s.key, f->values[s.key], s.help);
-  cmd->add_flag("--per-dim-sigma", f->per_dim_sigma, "rnn: one σ per output dimension");
-  cmd->add_flag("--remove-orientation", f->remove_orientation,
-                "Rotate every frame to face forward before training");
-  cmd->add_flag("--keep-orientation", f->keep_orientation,
-                "Train on frames as they face (the quick seq-vae turns them forward by default)");
-  cmd->add_flag("--no-rotate", f->no_rotate, "seq-vae: no random rotation augmentation");
-  cmd->add_flag("--no-augment", f->no_augment, "pose-ae: no random rotation and proportion changes");
-  cmd->add_flag("--residual", f->residual,
-                "rnn (experimental): propose each frame as an offset from the last one");
-  cmd->add_flag("--travel", f->travel,
-                "rnn (experimental, with --residual): frames keep their place in the room, training windows are shifted at random");
-  cmd->add_flag("--no-time-input", f->no_time_input,
-                "seq-vae: the paper's decoder, which reads only z at every step");
+  for (const SettingSwitch& s : setting_switches())
+    cmd->add_flag("--" + s.flag, f->switches[s.flag], s.help);
   cmd->add_option("--world-size", f->dist.world_size,
                   "Data-parallel ranks in all (default: $WORLD_SIZE, else 1)")
       ->check(CLI::Range(1, 1 << 20));

@@ -51,7 +51,7 @@ BvhExport fit_bvh(const Motion& motion, const Motion& skeleton_source,
   const Skeleton& sk = *skeleton_source.skeleton;
   const int n = int(sk.parents.size());
   if (!options.rotation_order.empty() && !is_rotation_order(options.rotation_order))
-    throw_bad_argument("--order must be one of XYZ XZY YXZ YZX ZXY ZYX, got '" +
+    throw_bad_argument("rotation_order must be one of XYZ XZY YXZ YZX ZXY ZYX, got '" +
                        options.rotation_order + "'");
 
   // Joints vs End Sites: a BVH End Site is a leaf point without channels.

@@ -64,7 +64,7 @@ std::vector<std::string> write_takes(const std::string& out, const std::string& 
   if (takes.size() != settings.size())
     throw_bad_argument("write_takes: one settings entry per take");
   if (takes.empty()) throw_bad_argument("write_takes: no takes to write");
-  if (out.empty()) throw_bad_argument("--out is required");
+  if (out.empty()) throw_bad_argument("write_takes: out is required (a file or a directory)");
   for (const Motion& t : takes)
     if (t.names != takes[0].names)
       throw_bad_argument("write_takes: the takes differ in their points (one model writes them)");

@@ -40,7 +40,7 @@ LiveStream::LiveStream(std::shared_ptr<const Model> model, std::optional<Motion>
   context_frames_ = source_->context_frames();
   if (options_.fps <= 0) options_.fps = model_fps_of(model_->like());
   if (!(options_.fps <= 1000))
-    throw_bad_argument(fmt::format("--fps must be in (0, 1000], got {}", options_.fps));
+    throw_bad_argument(fmt::format("fps must be in (0, 1000], got {}", options_.fps));
   controls_ = options_.controls;
   stats_.stream_fps = options_.fps;
   stats_.model = to_string(model_->family());

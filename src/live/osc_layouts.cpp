@@ -93,7 +93,7 @@ OscLayout parse_osc_layout(const std::string& text) {
   if (text == "aitoolbox") return OscLayout::AiToolbox;
   if (text == "vmc") return OscLayout::Vmc;
   if (text == "ram") return OscLayout::Ram;
-  throw_bad_argument(fmt::format("--layout '{}': expected aitoolbox, vmc or ram", printable(text)));
+  throw_bad_argument(fmt::format("layout '{}': expected aitoolbox, vmc or ram", printable(text)));
 }
 
 const char* to_string(OscLayout layout) {

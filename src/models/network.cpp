@@ -88,10 +88,10 @@ torch::Device pick_device(const std::string& name) {
   if (name == "cuda") {
     if (!torch::cuda::is_available())
       throw Error(ErrorKind::Unsupported,
-                  "--device cuda: this LibTorch build has no CUDA or no GPU is visible");
+                  "device cuda: this LibTorch build has no CUDA or no GPU is visible");
     return torch::kCUDA;
   }
-  throw_bad_argument(fmt::format("--device '{}': expected cpu or cuda", name));
+  throw_bad_argument(fmt::format("device '{}': expected cpu or cuda", name));
 }
 
 }  // namespace choreo

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <variant>
 
+#include "models/setting_switches.h"
 #include "motion/error.h"
 
 namespace choreo {
@@ -95,6 +96,12 @@ using Bind = Member (*)(ModelOptions&);
 constexpr double kAny = std::numeric_limits<double>::infinity();
 constexpr Family kRnn = Family::Rnn, kAe = Family::PoseAe, kVae = Family::SeqVae;
 
+// A `choreo train` flag of its own that sets a boolean setting to true or to false.
+struct Switch {
+  const char* flag = "";  // without "--"; "" = no such flag
+  const char* help = "";  // "" = the setting's help
+};
+
 struct Setting {
   const char* key;
   std::vector<Family> families;  // a key set per family has one row per member
@@ -102,7 +109,15 @@ struct Setting {
   double min = -kAny, max = kAny;  // checked by validate() for numbers
   const char* help = "";           // the first row of a key carries it
   const char* choices = "";        // Text: the allowed values, space-separated ("" = any)
+  Switch on, off;                  // Bool: the flags that turn it on and off
 };
+
+// A boolean row: its default is the options struct's; `choreo train` spells it as the switches
+// `on` and `off` (a setting has one or both).
+Setting toggle(const char* key, std::vector<Family> families, Bind member, const char* help,
+               Switch on, Switch off) {
+  return {key, std::move(families), member, -kAny, kAny, help, "", on, off};
+}
 
 #define CHOREO_MEMBER(expr) [](ModelOptions& o) -> Member { return &o.expr; }
 
@@ -150,14 +165,15 @@ const std::vector<Setting>& table() {
       {"val-split", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.val_split), 0.0, 0.9, "Fraction of every take (its end) held out for validation"},
       {"checkpoint-every", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.checkpoint_every), 1, 1e9, "Steps between checkpoints and validations"},
       {"seed", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.seed), -kAny, kAny, "Random seed (initial weights, data order, augmentation)"},
-      // Switches: `choreo train` spells them as flags of their own (--no-rotate, --residual ...).
-      {"per-dim-sigma", {kRnn}, CHOREO_MEMBER(rnn.per_dim_sigma), -kAny, kAny, "rnn: one σ per output dimension"},
-      {"residual", {kRnn}, CHOREO_MEMBER(rnn.residual), -kAny, kAny, "rnn (experimental): propose each frame as an offset from the last one"},
-      {"travel", {kRnn}, CHOREO_MEMBER(rnn.travel), -kAny, kAny, "rnn (experimental, with residual): frames keep their place in the room"},
-      {"augment", {kAe}, CHOREO_MEMBER(pose_ae.augment), -kAny, kAny, "pose-ae: random rotation and proportion changes"},
-      {"rotate", {kVae}, CHOREO_MEMBER(seq_vae.rotate), -kAny, kAny, "seq-vae: random rotation about the up axis, one per batch"},
-      {"time-input", {kVae}, CHOREO_MEMBER(seq_vae.time_input), -kAny, kAny, "seq-vae: the decoder also reads where in the phrase it is"},
-      {"remove-orientation", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.remove_orientation), -kAny, kAny, "Rotate every frame to face forward before training"},
+      // Switches: each a flag that sets it one way (--no-rotate, --residual), the --config key
+      // takes true or false. Where both are given, the later flag here wins (--keep-orientation).
+      toggle("per-dim-sigma", {kRnn}, CHOREO_MEMBER(rnn.per_dim_sigma), "rnn: one σ per output dimension", {"per-dim-sigma"}, {}),
+      toggle("residual", {kRnn}, CHOREO_MEMBER(rnn.residual), "rnn (experimental): propose each frame as an offset from the last one", {"residual"}, {}),
+      toggle("travel", {kRnn}, CHOREO_MEMBER(rnn.travel), "rnn (experimental, with residual): frames keep their place in the room", {"travel", "rnn (experimental, with --residual): frames keep their place in the room, training windows are shifted at random"}, {}),
+      toggle("augment", {kAe}, CHOREO_MEMBER(pose_ae.augment), "pose-ae: random rotation and proportion changes", {}, {"no-augment", "pose-ae: no random rotation and proportion changes"}),
+      toggle("rotate", {kVae}, CHOREO_MEMBER(seq_vae.rotate), "seq-vae: random rotation about the up axis, one per batch", {}, {"no-rotate", "seq-vae: no random rotation augmentation"}),
+      toggle("time-input", {kVae}, CHOREO_MEMBER(seq_vae.time_input), "seq-vae: the decoder also reads where in the phrase it is", {}, {"no-time-input", "seq-vae: the paper's decoder, which reads only z at every step"}),
+      toggle("remove-orientation", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.remove_orientation), "Rotate every frame to face forward before training", {"remove-orientation"}, {"keep-orientation", "Train on frames as they face (the quick seq-vae turns them forward by default)"}),
   };
   // clang-format on
   return rows;
@@ -226,6 +242,17 @@ const std::vector<SettingInfo>& setting_keys() {
     return out;
   }();
   return keys;
+}
+
+const std::vector<SettingSwitch>& setting_switches() {
+  static const std::vector<SettingSwitch> switches = [] {
+    std::vector<SettingSwitch> out;
+    for (const Setting& s : table())
+      for (const auto& [sw, value] : {std::pair{s.on, true}, std::pair{s.off, false}})
+        if (*sw.flag) out.push_back({sw.flag, s.key, value, *sw.help ? sw.help : s.help});
+    return out;
+  }();
+  return switches;
 }
 
 void apply_settings(ModelOptions& o, const nlohmann::json& j, const std::string& what) {

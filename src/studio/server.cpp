@@ -123,7 +123,7 @@ StudioServer::StudioServer(Workspace& workspace, StudioOptions options)
     : impl_(std::make_unique<Impl>(workspace, std::move(options))) {
   Impl& s = *impl_;
   if (!is_loopback_host(s.options.host) && s.options.token.empty())
-    throw_bad_argument("--host " + s.options.host +
+    throw_bad_argument("host " + s.options.host +
                        " is not loopback: an access token is required (the CLI makes one)");
   if (s.options.web_dist.empty()) s.options.web_dist = default_web_dist();
   s.ctx.workspace = &workspace;

@@ -60,7 +60,7 @@ DistributedOptions resolve_distributed_options(const DistributedFlags& flags,
 
   if (flags.world_size >= 0) {
     if (flags.world_size < 1)
-      throw_bad_argument("--world-size: expected an integer >= 1, got " +
+      throw_bad_argument("world_size: expected an integer >= 1, got " +
                          std::to_string(flags.world_size));
     o.world_size = flags.world_size;
   }
@@ -69,9 +69,9 @@ DistributedOptions resolve_distributed_options(const DistributedFlags& flags,
   if (!flags.master.empty()) {
     size_t colon = flags.master.rfind(':');
     if (colon == std::string::npos || colon == 0)
-      throw_bad_argument("--master: expected HOST:PORT, got '" + flags.master + "'");
+      throw_bad_argument("master: expected HOST:PORT, got '" + flags.master + "'");
     o.master_addr = flags.master.substr(0, colon);
-    o.master_port = parse_int(flags.master.substr(colon + 1), "--master port", 1, 65535);
+    o.master_port = parse_int(flags.master.substr(colon + 1), "master port", 1, 65535);
   }
   if (flags.timeout_s > 0)
     o.timeout = std::chrono::milliseconds(static_cast<long long>(flags.timeout_s * 1000.0));

@@ -72,6 +72,31 @@ TEST(TrainCli, ConfigFileAndFlagsLayerOverPreset) {
   EXPECT_EQ(j["options"]["pose_ae"]["lr"], 0.002);
 }
 
+TEST(TrainCli, BooleanConfigKeysDoWhatTheSwitchesDo) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  std::string dir = test::scratch_dir("train_cli_switches");
+  std::ofstream(dir + "/c.json") << R"({"augment": false, "remove-orientation": true})";
+  auto options = [&](const std::string& flags, const std::string& name) {
+    const std::string model = dir + "/" + name + ".choreo";
+    auto r = test::run_choreo("train pose-ae --preset quick --steps 2 --threads 1 " + flags +
+                              " --data '" + test::shared_file(kTake) + "' --out '" + model + "'");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return nlohmann::json::parse(test::run_choreo("info --json '" + model + "'").output)["options"];
+  };
+  const nlohmann::json plain = options("", "plain");
+  const nlohmann::json flags = options("--no-augment --remove-orientation", "flags");
+  const nlohmann::json config = options("--config '" + dir + "/c.json'", "config");
+  EXPECT_EQ(plain["pose_ae"]["augment"], true);  // so that the switches below change something
+  EXPECT_EQ(plain["common"]["remove_orientation"], false);
+  EXPECT_EQ(flags["pose_ae"]["augment"], false);
+  EXPECT_EQ(flags["common"]["remove_orientation"], true);
+  EXPECT_EQ(config, flags);
+  // Both directions on one command line: the "off" switch wins, as it always has.
+  EXPECT_EQ(
+      options("--remove-orientation --keep-orientation", "both")["common"]["remove_orientation"],
+      false);
+}
+
 TEST(TrainCli, ThreadsZeroOrNegativeIsAClearError) {
   for (const char* n : {"0", "-2"}) {
     auto r = test::run_choreo(std::string("train pose-ae --threads=") + n +

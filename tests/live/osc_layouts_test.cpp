@@ -38,8 +38,9 @@ TEST(OscLayouts, ParsesTheThreeNamesAndRejectsOthers) {
     parse_osc_layout("touchdesigner");
     FAIL() << "expected an error";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("--layout 'touchdesigner': expected aitoolbox, vmc or ram"),
-              std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("layout 'touchdesigner': expected aitoolbox, vmc or ram"),
+              std::string::npos)
+        << e.what();
   }
 }
 

@@ -229,9 +229,12 @@ TEST(Distributed, BadSettingsNameTheFlagOrVariable) {
             "MASTER_PORT: expected an integer in [1, 65535], got '70000'");
   DistributedFlags f;
   f.master = "nodeport";
-  EXPECT_EQ(msg(f, {}), "--master: expected HOST:PORT, got 'nodeport'");
+  EXPECT_EQ(msg(f, {}), "master: expected HOST:PORT, got 'nodeport'");
   f.master = "node:x1";
-  EXPECT_EQ(msg(f, {}), "--master port: expected an integer in [1, 65535], got 'x1'");
+  EXPECT_EQ(msg(f, {}), "master port: expected an integer in [1, 65535], got 'x1'");
+  DistributedFlags zero;
+  zero.world_size = 0;  // the library names the key; `choreo train` names its flag
+  EXPECT_EQ(msg(zero, {}), "world_size: expected an integer >= 1, got 0");
   DistributedFlags g;
   g.world_size = 2;
   g.rank = 2;

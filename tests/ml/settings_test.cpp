@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <tuple>
 
 #include "models/options.h"
+#include "models/setting_switches.h"
 #include "motion/error.h"
 #include "test_support.h"
 
@@ -77,6 +79,40 @@ TEST(Settings, TrainHelpListsEveryValueKeyWithItsHelp) {
     if (s.type == SettingType::Bool) continue;  // spelled as switches (--no-rotate, --residual)
     EXPECT_NE(r.output.find("--" + s.key), std::string::npos) << s.key;
     EXPECT_NE(r.output.find(s.help.substr(0, 20)), std::string::npos) << s.key;
+  }
+}
+
+TEST(Settings, EveryBooleanKeyIsASwitchOfTrainAndHelpListsIt) {
+  // The flags `choreo train` has always had, and the key and value each sets.
+  std::set<std::tuple<std::string, std::string, bool>> expected = {
+      {"per-dim-sigma", "per-dim-sigma", true},
+      {"residual", "residual", true},
+      {"travel", "travel", true},
+      {"no-augment", "augment", false},
+      {"no-rotate", "rotate", false},
+      {"no-time-input", "time-input", false},
+      {"remove-orientation", "remove-orientation", true},
+      {"keep-orientation", "remove-orientation", false}};
+  std::set<std::tuple<std::string, std::string, bool>> actual;
+  std::set<std::string> switched;
+  for (const SettingSwitch& s : setting_switches()) {
+    actual.insert({s.flag, s.key, s.value});
+    switched.insert(s.key);
+    auto info = std::find_if(setting_keys().begin(), setting_keys().end(),
+                             [&](const SettingInfo& i) { return i.key == s.key; });
+    ASSERT_NE(info, setting_keys().end()) << s.flag;
+    EXPECT_EQ(info->type, SettingType::Bool) << s.flag;
+    EXPECT_FALSE(s.help.empty()) << s.flag;
+  }
+  EXPECT_EQ(actual, expected);
+  for (const SettingInfo& s : setting_keys())
+    if (s.type == SettingType::Bool) EXPECT_TRUE(switched.count(s.key)) << "no switch: " << s.key;
+
+  const auto r = test::run_choreo("train --help");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const SettingSwitch& s : setting_switches()) {
+    EXPECT_NE(r.output.find("--" + s.flag + " "), std::string::npos) << s.flag;
+    EXPECT_NE(r.output.find(s.help.substr(0, 20)), std::string::npos) << s.flag;
   }
 }
 

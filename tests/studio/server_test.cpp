@@ -350,7 +350,7 @@ TEST(StudioAuth, NonLoopbackHostsNeedAToken) {
     ADD_FAILURE() << "a non-loopback host without a token was accepted";
   } catch (const Error& e) {
     EXPECT_STREQ(e.what(),
-                 "--host 0.0.0.0 is not loopback: an access token is required (the CLI makes one)");
+                 "host 0.0.0.0 is not loopback: an access token is required (the CLI makes one)");
   }
 }
 
