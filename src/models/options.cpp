@@ -40,53 +40,6 @@ RnnMode parse_rnn_mode(const std::string& text) {
   throw_bad_argument(fmt::format("unknown RNN mode '{}': expected windows or teacher-forced", text));
 }
 
-ModelOptions preset_options(Family family, const std::string& preset) {
-  ModelOptions o;
-  o.family = family;
-  o.preset = preset;
-  if (preset == "paper") {
-    // The paper's architectures exactly; what v2 adds to them is training and generation.
-    o.seq_vae.time_input = false;
-    return o;
-  }
-  if (preset != "quick")
-    throw_bad_argument(fmt::format("unknown preset '{}': expected paper or quick", preset));
-  // Sizes that train a usable model on a 2-core CPU in a few minutes.
-  o.rnn.layers = 2;
-  o.rnn.hidden = 128;
-  o.rnn.lr = 1e-3;
-  o.rnn.mode = RnnMode::TeacherForced;
-  o.rnn.epochs = 20;
-  o.pose_ae.epochs = 20;
-  o.pose_ae.lr = 1e-3;
-  o.seq_vae.seq_len = 32;
-  o.seq_vae.layers = 2;
-  o.seq_vae.hidden = 128;
-  o.seq_vae.dense = 128;
-  o.seq_vae.latent = 32;
-  o.seq_vae.stride = 8;
-  o.seq_vae.epochs = 20;
-  // A length in steps, not epochs, so the time does not grow with the corpus: a few minutes
-  // per family on one core of the development machine (docs/benchmarks.md, "Quality").
-  // --epochs or --steps replace it.
-  o.common.steps = family == Family::Rnn ? 1200 : family == Family::SeqVae ? 8000 : 20000;
-  if (family == Family::SeqVae) {
-    // Convolutions over time: on Bandai-Namco, 2000 steps took 59 s instead of 257 s and
-    // reconstructed held-out phrases to 59 mm instead of 80 mm; 8000 steps, 49 mm (free bits
-    // 0.05, as the LSTM VAE has).
-    o.seq_vae.arch = "conv";
-    // Each latent unit keeps at least 0.2 nats: on Bandai-Namco (8000 steps) held-out
-    // reconstruction 44.8 instead of 48.7 mm and σ3/σ0.5 2.95 instead of 2.45, samples still
-    // moving (stagnation 0). With the LSTM VAE 0.5 had made samples stand still.
-    o.seq_vae.free_bits = 0.2;
-    // Phrases turned to face forward learn faster than phrases turned at random (held-out
-    // error 74 vs 90 mm after 2500 steps on Bandai-Namco); generation puts the facing back. The trainer falls back to random turns for figures without named hips/shoulders.
-    o.common.remove_orientation = true;
-    o.seq_vae.rotate = false;
-  }
-  return o;
-}
-
 namespace {
 
 // Where a setting lives in ModelOptions.
@@ -311,6 +264,72 @@ void validate(const ModelOptions& o) {
   if (o.family == Family::SeqVae && o.seq_vae.arch == "conv" && o.seq_vae.seq_len % 8 != 0)
     throw_bad_argument(
         fmt::format("seq-len {}: the conv VAE needs a multiple of 8", o.seq_vae.seq_len));
+}
+
+namespace {
+
+// A preset is a --config file that a name stands for: (key, value) rows applied in this order
+// through apply_settings, each to the families it names.
+struct PresetRow {
+  std::vector<Family> families;
+  const char* key;
+  nlohmann::json value;
+};
+
+const std::vector<PresetRow>& paper_rows() {
+  // The paper's architectures exactly; what v2 adds to them is training and generation.
+  static const std::vector<PresetRow> rows = {{{kVae}, "time-input", false}};
+  return rows;
+}
+
+// Sizes that train a usable model on a 2-core CPU in a few minutes.
+const std::vector<PresetRow>& quick_rows() {
+  static const std::vector<PresetRow> rows = {
+      {{kRnn, kVae}, "layers", 2},
+      {{kRnn, kVae}, "hidden", 128},
+      {{kRnn, kAe}, "lr", 1e-3},
+      {{kRnn}, "mode", "teacher-forced"},
+      {{kVae}, "seq-len", 32},
+      {{kVae}, "dense", 128},
+      {{kVae}, "latent", 32},
+      {{kVae}, "stride", 8},
+      // 20 epochs where --steps 0 asks for epochs; before the steps, which it would reset.
+      {{kRnn, kAe, kVae}, "epochs", 20},
+      // A length in steps, not epochs, so the time does not grow with the corpus: a few minutes
+      // per family on one core of the development machine (docs/benchmarks.md, "Quality").
+      // --epochs or --steps replace it.
+      {{kRnn}, "steps", 1200},
+      {{kAe}, "steps", 20000},
+      {{kVae}, "steps", 8000},
+      // Convolutions over time: on Bandai-Namco, 2000 steps took 59 s instead of 257 s and
+      // reconstructed held-out phrases to 59 mm instead of 80 mm; 8000 steps, 49 mm (free bits
+      // 0.05, as the LSTM VAE has).
+      {{kVae}, "arch", "conv"},
+      // Each latent unit keeps at least 0.2 nats: on Bandai-Namco (8000 steps) held-out
+      // reconstruction 44.8 instead of 48.7 mm and σ3/σ0.5 2.95 instead of 2.45, samples still
+      // moving (stagnation 0). With the LSTM VAE 0.5 had made samples stand still.
+      {{kVae}, "free-bits", 0.2},
+      // Phrases turned to face forward learn faster than phrases turned at random (held-out
+      // error 74 vs 90 mm after 2500 steps on Bandai-Namco); generation puts the facing back.
+      // The trainer falls back to random turns for figures without named hips/shoulders.
+      {{kVae}, "remove-orientation", true},
+      {{kVae}, "rotate", false},
+  };
+  return rows;
+}
+
+}  // namespace
+
+ModelOptions preset_options(Family family, const std::string& preset) {
+  if (preset != "paper" && preset != "quick")
+    throw_bad_argument(fmt::format("unknown preset '{}': expected paper or quick", preset));
+  ModelOptions o;
+  o.family = family;
+  o.preset = preset;
+  for (const PresetRow& row : preset == "paper" ? paper_rows() : quick_rows())
+    if (std::count(row.families.begin(), row.families.end(), family))
+      apply_settings(o, {{row.key, row.value}}, "preset " + preset);
+  return o;
 }
 
 nlohmann::json to_json(const ModelOptions& o) {

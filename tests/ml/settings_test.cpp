@@ -82,6 +82,32 @@ TEST(Settings, TrainHelpListsEveryValueKeyWithItsHelp) {
   }
 }
 
+TEST(Settings, TheQuickPresetIsAConfigFile) {
+  // What a user's --config would say, applied to the structs' defaults.
+  ModelOptions vae;
+  vae.family = Family::SeqVae;
+  vae.preset = "quick";
+  apply_settings(vae, nlohmann::json::parse(R"({"layers": 2, "hidden": 128, "seq-len": 32,
+                   "dense": 128, "latent": 32, "stride": 8, "epochs": 20, "steps": 8000,
+                   "arch": "conv", "free-bits": 0.2, "remove-orientation": true,
+                   "rotate": false})"),
+                 "quick.json");
+  EXPECT_EQ(to_json(preset_options(Family::SeqVae, "quick")), to_json(vae));
+  const ModelOptions rnn = preset_options(Family::Rnn, "quick");
+  EXPECT_EQ(rnn.rnn.layers, 2);
+  EXPECT_EQ(rnn.rnn.hidden, 128);
+  EXPECT_EQ(rnn.rnn.lr, 1e-3);
+  EXPECT_EQ(rnn.rnn.mode, RnnMode::TeacherForced);
+  EXPECT_EQ(rnn.common.steps, 1200);  // the steps come after the epochs, which reset them
+  EXPECT_EQ(rnn.common.epochs, 20);
+  const ModelOptions ae = preset_options(Family::PoseAe, "quick");
+  EXPECT_EQ(ae.pose_ae.lr, 1e-3);
+  EXPECT_EQ(ae.common.steps, 20000);
+  EXPECT_FALSE(preset_options(Family::SeqVae, "paper").seq_vae.time_input);
+  EXPECT_EQ(error_of([] { preset_options(Family::Rnn, "fast"); }),
+            "unknown preset 'fast': expected paper or quick");
+}
+
 TEST(Settings, EveryBooleanKeyIsASwitchOfTrainAndHelpListsIt) {
   // The flags `choreo train` has always had, and the key and value each sets.
   std::set<std::tuple<std::string, std::string, bool>> expected = {
