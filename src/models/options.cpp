@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <variant>
 
+#include "models/setting_switches.h"
 #include "motion/error.h"
 
 namespace choreo {
@@ -39,53 +40,6 @@ RnnMode parse_rnn_mode(const std::string& text) {
   throw_bad_argument(fmt::format("unknown RNN mode '{}': expected windows or teacher-forced", text));
 }
 
-ModelOptions preset_options(Family family, const std::string& preset) {
-  ModelOptions o;
-  o.family = family;
-  o.preset = preset;
-  if (preset == "paper") {
-    // The paper's architectures exactly; what v2 adds to them is training and generation.
-    o.seq_vae.time_input = false;
-    return o;
-  }
-  if (preset != "quick")
-    throw_bad_argument(fmt::format("unknown preset '{}': expected paper or quick", preset));
-  // Sizes that train a usable model on a 2-core CPU in a few minutes.
-  o.rnn.layers = 2;
-  o.rnn.hidden = 128;
-  o.rnn.lr = 1e-3;
-  o.rnn.mode = RnnMode::TeacherForced;
-  o.rnn.epochs = 20;
-  o.pose_ae.epochs = 20;
-  o.pose_ae.lr = 1e-3;
-  o.seq_vae.seq_len = 32;
-  o.seq_vae.layers = 2;
-  o.seq_vae.hidden = 128;
-  o.seq_vae.dense = 128;
-  o.seq_vae.latent = 32;
-  o.seq_vae.stride = 8;
-  o.seq_vae.epochs = 20;
-  // A length in steps, not epochs, so the time does not grow with the corpus: a few minutes
-  // per family on one core of the development machine (docs/benchmarks.md, "Quality").
-  // --epochs or --steps replace it.
-  o.common.steps = family == Family::Rnn ? 1200 : family == Family::SeqVae ? 8000 : 20000;
-  if (family == Family::SeqVae) {
-    // Convolutions over time: on Bandai-Namco, 2000 steps took 59 s instead of 257 s and
-    // reconstructed held-out phrases to 59 mm instead of 80 mm; 8000 steps, 49 mm (free bits
-    // 0.05, as the LSTM VAE has).
-    o.seq_vae.arch = "conv";
-    // Each latent unit keeps at least 0.2 nats: on Bandai-Namco (8000 steps) held-out
-    // reconstruction 44.8 instead of 48.7 mm and σ3/σ0.5 2.95 instead of 2.45, samples still
-    // moving (stagnation 0). With the LSTM VAE 0.5 had made samples stand still.
-    o.seq_vae.free_bits = 0.2;
-    // Phrases turned to face forward learn faster than phrases turned at random (held-out
-    // error 74 vs 90 mm after 2500 steps on Bandai-Namco); generation puts the facing back. The trainer falls back to random turns for figures without named hips/shoulders.
-    o.common.remove_orientation = true;
-    o.seq_vae.rotate = false;
-  }
-  return o;
-}
-
 namespace {
 
 // Where a setting lives in ModelOptions.
@@ -95,6 +49,12 @@ using Bind = Member (*)(ModelOptions&);
 constexpr double kAny = std::numeric_limits<double>::infinity();
 constexpr Family kRnn = Family::Rnn, kAe = Family::PoseAe, kVae = Family::SeqVae;
 
+// A `choreo train` flag of its own that sets a boolean setting to true or to false.
+struct Switch {
+  const char* flag = "";  // without "--"; "" = no such flag
+  const char* help = "";  // "" = the setting's help
+};
+
 struct Setting {
   const char* key;
   std::vector<Family> families;  // a key set per family has one row per member
@@ -102,7 +62,15 @@ struct Setting {
   double min = -kAny, max = kAny;  // checked by validate() for numbers
   const char* help = "";           // the first row of a key carries it
   const char* choices = "";        // Text: the allowed values, space-separated ("" = any)
+  Switch on, off;                  // Bool: the flags that turn it on and off
 };
+
+// A boolean row: its default is the options struct's; `choreo train` spells it as the switches
+// `on` and `off` (a setting has one or both).
+Setting toggle(const char* key, std::vector<Family> families, Bind member, const char* help,
+               Switch on, Switch off) {
+  return {key, std::move(families), member, -kAny, kAny, help, "", on, off};
+}
 
 #define CHOREO_MEMBER(expr) [](ModelOptions& o) -> Member { return &o.expr; }
 
@@ -150,14 +118,15 @@ const std::vector<Setting>& table() {
       {"val-split", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.val_split), 0.0, 0.9, "Fraction of every take (its end) held out for validation"},
       {"checkpoint-every", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.checkpoint_every), 1, 1e9, "Steps between checkpoints and validations"},
       {"seed", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.seed), -kAny, kAny, "Random seed (initial weights, data order, augmentation)"},
-      // Switches: `choreo train` spells them as flags of their own (--no-rotate, --residual ...).
-      {"per-dim-sigma", {kRnn}, CHOREO_MEMBER(rnn.per_dim_sigma), -kAny, kAny, "rnn: one σ per output dimension"},
-      {"residual", {kRnn}, CHOREO_MEMBER(rnn.residual), -kAny, kAny, "rnn (experimental): propose each frame as an offset from the last one"},
-      {"travel", {kRnn}, CHOREO_MEMBER(rnn.travel), -kAny, kAny, "rnn (experimental, with residual): frames keep their place in the room"},
-      {"augment", {kAe}, CHOREO_MEMBER(pose_ae.augment), -kAny, kAny, "pose-ae: random rotation and proportion changes"},
-      {"rotate", {kVae}, CHOREO_MEMBER(seq_vae.rotate), -kAny, kAny, "seq-vae: random rotation about the up axis, one per batch"},
-      {"time-input", {kVae}, CHOREO_MEMBER(seq_vae.time_input), -kAny, kAny, "seq-vae: the decoder also reads where in the phrase it is"},
-      {"remove-orientation", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.remove_orientation), -kAny, kAny, "Rotate every frame to face forward before training"},
+      // Switches: each a flag that sets it one way (--no-rotate, --residual), the --config key
+      // takes true or false. Where both are given, the later flag here wins (--keep-orientation).
+      toggle("per-dim-sigma", {kRnn}, CHOREO_MEMBER(rnn.per_dim_sigma), "rnn: one σ per output dimension", {"per-dim-sigma"}, {}),
+      toggle("residual", {kRnn}, CHOREO_MEMBER(rnn.residual), "rnn (experimental): propose each frame as an offset from the last one", {"residual"}, {}),
+      toggle("travel", {kRnn}, CHOREO_MEMBER(rnn.travel), "rnn (experimental, with residual): frames keep their place in the room", {"travel", "rnn (experimental, with --residual): frames keep their place in the room, training windows are shifted at random"}, {}),
+      toggle("augment", {kAe}, CHOREO_MEMBER(pose_ae.augment), "pose-ae: random rotation and proportion changes", {}, {"no-augment", "pose-ae: no random rotation and proportion changes"}),
+      toggle("rotate", {kVae}, CHOREO_MEMBER(seq_vae.rotate), "seq-vae: random rotation about the up axis, one per batch", {}, {"no-rotate", "seq-vae: no random rotation augmentation"}),
+      toggle("time-input", {kVae}, CHOREO_MEMBER(seq_vae.time_input), "seq-vae: the decoder also reads where in the phrase it is", {}, {"no-time-input", "seq-vae: the paper's decoder, which reads only z at every step"}),
+      toggle("remove-orientation", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.remove_orientation), "Rotate every frame to face forward before training", {"remove-orientation"}, {"keep-orientation", "Train on frames as they face (the quick seq-vae turns them forward by default)"}),
   };
   // clang-format on
   return rows;
@@ -228,6 +197,17 @@ const std::vector<SettingInfo>& setting_keys() {
   return keys;
 }
 
+const std::vector<SettingSwitch>& setting_switches() {
+  static const std::vector<SettingSwitch> switches = [] {
+    std::vector<SettingSwitch> out;
+    for (const Setting& s : table())
+      for (const auto& [sw, value] : {std::pair{s.on, true}, std::pair{s.off, false}})
+        if (*sw.flag) out.push_back({sw.flag, s.key, value, *sw.help ? sw.help : s.help});
+    return out;
+  }();
+  return switches;
+}
+
 void apply_settings(ModelOptions& o, const nlohmann::json& j, const std::string& what) {
   if (!j.is_object())
     throw_bad_argument(fmt::format("{}: expected a JSON object of settings", what));
@@ -284,6 +264,72 @@ void validate(const ModelOptions& o) {
   if (o.family == Family::SeqVae && o.seq_vae.arch == "conv" && o.seq_vae.seq_len % 8 != 0)
     throw_bad_argument(
         fmt::format("seq-len {}: the conv VAE needs a multiple of 8", o.seq_vae.seq_len));
+}
+
+namespace {
+
+// A preset is a --config file that a name stands for: (key, value) rows applied in this order
+// through apply_settings, each to the families it names.
+struct PresetRow {
+  std::vector<Family> families;
+  const char* key;
+  nlohmann::json value;
+};
+
+const std::vector<PresetRow>& paper_rows() {
+  // The paper's architectures exactly; what v2 adds to them is training and generation.
+  static const std::vector<PresetRow> rows = {{{kVae}, "time-input", false}};
+  return rows;
+}
+
+// Sizes that train a usable model on a 2-core CPU in a few minutes.
+const std::vector<PresetRow>& quick_rows() {
+  static const std::vector<PresetRow> rows = {
+      {{kRnn, kVae}, "layers", 2},
+      {{kRnn, kVae}, "hidden", 128},
+      {{kRnn, kAe}, "lr", 1e-3},
+      {{kRnn}, "mode", "teacher-forced"},
+      {{kVae}, "seq-len", 32},
+      {{kVae}, "dense", 128},
+      {{kVae}, "latent", 32},
+      {{kVae}, "stride", 8},
+      // 20 epochs where --steps 0 asks for epochs; before the steps, which it would reset.
+      {{kRnn, kAe, kVae}, "epochs", 20},
+      // A length in steps, not epochs, so the time does not grow with the corpus: a few minutes
+      // per family on one core of the development machine (docs/benchmarks.md, "Quality").
+      // --epochs or --steps replace it.
+      {{kRnn}, "steps", 1200},
+      {{kAe}, "steps", 20000},
+      {{kVae}, "steps", 8000},
+      // Convolutions over time: on Bandai-Namco, 2000 steps took 59 s instead of 257 s and
+      // reconstructed held-out phrases to 59 mm instead of 80 mm; 8000 steps, 49 mm (free bits
+      // 0.05, as the LSTM VAE has).
+      {{kVae}, "arch", "conv"},
+      // Each latent unit keeps at least 0.2 nats: on Bandai-Namco (8000 steps) held-out
+      // reconstruction 44.8 instead of 48.7 mm and σ3/σ0.5 2.95 instead of 2.45, samples still
+      // moving (stagnation 0). With the LSTM VAE 0.5 had made samples stand still.
+      {{kVae}, "free-bits", 0.2},
+      // Phrases turned to face forward learn faster than phrases turned at random (held-out
+      // error 74 vs 90 mm after 2500 steps on Bandai-Namco); generation puts the facing back.
+      // The trainer falls back to random turns for figures without named hips/shoulders.
+      {{kVae}, "remove-orientation", true},
+      {{kVae}, "rotate", false},
+  };
+  return rows;
+}
+
+}  // namespace
+
+ModelOptions preset_options(Family family, const std::string& preset) {
+  if (preset != "paper" && preset != "quick")
+    throw_bad_argument(fmt::format("unknown preset '{}': expected paper or quick", preset));
+  ModelOptions o;
+  o.family = family;
+  o.preset = preset;
+  for (const PresetRow& row : preset == "paper" ? paper_rows() : quick_rows())
+    if (std::count(row.families.begin(), row.families.end(), family))
+      apply_settings(o, {{row.key, row.value}}, "preset " + preset);
+  return o;
 }
 
 nlohmann::json to_json(const ModelOptions& o) {

@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <tuple>
 
 #include "models/options.h"
+#include "models/setting_switches.h"
 #include "motion/error.h"
 #include "test_support.h"
 
@@ -77,6 +79,66 @@ TEST(Settings, TrainHelpListsEveryValueKeyWithItsHelp) {
     if (s.type == SettingType::Bool) continue;  // spelled as switches (--no-rotate, --residual)
     EXPECT_NE(r.output.find("--" + s.key), std::string::npos) << s.key;
     EXPECT_NE(r.output.find(s.help.substr(0, 20)), std::string::npos) << s.key;
+  }
+}
+
+TEST(Settings, TheQuickPresetIsAConfigFile) {
+  // What a user's --config would say, applied to the structs' defaults.
+  ModelOptions vae;
+  vae.family = Family::SeqVae;
+  vae.preset = "quick";
+  apply_settings(vae, nlohmann::json::parse(R"({"layers": 2, "hidden": 128, "seq-len": 32,
+                   "dense": 128, "latent": 32, "stride": 8, "epochs": 20, "steps": 8000,
+                   "arch": "conv", "free-bits": 0.2, "remove-orientation": true,
+                   "rotate": false})"),
+                 "quick.json");
+  EXPECT_EQ(to_json(preset_options(Family::SeqVae, "quick")), to_json(vae));
+  const ModelOptions rnn = preset_options(Family::Rnn, "quick");
+  EXPECT_EQ(rnn.rnn.layers, 2);
+  EXPECT_EQ(rnn.rnn.hidden, 128);
+  EXPECT_EQ(rnn.rnn.lr, 1e-3);
+  EXPECT_EQ(rnn.rnn.mode, RnnMode::TeacherForced);
+  EXPECT_EQ(rnn.common.steps, 1200);  // the steps come after the epochs, which reset them
+  EXPECT_EQ(rnn.common.epochs, 20);
+  const ModelOptions ae = preset_options(Family::PoseAe, "quick");
+  EXPECT_EQ(ae.pose_ae.lr, 1e-3);
+  EXPECT_EQ(ae.common.steps, 20000);
+  EXPECT_FALSE(preset_options(Family::SeqVae, "paper").seq_vae.time_input);
+  EXPECT_EQ(error_of([] { preset_options(Family::Rnn, "fast"); }),
+            "unknown preset 'fast': expected paper or quick");
+}
+
+TEST(Settings, EveryBooleanKeyIsASwitchOfTrainAndHelpListsIt) {
+  // The flags `choreo train` has always had, and the key and value each sets.
+  std::set<std::tuple<std::string, std::string, bool>> expected = {
+      {"per-dim-sigma", "per-dim-sigma", true},
+      {"residual", "residual", true},
+      {"travel", "travel", true},
+      {"no-augment", "augment", false},
+      {"no-rotate", "rotate", false},
+      {"no-time-input", "time-input", false},
+      {"remove-orientation", "remove-orientation", true},
+      {"keep-orientation", "remove-orientation", false}};
+  std::set<std::tuple<std::string, std::string, bool>> actual;
+  std::set<std::string> switched;
+  for (const SettingSwitch& s : setting_switches()) {
+    actual.insert({s.flag, s.key, s.value});
+    switched.insert(s.key);
+    auto info = std::find_if(setting_keys().begin(), setting_keys().end(),
+                             [&](const SettingInfo& i) { return i.key == s.key; });
+    ASSERT_NE(info, setting_keys().end()) << s.flag;
+    EXPECT_EQ(info->type, SettingType::Bool) << s.flag;
+    EXPECT_FALSE(s.help.empty()) << s.flag;
+  }
+  EXPECT_EQ(actual, expected);
+  for (const SettingInfo& s : setting_keys())
+    if (s.type == SettingType::Bool) EXPECT_TRUE(switched.count(s.key)) << "no switch: " << s.key;
+
+  const auto r = test::run_choreo("train --help");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const SettingSwitch& s : setting_switches()) {
+    EXPECT_NE(r.output.find("--" + s.flag + " "), std::string::npos) << s.flag;
+    EXPECT_NE(r.output.find(s.help.substr(0, 20)), std::string::npos) << s.flag;
   }
 }
 
