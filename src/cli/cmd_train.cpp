@@ -145,7 +145,7 @@ void run(TrainFlags& f, CLI::App* cmd) {
                  r.best_path);
       return;
     case TrainStatus::Interrupted:
-      fmt::print(stderr, "choreo: {}\n", r.message);
+      fmt::print(stderr, "choreo: {}: choreo train ... --resume {}\n", r.message, req.out);
       std::fflush(nullptr);
       std::exit(kExitInterrupted);  // the checkpoint is written; nothing is left half-done
     case TrainStatus::Diverged:

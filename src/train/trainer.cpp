@@ -170,7 +170,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
                                 std::string(e.what()).find("cannot remove orientation") != std::string::npos;
     if (!preset_default) throw;
     log("warning: no left/right hips or shoulders found by name: the phrases keep their facing "
-        "and every batch is turned at random instead (--no-rotate turns that off)");
+        "and every batch is turned at random instead (the setting rotate = false turns that off)");
     options.common.remove_orientation = popt.remove_orientation = false;
     options.seq_vae.rotate = true;
     corpus = load_corpus(req.data, req.read, popt, nullptr);
@@ -264,7 +264,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   if (req.threads > 0) {
     threads.threads = req.threads;
     threads.gemm_mflop = largest_step_gemm_mflop(options, int(model_dims));
-    threads.reason = fmt::format("{} (--threads)", req.threads);
+    threads.reason = fmt::format("{} (requested)", req.threads);
   } else {
     threads = choose_threads(options, int(model_dims), current_machine(), req.serving);
   }
@@ -504,7 +504,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
                             "checkpoint (step {}) is kept in {}", loss_value, step + 1, epoch + 1,
                             last_checkpoint_step, req.out)
               : fmt::format("loss became {} at step {} (epoch {}); training stopped before any "
-                            "checkpoint was written (try a lower --lr)", loss_value, step + 1,
+                            "checkpoint was written (try a lower lr)", loss_value, step + 1,
                             epoch + 1);
       break;
     }
@@ -564,8 +564,8 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     if (cb.on_progress) cb.on_progress(p);
     if (stopping) {
       result.status = TrainStatus::Interrupted;
-      result.message = fmt::format("interrupted at step {}; checkpoint saved to {} (continue with "
-                                   "--resume {})", step, req.out, req.out);
+      result.message = fmt::format("interrupted at step {}; checkpoint saved to {} (resume from it "
+                                   "to continue)", step, req.out);
       break;
     }
   }
