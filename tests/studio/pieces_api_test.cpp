@@ -111,15 +111,7 @@ TEST_F(StudioPieces, EveryEditIsAVersionAndUndoSurvivesARestart) {
   EXPECT_EQ(send("POST", path + "/undo", json::object(), 200)["piece"]["version"], 2);
 
   // A new server on the same workspace (a reload, a restart) shows version 2, redo still there.
-  server_->stop();
-  thread_.join();
-  StudioOptions options;
-  options.port = 0;
-  options.web_dist = dir_ + "/no-web-dist";
-  server_ = std::make_unique<StudioServer>(*ws_, options);
-  port_ = server_->bind();
-  thread_ = std::thread([this] { server_->listen(); });
-  client_ = std::make_unique<httplib::Client>("127.0.0.1", port_);
+  restart_server(StudioOptions{}, /*read_timeout_s=*/60);
   const json again = get(path)["piece"];
   EXPECT_EQ(again["version"], 2);
   EXPECT_EQ(again["latest"], 3);

@@ -21,6 +21,15 @@ class StudioServerTest : public ::testing::Test {
   void start_server(StudioOptions options, const std::string& prefix, int read_timeout_s) {
     dir_ = scratch_dir(prefix + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     ws_ = Workspace::open(dir_);
+    serve(std::move(options), read_timeout_s);
+  }
+  // A new server over the same workspace, as after a reload or a restart of the studio.
+  void restart_server(StudioOptions options, int read_timeout_s) {
+    server_->stop();
+    thread_.join();
+    serve(std::move(options), read_timeout_s);
+  }
+  void serve(StudioOptions options, int read_timeout_s) {
     options.port = 0;
     options.web_dist = dir_ + "/no-web-dist";
     server_ = std::make_unique<StudioServer>(*ws_, options);
