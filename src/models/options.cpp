@@ -105,6 +105,7 @@ const std::vector<Setting>& table() {
       {"recon-mm", {kVae}, CHOREO_MEMBER(seq_vae.recon_mm), 1e-3, 1e4, "seq-vae elbo: the decoder's standard deviation in mm"},
       {"beta", {kVae}, CHOREO_MEMBER(seq_vae.beta), 0, 1e3, "seq-vae elbo: weight of the KL term after the warm-up"},
       {"kl-warmup", {kVae}, CHOREO_MEMBER(seq_vae.kl_warmup), 0.0, 1.0, "seq-vae elbo: fraction of the steps over which beta ramps up"},
+      {"time-warp", {kVae}, CHOREO_MEMBER(seq_vae.time_warp), 1.0, 4.0, "seq-vae: training phrases replayed at a random speed in [1/this, this] (1 = off)"},
       {"free-bits", {kVae}, CHOREO_MEMBER(seq_vae.free_bits), 0.0, 10.0, "seq-vae elbo: KL floor per latent unit, nats"},
       {"lr", {kRnn}, CHOREO_MEMBER(rnn.lr), 1e-12, 10, "Adam learning rate"},
       {"lr", {kAe}, CHOREO_MEMBER(pose_ae.lr), 1e-12, 10},
@@ -126,6 +127,7 @@ const std::vector<Setting>& table() {
       toggle("augment", {kAe}, CHOREO_MEMBER(pose_ae.augment), "pose-ae: random rotation and proportion changes", {}, {"no-augment", "pose-ae: no random rotation and proportion changes"}),
       toggle("rotate", {kVae}, CHOREO_MEMBER(seq_vae.rotate), "seq-vae: random rotation about the up axis, one per batch", {}, {"no-rotate", "seq-vae: no random rotation augmentation"}),
       toggle("time-input", {kVae}, CHOREO_MEMBER(seq_vae.time_input), "seq-vae: the decoder also reads where in the phrase it is", {}, {"no-time-input", "seq-vae: the paper's decoder, which reads only z at every step"}),
+      toggle("mirror", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.mirror), "Train also on left-right mirror images (half the windows; points paired by their Left/Right names)", {"mirror"}, {"no-mirror", "No left-right mirror images in training"}),
       toggle("remove-orientation", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.remove_orientation), "Rotate every frame to face forward before training", {"remove-orientation"}, {"keep-orientation", "Train on frames as they face (the quick seq-vae turns them forward by default)"}),
   };
   // clang-format on
@@ -355,9 +357,9 @@ nlohmann::json to_json(const ModelOptions& o) {
                   {"loss", o.seq_vae.loss}, {"recon_mm", o.seq_vae.recon_mm},
                   {"beta", o.seq_vae.beta}, {"kl_warmup", o.seq_vae.kl_warmup},
                   {"free_bits", o.seq_vae.free_bits}, {"time_input", o.seq_vae.time_input},
-                  {"arch", o.seq_vae.arch}};
+                  {"arch", o.seq_vae.arch}, {"time_warp", o.seq_vae.time_warp}};
   j["common"] = {{"val_split", o.common.val_split},
-                 {"remove_orientation", o.common.remove_orientation},
+                 {"remove_orientation", o.common.remove_orientation}, {"mirror", o.common.mirror},
                  {"center", o.common.center}, {"normalize", o.common.normalize},
                  {"steps", o.common.steps}, {"epochs", o.common.epochs},
                  {"seed", o.common.seed}, {"checkpoint_every", o.common.checkpoint_every},
@@ -416,9 +418,11 @@ ModelOptions model_options_from_json(const nlohmann::json& j) {
     o.seq_vae.free_bits = v.value("free_bits", 0.05);
     o.seq_vae.time_input = v.value("time_input", false);
     o.seq_vae.arch = v.value("arch", "lstm");
+    o.seq_vae.time_warp = v.value("time_warp", 1.0);
     const auto& c = j.at("common");
     o.common.val_split = c.at("val_split");
     o.common.remove_orientation = c.at("remove_orientation");
+    o.common.mirror = c.value("mirror", false);
     o.common.center = c.at("center");
     o.common.normalize = c.at("normalize");
     o.common.steps = c.at("steps");

@@ -114,12 +114,19 @@ struct SeqVaeOptions {
   // "lstm" (the paper: LSTM encoder and decoder) or "conv" (1-D convolutions over time, see
   // models/seq_vae.h; seq_len a multiple of 8).
   std::string arch = "lstm";
+  // Training phrases are replayed at a random speed in [1/time_warp, time_warp] (log-uniform,
+  // one per phrase, linear interpolation between frames): other dancers move the same figures
+  // faster or slower. 1 = off.
+  double time_warp = 1.0;
 };
 
 // Settings shared by every family: the data split, preprocessing and the training run.
 struct CommonOptions {
   double val_split = 0.2;        // last 20 % of every take (by time) is validation
   bool remove_orientation = false;
+  // Half of the training windows are reflected left for right (points paired by name): the
+  // same figures danced to the other side.
+  bool mirror = false;
   bool center = true;
   bool normalize = true;
   long long steps = 0;           // total optimizer steps; 0 = use the family's epochs

@@ -74,6 +74,20 @@ FacingGroups find_facing_groups(const Motion& m) {
   return g;
 }
 
+std::vector<int> mirror_partners(const Motion& m) {
+  std::vector<int> out(m.points);
+  for (int i = 0; i < m.points; ++i) out[i] = i;
+  bool any = false;
+  for (int i = 0; i < m.points; ++i)
+    for (const std::string& r : right_candidates(m.names[i]))
+      if (const int j = m.point_index(r); j >= 0 && j != i && out[i] == i && out[j] == j) {
+        out[i] = j, out[j] = i, any = true;
+        break;
+      }
+  if (!any) out.clear();
+  return out;
+}
+
 FacingGroups require_facing_groups(const Motion& m, const std::string& what) {
   FacingGroups g = find_facing_groups(m);
   if (!g.found())

@@ -24,6 +24,11 @@ FacingGroups find_facing_groups(const Motion& m);
 // As find_facing_groups, but throws choreo::Error naming `what` and the expected point names.
 FacingGroups require_facing_groups(const Motion& m, const std::string& what);
 
+// Each point's mirror image by name (Left*/Right*, L*/R*, *_L/*_R ..., as above): out[i] is
+// the point that plays i's part when the body is reflected left for right; i itself for a
+// point on the midline or without a partner. Empty when no pair is found.
+std::vector<int> mirror_partners(const Motion& m);
+
 // Per frame, the yaw (radians about +up) of the facing direction relative to the fixed forward
 // (axes.h: forward_angle). Facing = (mean(left) - mean(right)) × up, horizontal part; only valid
 // samples count. A frame whose groups are missing or coincide holds the previous yaw. Unwrapped:

@@ -2,6 +2,7 @@
 
 #include <ATen/CPUGeneratorImpl.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "models/mdn.h"
@@ -33,12 +34,53 @@ double vae_beta_at(const SeqVaeOptions& o, long long step, long long total_steps
   return o.beta * std::min(1.0, double(step) / warmup);
 }
 
+void enable_mirror(LossSetup& s, const std::vector<int>& partners) {
+  const int64_t P = int64_t(partners.size()), D = 3 * P;
+  std::vector<int64_t> index(D);
+  std::vector<float> sign(D, 1.0f), offset(D, 0.0f);
+  const auto& still = s.pipeline.static_points;
+  auto is_static = [&](int p) { return std::find(still.begin(), still.end(), p) != still.end(); };
+  for (int p = 0; p < P; ++p) {
+    const int from = is_static(p) || is_static(partners[p]) ? p : partners[p];
+    for (int c = 0; c < 3; ++c) index[3 * p + c] = 3 * from + c;
+    if (is_static(p)) continue;
+    // x is the lateral axis whichever way is up (axes.h: forward is +z or -y). In room units
+    // x -> -x; canonical x = (room x - shift) * scale, so canonical x -> -x - 2 * shift * scale.
+    sign[3 * p] = -1.0f;
+    offset[3 * p] = float(-2.0 * s.pipeline.shift[0] * s.pipeline.scale);
+  }
+  s.mirror_index = torch::tensor(index, torch::kInt64);
+  s.mirror_sign = torch::tensor(sign);
+  s.mirror_offset = torch::tensor(offset);
+}
+
+torch::Tensor mirror_windows(const torch::Tensor& x, const LossSetup& s) {
+  const torch::Device d = x.device();
+  return x.index_select(-1, s.mirror_index.to(d)) * s.mirror_sign.to(d) + s.mirror_offset.to(d);
+}
+
+torch::Tensor replay_at_speed(const torch::Tensor& windows, int64_t L, const torch::Tensor& speed) {
+  const int64_t B = windows.size(0), W = windows.size(1), D = windows.size(2);
+  torch::Tensor t = (torch::arange(L, torch::kFloat32).unsqueeze(0) * speed.to(torch::kCPU).view({B, 1}))
+                        .clamp_max(double(W - 1));                               // (B, L)
+  torch::Tensor lo = t.floor().to(torch::kInt64).clamp_max(W - 2);               // (B, L)
+  torch::Tensor frac = (t - lo.to(torch::kFloat32)).unsqueeze(2).to(windows.device());  // (B, L, 1)
+  lo = lo.to(windows.device()).unsqueeze(2).expand({B, L, D});
+  torch::Tensor a = windows.gather(1, lo), b = windows.gather(1, lo + 1);
+  return a + (b - a) * frac;
+}
+
+int time_warped_window(const SeqVaeOptions& o) {
+  if (o.time_warp <= 1.0) return o.seq_len;
+  return int(std::ceil((o.seq_len - 1) * o.time_warp)) + 1;
+}
+
 long long frames_per_step_window(const LossSetup& s, int window_length) {
   switch (s.options.family) {
     case Family::Rnn:
       return s.options.rnn.mode == RnnMode::Windows ? s.options.rnn.lookback : s.options.rnn.chunk;
     case Family::PoseAe: return 1;
-    case Family::SeqVae: return window_length;
+    case Family::SeqVae: return s.options.seq_vae.seq_len;
   }
   return 1;
 }
@@ -105,6 +147,24 @@ torch::Tensor self_fed(const Network& net, const LossSetup& s, const torch::Tens
   return torch::cat({x.narrow(1, 0, 1), tail}, 1);
 }
 
+// x (B, ..., D) with a random half of its B items mirrored (enable_mirror); x as it is when
+// mirroring is off. Its own generator, so that turning it on leaves the other draws alone.
+torch::Tensor mirrored_half(const torch::Tensor& x, const LossSetup& s, uint64_t seed, long long step) {
+  if (!s.mirror_index.defined()) return x;
+  auto gen = step_generator(seed ^ 0x5DEECE66Dull, step);
+  std::vector<int64_t> shape(x.dim(), 1);
+  shape[0] = x.size(0);
+  torch::Tensor flip = (torch::rand({x.size(0)}, gen) < 0.5).view(shape).to(x.device());
+  return torch::where(flip, mirror_windows(x, s), x);
+}
+
+// (B, W, D) windows -> (B, L, D) phrases, each replayed at its own speed in [1/w, w]
+// (log-uniform).
+torch::Tensor time_warped(const torch::Tensor& windows, int64_t L, double w, torch::Generator& gen) {
+  torch::Tensor speed = torch::exp((torch::rand({windows.size(0)}, gen) * 2 - 1) * std::log(w));
+  return replay_at_speed(windows, L, speed);
+}
+
 // RNN on sliding windows: context (B, m, D), target the next n frames flattened (B, n*D).
 // With a generator, the context is self-fed (training); without, it is the data (validation).
 torch::Tensor rnn_window_nll(const Network& net, const LossSetup& s, const torch::Tensor& seq_in,
@@ -142,10 +202,12 @@ torch::Tensor training_loss(const Network& net, const LossSetup& s, const torch:
   switch (o.family) {
     case Family::Rnn: {
       auto gen = step_generator(seed, step);
-      if (o.rnn.mode == RnnMode::Windows)
-        return rnn_window_nll(net, s, gather_windows(data, starts, o.rnn.lookback + o.rnn.predict), &gen).mean();
+      if (o.rnn.mode == RnnMode::Windows) {
+        torch::Tensor windows = gather_windows(data, starts, o.rnn.lookback + o.rnn.predict);
+        return rnn_window_nll(net, s, mirrored_half(windows, s, seed, step), &gen).mean();
+      }
       const int64_t T = o.rnn.chunk, n = o.rnn.predict;
-      torch::Tensor seq = gather_windows(data, starts, T + n);  // (B, T+n, D)
+      torch::Tensor seq = mirrored_half(gather_windows(data, starts, T + n), s, seed, step);  // (B, T+n, D)
       if (travels(s)) seq = shifted_on_floor(seq, s, gen);
       torch::Tensor x = self_fed(net, s, seq.narrow(1, 0, T), gen);  // (B, T, D)
       // Target at step t: frames t+1 .. t+n, flattened.        (B, T, n*D)
@@ -153,7 +215,7 @@ torch::Tensor training_loss(const Network& net, const LossSetup& s, const torch:
       return (mdn_nll(net.rnn->forward(x), target) / double(n)).mean();
     }
     case Family::PoseAe: {
-      torch::Tensor x = data.index_select(0, starts);  // (B, D)
+      torch::Tensor x = mirrored_half(data.index_select(0, starts), s, seed, step);  // (B, D)
       if (o.pose_ae.offset_augment > 0) {
         auto gen = step_generator(seed, step);
         torch::Tensor r = torch::rand({B, 2}, gen).to(x.device()) * o.pose_ae.offset_augment;  // (B, 2)
@@ -185,8 +247,12 @@ torch::Tensor training_loss(const Network& net, const LossSetup& s, const torch:
     }
     case Family::SeqVae: {
       const int64_t L = o.seq_vae.seq_len;
-      torch::Tensor x = gather_windows(data, starts, L);  // (B, L, D)
       auto gen = step_generator(seed, step);
+      torch::Tensor x = o.seq_vae.time_warp > 1.0
+                            ? time_warped(gather_windows(data, starts, time_warped_window(o.seq_vae)),
+                                          L, o.seq_vae.time_warp, gen)
+                            : gather_windows(data, starts, L);  // (B, L, D)
+      x = mirrored_half(x, s, seed, step);
       if (o.seq_vae.rotate) {
         const double theta = torch::rand({1}, gen).item<double>() * 2.0 * M_PI;
         // (B, L, P, 3) x (3, 3)^T: every point rotated about the up axis through the origin.

@@ -18,7 +18,20 @@ struct LossSetup {
   int dims = 0;            // points * 3
   int64_t model_dims = 0;  // D of the data tensor
   long long total_steps = 0;  // of the whole run: the VAE's KL warm-up is a fraction of it
+  // Left-right mirroring (common.mirror), set by enable_mirror: the mirrored window's dimension
+  // d is window[mirror_index[d]] * mirror_sign[d] + mirror_offset[d]. Undefined: off.
+  torch::Tensor mirror_index, mirror_sign, mirror_offset;
 };
+
+// Turns on mirroring for data of `partners.size()` points in s.pipeline's canonical space
+// (partners from mirror_partners; static points stay where they are).
+void enable_mirror(LossSetup& s, const std::vector<int>& partners);
+// x (..., D) with every frame reflected left for right (enable_mirror must have run).
+torch::Tensor mirror_windows(const torch::Tensor& x, const LossSetup& s);
+
+// (B, W, D) windows -> (B, L, D): item b replayed from its first frame at speed[b] (B) frames
+// per frame, linearly interpolated; needs (L - 1) * max(speed) + 1 <= W.
+torch::Tensor replay_at_speed(const torch::Tensor& windows, int64_t L, const torch::Tensor& speed);
 
 // data (rows, D), starts (B) -> (B, L, D): one index_select, no per-window copies.
 torch::Tensor gather_windows(const torch::Tensor& data, const torch::Tensor& starts, int64_t length);
@@ -31,6 +44,9 @@ torch::Tensor training_loss(const Network& net, const LossSetup& s, const torch:
 // the RNN is scored on sliding windows: NLL per predicted frame of the n frames after m).
 torch::Tensor validation_loss(const Network& net, const LossSetup& s, const torch::Tensor& data,
                               const torch::Tensor& starts);
+
+// Frames a VAE training window reads: seq_len, or more when phrases are replayed faster.
+int time_warped_window(const SeqVaeOptions& o);
 
 // Frames fed through the network per training window (for frames/s).
 long long frames_per_step_window(const LossSetup& s, int window_length);

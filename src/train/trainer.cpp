@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -22,6 +23,7 @@
 #include "motion/atomic_file.h"
 #include "motion/error.h"
 #include "preprocess/body.h"
+#include "preprocess/facing.h"
 #include "preprocess/placement.h"
 #include "preprocess/pca.h"
 #include "preprocess/windows.h"
@@ -198,7 +200,8 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
       break;
     case Family::PoseAe: break;
     case Family::SeqVae:
-      length = options.seq_vae.seq_len;
+      // A phrase replayed faster reads more frames: (l - 1) * time_warp + 1 of them.
+      length = time_warped_window(options.seq_vae);
       stride = options.seq_vae.stride;
       val_stride = options.seq_vae.seq_len;
       break;
@@ -206,7 +209,10 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   WindowSplit split = split_windows(corpus.frames_per_take, length, stride, common.val_split);
   // Validation: the RNN is always scored on sliding windows (m context frames, the next n), so
   // both training modes are judged by the same number.
-  int val_length = options.family == Family::Rnn ? options.rnn.lookback + options.rnn.predict : length;
+  // The VAE is validated on phrases at their own speed.
+  int val_length = options.family == Family::Rnn      ? options.rnn.lookback + options.rnn.predict
+                   : options.family == Family::SeqVae ? options.seq_vae.seq_len
+                                                      : length;
   WindowSplit vsplit = split_windows(corpus.frames_per_take, val_length, val_stride, common.val_split);
   if (split.train.empty())
     throw_bad_input(corpus.files.front(),
@@ -260,6 +266,19 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   data = data.to(device);
   const int64_t model_dims = data.size(1);
   setup.model_dims = model_dims;
+  if (options.common.mirror) {
+    const std::vector<int> partners = mirror_partners(corpus.like);
+    if (partners.empty() || model_dims != corpus.dims) {
+      log(partners.empty() ? "warning: no Left/Right point names to pair: training without mirror images"
+                           : "warning: mirror images need point coordinates, not PCA codes: training without them");
+      options.common.mirror = setup.options.common.mirror = false;
+    } else {
+      enable_mirror(setup, partners);
+      const long long pairs =
+          std::count_if(partners.begin(), partners.end(), [i = 0](int p) mutable { return p > i++; });
+      log(fmt::format("mirror: half the windows reflected left for right ({} pairs of points)", pairs));
+    }
+  }
   ThreadChoice threads;
   if (req.threads > 0) {
     threads.threads = req.threads;

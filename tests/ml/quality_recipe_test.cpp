@@ -16,6 +16,7 @@
 #include "models/model_file.h"
 #include "motion/error.h"
 #include "motion/io.h"
+#include "train/losses.h"
 #include "train/thread_policy.h"
 #include "train/trainer.h"
 
@@ -173,6 +174,68 @@ TEST(VaeSigma, ThreeSigmaLiesFartherFromTheSourceThanHalfASigma) {
   };
   const double half = distance(0.5f), three = distance(3.0f);
   EXPECT_GT(three, 1.5 * half) << "sigma 0.5: " << half << ", sigma 3: " << three;
+}
+
+// ---- augmentation: mirror images and time warps ----
+
+TEST(Augment, AMirroredFrameSwapsLeftAndRightAndTwiceIsTheFrameItself) {
+  LossSetup s;
+  s.pipeline.up = UpAxis::Y;
+  s.pipeline.shift = {0.1f, 0.0f, 0.0f};
+  s.pipeline.scale = 2.0;
+  enable_mirror(s, {0, 2, 1});  // a midline point, then a left and a right one
+  torch::Tensor x = torch::tensor({0.0f, 1.0f, 0.0f, 0.3f, 0.5f, 0.2f, -0.4f, 0.6f, 0.1f}).view({1, 1, 9});
+  torch::Tensor m = mirror_windows(x, s);
+  // Canonical x = (room x - 0.1) * 2, so room x -> -room x is canonical x -> -x - 0.4.
+  const std::vector<float> want = {-0.4f, 1.0f, 0.0f, 0.0f, 0.6f, 0.1f, -0.7f, 0.5f, 0.2f};
+  for (int d = 0; d < 9; ++d) EXPECT_NEAR(m.view(-1)[d].item<float>(), want[d], 1e-6) << d;
+  EXPECT_TRUE(torch::allclose(mirror_windows(m, s), x, 1e-5, 1e-6));
+}
+
+TEST(Augment, ReplayAtSpeedInterpolatesFromTheFirstFrame) {
+  torch::Tensor ramp = torch::arange(9, torch::kFloat32).view({1, 9, 1}).repeat({3, 1, 2});  // (3, 9, 2)
+  torch::Tensor out = replay_at_speed(ramp, 5, torch::tensor({1.0f, 0.5f, 2.0f}));           // (3, 5, 2)
+  for (int t = 0; t < 5; ++t) {
+    EXPECT_FLOAT_EQ(out[0][t][1].item<float>(), float(t));
+    EXPECT_FLOAT_EQ(out[1][t][1].item<float>(), 0.5f * t);
+    EXPECT_FLOAT_EQ(out[2][t][0].item<float>(), 2.0f * t);
+  }
+}
+
+TEST(Augment, AVaeTrainedOnMirrorImagesAndTimeWarpsStillLearnsAndSaysSo) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string dir = test::scratch_dir("augment-vae");
+  const Motion take =
+      read_motion(test::shared_file("bandai-namco-1/dataset-1_dance-short_normal_001.bvh"));
+  write_motion(dir + "/slice.json", take.slice(0, 400));
+  TrainRequest req;
+  req.options = preset_options(Family::SeqVae, "quick");
+  auto& v = req.options.seq_vae;
+  v.seq_len = 16, v.layers = 1, v.hidden = 32, v.dense = 32, v.latent = 8, v.batch = 8, v.lr = 3e-3;
+  v.time_warp = 1.5;
+  req.options.common.mirror = true;
+  req.options.common.steps = 60;
+  req.options.common.checkpoint_every = 1000;
+  req.options.common.max_val_windows = 16;
+  req.data = {dir + "/slice.json"};
+  req.out = dir + "/model.choreo";
+  req.threads = 1;
+  req.write_metrics = false;
+  req.device = "cpu";
+  std::vector<double> losses;
+  std::string log;
+  TrainCallbacks cb;
+  cb.on_progress = [&](const TrainProgress& p) { losses.push_back(p.step_loss); };
+  cb.on_log = [&](const std::string& line) { log += line + "\n"; };
+  ASSERT_EQ(train_model(req, cb).status, TrainStatus::Finished);
+  ASSERT_EQ(losses.size(), 60u);
+  const double first = (losses[0] + losses[1] + losses[2]) / 3;
+  const double last = (losses[57] + losses[58] + losses[59]) / 3;
+  EXPECT_LT(last, first / 2) << "loss " << first << " -> " << last;
+  EXPECT_NE(log.find("mirror: half the windows reflected left for right"), std::string::npos) << log;
+  const Model m = Model::load(req.out, "cpu");
+  EXPECT_TRUE(m.options().common.mirror);
+  EXPECT_DOUBLE_EQ(m.options().seq_vae.time_warp, 1.5);
 }
 
 // ---- the RNN proposes motion, and travels ----

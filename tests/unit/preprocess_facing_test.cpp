@@ -51,6 +51,14 @@ TEST(PreprocessFacingTest, NamesTheExpectedPointsWhenNoneMatch) {
   }
 }
 
+TEST(PreprocessFacingTest, MirrorPartnersPairLeftWithRightByName) {
+  // Bandai-Namco's *_L/*_R, CMU's l*/r*, Mixamo's Left*/Right*; the midline keeps itself.
+  EXPECT_EQ(mirror_partners(named({"Hips", "UpperLeg_R", "UpperLeg_L", "Head", "lThigh", "rThigh",
+                                   "LeftHand", "RightHand"})),
+            (std::vector<int>{0, 2, 1, 3, 5, 4, 7, 6}));
+  EXPECT_TRUE(mirror_partners(named({"v0", "v1", "v2"})).empty());
+}
+
 TEST(PreprocessFacingTest, RecoversTheYawUnwrappedOverSeveralTurns) {
   Motion m = test::walking_figure(400);  // 20 rad: more than three turns
   const FacingGroups g = find_facing_groups(m);
