@@ -38,6 +38,7 @@ struct TrainFlags {
   std::string resume;
   std::string device;
   int threads = 0;
+  double minutes = 0;
   ReadOptions read;
   std::map<std::string, std::string> values;  // by key: the value flags' text
   std::map<std::string, bool> switches;       // by flag: whether the switch was given
@@ -99,6 +100,7 @@ void run(TrainFlags& f, CLI::App* cmd) {
   req.resume = f.resume;
   req.device = f.device;
   req.threads = f.threads;
+  req.max_seconds = f.minutes * 60;
   req.distributed = naming_flags({{"world_size", "--world-size"}, {"master", "--master"}},
                                  [&] { return resolve_distributed_options(f.dist); });
 
@@ -173,6 +175,10 @@ void register_train(CLI::App& app) {
   cmd->add_option("--threads", f->threads,
                   "CPU threads (default: chosen from the model size and the machine's load)")
       ->check(CLI::Range(1, 1024));
+  cmd->add_option("--minutes", f->minutes,
+                  "Time budget: stop with a checkpoint after this many minutes of training (a "
+                  "usable model; --resume continues)")
+      ->check(CLI::PositiveNumber);
   // Every setting of the table (models/options.h) that takes a value is a flag of its own name;
   // the boolean ones are switches that spell their direction (--no-rotate, --residual).
   for (const SettingInfo& s : setting_keys())

@@ -152,6 +152,12 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   if (req.threads < 0)
     throw_bad_argument(fmt::format("threads must be >= 1 (or 0 for the automatic choice), got {}",
                                    req.threads));
+  if (!(req.max_seconds >= 0 && std::isfinite(req.max_seconds)))
+    throw_bad_argument(fmt::format("the time budget must be a finite number of seconds >= 0 (0 = none), got {}",
+                                   req.max_seconds));
+  if (req.max_seconds > 0 && req.distributed.enabled())
+    throw_bad_argument("a time budget cannot be used in distributed training (every rank must "
+                       "stop at the same step): give --steps instead");
   torch::Device device = pick_device(req.device);
 
   // --- data, prepared once ---
@@ -542,8 +548,9 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     const bool end_of_epoch =
         (step % steps_per_epoch) == 0 && steps_per_epoch >= common.checkpoint_every;
     const bool stopping = cb.stop && cb.stop->load();
+    const bool out_of_time = req.max_seconds > 0 && elapsed() >= req.max_seconds && step < total_steps;
     const bool checkpoint = step % common.checkpoint_every == 0 || step == total_steps ||
-                            end_of_epoch || stopping;
+                            end_of_epoch || stopping || out_of_time;
     TrainProgress p;
     p.epoch = int(epoch + 1);
     p.step = step;
@@ -585,6 +592,12 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
       result.status = TrainStatus::Interrupted;
       result.message = fmt::format("interrupted at step {}; checkpoint saved to {} (resume from it "
                                    "to continue)", step, req.out);
+      break;
+    }
+    if (out_of_time) {
+      result.message = fmt::format("the time budget of {:.1f} min ran out at step {} of {}; resume "
+                                   "from {} to train on", req.max_seconds / 60, step, total_steps, req.out);
+      log(result.message);
       break;
     }
   }

@@ -33,6 +33,10 @@ struct TrainRequest {
   int threads = 0;                // 0 = the thread policy (train/thread_policy.h); N >= 1 = N
   bool serving = false;           // the studio trains while it answers requests: keep a core
   bool write_metrics = true;      // OUT.metrics.jsonl, one JSON object per validation
+  // A time budget: after this many seconds of this run the step in progress ends with a
+  // checkpoint and the run finishes early (result.message says so; --resume continues).
+  // 0 = none. Not for distributed runs, whose ranks must stop at the same step.
+  double max_seconds = 0.0;
   // Data-parallel run (docs/distributed.md): world_size > 1 joins a c10d/Gloo group; each rank
   // trains on its shard with the per-rank batch, rank 0 alone writes files.
   DistributedOptions distributed;

@@ -154,6 +154,26 @@ TEST(Train, StopFlagSavesCheckpoint) {
   EXPECT_EQ(read_model_info(out).meta["training"]["step"], 5);
 }
 
+TEST(Train, ATimeBudgetEndsTheRunEarlyWithAUsableCheckpoint) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string dir = test::scratch_dir("time_budget");
+  TrainRequest req;
+  req.options = tiny(Family::PoseAe);
+  req.options.common.steps = 100000;
+  req.data = {test::shared_file(kMariel)};
+  req.out = dir + "/m.choreo";
+  req.device = "cpu";
+  req.threads = 1;
+  req.max_seconds = 1e-6;  // out of time after the first step
+  TrainResult r = train_model(req);
+  EXPECT_EQ(r.status, TrainStatus::Finished);
+  EXPECT_EQ(r.steps, 1);
+  EXPECT_NE(r.message.find("time budget"), std::string::npos) << r.message;
+  EXPECT_EQ(Model::load(req.out, "cpu").meta().training.step, 1);
+  req.max_seconds = -1;
+  EXPECT_THROW(train_model(req), Error);
+}
+
 TEST(Train, ResumeKeepsOnlyWholeRecordsUpToItsCheckpoint) {
   CHOREO_REQUIRE_SHARED_DATA();
   const std::string out = test::scratch_dir("trim") + "/m.choreo";
