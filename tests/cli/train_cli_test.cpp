@@ -107,6 +107,12 @@ TEST(TrainCli, ThreadsZeroOrNegativeIsAClearError) {
   }
 }
 
+TEST(TrainCli, ATimeBudgetOfZeroMinutesIsAClearError) {
+  auto r = test::run_choreo("train pose-ae --minutes 0 --data unused.bvh --out unused.choreo");
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("--minutes"), std::string::npos) << r.output;
+}
+
 TEST(TrainCli, RejectsBadSettingsAndFiles) {
   CHOREO_REQUIRE_SHARED_DATA();
   std::string dir = test::scratch_dir("train_cli_bad");
