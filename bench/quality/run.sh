@@ -7,6 +7,7 @@
 #   PRESET=paper DATASETS=salsa bench/quality/run.sh
 #   OUT=/tmp/quality THREADS=2 bench/quality/run.sh
 #   FAMILIES=seq-vae VAE_ARGS="--latent 64" OUT=/tmp/q-latent64 bench/quality/run.sh   # one experiment
+#   PRESET=paper MINUTES=10 bench/quality/run.sh   # the paper's sizes, the quick preset's budget
 #
 # Held out, as whole takes:
 #   bandai  Bandai-Namco dataset 1: every take of the style "old" (11 takes) is held out, the
@@ -30,6 +31,7 @@ RNN_STEPS="${RNN_STEPS:-}"
 VAE_STEPS="${VAE_STEPS:-}"
 AE_STEPS="${AE_STEPS:-}"
 SECONDS_GENERATED="${SECONDS_GENERATED:-60}"
+MINUTES="${MINUTES:-}"  # a time budget per model (choreo train --minutes); empty = none
 FAMILIES="${FAMILIES:-pose-ae rnn seq-vae}"  # the families to train and score
 # Extra `choreo train` flags per family, for experiments against the shipped recipe.
 AE_ARGS="${AE_ARGS:-}"
@@ -67,6 +69,7 @@ train() {  # family model steps extra-flags
   local args=(train "$family" --preset "$PRESET" --data "$dir/train" --out "$model"
               --threads "$THREADS" --seed "$SEED")
   [[ -n "$steps" ]] && args+=(--steps "$steps")
+  [[ -n "$MINUTES" ]] && args+=(--minutes "$MINUTES")
   # shellcheck disable=SC2206  # the extra flags are meant to split on spaces
   [[ -n "$extra" ]] && args+=($extra)
   start=$(date +%s.%N)

@@ -10,6 +10,7 @@ against the training takes: the number a perfect generator would get.
 """
 import json
 import os
+import re
 import sys
 
 MEASURES = ["bone_length_spread", "bone_length_spread_ratio", "bone_off_fraction", "speed_ratio",
@@ -20,6 +21,17 @@ MEASURES = ["bone_length_spread", "bone_length_spread_ratio", "bone_off_fraction
 def load(path):
     with open(path) as f:
         return json.load(f)
+
+
+def steps_trained(log_path):
+    """Optimizer steps the run did, from its `choreo train` log (a time budget may end it early)."""
+    try:
+        with open(log_path) as f:
+            text = f.read()
+    except OSError:
+        return None
+    found = re.findall(r"ran out at step (\d+) of|: (\d+) steps in ", text)
+    return int(next(x for x in found[-1] if x)) if found else None
 
 
 def mean_of(rows):
@@ -53,7 +65,8 @@ def main():
 
 def pose_ae_line(gen, t_ae, line):
     ae = load(gen + "ae_eval.json")
-    line(model="pose-ae", train_seconds=t_ae, heldout_mpjpe_mm=ae.get("mpjpe_mm"),
+    line(model="pose-ae", train_seconds=t_ae, train_steps=steps_trained(gen + "../ae.choreo.log"),
+         heldout_mpjpe_mm=ae.get("mpjpe_mm"),
          heldout_frames=ae.get("frames"))
 
 
@@ -66,7 +79,8 @@ def rnn_line(gen, t_rnn, real, line):
         for key in ("diversity", "pose_diversity"):
             if real.get(key) and m.get(key) is not None:
                 m[key + "_over_real"] = round(m[key] / real[key], 3)
-    line(model="rnn", train_seconds=t_rnn, unprompted=free, prompted=prompted)
+    line(model="rnn", train_seconds=t_rnn, train_steps=steps_trained(gen + "../rnn.choreo.log"),
+         unprompted=free, prompted=prompted)
 
 
 def vae_line(gen, t_vae, line):
@@ -77,7 +91,8 @@ def vae_line(gen, t_vae, line):
                    for a, b in zip(sigmas, sigmas[1:]))
     ratio = dist["3"] / dist["0.5"] if dist["0.5"] else None
     sample = mean_of(load(gen + "sample.json"))
-    line(model="seq-vae", train_seconds=t_vae, heldout_recon_mm=vae.get("mpjpe_mm"),
+    line(model="seq-vae", train_seconds=t_vae, train_steps=steps_trained(gen + "../vae.choreo.log"),
+         heldout_recon_mm=vae.get("mpjpe_mm"),
          distance_to_source=dist, sigma3_over_sigma05=ratio and round(ratio, 3),
          monotone=monotone, sample=sample)
 
