@@ -83,15 +83,20 @@ int main(int argc, char** argv) {
     stream.start();
     // σ moves every 2 s (between two values the RNN and the VAE both accept), and each time
     // the delay until the first bundle made with it is noted.
-    std::vector<double> latencies_ms;
+    std::vector<double> latencies_ms, shown_ms;
+    auto note = [&] {
+      const LiveStats s = stream.stats();
+      latencies_ms.push_back(s.control_latency_ms);
+      shown_ms.push_back(s.control_shown_ms);
+    };
     for (int change = 1; std::chrono::duration<double>(Clock::now() - t0).count() + 2 < seconds; ++change) {
       std::this_thread::sleep_for(std::chrono::seconds(2));
-      if (change > 1) latencies_ms.push_back(stream.stats().control_latency_ms);
+      if (change > 1) note();
       stream.set_sigma(change % 2 ? 1.0f : 0.5f);
     }
     std::this_thread::sleep_until(t0 + std::chrono::duration_cast<Clock::duration>(
                                            std::chrono::duration<double>(seconds)));
-    latencies_ms.push_back(stream.stats().control_latency_ms);
+    note();
     stream.stop();
     const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
     const double cpu = cpu_seconds() - cpu0;
@@ -115,6 +120,10 @@ int main(int argc, char** argv) {
                "({:.1f} frames at most)\n",
                latencies_ms.size(), percentile(latencies_ms, 50), percentile(latencies_ms, 100),
                percentile(latencies_ms, 100) * fps / 1e3);
+    fmt::print("σ changes: first bundle showing frames made with it (playing, or interpolated "
+               "towards), ms: p50 {:.1f}  max {:.1f} ({:.1f} frames at most)\n",
+               percentile(shown_ms, 50), percentile(shown_ms, 100),
+               percentile(shown_ms, 100) * fps / 1e3);
     fmt::print("CPU (getrusage, whole process): {:.2f} s in {:.1f} s = {:.1f}% of one core\n", cpu,
                wall, 100.0 * cpu / wall);
   } catch (const Error& e) {

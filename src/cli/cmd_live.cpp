@@ -16,6 +16,7 @@
 #include "generate/vae_vary.h"
 #include "live/generation_threads.h"
 #include "live/live_control.h"
+#include "live/live_input.h"
 #include "live/live_stream.h"
 #include "motion/error.h"
 #include "motion/io.h"
@@ -71,6 +72,8 @@ void register_live(CLI::App& app) {
               "Blender: docs/live.md) until Ctrl-C");
   struct Args {
     std::string model, prompt, osc_out, osc_in, layout = "aitoolbox", units, up, actor = "choreo";
+    std::string input_osc, input_layout = "aitoolbox";
+    bool partner = false;
     int start = 0;
     double fps = 0, seconds = 0;
     std::optional<float> sigma, temperature;
@@ -92,6 +95,14 @@ void register_live(CLI::App& app) {
   cmd->add_option("--osc-in", args->osc_in,
                   "Listen for /choreo/... control messages on PORT (127.0.0.1) or HOST:PORT "
                   "(0.0.0.0:PORT for a controller on another machine; port 0 picks a free one)");
+  cmd->add_option("--input-osc", args->input_osc,
+                  "Read a performer's pose stream on PORT (127.0.0.1) or HOST:PORT: "
+                  "/choreo/respond continues from it");
+  cmd->add_option("--input-layout", args->input_layout,
+                  "The pose stream's OSC addresses: aitoolbox or vmc")
+      ->capture_default_str();
+  cmd->add_flag("--partner", args->partner,
+                "Answer the performer every phrase, one phrase behind (needs --input-osc)");
   cmd->add_option("--units", args->units,
                   "The receiver's unit: m, cm or mm (default: m; cm for ram)")
       ->check(CLI::IsMember({"m", "cm", "mm"}));
@@ -117,6 +128,16 @@ void register_live(CLI::App& app) {
     std::optional<OscEndpoint> control;
     if (!args->osc_in.empty())
       control = parse_osc_endpoint(args->osc_in, "--osc-in", "127.0.0.1", /*allow_any_port=*/true);
+    std::optional<OscEndpoint> input_at;
+    OscLayout input_layout = OscLayout::AiToolbox;
+    if (!args->input_osc.empty()) {
+      input_at = parse_osc_endpoint(args->input_osc, "--input-osc", "127.0.0.1", /*allow_any_port=*/true);
+      input_layout = naming_flags({{"input layout", "--input-layout"}},
+                                  [&] { return parse_input_layout(args->input_layout); });
+    }
+    if (args->partner && !input_at)
+      throw_bad_argument("--partner needs --input-osc PORT: the performer to answer");
+    o.partner = args->partner;
     o.convention = default_convention(o.layout);
     if (!args->units.empty()) o.convention.unit = parse_unit(args->units);
     if (!args->up.empty()) o.convention.up = parse_up_axis(args->up);
@@ -139,14 +160,23 @@ void register_live(CLI::App& app) {
       read.fps = model->like().fps;
       prompt = read_motion(args->prompt, read);
     }
+    std::shared_ptr<LiveInput> input;
+    if (input_at) {
+      input = std::make_shared<LiveInput>(*input_at, "--input-osc", input_layout,
+                                          default_convention(input_layout), model->like(), o.log);
+      o.input = input;
+    }
     LiveStream stream(model, std::move(prompt), args->start, out, o);
     std::unique_ptr<LiveControlServer> server;
     if (control) server = std::make_unique<LiveControlServer>(*control, "--osc-in", stream);
     stream.start();
     const LiveStats first = stream.stats();
-    fmt::print("streaming {} model '{}' to {} ({} layout, {} fps){}; Ctrl-C to stop\n", first.model,
+    fmt::print("streaming {} model '{}' to {} ({} layout, {} fps){}{}; Ctrl-C to stop\n", first.model,
                args->model, out.text(), to_string(o.layout), first.stream_fps,
-               server ? fmt::format(", control on {}:{}", control->host, server->port()) : "");
+               server ? fmt::format(", control on {}:{}", control->host, server->port()) : "",
+               input ? fmt::format(", {} from {}:{} ({} layout)", o.partner ? "partnering" : "input",
+                                   input_at->host, input->port(), to_string(input_layout))
+                     : "");
     std::fflush(stdout);
     const auto began = std::chrono::steady_clock::now();
     int sig = 0;
@@ -164,9 +194,12 @@ void register_live(CLI::App& app) {
     stream.stop();
     const LiveStats s = stream.stats();
     fmt::print("stopped{}: {} bundles sent, {} dropped, {} starved, {} send errors, {} control "
-               "messages ignored\n",
+               "messages ignored{}\n",
                sig ? fmt::format(" by {}", sig == SIGINT ? "SIGINT" : "SIGTERM") : "",
-               s.frames_sent, s.dropped, s.starved, s.send_errors, s.ignored_controls);
+               s.frames_sent, s.dropped, s.starved, s.send_errors, s.ignored_controls,
+               input ? fmt::format("; {} poses received, {} ignored, {} responses",
+                                   input->stats().frames, input->stats().ignored, s.responses)
+                     : "");
   });
 }
 

@@ -48,42 +48,48 @@ void require_model_points(const Model& model, const Motion& take, const std::str
   require_same_points(take, model.points(), model.like().names, what, "the model");
 }
 
-RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_start,
-                          const RnnGenerateOptions& o) {
+namespace {
+
+void require_rnn(const Model& model) {
   if (model.family() != Family::Rnn)
     throw_bad_argument(fmt::format("generate needs a rnn model, this is a {} model",
                                    to_string(model.family())));
-  if (o.frames < 1) throw_bad_argument(fmt::format("frames must be >= 1, got {}", o.frames));
-  if (o.count < 1) throw_bad_argument(fmt::format("count must be >= 1, got {}", o.count));
+}
+
+void validate_sampling(const RnnGenerateOptions& o) {
   if (!(o.temperature >= 0))
     throw_bad_argument(fmt::format("temperature must be >= 0, got {}", o.temperature));
   if (!(o.sigma_scale >= 0))
     throw_bad_argument(fmt::format("sigma_scale must be >= 0, got {}", o.sigma_scale));
   if (!(o.noise_seconds >= 0 && o.noise_seconds <= 3600))
     throw_bad_argument(fmt::format("noise-seconds must be in [0, 3600], got {}", o.noise_seconds));
+}
+
+// The last `rows` frames of `take` ending at frame `end`, canonical, and the room they stand in.
+Context room_context(const Model& model, const Motion& take, int end, int rows) {
+  Prepared p = apply_pipeline(model.pipeline(), take.slice(end - rows, end));
+  Context c;
+  c.frames = std::move(p.data);
+  c.transforms = {p.transforms.back()};
+  return c;
+}
+
+Context prompt_or_seed_context(const Model& model, const Motion* prompt, int prompt_start,
+                               uint64_t seed) {
   const int m = model.lookback();
-  const int D = model.dims();
-  Context ctx;
-  if (prompt) {
-    require_model_points(model, *prompt, "the prompt");
-    if (prompt_start < 0 || prompt_start + m > prompt->frames)
-      throw_bad_argument(fmt::format(
-          "the prompt is too short: the model continues {} frames of context, the prompt has {} "
-          "frames from frame {}",
-          m, std::max(0, prompt->frames - std::max(0, prompt_start)), prompt_start));
-    Prepared p = apply_pipeline(model.pipeline(), prompt->slice(prompt_start, prompt_start + m));
-    ctx.frames = std::move(p.data);
-    ctx.transforms = {p.transforms.back()};
-    ctx.what = "prompt";
-  } else {
-    ctx = unconditional_context(model, m, o.seed);
-  }
+  if (!prompt) return unconditional_context(model, m, seed);
+  require_model_points(model, *prompt, "the prompt");
+  if (prompt_start < 0 || prompt_start + m > prompt->frames)
+    throw_bad_argument(fmt::format(
+        "the prompt is too short: the model continues {} frames of context, the prompt has {} "
+        "frames from frame {}",
+        m, std::max(0, prompt->frames - std::max(0, prompt_start)), prompt_start));
+  Context c = room_context(model, *prompt, prompt_start + m, m);
+  c.what = "prompt";
+  return c;
+}
 
-  RnnGenerated out;
-  out.context = ctx.what;
-  out.context_frames = m;
-  out.stateful = o.stateful.value_or(model.options().rnn.mode == RnnMode::TeacherForced);
-
+RolloutOptions rollout_options(const Model& model, const RnnGenerateOptions& o, bool stateful) {
   RolloutOptions r;
   r.frames = o.frames;
   r.count = o.count;
@@ -93,9 +99,33 @@ RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_s
   const double fps = model.like().fps > 0 ? model.like().fps : 30.0;
   r.smoothness = o.noise_seconds > 0 ? float(std::exp(-1.0 / (o.noise_seconds * fps))) : 0.0f;
   r.seed = o.seed;
-  r.stateful = out.stateful;
+  r.stateful = stateful;
   r.keep_body = o.keep_body;
-  const std::vector<float> made = model.rollout(ctx.frames.data(), m, r);  // (count, frames, D)
+  return r;
+}
+
+bool stateful_of(const Model& model, const RnnGenerateOptions& o) {
+  return o.stateful.value_or(model.options().rnn.mode == RnnMode::TeacherForced);
+}
+
+}  // namespace
+
+RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_start,
+                          const RnnGenerateOptions& o) {
+  require_rnn(model);
+  if (o.frames < 1) throw_bad_argument(fmt::format("frames must be >= 1, got {}", o.frames));
+  if (o.count < 1) throw_bad_argument(fmt::format("count must be >= 1, got {}", o.count));
+  validate_sampling(o);
+  const int m = model.lookback();
+  const int D = model.dims();
+  const Context ctx = prompt_or_seed_context(model, prompt, prompt_start, o.seed);
+
+  RnnGenerated out;
+  out.context = ctx.what;
+  out.context_frames = m;
+  out.stateful = stateful_of(model, o);
+  const std::vector<float> made =
+      model.rollout(ctx.frames.data(), m, rollout_options(model, o, out.stateful));  // (count, frames, D)
 
   for (int b = 0; b < o.count; ++b)
     out.takes.push_back(
@@ -103,5 +133,66 @@ RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_s
                         ctx.transforms.empty() ? nullptr : &ctx.transforms, model.like()));
   return out;
 }
+
+struct RnnStream::State {
+  const Model& model;
+  RnnGenerateOptions options;
+  bool stateful;
+  Context ctx;  // what the frames continue; its frames are dropped once read
+  RnnRollout rollout;
+
+  State(const Model& m, const RnnGenerateOptions& o, bool s, Context c)
+      : model(m), options(o), stateful(s), ctx(std::move(c)),
+        rollout(m.start_rollout(ctx.frames.data(), m.lookback(), one_take(m, o, s))) {
+    ctx.frames.clear();
+  }
+  static RolloutOptions one_take(const Model& m, const RnnGenerateOptions& o, bool s) {
+    RolloutOptions r = rollout_options(m, o, s);
+    r.count = 1;
+    return r;
+  }
+};
+
+RnnStream::RnnStream(const Model& model, const Motion* prompt, int prompt_start,
+                     const RnnGenerateOptions& o) {
+  require_rnn(model);
+  validate_sampling(o);
+  state_ = std::make_unique<State>(model, o, stateful_of(model, o),
+                                   prompt_or_seed_context(model, prompt, prompt_start, o.seed));
+}
+
+RnnStream::RnnStream(RnnStream&&) noexcept = default;
+RnnStream::~RnnStream() = default;
+
+Motion RnnStream::next(int frames) {
+  if (frames < 1) throw_bad_argument(fmt::format("frames must be >= 1, got {}", frames));
+  State& s = *state_;
+  const std::vector<float> made = s.rollout.next(frames);  // (frames, D)
+  return invert_pipeline(s.model.pipeline(), made.data(), frames,
+                         s.ctx.transforms.empty() ? nullptr : &s.ctx.transforms, s.model.like());
+}
+
+void RnnStream::set_options(const RnnGenerateOptions& o) {
+  validate_sampling(o);
+  State& s = *state_;
+  s.rollout.set_sampling(State::one_take(s.model, o, s.stateful));
+  if (o.seed != s.options.seed) s.rollout.reseed(o.seed);
+  s.options = o;
+}
+
+void RnnStream::restart(const Motion& context, bool keep_room) {
+  State& s = *state_;
+  require_model_points(s.model, context, "the context");
+  if (context.frames < 1) throw_bad_argument("the context has no frames to continue from");
+  const int rows = std::min(context.frames, s.model.lookback());
+  Context c = room_context(s.model, context, context.frames, rows);
+  s.rollout.restart(c.frames.data(), rows);
+  if (!keep_room) s.ctx.transforms = std::move(c.transforms);
+  s.ctx.what = "restart";
+}
+
+bool RnnStream::rewind(int frames) { return state_->rollout.rewind(frames); }
+
+const std::string& RnnStream::context() const { return state_->ctx.what; }
 
 }  // namespace choreo

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -65,6 +66,45 @@ struct RnnGenerated {
 // (BadArgument, naming both), frames < 1, count < 1, temperature < 0, sigma_scale < 0.
 RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_start,
                           const RnnGenerateOptions& options);
+
+// The same generation as a stream of one take, for `choreo live`: it keeps its rollout
+// (RnnRollout in models/model.h: the sampler, the LSTM state and the noise) between calls, so
+// each call costs only the frames it makes, and a change of the sampling options or the seed
+// applies to the next frame. Its frames are generate_rnn's for the same model, prompt and
+// options (count 1), however they are asked for.
+//
+//   RnnStream stream(model, &prompt, /*prompt_start=*/200, o);
+//   Motion a = stream.next(1), b = stream.next(1);   // frames 1 and 2 of generate_rnn's take
+//   o.sigma_scale = 1.5f; stream.set_options(o);      // frame 3 on
+//
+// Holds a reference to `model`: it must outlive the stream.
+class RnnStream {
+ public:
+  // Throws as generate_rnn does; options.frames and options.count are not read.
+  RnnStream(const Model& model, const Motion* prompt, int prompt_start,
+            const RnnGenerateOptions& options);
+  RnnStream(RnnStream&&) noexcept;
+  ~RnnStream();
+
+  // The next `frames` (>= 1) frames, in the context's room.
+  Motion next(int frames);
+  // temperature, sigma_scale, mean, noise_seconds and keep_body from the next frame on
+  // (validated as generate_rnn validates them); a different seed reseeds (RnnRollout::reseed).
+  void set_options(const RnnGenerateOptions& options);
+  // Continue from the last lookback frames of `context` (in the room; fewer when it has fewer,
+  // at least one) instead of the frames made so far: a performer's pose, or the frames a live
+  // stream actually played. The takes stand in its last frame's room from then on, unless
+  // keep_room (a partner dancing a performer's moves where it stands).
+  void restart(const Motion& context, bool keep_room = false);
+  // Takes back the last `frames` frames next() made (RnnRollout::rewind): false, changing
+  // nothing, when it cannot; restart() from the frames kept then does what it would.
+  bool rewind(int frames);
+  const std::string& context() const;  // as RnnGenerated::context; "restart" after restart()
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 // require_same_points (motion/motion.h) against the model's points: "the prompt has 43 points,
 // the model has 15". Used by every generation entry point.

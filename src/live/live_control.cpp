@@ -47,6 +47,12 @@ bool apply_control(LiveStream& stream, const OscMessage& m) {
     return string_arg(m, text) ? (stream.set_model(text), true) : ignore("one string (a model file)");
   if (m.address == "/choreo/prompt")
     return string_arg(m, text) ? (stream.set_prompt(text), true) : ignore("one string (a take)");
+  if (m.address == "/choreo/respond") {
+    if (m.args.size() == 1 && number_arg(m, value) && value == 0) return true;  // a button's release
+    if (m.args.size() > 1) return ignore("no arguments");
+    stream.respond();
+    return true;
+  }
   if (m.address == "/choreo/pause" || m.address == "/choreo/resume") {
     // TouchOSC buttons send 1 on press and 0 on release: only the press counts.
     if (m.args.size() == 1 && number_arg(m, value) && value == 0) return true;
@@ -56,7 +62,7 @@ bool apply_control(LiveStream& stream, const OscMessage& m) {
   }
   return ignore(
       "one of /choreo/sigma f, /choreo/temperature f, /choreo/seed i, /choreo/model s, "
-      "/choreo/prompt s, /choreo/pause, /choreo/resume");
+      "/choreo/prompt s, /choreo/respond, /choreo/pause, /choreo/resume");
 }
 
 LiveControlServer::LiveControlServer(const OscEndpoint& at, const std::string& flag,

@@ -1,6 +1,6 @@
 // The control messages `choreo live --osc-in` understands, applied to a running stream:
 //   /choreo/sigma f   /choreo/temperature f   /choreo/seed i   /choreo/model s
-//   /choreo/prompt s  /choreo/pause           /choreo/resume
+//   /choreo/prompt s  /choreo/respond         /choreo/pause           /choreo/resume
 // Numbers may come as i or f (Max and TouchOSC differ). Anything else, or the wrong arguments,
 // is reported through the stream (logged, counted in stats().ignored_controls) and ignored.
 #pragma once

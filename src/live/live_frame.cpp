@@ -85,6 +85,19 @@ LiveFrame make_live_frame(const Motion& take, int frame, const ReceiverConventio
   return out;
 }
 
+void room_positions(const LiveFrame& frame, const ReceiverConvention& from, const Motion& like,
+                    float* out) {
+  const Unit to_unit = like.unit == Unit::Unknown ? Unit::Metre : like.unit;
+  const double scale = millimetres_per_unit(from.unit) / millimetres_per_unit(to_unit);
+  // axes_change is orthogonal (a rotation, or one with x mirrored): its transpose undoes it.
+  const Mat3 back = axes_change(like.up, from).transpose();
+  for (size_t j = 0; j * 3 + 2 < frame.positions.size(); ++j) {
+    const float* p = &frame.positions[j * 3];
+    const Vec3d q = back * Vec3d(p[0], p[1], p[2]) * scale;
+    for (int k = 0; k < 3; ++k) out[j * 3 + k] = float(q[k]);
+  }
+}
+
 LiveFrame blend_live_frames(const LiveFrame& a, const LiveFrame& b, float w) {
   LiveFrame out = a;
   for (size_t i = 0; i < out.positions.size() && i < b.positions.size(); ++i)

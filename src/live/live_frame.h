@@ -38,6 +38,11 @@ struct LiveFrame {
 // parent's.
 LiveFrame make_live_frame(const Motion& take, int frame, const ReceiverConvention& to);
 
+// The way back, for a performer's pose stream: the positions of a frame received in `from`
+// (the sender's convention) in `like`'s unit and up axis (Unknown: metres), (J, 3) into `out`.
+void room_positions(const LiveFrame& frame, const ReceiverConvention& from, const Motion& like,
+                    float* out);
+
 // Linear between two frames, w in [0, 1] (positions lerped, quaternions nlerped on the short
 // way): a stream faster than the model's fps is filled in between generated frames.
 LiveFrame blend_live_frames(const LiveFrame& a, const LiveFrame& b, float w);

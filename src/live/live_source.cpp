@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
+#include <utility>
 
 #include "generate/rnn_generate.h"
 #include "generate/vae_vary.h"
@@ -24,6 +26,10 @@ void require_prompt_length(const Motion& prompt, int start, int needed, const ch
         what, start, prompt.frames));
 }
 
+// One RnnStream for the source's life: a chunk costs only its frames, and the controls of the
+// moment apply to the next frame made. After a cut the stream takes back the frames that were
+// dropped (or, when it cannot, restarts from the frames that were played), so a dropped chunk
+// is never continued.
 class RnnSource : public LiveSource {
  public:
   RnnSource(std::shared_ptr<const Model> model, const Motion* prompt, int start)
@@ -37,31 +43,52 @@ class RnnSource : public LiveSource {
 
   int context_frames() const override { return model_->lookback(); }
   const Model& model() const override { return *model_; }
+  int respond_frames() const override { return model_->lookback(); }
+  int phrase_frames() const override {
+    return std::max(1, int(std::lround(model_->like().fps > 0 ? model_->like().fps : 30.0)));
+  }
 
-  Motion next_chunk(const Motion& recent, const LiveControls& c, int frames, bool) override {
-    if (c.seed != seed_) seed_ = c.seed, chunk_ = 0;
+  void respond(const Motion& performer, bool in_place) override {
+    require_model_points(*model_, performer, "the performer's pose stream");
+    if (performer.frames < 1) throw_bad_argument("no pose received from the performer yet");
+    if (!stream_) {  // nothing played yet: the performer is the prompt
+      prompt_ = performer;
+      return;
+    }
+    stream_->restart(performer, in_place);
+  }
+
+  Motion next_chunk(const Motion& recent, const LiveControls& c, int frames, bool cut,
+                    int dropped) override {
     RnnGenerateOptions o;
-    o.frames = std::max(1, frames);
     if (c.sigma) o.sigma_scale = *c.sigma;
     if (c.temperature) o.temperature = *c.temperature;
-    o.seed = chunk_seed(seed_, chunk_++);
-    const int m = model_->lookback();
-    const Motion* context = nullptr;
-    if (prompt_) context = &*prompt_;
+    o.seed = c.seed;
     // The stream's frames, unless another dancer's model made them (a model switch).
-    else if (recent.frames >= m && recent.points == model_->points() &&
-             recent.names == model_->like().names)
-      context = &recent;
-    Motion out = std::move(
-        generate_rnn(*model_, context, context ? context->frames - m : 0, o).takes.front());
-    prompt_.reset();  // from now on the stream's own frames are the context
-    return out;
+    const bool recent_fits = recent.frames > 0 && recent.points == model_->points() &&
+                             recent.names == model_->like().names;
+    if (!stream_) {
+      const Motion* context = nullptr;
+      if (prompt_) context = &*prompt_;
+      else if (recent_fits && recent.frames >= model_->lookback()) context = &recent;
+      if (context && context->frames < model_->lookback()) {  // a performer's first few poses
+        stream_.emplace(*model_, nullptr, 0, o);
+        stream_->restart(*context);
+      } else {
+        stream_.emplace(*model_, context, context ? context->frames - model_->lookback() : 0, o);
+      }
+      prompt_.reset();  // from now on the stream's own frames are the context
+    } else {
+      stream_->set_options(o);
+      if (cut && !(dropped > 0 && stream_->rewind(dropped)) && recent_fits) stream_->restart(recent);
+    }
+    return stream_->next(std::max(1, frames));
   }
 
  private:
   std::shared_ptr<const Model> model_;
   std::optional<Motion> prompt_;
-  uint64_t seed_ = 0, chunk_ = 0;
+  std::optional<RnnStream> stream_;
 };
 
 // Moves `phrase` about the vertical so that its first frame stands where `target` (one frame)
@@ -95,8 +122,22 @@ class VaeSource : public LiveSource {
 
   int context_frames() const override { return 1; }
   const Model& model() const override { return *model_; }
+  int respond_frames() const override { return model_->seq_len(); }
+  int phrase_frames() const override { return model_->seq_len() - overlap_; }
 
-  Motion next_chunk(const Motion& recent, const LiveControls& c, int, bool cut) override {
+  void respond(const Motion& performer, bool in_place) override {
+    require_model_points(*model_, performer, "the performer's pose stream");
+    const int l = model_->seq_len();
+    if (performer.frames < l)
+      throw_bad_argument(fmt::format(
+          "the performer's pose stream has {} frames so far, a phrase of this model needs {}",
+          performer.frames, l));
+    theme_ = encode_phrase(*model_, performer, performer.frames - l, l, /*overlap=*/0);
+    if (!in_place) respond_from_ = performer.slice(performer.frames - 1, performer.frames);
+  }
+
+  Motion next_chunk(const Motion& stream_recent, const LiveControls& c, int, bool cut,
+                    int) override {
     if (c.seed != seed_) seed_ = c.seed, phrase_ = 0;
     const float sigma = c.sigma.value_or(1.0f);
     const uint64_t seed = chunk_seed(seed_, phrase_++);
@@ -110,6 +151,10 @@ class VaeSource : public LiveSource {
       phrase = std::move(sample_phrases(*model_, 1, sigma, seed).front());
     }
     const int l = phrase.frames, floats = phrase.points * 3;
+    // A response starts from the performer's last pose, as after a cut.
+    const bool responding = respond_from_.has_value();
+    const Motion recent = responding ? *std::exchange(respond_from_, std::nullopt) : stream_recent;
+    if (responding) cut = true;
     // Blend from the previous phrase's held-back end when the stream still ends where it left
     // off; otherwise (start, cut, another model before) from the stream's last frame held.
     const bool continue_held = !cut && held_ && held_->points == phrase.points;
@@ -132,6 +177,7 @@ class VaeSource : public LiveSource {
   int overlap_;
   std::optional<PhraseEncoding> theme_;
   std::optional<Motion> held_;  // the last phrase's final overlap frames, not yet played
+  std::optional<Motion> respond_from_;  // the performer's last pose, for the next phrase
   uint64_t seed_ = 0, phrase_ = 0;
 };
 

@@ -39,11 +39,25 @@ class LiveSource {
   // The frames after `recent` (the stream's last frames, oldest first, in the room; empty at
   // the start), at the model's fps. `frames` is a wish the RNN honours (small after a control
   // change, so the change shows at once); the VAE always returns a phrase less its overlap.
-  // `cut`: `recent` does not end with this source's last chunk (queued frames were dropped),
-  // so a VAE blends from recent's last frame instead of its own held-back phrase end.
+  // `cut`: `recent` does not end with this source's last chunk (queued frames were dropped, or
+  // it is a performer's), so a VAE blends from recent's last frame instead of its own
+  // held-back phrase end, and an RNN continues `recent`. `dropped` > 0: `recent` is this
+  // source's own frames less the last `dropped` it made, which an RNN takes back (the next
+  // frame is then redrawn from the mixture already computed, without an LSTM step).
   virtual Motion next_chunk(const Motion& recent, const LiveControls& controls, int frames,
-                            bool cut) = 0;
+                            bool cut, int dropped = 0) = 0;
   virtual const Model& model() const = 0;
+
+  // How many of a performer's last frames respond() wants: the RNN's lookback, a VAE phrase.
+  virtual int respond_frames() const = 0;
+  // A phrase, the partner mode's period: what one VAE phrase plays, an RNN's second.
+  virtual int phrase_frames() const = 0;
+  // From the next chunk on, answer `performer` (frames in the room, oldest first): the RNN
+  // continues its last frames, the VAE varies its last phrase from now on (as a prompt). A
+  // response stands where the performer stands; in_place (the partner mode), where the stream
+  // stands. Throws choreo::Error (BadArgument) when the frames do not fit the model (other
+  // points, shorter than a VAE phrase).
+  virtual void respond(const Motion& performer, bool in_place) = 0;
 };
 
 // Throws choreo::Error (BadArgument) for a pose autoencoder, a prompt whose points differ from

@@ -16,16 +16,16 @@ namespace choreo {
 
 namespace {
 
-// Model frames per regular chunk: one second. Each chunk pays a fixed cost (generate_rnn builds
-// its sampler and re-reads the context), so longer chunks cost less CPU; a control change does
-// not wait for them (it drops the queue and makes a short chunk).
-int regular_chunk(double model_fps) { return std::max(4, int(std::lround(model_fps))); }
+// Model frames queued ahead (the low water): a fifth of a second. Enough to cover the
+// generating thread's stalls on a busy machine; little to drop when a control changes.
+int queue_frames(double model_fps) { return std::max(2, int(std::lround(model_fps / 5))); }
 
 // A model's frame rate; files that store none are taken at 30 fps, as the readers do.
 double model_fps_of(const Motion& like) { return like.fps > 0 ? like.fps : 30.0; }
-// The first chunk after a control change (the queue is empty): a few frames, made quickly, so
-// the change shows at the next frame or the one after.
-constexpr int kShortChunk = 4;
+// RNN frames per chunk (a VAE makes a phrase): one. A chunk costs only its frames, and a
+// control change waits for the chunk being made, so one frame at a time lets it show in the
+// next bundle or the one after.
+constexpr int kChunk = 1;
 
 }  // namespace
 
@@ -124,6 +124,41 @@ void LiveStream::set_prompt(const std::string& path) {
   wake_producer_.notify_all();
 }
 
+void LiveStream::respond() {
+  if (!options_.input) {
+    report_error("/choreo/respond: no performer's stream to respond to (--input-osc), ignored", true);
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  respond_pending_ = true;
+  wake_producer_.notify_all();
+}
+
+bool LiveStream::answer(std::unique_lock<std::mutex>& lock, bool in_place) {
+  lock.unlock();
+  std::string error;
+  bool answered = false;
+  try {
+    const Motion performer =
+        options_.input->latest(source_->respond_frames(), model_fps_of(model_->like()));
+    // The partner waits quietly for a dancer; an explicit respond says there is none yet.
+    if (performer.frames > 0 || !in_place) {
+      source_->respond(performer, in_place);
+      answered = true;
+    }
+  } catch (const std::exception& e) {
+    error = fmt::format("{}: {}", in_place ? "partner" : "/choreo/respond", e.what());
+  }
+  lock.lock();
+  if (!error.empty()) {
+    stats_.last_error = error;
+    if (options_.log) options_.log(error);
+    return false;
+  }
+  if (answered) ++stats_.responses;
+  return answered;
+}
+
 LiveStats LiveStream::stats() const {
   std::lock_guard<std::mutex> lock(mutex_);
   LiveStats s = stats_;
@@ -152,10 +187,10 @@ Motion LiveStream::recent_frames(int count) const {
   return recent;
 }
 
-bool LiveStream::drop_queued() {
-  if (queued_.empty()) return false;
+int LiveStream::drop_queued() {
+  const int n = int(queued_.size());
   queued_.clear();
-  return true;
+  return n;
 }
 
 bool LiveStream::switch_source(std::unique_lock<std::mutex>& lock) {
@@ -187,7 +222,7 @@ bool LiveStream::switch_source(std::unique_lock<std::mutex>& lock) {
     prompt_start_ = start;
     stats_.model = to_string(model_->family());
     // The new source's first chunk replaces what the old one had queued.
-    return drop_queued();
+    return drop_queued() > 0;
   } catch (const std::exception& e) {
     if (!lock.owns_lock()) lock.lock();
     stats_.last_error = fmt::format("{}: {} (still playing the previous one)", what, e.what());
@@ -198,19 +233,16 @@ bool LiveStream::switch_source(std::unique_lock<std::mutex>& lock) {
 
 // Makes one chunk and queues it; false when generation failed (reported; the caller waits a
 // little before trying again, so a broken model does not spin). `cut`: see LiveSource.
-bool LiveStream::produce_one(std::unique_lock<std::mutex>& lock, bool cut) {
+bool LiveStream::produce_one(std::unique_lock<std::mutex>& lock, bool cut, int dropped) {
   const LiveControls controls = controls_;
   const int64_t version = controls_version_;
   const Motion recent = recent_frames(source_->context_frames());
-  const double model_fps = model_fps_of(model_->like());
-  // Twice what is queued: a chunk never takes longer to make than the queue takes to play, so
-  // after a control change (an empty queue) the stream refills without repeating frames.
-  const int frames = std::clamp(2 * int(queued_.size()), kShortChunk, regular_chunk(model_fps));
+  const int frames = kChunk;
   lock.unlock();
   std::vector<Queued> made;
   std::string error;
   try {
-    const Motion chunk = source_->next_chunk(recent, controls, frames, cut);
+    const Motion chunk = source_->next_chunk(recent, controls, frames, cut, dropped);
     auto shared = std::make_shared<Chunk>(Chunk{chunk.slice(0, 0), live_body(chunk), version});
     for (int t = 0; t < chunk.frames; ++t) {
       const float* p = chunk.at(t, 0);
@@ -236,22 +268,49 @@ void LiveStream::produce() {
   std::unique_lock<std::mutex> lock(mutex_);
   int64_t made_with = -1;  // the controls version the queued frames were made with
   bool cut = false;        // queued frames were dropped since the last chunk
+  int dropped = 0;         // ... this many of the source's own (0 after a switch: unknown)
+  const bool partner = options_.partner && options_.input;
+  const auto phrase = [&] {
+    return std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(
+        source_->phrase_frames() / model_fps_of(model_->like())));
+  };
+  auto next_answer = std::chrono::steady_clock::now() + phrase();
   while (!stopping_) {
-    const size_t low_water = size_t(regular_chunk(model_fps_of(model_->like())));
-    wake_producer_.wait(lock, [&] {
-      return stopping_ || next_model_ || next_prompt_ ||
+    const size_t low_water = size_t(queue_frames(model_fps_of(model_->like())));
+    const auto ready = [&] {
+      return stopping_ || next_model_ || next_prompt_ || respond_pending_ ||
              (!controls_.paused && (controls_version_ != made_with || queued_.size() < low_water));
-    });
+    };
+    if (partner) wake_producer_.wait_until(lock, next_answer, ready);
+    else wake_producer_.wait(lock, ready);
     if (stopping_) break;
+    if (partner && std::chrono::steady_clock::now() >= next_answer) {
+      // The queued frames play out: the answer follows them, from where the stream stands.
+      answer(lock, /*in_place=*/true);
+      next_answer = std::chrono::steady_clock::now() + phrase();
+      continue;
+    }
+    if (!ready()) continue;  // the partner's timer woke it, nothing else to do
+    if (respond_pending_) {
+      respond_pending_ = false;
+      // The source continues the performer now (not the stream's frames: no cut).
+      if (answer(lock, /*in_place=*/false)) drop_queued(), cut = false, dropped = 0;
+      continue;
+    }
     if (next_model_ || next_prompt_) {
       cut = switch_source(lock) || cut;
+      dropped = 0;  // a new source: nothing of its own to take back
       continue;
     }
     // Frames made with older controls go, unless nothing was made yet: the stream holds its
     // pose for the few milliseconds a short chunk takes, rather than play them out.
-    if (made_with != controls_version_ && made_with >= 0) cut = drop_queued() || cut;
+    if (made_with != controls_version_ && made_with >= 0) {
+      const int n = drop_queued();
+      if (n > 0 && (!cut || dropped > 0)) dropped += n;
+      cut = n > 0 || cut;
+    }
     made_with = controls_version_;
-    if (produce_one(lock, cut)) cut = false;
+    if (produce_one(lock, cut, dropped)) cut = false, dropped = 0;
     else wake_producer_.wait_for(lock, std::chrono::milliseconds(200), [&] { return stopping_; });
   }
 }
@@ -268,6 +327,7 @@ void LiveStream::send_loop() {
   std::deque<FrameClock::Clock::time_point> recent_sends;
   std::string last_logged_error;
   int64_t latency_measured_for = 0;  // the controls version whose first frame was timed
+  int64_t shown_measured_for = 0;    // ... whose first frame, interpolated towards, was timed
   while (true) {
     const int64_t k = clock.wait_next();
     LiveFrame frame;
@@ -299,12 +359,21 @@ void LiveStream::send_loop() {
       else
         frame = current.frame;
       chunk = current.chunk;
+      const auto since_change = [&] {
+        return std::chrono::duration<double, std::milli>(FrameClock::Clock::now() - controls_changed_at_)
+            .count();
+      };
+      const bool towards_new = !queued_.empty() && phase > 0 &&
+                               queued_.front().chunk->controls_version == controls_version_;
+      if (controls_version_ > shown_measured_for && (chunk->controls_version == controls_version_ || towards_new)) {
+        shown_measured_for = controls_version_;
+        stats_.control_shown_ms = since_change();
+      }
       if (chunk->controls_version > latency_measured_for && chunk->controls_version == controls_version_) {
         latency_measured_for = chunk->controls_version;
-        stats_.control_latency_ms =
-            std::chrono::duration<double, std::milli>(FrameClock::Clock::now() - controls_changed_at_).count();
+        stats_.control_latency_ms = since_change();
       }
-      if (queued_.size() < size_t(regular_chunk(model_fps_of(chunk->shape)))) wake_producer_.notify_all();
+      if (queued_.size() < size_t(queue_frames(model_fps_of(chunk->shape)))) wake_producer_.notify_all();
       stats_.dropped = clock.dropped();
     }
     last_frame = k;

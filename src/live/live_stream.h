@@ -2,8 +2,8 @@
 // and a sending thread sends one OSC bundle per frame on a steady clock (frame_clock.h) in the
 // chosen layout (osc_layouts.h). Controls may be changed from any thread (the OSC control
 // server, the studio): queued frames made with the old controls are dropped and a short chunk
-// is made at once from the frame playing, which shows from the next frame it is ready for (one
-// frame later for the quick VAE, several for the paper-size RNN: docs/benchmarks.md, "Live").
+// (one RNN frame, one VAE phrase) is made at once from the frame playing, which shows from the
+// next bundle it is ready for (docs/benchmarks.md, "Live").
 //
 //   LiveStreamOptions o; o.layout = OscLayout::Vmc; o.convention = default_convention(o.layout);
 //   LiveStream stream(model, std::nullopt, 0, parse_osc_endpoint("127.0.0.1:39539", "--osc-out"), o);
@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "live/live_frame.h"
+#include "live/live_input.h"
 #include "live/live_source.h"
 #include "live/osc_layouts.h"
 #include "live/osc_socket.h"
@@ -38,6 +39,11 @@ struct LiveStreamOptions {
   double fps = 0;  // bundles per second; 0 = the model's fps
   std::string actor = "choreo";  // RAM's actor name
   LiveControls controls;         // at the start
+  // A performer's pose stream (live_input.h): respond() continues from it; with `partner` the
+  // stream answers it every phrase (LiveSource::phrase_frames), one phrase behind the dancer,
+  // where the stream stands.
+  std::shared_ptr<LiveInput> input;
+  bool partner = false;
   // Where errors and ignored control messages are reported (one line each, no newline);
   // unset: dropped. Called from the stream's threads, at times with its lock held: it must not
   // call back into the stream.
@@ -51,12 +57,16 @@ struct LiveStats {
   int64_t send_errors = 0;
   int64_t ignored_controls = 0;  // malformed or unknown control messages
   int64_t chunks = 0;            // chunks generated
+  int64_t responses = 0;         // answers to the performer (respond() and the partner mode)
   double fps = 0;                // bundles per second over the last second or so
   double stream_fps = 0;         // the clock's rate
   std::string model;             // the model's family, e.g. "rnn"
-  // From the last control change to the first bundle sent from frames made with it, ms; -1
-  // before any change.
+  // From the last control change to the first bundle whose frame playing was made with it, ms;
+  // -1 before any change.
   double control_latency_ms = -1;
+  // ... to the first bundle that shows frames made with it: the frame playing, or the next
+  // generated frame it is interpolated towards (a stream faster than the model's fps).
+  double control_shown_ms = -1;
   std::string last_error;        // "" when none
   LiveControls controls;
 };
@@ -81,6 +91,10 @@ class LiveStream {
   // that does not load is reported (stats().last_error) and changes nothing.
   void set_model(const std::string& path);
   void set_prompt(const std::string& path);  // a take the stream continues from (frame 0 on)
+  // Continue from the performer's latest frames (options.input) at once: queued frames are
+  // dropped, and the response stands where the performer stands. Without an input it is an
+  // ignored control (reported).
+  void respond();
   // Reports an error from outside the stream (the control server) like its own.
   void report_error(const std::string& message, bool ignored_control);
 
@@ -101,10 +115,11 @@ class LiveStream {
   };
   void produce();
   void send_loop();
-  bool produce_one(std::unique_lock<std::mutex>& lock, bool cut);
+  bool produce_one(std::unique_lock<std::mutex>& lock, bool cut, int dropped);
   bool switch_source(std::unique_lock<std::mutex>& lock);  // true when queued frames were dropped
+  bool answer(std::unique_lock<std::mutex>& lock, bool in_place);  // false: reported, or nothing yet
   Motion recent_frames(int count) const;
-  bool drop_queued();
+  int drop_queued();  // how many frames were queued
   void controls_changed();
 
   OscSender sender_;
@@ -123,6 +138,7 @@ class LiveStream {
   int64_t controls_version_ = 0;
   std::chrono::steady_clock::time_point controls_changed_at_{};
   std::optional<std::string> next_model_, next_prompt_;
+  bool respond_pending_ = false;
   std::deque<Queued> queued_;
   std::deque<Queued> played_;  // the frame playing (back) and those before: the next context
   LiveStats stats_;

@@ -1,8 +1,10 @@
 #include "live/osc_layouts.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 #include "motion/error.h"
@@ -87,7 +89,123 @@ std::vector<OscMessage> ram(const LiveBody& body, const LiveFrame& f, double sec
   return {m};
 }
 
+// Floats from argument `from` on; ints are taken as numbers too (some senders round).
+bool floats_of(const OscMessage& m, size_t from, size_t count, float* out) {
+  if (m.args.size() < from + count) return false;
+  for (size_t i = 0; i < count; ++i) {
+    const OscArg& a = m.args[from + i];
+    if (const auto* f = std::get_if<float>(&a)) out[i] = *f;
+    else if (const auto* n = std::get_if<int32_t>(&a)) out[i] = float(*n);
+    else return false;
+  }
+  return true;
+}
+
+bool decode_aitoolbox(const LiveBody& body, const std::vector<OscMessage>& packet, LiveFrame& out,
+                      std::string& error) {
+  const size_t floats = body.names.size() * 3;
+  for (const OscMessage& m : packet) {
+    if (m.address != "/mocap/0/joint/pos_world") continue;
+    out.positions.assign(floats, 0.0f);
+    if (m.args.size() != floats || !floats_of(m, 0, floats, out.positions.data())) {
+      error = fmt::format("{} ({} arguments, types {}): expected {} floats, x y z of the model's {} "
+                          "joints",
+                          m.address, m.args.size(), m.types().substr(0, 16), floats, body.names.size());
+      return false;
+    }
+    return true;
+  }
+  return false;
+}
+
+// A VMC pose: s name, f px py pz, f qx qy qz qw.
+bool vmc_pose(const OscMessage& m, std::string& name, V3& p, Quat& q) {
+  float v[7];
+  if (m.args.size() != 8 || !std::holds_alternative<std::string>(m.args[0]) || !floats_of(m, 1, 7, v))
+    return false;
+  name = std::get<std::string>(m.args[0]);
+  p = V3(v[0], v[1], v[2]);
+  q = Quat(v[6], v[3], v[4], v[5]).normalized();  // Eigen's order is w, x, y, z
+  return true;
+}
+
+bool decode_vmc(const LiveBody& body, const std::vector<OscMessage>& packet, LiveFrame& out,
+                std::string& error) {
+  const int joints = int(body.names.size());
+  std::vector<V3> p(joints, V3::Zero());
+  std::vector<Quat> q(joints, Quat::Identity());
+  std::vector<bool> seen(joints, false);
+  V3 root_p = V3::Zero();
+  Quat root_q = Quat::Identity();
+  bool any_bone = false;
+  for (const OscMessage& m : packet) {
+    const bool bone = m.address == "/VMC/Ext/Bone/Pos";
+    if (!bone && m.address != "/VMC/Ext/Root/Pos") continue;
+    std::string name;
+    V3 pos;
+    Quat rot;
+    if (!vmc_pose(m, name, pos, rot)) {
+      error = fmt::format("{} (types {}): expected s name, f px py pz, f qx qy qz qw", m.address,
+                          m.types());
+      return false;
+    }
+    if (!bone) {
+      root_p = pos, root_q = rot;
+      continue;
+    }
+    any_bone = true;
+    const auto it = std::find(body.names.begin(), body.names.end(), name);
+    if (it == body.names.end()) continue;  // a bone the model has no joint for
+    const int j = int(it - body.names.begin());
+    p[j] = pos, q[j] = rot, seen[j] = true;
+  }
+  if (!any_bone) return false;
+  std::vector<std::string> missing;
+  for (int j = 0; j < joints; ++j)
+    if (!seen[j]) missing.push_back("'" + body.names[j] + "'");
+  if (!missing.empty()) {
+    error = fmt::format("/VMC/Ext/Bone/Pos: {} of the model's {} joints missing ({}{})",
+                        missing.size(), joints,
+                        fmt::join(missing.begin(), missing.begin() + std::min<size_t>(missing.size(), 5), ", "),
+                        missing.size() > 5 ? ", ..." : "");
+    return false;
+  }
+  // Local to world through the parents (which come before their children), as vmc() made them.
+  for (int j = 0; j < joints; ++j) {
+    const int parent = body.has_rotations() ? body.parents[j] : -1;
+    if (parent < 0) continue;
+    p[j] = p[parent] + q[parent] * p[j];
+    q[j] = q[parent] * q[j];
+  }
+  out.positions.resize(size_t(joints) * 3);
+  out.rotations.clear();
+  for (int j = 0; j < joints; ++j) {
+    const V3 w = root_q * p[j] + root_p;
+    for (int k = 0; k < 3; ++k) out.positions[size_t(j) * 3 + k] = w[k];
+  }
+  return true;
+}
+
 }  // namespace
+
+bool decode_layout_frame(OscLayout layout, const LiveBody& body,
+                         const std::vector<OscMessage>& packet, LiveFrame& out,
+                         std::string& error) {
+  error.clear();
+  switch (layout) {
+    case OscLayout::AiToolbox: return decode_aitoolbox(body, packet, out, error);
+    case OscLayout::Vmc: return decode_vmc(body, packet, out, error);
+    case OscLayout::Ram: break;
+  }
+  error = "the ram layout is not read as input";
+  return false;
+}
+
+OscLayout parse_input_layout(const std::string& text) {
+  if (text == "aitoolbox") return OscLayout::AiToolbox;
+  if (text == "vmc") return OscLayout::Vmc;
+  throw_bad_argument(fmt::format("input layout '{}': expected aitoolbox or vmc (ram is not read as input)", printable(text)));
+}
 
 OscLayout parse_osc_layout(const std::string& text) {
   if (text == "aitoolbox") return OscLayout::AiToolbox;

@@ -31,4 +31,18 @@ std::vector<OscMessage> layout_messages(OscLayout layout, const LiveBody& body,
                                         const LiveFrame& frame, double seconds,
                                         const std::string& actor = "choreo");
 
+// The other direction, for a performer's pose stream (`choreo live --input-osc`): the frame in
+// one datagram's messages (a bundle, as choreo and VMC senders send a frame), for a body of
+// these joints, positions only (the models read no rotations). aitoolbox: the 3J floats of
+// /mocap/0/joint/pos_world; vmc: every joint's /VMC/Ext/Bone/Pos by name (other bones are
+// skipped), composed through the body's parents into world positions and moved by
+// /VMC/Ext/Root/Pos. Returns true with `out` set; false with `error` naming the address and
+// what was expected for a bad pose; false with `error` empty when the datagram holds no pose
+// of the layout (rotations alone, VMC's status messages).
+bool decode_layout_frame(OscLayout layout, const LiveBody& body,
+                         const std::vector<OscMessage>& packet, LiveFrame& out,
+                         std::string& error);
+// aitoolbox or vmc; throws naming the input layout and the choices.
+OscLayout parse_input_layout(const std::string& text);
+
 }  // namespace choreo

@@ -112,60 +112,145 @@ MixtureProposal Model::propose(const float* context, int rows) const {
   return out;
 }
 
-std::vector<float> Model::rollout(const float* seed, int seed_rows, const RolloutOptions& o) const {
+struct RnnRollout::Impl {
+  const ModelImpl& model;
+  RnnSampler sampler;
+  int count = 1;
+  bool stateful = false;
+  MdnSampling sampling;
+  bool keep_body = false;
+  std::vector<std::mt19937_64> rngs;
+  // Frames of the last block not handed out yet, (count, left, D) canonical, when the model
+  // proposes more frames at once than were asked for.
+  std::vector<float> left;
+  int left_frames = 0;
+
+  Impl(const ModelImpl& m, const RolloutOptions& o)
+      : model(m), sampler(*m.net.rnn), count(o.count), stateful(o.stateful) {
+    set_sampling(o);
+    seed_generators(o.seed);
+  }
+
+  void set_sampling(const RolloutOptions& o) {
+    sampling.temperature = o.temperature;
+    sampling.sigma_scale = o.sigma_scale;
+    sampling.smoothness = o.smoothness;
+    sampling.mean = o.mean;
+    keep_body = o.keep_body;
+  }
+
+  void seed_generators(uint64_t seed) {
+    rngs.clear();
+    for (int b = 0; b < count; ++b) rngs.emplace_back(seed + uint64_t(b));
+  }
+
+  // The seed in the model's space (PCA codes for a PCA model), once per take.
+  void begin(const float* seed, int rows, bool fresh_noise) {
+    if (rows < 1) throw_bad_argument("rollout: the seed needs at least one frame");
+    const std::optional<Pca>& pca = model.meta.pca;
+    const int Dm = sampler.dims();
+    const std::vector<float> one =
+        pca ? pca->transform(seed, rows) : std::vector<float>(seed, seed + size_t(rows) * model.dims);
+    std::vector<float> seeds(size_t(count) * rows * Dm);
+    for (int b = 0; b < count; ++b)
+      std::copy(one.begin(), one.end(), seeds.begin() + size_t(b) * rows * Dm);
+    sampler.begin(seeds.data(), count, rows, model.meta.options.rnn.lookback, stateful, fresh_noise);
+    left_frames = 0;
+  }
+
+  void keep(float* frame) const {  // (D) canonical, in place
+    project_onto_body(model.meta.body, frame);
+    keep_in_place(model.meta.placement, frame);
+  }
+  bool constrained() const {
+    return keep_body && (!model.meta.body.empty() || !model.meta.placement.empty());
+  }
+
+  // One proposal: (count, n, D) canonical.
+  std::vector<float> block() {
+    const std::optional<Pca>& pca = model.meta.pca;
+    const int D = model.dims, n = sampler.predict();
+    RnnSampler::Constrain constrain;
+    if (constrained()) {
+      constrain = [&](float* frames, int rows) {
+        if (!pca) {
+          for (int i = 0; i < rows; ++i) keep(frames + size_t(i) * D);
+          return;
+        }
+        std::vector<float> canonical = pca->inverse(frames, rows);  // (rows, D)
+        for (int i = 0; i < rows; ++i) keep(canonical.data() + size_t(i) * D);
+        const std::vector<float> codes = pca->transform(canonical.data(), rows);
+        std::copy(codes.begin(), codes.end(), frames);
+      };
+    }
+    std::vector<float> made(size_t(count) * n * sampler.dims());  // (B, n, Dm)
+    sampler.next(sampling, rngs, made.data(), constrain);
+    if (!pca) return made;
+    std::vector<float> out = pca->inverse(made.data(), count * n);  // (B * n, D)
+    // PCA codes cannot hold the body exactly: project once more after the inverse.
+    if (constrain)
+      for (size_t t = 0; t < size_t(count) * n; ++t) keep(out.data() + t * D);
+    return out;
+  }
+
+  std::vector<float> next(int frames) {
+    if (frames < 0) throw_bad_argument(fmt::format("rollout: frames must be >= 0, got {}", frames));
+    torch::NoGradGuard no_grad;
+    const size_t D = size_t(model.dims);
+    const int n = sampler.predict();
+    std::vector<float> out(size_t(count) * frames * D);
+    for (int have = 0; have < frames;) {
+      if (left_frames == 0) left = block(), left_frames = n;
+      const int take = std::min(left_frames, frames - have), from = n - left_frames;
+      for (int b = 0; b < count; ++b)
+        std::copy_n(&left[(size_t(b) * n + from) * D], take * D, &out[(size_t(b) * frames + have) * D]);
+      left_frames -= take;
+      have += take;
+    }
+    return out;
+  }
+};
+
+RnnRollout::RnnRollout(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+RnnRollout::RnnRollout(RnnRollout&&) noexcept = default;
+RnnRollout& RnnRollout::operator=(RnnRollout&&) noexcept = default;
+RnnRollout::~RnnRollout() = default;
+
+std::vector<float> RnnRollout::next(int frames) { return impl_->next(frames); }
+void RnnRollout::set_sampling(const RolloutOptions& o) { impl_->set_sampling(o); }
+void RnnRollout::reseed(uint64_t seed) {
+  impl_->seed_generators(seed);
+  impl_->sampler.restart_noise();
+}
+void RnnRollout::restart(const float* seed, int seed_rows) {
+  impl_->begin(seed, seed_rows, /*fresh_noise=*/false);
+}
+bool RnnRollout::rewind(int frames) {
+  Impl& m = *impl_;
+  const int n = m.sampler.predict();
+  if (frames <= 0) return true;
+  if (m.left_frames != 0 || frames % n != 0) return false;
+  return m.sampler.rewind(frames / n);
+}
+
+RnnRollout Model::start_rollout(const float* seed, int seed_rows, const RolloutOptions& o) const {
   const Impl& m = *impl_;
   require(m, Family::Rnn, "rollout");
   if (seed_rows < 1) throw_bad_argument("rollout: the seed needs at least one frame");
-  if (o.frames < 0)
-    throw_bad_argument(fmt::format("rollout: frames must be >= 0, got {}", o.frames));
   if (o.count < 1) throw_bad_argument(fmt::format("rollout: count must be >= 1, got {}", o.count));
   torch::NoGradGuard no_grad;
-  const int D = m.dims, m_rows = seed_rows;
-  const std::optional<Pca>& pca = m.meta.pca;
-  RnnSampler sampler(*m.net.rnn);
-  const int Dm = sampler.dims();
-  // The seed in the model's space (PCA codes for a PCA model), once per take.
-  const std::vector<float> seed_one =
-      pca ? pca->transform(seed, m_rows) : std::vector<float>(seed, seed + size_t(m_rows) * D);
-  std::vector<float> seeds(size_t(o.count) * m_rows * Dm);
-  for (int b = 0; b < o.count; ++b)
-    std::copy(seed_one.begin(), seed_one.end(), seeds.begin() + size_t(b) * m_rows * Dm);
-  std::vector<std::mt19937_64> rngs;
-  for (int b = 0; b < o.count; ++b) rngs.emplace_back(o.seed + uint64_t(b));
-  MdnSampling s;
-  s.temperature = o.temperature;
-  s.sigma_scale = o.sigma_scale;
-  s.smoothness = o.smoothness;
-  s.mean = o.mean;
+  auto impl = std::make_unique<RnnRollout::Impl>(m, o);
+  impl->sampler.keep_proposals(64);
+  impl->begin(seed, seed_rows, /*fresh_noise=*/true);
+  return RnnRollout(std::move(impl));
+}
 
-  const BodyModel& body = m.meta.body;
-  const Placement& where = m.meta.placement;
-  auto keep = [&](float* frame) {  // (D) canonical, in place
-    project_onto_body(body, frame);
-    keep_in_place(where, frame);
-  };
-  RnnSampler::Constrain constrain;
-  if (o.keep_body && (!body.empty() || !where.empty())) {
-    constrain = [&](float* frames, int count) {
-      if (!pca) {
-        for (int i = 0; i < count; ++i) keep(frames + size_t(i) * D);
-        return;
-      }
-      std::vector<float> canonical = pca->inverse(frames, count);  // (count, D)
-      for (int i = 0; i < count; ++i) keep(canonical.data() + size_t(i) * D);
-      const std::vector<float> codes = pca->transform(canonical.data(), count);
-      std::copy(codes.begin(), codes.end(), frames);
-    };
-  }
-  const bool stateful = o.stateful;
-  std::vector<float> made = sampler.rollout(seeds.data(), o.count, m_rows, o.frames, lookback(),
-                                            stateful, s, rngs, constrain);  // (B, frames, Dm)
-  if (!pca) return made;
-  std::vector<float> out = pca->inverse(made.data(), o.count * o.frames);  // (B * frames, D)
-  // PCA codes cannot hold the body exactly: project once more after the last inverse.
-  if (constrain)
-    for (size_t t = 0; t < size_t(o.count) * o.frames; ++t) keep(out.data() + t * D);
-  return out;
+std::vector<float> Model::rollout(const float* seed, int seed_rows, const RolloutOptions& o) const {
+  if (o.frames < 0)
+    throw_bad_argument(fmt::format("rollout: frames must be >= 0, got {}", o.frames));
+  RnnRollout r = start_rollout(seed, seed_rows, o);
+  r.impl_->sampler.keep_proposals(0);  // it never rewinds: copying every proposal is waste
+  return r.next(o.frames);
 }
 
 std::vector<float> Model::encode(const float* frames, int rows) const {

@@ -65,6 +65,46 @@ struct RolloutOptions {
   bool keep_body = false;
 };
 
+class Model;
+
+// An RNN rollout that goes on: it keeps its sampler (a copy of the network's weights), the LSTM
+// state, the random generators and the correlated noise between calls, so a stream can ask for
+// one frame at a time at the cost of that frame alone, and a sampling change applies to the
+// next frame made. Model::rollout is one call of it: a rollout's frames are the same however
+// they are asked for (one call of 100, or 100 of one). Made by Model::start_rollout; uses the
+// model's metadata (PCA, body), so it must not outlive the Model. One thread at a time.
+class RnnRollout {
+ public:
+  RnnRollout(RnnRollout&&) noexcept;
+  RnnRollout& operator=(RnnRollout&&) noexcept;
+  ~RnnRollout();
+
+  // The next `frames` frames of every take: (count, frames, D) canonical.
+  std::vector<float> next(int frames);
+  // From the next proposal on (the next frame for a model that proposes one frame at a time;
+  // frames already proposed in a block of `predict` are kept). Only the sampling fields of
+  // `options` are read: temperature, sigma_scale, mean, smoothness, keep_body.
+  void set_sampling(const RolloutOptions& options);
+  // Take b's generator becomes seed + b and the noise starts afresh: from the same frames, the
+  // same seed replays the same frames.
+  void reseed(uint64_t seed);
+  // Continue from `seed` (seed_rows, D canonical, the same for every take) instead of the
+  // frames made so far: the LSTM re-reads it; the generators and the noise go on.
+  void restart(const float* seed, int seed_rows);
+  // Takes back the last `frames` frames next() handed out, as if they had not been made; the
+  // next frame is drawn again from the mixture the first of them came from, with the sampling
+  // of the moment and no LSTM step (a live stream dropping frames queued with old controls).
+  // The generators and the noise go on. False, changing nothing, when it cannot: more frames
+  // than the last 64 proposals, or frames that do not end on a proposal (predict > 1).
+  bool rewind(int frames);
+
+ private:
+  friend class Model;
+  struct Impl;  // models/model.cpp (LibTorch)
+  explicit RnnRollout(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
 class Model {
  public:
   // Throws choreo::Error naming the file (bad magic, truncated, newer version, bad metadata).
@@ -103,6 +143,9 @@ class Model {
   // for each of options.count takes; returns (count, frames, D) canonical. Throws for a model
   // that is not an RNN, an empty seed, frames < 0 or count < 1.
   std::vector<float> rollout(const float* seed, int seed_rows, const RolloutOptions& options) const;
+  // The same rollout, continued call by call (see RnnRollout); options.frames is not read.
+  // Throws as rollout does.
+  RnnRollout start_rollout(const float* seed, int seed_rows, const RolloutOptions& options) const;
 
   // --- pose autoencoder (family() == PoseAe) ---
   int latent() const;  // also the VAE's latent size

@@ -121,48 +121,119 @@ void RnnSampler::sample(const MdnSampling& s, std::vector<std::mt19937_64>& rngs
   }
 }
 
+void RnnSampler::feed_window_rows(int from, int to) {
+  const int D = dims_;
+  std::vector<float> x(size_t(batch_) * D);
+  for (int t = from; t < to; ++t) {
+    for (int b = 0; b < batch_; ++b)
+      std::memcpy(&x[size_t(b) * D], &window_[(size_t(b) * capacity_ + t) * D], sizeof(float) * D);
+    feed(x.data());
+  }
+}
+
+void RnnSampler::begin(const float* seed, int batch, int seed_frames, int lookback,
+                       bool stateful, bool fresh_noise) {
+  if (seed_frames < 1) throw_bad_argument("RNN rollout: the seed needs at least one frame");
+  if (batch < 1) throw_bad_argument("RNN rollout: at least one take");
+  const int D = dims_;
+  lookback_ = std::max(1, lookback);
+  stateful_ = stateful;
+  // A proposal reads at most lookback frames, and a block of n must fit to be fed.
+  capacity_ = std::max(lookback_, predict_);
+  reset(batch);
+  if (fresh_noise) restart_noise();
+  window_.assign(size_t(batch) * capacity_ * D, 0.0f);
+  window_rows_ = std::min(seed_frames, capacity_);
+  for (int b = 0; b < batch; ++b)
+    std::memcpy(&window_[size_t(b) * capacity_ * D],
+                seed + (size_t(b) * seed_frames + (seed_frames - window_rows_)) * D,
+                sizeof(float) * window_rows_ * D);
+  unfed_ = 0;
+  kept_.clear();
+  proposed_ = false;
+  if (stateful) {  // the whole seed, not only its last window: the state carries all of it
+    std::vector<float> x(size_t(batch) * D);
+    for (int t = 0; t < seed_frames; ++t) {
+      for (int b = 0; b < batch; ++b)
+        std::memcpy(&x[size_t(b) * D], seed + (size_t(b) * seed_frames + t) * D, sizeof(float) * D);
+      feed(x.data());
+    }
+  }
+}
+
+void RnnSampler::next(const MdnSampling& s, std::vector<std::mt19937_64>& rngs, float* out,
+                      const Constrain& constrain) {
+  if (window_rows_ < 1) throw_bad_argument("RNN rollout: next() before begin()");
+  if (int(rngs.size()) < batch_) throw_bad_argument("RNN rollout: one random generator per take");
+  const int D = dims_, n = predict_;
+  if (proposed_) {
+    proposed_ = false;
+  } else if (stateful_) {
+    feed_window_rows(window_rows_ - unfed_, window_rows_);
+  } else {
+    reset(batch_);
+    feed_window_rows(std::max(0, window_rows_ - lookback_), window_rows_);
+  }
+  if (max_kept_ > 0) {
+    if (kept_.size() == max_kept_) kept_.erase(kept_.begin());
+    Proposal p;
+    p.y.assign(y_.data_ptr<float>(), y_.data_ptr<float>() + y_.numel());
+    p.last_x = last_x_;
+    p.window = window_;
+    p.window_rows = window_rows_;
+    if (stateful_) {
+      const size_t state = size_t(lstm_.layers()) * batch_ * hidden_;
+      p.h.resize(state);
+      p.c.resize(state);
+      lstm_.get_state(p.h.data(), p.c.data());
+    }
+    kept_.push_back(std::move(p));
+  }
+  sample(s, rngs, out);  // (B, n, Dm)
+  if (constrain) constrain(out, batch_ * n);
+  // Slide the window by n (it holds max(lookback, n) frames) and append the block.
+  const int keep = std::min(window_rows_, capacity_ - n);
+  for (int b = 0; b < batch_; ++b) {
+    float* w = &window_[size_t(b) * capacity_ * D];
+    std::memmove(w, w + size_t(window_rows_ - keep) * D, sizeof(float) * keep * D);
+    std::memcpy(w + size_t(keep) * D, out + size_t(b) * n * D, sizeof(float) * n * D);
+  }
+  window_rows_ = keep + n;
+  unfed_ = n;
+}
+
+bool RnnSampler::rewind(int blocks) {
+  if (blocks <= 0) return true;
+  if (size_t(blocks) > kept_.size()) return false;
+  kept_.resize(kept_.size() - size_t(blocks - 1));
+  Proposal& p = kept_.back();
+  std::copy(p.y.begin(), p.y.end(), y_.data_ptr<float>());
+  last_x_ = std::move(p.last_x);
+  window_ = std::move(p.window);
+  window_rows_ = p.window_rows;
+  if (stateful_) lstm_.set_state(p.h.data(), p.c.data());
+  unfed_ = 0;  // the state is the one the proposal was made from: everything before it was fed
+  kept_.pop_back();
+  proposed_ = true;
+  return true;
+}
+
 std::vector<float> RnnSampler::rollout(const float* seed, int batch, int seed_frames, int frames,
                                        int lookback, bool stateful, const MdnSampling& s,
                                        std::vector<std::mt19937_64>& rngs,
                                        const Constrain& constrain) {
-  if (seed_frames < 1) throw_bad_argument("RNN rollout: the seed needs at least one frame");
   if (int(rngs.size()) < batch) throw_bad_argument("RNN rollout: one random generator per take");
+  begin(seed, batch, seed_frames, lookback, stateful);
   const int D = dims_, n = predict_;
-  // history (B, S + produced, Dm), kept whole: every window reads from it.
-  const int total = seed_frames + frames + n;
-  std::vector<float> history(size_t(batch) * total * D);
-  for (int b = 0; b < batch; ++b)
-    std::memcpy(&history[size_t(b) * total * D], seed + size_t(b) * seed_frames * D,
-                sizeof(float) * seed_frames * D);
-  std::vector<float> x(size_t(batch) * D), block(size_t(batch) * n * D);
-  auto feed_frame = [&](int t) {
+  const int blocks = (frames + n - 1) / n;
+  std::vector<float> block(size_t(batch) * n * D), out(size_t(batch) * frames * D);
+  for (int k = 0; k < blocks; ++k) {
+    next(s, rngs, block.data(), constrain);
+    const int take = std::min(n, frames - k * n);
     for (int b = 0; b < batch; ++b)
-      std::memcpy(&x[size_t(b) * D], &history[(size_t(b) * total + t) * D], sizeof(float) * D);
-    feed(x.data());
-  };
-  reset(batch);
-  int have = seed_frames;
-  if (stateful)
-    for (int t = 0; t < seed_frames; ++t) feed_frame(t);
-  while (have < seed_frames + frames) {
-    if (!stateful) {
-      reset(batch);
-      const int from = std::max(0, have - lookback);
-      for (int t = from; t < have; ++t) feed_frame(t);
-    }
-    sample(s, rngs, block.data());  // (B, n, Dm)
-    if (constrain) constrain(block.data(), batch * n);
-    for (int b = 0; b < batch; ++b)
-      std::memcpy(&history[(size_t(b) * total + have) * D], &block[size_t(b) * n * D],
-                  sizeof(float) * n * D);
-    if (stateful && have + n < seed_frames + frames)  // the last block needs no proposal after it
-      for (int t = have; t < have + n; ++t) feed_frame(t);
-    have += n;
+      std::memcpy(&out[(size_t(b) * frames + size_t(k) * n) * D], &block[size_t(b) * n * D],
+                  sizeof(float) * take * D);
   }
-  std::vector<float> out(size_t(batch) * frames * D);
-  for (int b = 0; b < batch; ++b)
-    std::memcpy(&out[size_t(b) * frames * D], &history[(size_t(b) * total + seed_frames) * D],
-                sizeof(float) * frames * D);
   return out;
 }
 

@@ -48,12 +48,32 @@ class RnnSampler {
   // out (B, n, Dm). rngs[b] drives take b.
   void sample(const MdnSampling& s, std::vector<std::mt19937_64>& rngs, float* out);
 
-  // Continues each take's seed (B, S, Dm) by `frames` new frames: returns (B, frames, Dm).
+  // A rollout that goes on, one proposal per call: begin() takes each take's seed (B, S, Dm),
+  // then every next() proposes the following n frames of every take, (B, n, Dm).
   // stateful: feed the seed once and then each new frame (one LSTM step per frame);
   // otherwise every proposal re-reads the last `lookback` frames from a zero state, as the
-  // sliding-window training saw them. `constrain`, when set, rewrites each proposed block
-  // (B * n frames of Dm floats) in place before it is kept and fed back (the body projection).
+  // sliding-window training saw them. A new block is fed at the next call, not at once, so a
+  // rollout's last block costs no LSTM step. `constrain`, when set, rewrites each proposed
+  // block (B * n frames of Dm floats) in place before it is kept and fed back (the body
+  // projection). fresh_noise = false keeps the correlated noise running across a begin(): a
+  // stream that restarts from frames it played does not jump to new noise.
   using Constrain = std::function<void(float* frames, int count)>;
+  void begin(const float* seed, int batch, int seed_frames, int lookback, bool stateful,
+             bool fresh_noise = true);
+  void next(const MdnSampling& s, std::vector<std::mt19937_64>& rngs, float* out,
+            const Constrain& constrain = nullptr);
+  // Starts the correlated noise afresh at the next sample() (a new seed replays its dance).
+  void restart_noise() { noise_batch_ = 0; }
+  // Takes back the last `blocks` blocks that next() made, as if they had never been made: the
+  // next call samples again from the mixture they were drawn from (no LSTM step, so a stream
+  // whose queued frames were dropped by a control change redraws the first one at once). The
+  // random generators and the noise go on. False (nothing changed) when fewer blocks are kept:
+  // next() keeps the last `keep_proposals` blocks' (0, the default, keeps none: a one-shot
+  // rollout never rewinds).
+  bool rewind(int blocks);
+  void keep_proposals(size_t blocks) { max_kept_ = blocks; }
+
+  // begin() and next() until `frames` new frames are made: returns (B, frames, Dm).
   std::vector<float> rollout(const float* seed, int batch, int seed_frames, int frames,
                              int lookback, bool stateful, const MdnSampling& s,
                              std::vector<std::mt19937_64>& rngs,
@@ -75,6 +95,20 @@ class RnnSampler {
   // across reset(): the sliding-window rollout resets the LSTM before every proposal.
   std::vector<float> noise_;  // (B, 2 stages, O + 1)
   int noise_batch_ = 0;
+  // The stream between next() calls: each take's last `window_rows_` frames (B, capacity, Dm),
+  // oldest first, of which the newest `unfed_` are not yet fed (stateful).
+  std::vector<float> window_;
+  int capacity_ = 0, window_rows_ = 0, unfed_ = 0, lookback_ = 1;
+  bool stateful_ = false;
+  void feed_window_rows(int from, int to);
+  // What next() needs to draw a block again: the state just before it was sampled.
+  struct Proposal {
+    std::vector<float> y, last_x, window, h, c;  // h, c: the LSTM state (stateful only)
+    int window_rows = 0;
+  };
+  size_t max_kept_ = 0;
+  std::vector<Proposal> kept_;  // oldest first
+  bool proposed_ = false;       // y_ already holds the next block's mixture (after rewind)
 };
 
 }  // namespace choreo

@@ -163,5 +163,102 @@ TEST_F(RnnGenerate, BadPromptsAndModelsAreClearErrors) {
   }
 }
 
+// The stream's promise: the same frames as one generate_rnn call, however they are asked for,
+// in both rollout modes (the stateful one feeds each block lazily, the window one re-reads).
+TEST_F(RnnGenerate, AStreamMakesTheOneShotFramesOneAtATime) {
+  const Model model = Model::load(model_path, "cpu");
+  const Motion prompt = read_motion(test::mariel_file());
+  for (bool stateful : {true, false}) {
+    RnnGenerateOptions o;
+    o.frames = 23;
+    o.seed = 5;
+    o.stateful = stateful;
+    const Motion whole = generate_rnn(model, &prompt, 300, o).takes.front();
+    RnnStream stream(model, &prompt, 300, o);
+    EXPECT_EQ(stream.context(), "prompt");
+    std::vector<float> streamed;
+    for (int asked : {1, 1, 5, 1, 15}) {
+      const Motion part = stream.next(asked);
+      ASSERT_EQ(part.frames, asked);
+      EXPECT_EQ(part.names, prompt.names);
+      streamed.insert(streamed.end(), part.positions.begin(), part.positions.end());
+    }
+    EXPECT_EQ(streamed, whole.positions) << (stateful ? "stateful" : "windows");
+  }
+}
+
+TEST_F(RnnGenerate, AStreamsSigmaAndSeedChangeTheNextFrame) {
+  const Model model = Model::load(model_path, "cpu");
+  const Motion prompt = read_motion(test::mariel_file());
+  RnnGenerateOptions o;
+  o.seed = 3;
+  RnnStream a(model, &prompt, 100, o), b(model, &prompt, 100, o);
+  EXPECT_EQ(a.next(4).positions, b.next(4).positions);
+  RnnGenerateOptions wider = o;
+  wider.sigma_scale = 3.0f;
+  b.set_options(wider);
+  EXPECT_NE(a.next(1).positions, b.next(1).positions);  // the very next frame
+  // A new seed from the same frames replays: reseed both and restart them from one context.
+  RnnGenerateOptions other = o;
+  other.seed = 9;
+  a.set_options(other);
+  b.set_options(other);
+  const Motion from = prompt.slice(500, 510);
+  a.restart(from);
+  b.restart(from);
+  EXPECT_EQ(a.context(), "restart");
+  EXPECT_EQ(a.next(6).positions, b.next(6).positions);
+  wider.sigma_scale = -1;
+  EXPECT_THROW(a.set_options(wider), Error);
+  EXPECT_THROW(a.next(0), Error);
+  try {
+    a.restart(read_motion(test::shared_file("cmu/60_10_scaled.bvh")));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "the context has 43 points, the model has 15");
+  }
+}
+
+// A live stream drops frames queued with old controls: the stream takes them back and redraws
+// from the same mixtures (here without randomness, so the redrawn frames are the same).
+TEST_F(RnnGenerate, AStreamTakesBackFramesAndRedrawsThemFromTheSameMixture) {
+  const Model model = Model::load(model_path, "cpu");
+  const Motion prompt = read_motion(test::mariel_file());
+  for (bool stateful : {true, false}) {
+    RnnGenerateOptions o;
+    o.mean = true;
+    o.stateful = stateful;
+    RnnStream a(model, &prompt, 200, o), b(model, &prompt, 200, o);
+    const Motion want = a.next(6);
+    b.next(4);
+    ASSERT_TRUE(b.rewind(3));
+    std::vector<float> got = b.next(5).positions;
+    EXPECT_EQ(got, std::vector<float>(want.positions.begin() + 15 * 3, want.positions.end()))
+        << (stateful ? "stateful" : "windows");
+    EXPECT_FALSE(b.rewind(100));  // more than it keeps: nothing changes
+    EXPECT_EQ(b.next(1).positions, a.next(1).positions);
+  }
+}
+
+TEST_F(RnnGenerate, ARolloutAskedInPiecesEqualsOneRollout) {
+  const Model model = Model::load(model_path, "cpu");
+  const Motion prompt = read_motion(test::mariel_file());
+  const Prepared p = apply_pipeline(model.pipeline(), prompt.slice(0, model.lookback()));
+  RolloutOptions r;
+  r.frames = 12;
+  r.count = 2;
+  r.seed = 4;
+  r.smoothness = 0.9f;
+  const std::vector<float> whole = model.rollout(p.data.data(), model.lookback(), r);
+  RnnRollout stream = model.start_rollout(p.data.data(), model.lookback(), r);
+  const std::vector<float> first = stream.next(5), second = stream.next(7);  // (2, 5, D), (2, 7, D)
+  const size_t D = size_t(model.dims());
+  for (int b = 0; b < 2; ++b) {
+    std::vector<float> joined(first.begin() + b * 5 * D, first.begin() + (b + 1) * 5 * D);
+    joined.insert(joined.end(), second.begin() + b * 7 * D, second.begin() + (b + 1) * 7 * D);
+    EXPECT_EQ(joined, std::vector<float>(whole.begin() + b * 12 * D, whole.begin() + (b + 1) * 12 * D));
+  }
+}
+
 }  // namespace
 }  // namespace choreo
