@@ -39,7 +39,7 @@ file(GLOB CHOREO_STUDIO_SOURCES CONFIGURE_DEPENDS studio/*.cpp)
 add_library(choreo_studio STATIC ${CHOREO_STUDIO_SOURCES})
 target_include_directories(choreo_studio PUBLIC ${HTTPLIB_INCLUDE_DIR})
 # Debian's httplib.h declares only; the implementation is libcpp-httplib (pkg-config cpp-httplib).
-target_link_libraries(choreo_studio PUBLIC choreo_ml SQLite::SQLite3 PkgConfig::HTTPLIB)
+target_link_libraries(choreo_studio PUBLIC choreo_ml choreo_live SQLite::SQLite3 PkgConfig::HTTPLIB)
 set_source_files_properties(studio/server.cpp PROPERTIES COMPILE_DEFINITIONS
   CHOREO_WEB_DIST="${PROJECT_SOURCE_DIR}/web/dist")
 

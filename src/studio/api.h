@@ -21,11 +21,13 @@ struct ApiError : std::runtime_error {
 };
 
 struct MlState;  // models cache and jobs (ml_state.h)
+struct LiveState;  // the Live panel's stream (api_live.cpp)
 
 struct Context {
   Workspace* workspace = nullptr;
   size_t max_upload_bytes = 0;
   std::shared_ptr<MlState> ml;
+  std::shared_ptr<LiveState> live;
 };
 
 void send_json(httplib::Response& res, const nlohmann::json& body, int status = 200);
@@ -51,7 +53,10 @@ void add_generate_routes(httplib::Server& server, Context& ctx);  // api_generat
 void add_latent_routes(httplib::Server& server, Context& ctx);    // api_latent.cpp
 void add_piece_routes(httplib::Server& server, Context& ctx);     // api_pieces.cpp
 void add_recording_routes(httplib::Server& server, Context& ctx); // api_recordings.cpp
+void add_live_routes(httplib::Server& server, Context& ctx);     // api_live.cpp
 std::shared_ptr<MlState> make_ml_state();
+std::shared_ptr<LiveState> make_live_state();
+void stop_live(LiveState& live);  // stops the stream, if one runs
 void stop_ml_jobs(MlState& ml);  // asks running jobs to stop and waits for them
 
 }  // namespace choreo::studio

@@ -129,6 +129,7 @@ StudioServer::StudioServer(Workspace& workspace, StudioOptions options)
   s.ctx.workspace = &workspace;
   s.ctx.max_upload_bytes = s.options.max_upload_bytes;
   s.ctx.ml = studio::make_ml_state();
+  s.ctx.live = studio::make_live_state();
 
   httplib::Server& http = s.http;
   http.set_payload_max_length(s.options.max_upload_bytes);
@@ -208,6 +209,7 @@ StudioServer::StudioServer(Workspace& workspace, StudioOptions options)
   studio::add_latent_routes(http, s.ctx);
   studio::add_piece_routes(http, s.ctx);
   studio::add_recording_routes(http, s.ctx);
+  studio::add_live_routes(http, s.ctx);
 
   std::error_code ec;
   s.front_end = fs::is_regular_file(fs::path(s.options.web_dist) / "index.html", ec);
@@ -242,6 +244,7 @@ void StudioServer::listen() { impl_->http.listen_after_bind(); }
 void StudioServer::stop() {
   if (!impl_) return;
   if (impl_->ctx.ml) studio::stop_ml_jobs(*impl_->ctx.ml);
+  if (impl_->ctx.live) studio::stop_live(*impl_->ctx.live);
   impl_->http.stop();
 }
 

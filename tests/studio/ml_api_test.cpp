@@ -8,6 +8,7 @@
 #include "motion/atomic_file.h"
 #include "studio/http.h"
 #include "studio/server.h"
+#include "live/live_test_support.h"
 #include "studio_fixture.h"
 #include "test_support.h"
 
@@ -62,6 +63,25 @@ class StudioMl : public test::StudioServerTest {
       pos = stop;
     }
     return end;
+  }
+
+  // A tiny RNN trained on `take` for a few steps (0 when training failed, reported): the routes
+  // that use one check plumbing, not dance.
+  int64_t train_tiny_rnn(int64_t take) {
+    std::vector<double> losses;
+    const json job = train({{"take_ids", {take}},
+                            {"family", "rnn"},
+                            {"preset", "quick"},
+                            {"settings",
+                             {{"steps", 12},
+                              {"lookback", 4},
+                              {"layers", 1},
+                              {"hidden", 16},
+                              {"batch", 8},
+                              {"checkpoint-every", 6}}}},
+                           &losses);
+    EXPECT_EQ(job["status"], "finished") << job.dump();
+    return job.value("model_id", int64_t(0));
   }
 
 };
@@ -234,20 +254,8 @@ TEST_F(StudioMl, SequenceVaeVariesAPhraseAndSamples) {
 TEST_F(StudioMl, RnnContinuesATakeIntoANewCataloguedTake) {
   CHOREO_REQUIRE_SHARED_DATA();
   const int64_t take = import_mariel();
-  std::vector<double> losses;
-  const json job = train({{"take_ids", {take}},
-                          {"family", "rnn"},
-                          {"preset", "quick"},
-                          {"settings",
-                           {{"steps", 12},
-                            {"lookback", 4},
-                            {"layers", 1},
-                            {"hidden", 16},
-                            {"batch", 8},
-                            {"checkpoint-every", 6}}}},
-                         &losses);
-  ASSERT_EQ(job["status"], "finished") << job.dump();
-  const int64_t model = job["model_id"];
+  const int64_t model = train_tiny_rnn(take);
+  ASSERT_GT(model, 0);
   const json g = post("/api/generate",
                       {{"model_id", model},
                        {"take_id", take},
@@ -279,6 +287,61 @@ TEST_F(StudioMl, BadTrainRequestsGet400AndUnknownJobs404) {
   EXPECT_EQ(events->status, 404);
   const json no_model = post("/api/generate", {{"model_id", 9}}, 404);
   EXPECT_EQ(no_model["error"], "no model with id 9");
+}
+
+// /api/live/start checks its address and layout before a model loads: a 400 naming it.
+TEST_F(StudioMl, LiveStartNamesABadAddressOrLayoutBeforeAModelLoads) {
+  EXPECT_EQ(post("/api/live/start", {{"model_id", 1}}, 400)["error"],
+            "'to' is required: where to send, HOST:PORT");
+  EXPECT_EQ(post("/api/live/start", {{"model_id", 1}, {"to", "nocolon"}}, 400)["error"],
+            "to 'nocolon': expected HOST:PORT, e.g. 127.0.0.1:9000");
+  EXPECT_EQ(post("/api/live/start", {{"model_id", 1}, {"to", "127.0.0.1:70000"}}, 400)["error"],
+            "to '127.0.0.1:70000': expected HOST:PORT, e.g. 127.0.0.1:9000 with a port in 1..65535");
+  EXPECT_EQ(post("/api/live/start", {{"model_id", 1}, {"to", "127.0.0.1:9000"}, {"layout", "bvh"}},
+                 400)["error"],
+            "layout 'bvh': expected aitoolbox, vmc or ram");
+  EXPECT_EQ(post("/api/live/start", {{"model_id", 1}, {"to", "127.0.0.1:9000"}, {"sigma", -1}},
+                 400)["error"].get<std::string>().find("sigma"), 0u);
+  post("/api/live/start", {{"model_id", 99}, {"to", "127.0.0.1:9000"}}, 404);
+  EXPECT_EQ(post("/api/live/controls", {{"sigma", 1.0}}, 409)["error"],
+            "no live stream is running: start one first");
+  auto res = client_->Get("/api/live");
+  ASSERT_TRUE(res && res->status == 200);
+  EXPECT_EQ(json::parse(res->body)["running"], false);
+}
+
+// The Live panel's stream (/api/live) with a model trained here, to a receiver in the test.
+TEST_F(StudioMl, ALiveStreamRunsTakesSigmaAndTemperatureAndStops) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const int64_t model = train_tiny_rnn(import_mariel());
+  ASSERT_GT(model, 0);
+
+  test::OscCollector receiver;
+  const json started =
+      post("/api/live/start", {{"model_id", model}, {"to", receiver.address()}, {"fps", 60}}, 201);
+  EXPECT_EQ(started["running"], true);
+  EXPECT_EQ(started["layout"], "aitoolbox");
+  EXPECT_EQ(started["to"], receiver.address());
+  ASSERT_GE(receiver.wait_for(5).size(), 5u);
+
+  const json moved = post("/api/live/controls", {{"sigma", 2.0}, {"temperature", 0.5}}, 200);
+  EXPECT_FLOAT_EQ(moved["sigma"].get<float>(), 2.0f);
+  EXPECT_FLOAT_EQ(moved["temperature"].get<float>(), 0.5f);
+  EXPECT_EQ(post("/api/live/controls", {{"temperature", 101}}, 400)["error"],
+            "'temperature' must be in [0, 100], got 101");
+  const size_t before = receiver.count();
+  EXPECT_GT(receiver.wait_for(before + 5).size(), before);
+  auto res = client_->Get("/api/live");
+  ASSERT_TRUE(res && res->status == 200);
+  const json s = json::parse(res->body);
+  EXPECT_GT(s["frames_sent"].get<int64_t>(), 5);
+  EXPECT_TRUE(s["dropped"].is_number());
+  EXPECT_EQ(s["last_error"], "");
+
+  EXPECT_EQ(post("/api/live/stop", json::object(), 200)["stopped"], true);
+  res = client_->Get("/api/live");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(json::parse(res->body)["running"], false);
 }
 
 }  // namespace

@@ -156,3 +156,9 @@ export const listRecordings = () => getJson('/api/recordings').then((j) => j.rec
 // Two takes on a pose AE's latent map, aligned in time: paths, the distance per aligned pair
 // and the moments where they differ most.
 export const compareTakes = (modelId, a, b) => getJson(`/api/models/${modelId}/compare?a=${a}&b=${b}`);
+
+// The Live panel's stream (/api/live): start to HOST:PORT, figures, σ / temperature, stop.
+export const liveStart = (body) => sendJson('POST', '/api/live/start', body);
+export const liveStatus = () => getJson('/api/live');
+export const liveControls = (body) => sendJson('POST', '/api/live/controls', body);
+export const liveStop = () => sendJson('POST', '/api/live/stop', {});

@@ -15,6 +15,7 @@ import { setupSample } from './panels/sample.js';
 import { setupTimeline } from './panels/timeline.js';
 import { setupRecord } from './panels/record.js';
 import { setupCompare } from './panels/compare.js';
+import { setupLive } from './panels/live.js';
 
 const status = document.getElementById('status');
 
@@ -52,6 +53,7 @@ setupSample(ctx);
 setupCompare(ctx);
 setupTimeline(ctx);
 setupRecord(ctx);
+setupLive(ctx);
 
 window.choreoStudio = { viewer, state: store.state, store, refresh };  // for the browser tests and the console
 refresh().then(() => {

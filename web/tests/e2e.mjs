@@ -536,6 +536,42 @@ async function main() {
       expect(played.width > 0 && played.height > 0 && played.time > 0, `the recording does not play: ${JSON.stringify(played)}`);
     });
 
+    await test('the Live panel streams OSC to a host:port, moves σ on the running stream, names a bad address, stops', async () => {
+      await page.click('#tabs button[data-tab="live"]');
+      if (rnn === null) return;
+      const dgram = await import('node:dgram');
+      const socket = dgram.createSocket('udp4');
+      let bundles = 0;
+      socket.on('message', () => { bundles += 1; });
+      await new Promise((ok) => socket.bind(0, '127.0.0.1', ok));
+      try {
+        await page.selectOption('#live-model', String(rnn));
+        await page.fill('#live-to', 'nocolon');
+        await page.click('#live-start');
+        await page.waitForFunction(() => document.querySelector('#live-msg').textContent.length > 0);
+        const bad = await page.textContent('#live-msg');
+        expect(/^to 'nocolon': expected HOST:PORT/.test(bad), `unexpected message for a bad address: ${bad}`);
+        await page.fill('#live-to', `127.0.0.1:${socket.address().port}`);
+        await page.click('#live-start');
+        await page.waitForFunction(() => /frames\/s/.test(document.querySelector('#live-figures').textContent), null, { timeout: 30000 });
+        for (let i = 0; i < 100 && bundles < 10; ++i) await new Promise((r) => setTimeout(r, 50));
+        expect(bundles >= 10, `only ${bundles} OSC bundles arrived`);
+        await page.$eval('#live-sigma', (el) => { el.value = '1.5'; el.dispatchEvent(new Event('input')); });
+        let sigma = null;
+        for (let i = 0; i < 100 && sigma !== 1.5; ++i) {
+          sigma = (await (await fetch(url + 'api/live')).json()).sigma;
+          if (sigma !== 1.5) await new Promise((r) => setTimeout(r, 50));
+        }
+        expect(sigma === 1.5, `the running stream's σ is ${sigma} after the slider moved to 1.5`);
+        await page.screenshot({ path: path.join(artifacts, 'studio-live.png') });
+        await page.click('#live-stop');
+        await page.waitForFunction(() => document.querySelector('#live-figures').textContent === 'not streaming');
+        expect((await (await fetch(url + 'api/live')).json()).running === false, 'the stream still runs after Stop');
+      } finally {
+        socket.close();
+      }
+    });
+
     await test('no uncaught errors in the page', async () => {
       expect(consoleErrors.length === 0, consoleErrors.join('\n'));
     });
