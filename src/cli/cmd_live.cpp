@@ -1,6 +1,7 @@
 // `choreo live --model M --osc-out HOST:PORT [--layout aitoolbox|vmc|ram] [--fps F]
-// [--osc-in [HOST:]PORT] [--prompt TAKE]`: generates endlessly and streams one OSC bundle per
-// frame until Ctrl-C / SIGTERM (src/live/live_stream.h; receivers: docs/live.md).
+// [--osc-in [HOST:]PORT] [--prompt TAKE] [--input-osc [HOST:]PORT --input-layout L --partner]`:
+// generates endlessly and streams one OSC bundle per frame until Ctrl-C / SIGTERM
+// (src/live/live_stream.h; a performer's pose stream src/live/live_input.h; docs/live.md).
 #include <fmt/format.h>
 
 #include <algorithm>
