@@ -311,6 +311,12 @@ const std::vector<PresetRow>& quick_rows() {
       // reconstruction 44.8 instead of 48.7 mm and σ3/σ0.5 2.95 instead of 2.45, samples still
       // moving (stagnation 0). With the LSTM VAE 0.5 had made samples stand still.
       {{kVae}, "free-bits", 0.2},
+      // Phrases replayed at a random speed in [1/1.5, 1.5] at half the learning rate: held-out
+      // reconstruction on Bandai-Namco 39.3 instead of 44.8 mm and σ3/σ0.5 3.07 instead of
+      // 2.95 (8000 steps; time warp alone 40.4 mm / 2.78, lr 5e-4 alone 40.7 mm / 2.70).
+      // Mirror images (the mirror setting) did not help: 43.8 mm, and salsa RNN fid_k 3.9x.
+      {{kVae}, "time-warp", 1.5},
+      {{kVae}, "lr", 5e-4},
       // Phrases turned to face forward learn faster than phrases turned at random (held-out
       // error 74 vs 90 mm after 2500 steps on Bandai-Namco); generation puts the facing back.
       // The trainer falls back to random turns for figures without named hips/shoulders.
