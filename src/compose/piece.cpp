@@ -6,6 +6,7 @@
 
 #include "motion/error.h"
 #include "preprocess/axes.h"
+#include "preprocess/facing.h"
 
 namespace choreo {
 
@@ -13,20 +14,49 @@ namespace {
 
 std::string clip_name(size_t k) { return "clip " + std::to_string(k + 1); }
 
-// The horizontal centre of the frame's observed points; {0, 0} when none is observed.
-std::array<double, 2> floor_centre(const Motion& m, int frame) {
-  const auto h = horizontal_axes(m.up);
-  double x = 0, z = 0;
+// The horizontal centre of the frame's observed points, at height 0; the origin when none is
+// observed.
+std::array<double, 3> floor_centre(const Motion& m, int frame) {
+  std::array<double, 3> c = {0.0, 0.0, 0.0};
   int n = 0;
   for (int p = 0; p < m.points; ++p) {
     if (!m.is_valid(frame, p)) continue;
     const float* v = m.at(frame, p);
-    x += v[h[0]];
-    z += v[h[1]];
+    for (int h : horizontal_axes(m.up)) c[h] += v[h];
     ++n;
   }
-  if (n == 0) return {0.0, 0.0};
-  return {x / n, z / n};
+  if (n > 0)
+    for (double& v : c) v /= n;
+  return c;
+}
+
+// Where a clip is put in the room: turned by `turn` about the vertical through `pivot`, then
+// moved so that the pivot stands on `target` (both at height 0). The first clip stays put.
+struct Placement {
+  double turn = 0.0;
+  std::array<double, 3> pivot = {0.0, 0.0, 0.0};
+  std::array<double, 3> target = {0.0, 0.0, 0.0};
+
+  void apply(float* p, UpAxis up) const {
+    const auto h = horizontal_axes(up);
+    double q[3] = {p[0], p[1], p[2]};
+    for (int a : h) q[a] -= pivot[a];
+    float r[3] = {float(q[0]), float(q[1]), float(q[2])};
+    rotate_point_about_up(r, up, std::cos(turn), std::sin(turn));
+    for (int a : h) p[a] = float(r[a] + target[a]);
+  }
+  std::array<double, 3> apply(std::array<double, 3> p, UpAxis up) const {
+    float f[3] = {float(p[0]), float(p[1]), float(p[2])};
+    apply(f, up);
+    return {f[0], f[1], f[2]};
+  }
+};
+
+// The take's facing per frame (facing.h), or empty when its points have no left/right names:
+// such a body keeps its own yaw through a seam.
+std::vector<float> facings(const Motion& m) {
+  const FacingGroups g = find_facing_groups(m);
+  return g.found() ? facing_yaws(m, g.left, g.right) : std::vector<float>{};
 }
 
 // 0 → 1 with zero slope at both ends, so a seam starts and ends without a kink in velocity.
@@ -108,21 +138,27 @@ Motion compose_piece(const std::vector<PieceClip>& clips, const std::vector<int>
   out.valid.clear();
   const bool masked = std::any_of(clips.begin(), clips.end(), [](const PieceClip& c) { return c.take->has_mask(); });
   std::vector<uint8_t> valid(masked ? size_t(out.frames) * out.points : 0, 1);
-  const auto h = horizontal_axes(first.up);
-
-  std::array<double, 2> shift = {0.0, 0.0};  // floor offset of the current clip
+  Placement place;  // of the current clip
+  std::vector<float> prev_yaws;
   for (size_t k = 0; k < clips.size(); ++k) {
     const Motion& m = *clips[k].take;
     const int len = clips[k].end - clips[k].begin;
     const int fade_in = k > 0 ? seams[k - 1] : 0;
+    std::vector<float> yaws = facings(m);
     if (k > 0) {
-      // Stand the clip's first seam frame where the previous clip's first seam frame stands.
+      // The clip's first frame takes the place and the facing of the previous clip's last frame
+      // before the fade (its first seam frame, which plays at the same moment): the dancer
+      // neither jumps nor spins through the seam.
       const PieceClip& prev = clips[k - 1];
       const int prev_seam_frame = prev.end - fade_in;
-      const auto a = floor_centre(*prev.take, prev_seam_frame);
-      const auto b = floor_centre(m, clips[k].begin);
-      shift = {a[0] + shift[0] - b[0], a[1] + shift[1] - b[1]};
+      Placement next;
+      next.target = place.apply(floor_centre(*prev.take, prev_seam_frame), first.up);
+      next.pivot = floor_centre(m, clips[k].begin);
+      if (!yaws.empty() && !prev_yaws.empty())
+        next.turn = prev_yaws[prev_seam_frame] + place.turn - yaws[clips[k].begin];
+      place = next;
     }
+    prev_yaws = std::move(yaws);
     for (int f = 0; f < len; ++f) {
       const int at = layout.starts[k] + f;
       const int src = clips[k].begin + f;
@@ -132,8 +168,7 @@ Motion compose_piece(const std::vector<PieceClip>& clips, const std::vector<int>
         const float* v = m.at(src, p);
         float* o = out.at(at, p);
         float moved[3] = {v[0], v[1], v[2]};
-        moved[h[0]] += float(shift[0]);
-        moved[h[1]] += float(shift[1]);
+        place.apply(moved, first.up);
         const bool ok = m.is_valid(src, p);
         const size_t vi = size_t(at) * out.points + p;
         if (w >= 1.0f) {

@@ -9,8 +9,10 @@
 //
 // A seam of n frames overlaps the last n frames of clip k with the first n of clip k + 1 and
 // cross-fades them (smoothstep weights), after moving clip k + 1 across the floor so that its
-// first seam frame stands where clip k's first seam frame stands: the dancer does not jump.
-// The facing is not turned (clips keep their own yaw).
+// first frame stands where clip k's first seam frame stands (the dancer does not jump), and
+// turning it about the vertical so that it faces the way clip k faces there (preprocess/facing.h;
+// a body without left/right point names keeps its own yaw). With a 1-frame seam that is clip k's
+// last frame.
 #pragma once
 
 #include <string>

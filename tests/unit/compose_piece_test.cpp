@@ -5,6 +5,8 @@
 
 #include "compose/piece.h"
 #include "motion/error.h"
+#include "preprocess/axes.h"
+#include "preprocess/facing.h"
 
 namespace choreo {
 namespace {
@@ -27,6 +29,34 @@ Motion walker(int frames, float x0, float speed) {
     m.at(f, 0)[1] = 1.0f;
   }
   return m;
+}
+
+// Hips (CMU names) and a head, standing at (x, z) = (cx, cz) and facing `yaw0 + turn * f`
+// radians about +y in frame f (yaw 0 faces +z: the left hip is then at +x).
+Motion turner(int frames, float cx, float cz, float yaw0, float turn) {
+  Motion m(frames, 3, 30.0f);
+  m.names = {"lThigh", "rThigh", "head"};
+  for (int f = 0; f < frames; ++f) {
+    const float yaw = yaw0 + turn * f;
+    const float side[2][3] = {{0.1f, 0.9f, 0.0f}, {-0.1f, 0.9f, 0.0f}};
+    for (int p = 0; p < 2; ++p) {
+      float q[3] = {side[p][0], side[p][1], side[p][2]};
+      rotate_point_about_up(q, UpAxis::Y, std::cos(yaw), std::sin(yaw));
+      m.at(f, p)[0] = cx + q[0];
+      m.at(f, p)[1] = q[1];
+      m.at(f, p)[2] = cz + q[2];
+    }
+    m.at(f, 2)[0] = cx;
+    m.at(f, 2)[1] = 1.7f;
+    m.at(f, 2)[2] = cz;
+  }
+  return m;
+}
+
+std::vector<float> yaws_of(const Motion& m) {
+  const FacingGroups g = find_facing_groups(m);
+  EXPECT_TRUE(g.found());
+  return facing_yaws(m, g.left, g.right);
 }
 
 TEST(ComposePieceTest, ClipsStartWhereThePreviousSeamBegins) {
@@ -80,6 +110,42 @@ TEST(ComposePieceTest, TheSeamWeightsRiseSmoothlyFromTheFirstClipToTheSecond) {
   }
   EXPECT_FLOAT_EQ(piece.at(3, 0)[1], 1.0f);
   EXPECT_FLOAT_EQ(piece.at(8, 0)[1], 3.0f);
+}
+
+TEST(ComposePieceTest, TheNextClipFacesTheWayThePreviousOneEnds) {
+  // Clip 1 turns 0.05 rad a frame from 0.3; clip 2 stands elsewhere facing 2.0 rad (a
+  // quarter-turn and more away). With a 1-frame seam, clip 2's first frame must face the way
+  // clip 1's last frame faces and stand where it stands.
+  const Motion a = turner(20, 0.0f, 0.0f, 0.3f, 0.05f), b = turner(10, 5.0f, -3.0f, 2.0f, 0.0f);
+  const Motion piece = compose_piece({{&a, 0, 20}, {&b, 0, 10}}, {1});
+  const std::vector<float> yaws = yaws_of(piece);
+  const float last_of_a = 0.3f + 0.05f * 19;
+  // Piece frame 19 is the seam (a's last frame blended with b's first); from 20 on b is alone.
+  EXPECT_NEAR(yaws[19], last_of_a, 1e-4f);
+  for (int f = 20; f < piece.frames; ++f) EXPECT_NEAR(yaws[f], last_of_a, 1e-4f) << f;
+  for (int f = 19; f < piece.frames; ++f) {
+    EXPECT_NEAR(piece.at(f, 2)[0], 0.0f, 1e-4f) << f;  // the head stays over a's last place
+    EXPECT_NEAR(piece.at(f, 2)[2], 0.0f, 1e-4f) << f;
+  }
+}
+
+TEST(ComposePieceTest, ALongerSeamTurnsTheNextClipToFaceWhereTheSeamBegins) {
+  // Over a 4-frame seam the next clip is turned to the previous clip's facing at the seam's
+  // first frame (the two play together from there), and keeps its own turning after it.
+  const Motion a = turner(12, 1.0f, 2.0f, -0.4f, 0.1f), b = turner(10, 0.0f, 0.0f, 1.0f, 0.02f);
+  const Motion piece = compose_piece({{&a, 0, 12}, {&b, 2, 10}}, {4});
+  const std::vector<float> yaws = yaws_of(piece);
+  const float a_at_seam = -0.4f + 0.1f * 8;  // a's frame 12 - 4
+  EXPECT_NEAR(yaws[8], a_at_seam, 1e-4f);    // both clips face the same way there
+  for (int f = 12; f < piece.frames; ++f) EXPECT_NEAR(yaws[f], a_at_seam + 0.02f * (f - 8), 1e-4f) << f;
+}
+
+TEST(ComposePieceTest, TurnsAddUpOverSeveralSeams) {
+  const Motion a = turner(10, 0.0f, 0.0f, 0.0f, 0.1f);
+  const Motion piece = compose_piece({{&a, 0, 10}, {&a, 0, 10}, {&a, 0, 10}}, {1, 1});
+  const std::vector<float> yaws = yaws_of(piece);
+  // Each clip turns 0.9 rad over its 10 frames and starts where the last one ended.
+  for (int f = 0; f < piece.frames; ++f) EXPECT_NEAR(yaws[f], 0.1f * f, 1e-4f) << f;
 }
 
 TEST(ComposePieceTest, RefusesTakesOfAnotherBody) {
