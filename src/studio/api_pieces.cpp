@@ -1,14 +1,17 @@
 // /api/pieces: the timeline. A piece's body is {"clips":[{"take_id","in","out"}],
 // "seams":[{"frames", "model_id"?}]}: clips play in order, seam k cross-fades clip k into clip
 // k + 1 (compose/piece.h); a seam naming a pose AE instead walks its latent space in a straight
-// line from the seam's first pose to its last, so the join passes through poses the model
-// knows rather than through averages of two bodies. The catalogue keeps every saved version (undo/redo survive a reload);
+// line from the seam's first pose to its last, and one naming a sequence VAE dances the VAE's
+// own reading of the phrase around the seam (encoded, decoded at σ = 0), so the join passes
+// through poses and movement the model knows rather than through averages of two bodies. The catalogue keeps every saved version (undo/redo survive a reload);
 // frames and exports compose the piece from its takes on each request.
 #include <algorithm>
+#include <cmath>
 
 #include "compose/piece.h"
 #include "export/html_player.h"
 #include "generate/latent_paths.h"
+#include "generate/vae_vary.h"
 #include "motion/error.h"
 #include "studio/ml_state.h"
 #include "studio/take_io.h"
@@ -24,7 +27,7 @@ struct ParsedPiece {
   std::vector<int64_t> take_ids;
   std::vector<ClipSpan> spans;
   std::vector<int> seams;
-  std::vector<std::optional<int64_t>> seam_models;  // a pose AE per latent seam
+  std::vector<std::optional<int64_t>> seam_models;  // a pose AE or sequence VAE per latent seam
 };
 
 int clip_field(const nlohmann::json& clip, const char* key, int fallback, size_t k) {
@@ -72,14 +75,14 @@ ParsedPiece parse_piece(Context& ctx, const nlohmann::json& body) {
     if (s.contains("model_id") && !s["model_id"].is_null()) {
       if (!s["model_id"].is_number_integer())
         throw ApiError(400, "seam " + std::to_string(k + 1) +
-                                ": 'model_id' must be the id of a pose autoencoder, or null for "
-                                "a cross-fade");
+                                ": 'model_id' must be the id of a pose autoencoder or a sequence "
+                                "VAE, or null for a cross-fade");
       model = s["model_id"].get<int64_t>();
       const auto record = ctx.workspace->find_model(*model);
-      if (!record || record->family != "pose-ae")
+      if (!record || (record->family != "pose-ae" && record->family != "seq-vae"))
         throw ApiError(400, "seam " + std::to_string(k + 1) + ": model " + std::to_string(*model) +
                                 (record ? " is a " + record->family + " model" : " does not exist") +
-                                "; a latent seam needs a pose autoencoder");
+                                "; a latent seam needs a pose autoencoder or a sequence VAE");
       seam["model_id"] = *model;
     }
     p.seam_models.push_back(model);
@@ -112,6 +115,60 @@ PieceRecord require_piece(Context& ctx, int64_t id) {
   return *p;
 }
 
+// The cross-faded seam gives the frames' places in the room (their transforms) and the two
+// ends; its poses are replaced by the pose AE's decoding of the straight line between the ends.
+void pose_ae_seam(CachedModel& m, Motion& out, int at, int n) {
+  require_family(m, Family::PoseAe, "a latent seam");
+  const Motion seam = out.slice(at, at + n);
+  Motion walked;
+  {
+    std::lock_guard<std::mutex> lock(m.mutex);
+    const LatentTrajectory tr = encode_trajectory(m.model, seam);
+    std::vector<float> codes(tr.codes.size());
+    for (int f = 0; f < n; ++f) {
+      const float t = n > 1 ? float(f) / (n - 1) : 0.0f;
+      for (int z = 0; z < tr.latent; ++z)
+        codes[size_t(f) * tr.latent + z] =
+            (1.0f - t) * tr.codes[z] + t * tr.codes[size_t(n - 1) * tr.latent + z];
+    }
+    walked = decode_trajectory(m.model, codes, n, &tr.transforms);
+  }
+  if (walked.frames != n || walked.points != out.points)
+    throw ApiError(500, "a latent seam decoded to " + std::to_string(walked.frames) +
+                            " frames of " + std::to_string(walked.points) + " points, expected " +
+                            std::to_string(n) + " of " + std::to_string(out.points));
+  std::copy(walked.positions.begin(), walked.positions.end(),
+            out.positions.begin() + size_t(at) * out.points * 3);
+}
+
+// A sequence VAE reads phrases of l frames, not poses: the phrase of at least l frames centred
+// on the cross-faded seam is encoded and decoded at σ = 0 (the model's own version of that
+// movement, in the same room), and blended over the seam with a weight that is 1 in its middle
+// and falls to 0 at both ends, so the clips on either side are met without a jump.
+void vae_seam(CachedModel& m, Motion& out, int at, int n, size_t k) {
+  const int l = m.model.seq_len();
+  const int frames = std::max(l, n);
+  if (out.frames < frames)
+    throw ApiError(400, "seam " + std::to_string(k + 1) + ": the sequence VAE reads phrases of " +
+                            std::to_string(l) + " frames; the piece has only " +
+                            std::to_string(out.frames));
+  const int start = std::clamp(at + n / 2 - frames / 2, 0, out.frames - frames);
+  VaryOptions o;
+  o.sigma = 0.0f;
+  std::vector<Motion> read;
+  {
+    std::lock_guard<std::mutex> lock(m.mutex);
+    read = vary_phrase(m.model, out, start, frames, o);  // BadArgument (400): another body
+  }
+  const Motion& phrase = read.at(0);
+  for (int f = 0; f < n; ++f) {
+    const float w = float(std::sin(M_PI * (f + 0.5) / n));
+    float* o_frame = out.at(at + f, 0);
+    const float* v = phrase.at(at + f - start, 0);
+    for (int c = 0; c < out.points * 3; ++c) o_frame[c] = (1.0f - w) * o_frame[c] + w * v[c];
+  }
+}
+
 Motion compose(Context& ctx, const PieceRecord& piece) {
   const ParsedPiece p = parse_piece(ctx, piece.body);
   if (p.spans.empty())
@@ -127,31 +184,12 @@ Motion compose(Context& ctx, const PieceRecord& piece) {
   const PieceLayout layout = lay_out_piece(p.spans, p.seams);
   for (size_t k = 0; k < p.seams.size(); ++k) {
     if (!p.seam_models[k]) continue;
-    // The cross-faded seam gives the frames' places in the room (their transforms) and the two
-    // ends; its poses are replaced by the AE's decoding of the straight line between the ends.
     const int n = p.seams[k], at = layout.starts[k + 1];
     auto m = cached_model(ctx, {{"model_id", *p.seam_models[k]}});
-    require_family(*m, Family::PoseAe, "a latent seam");
-    const Motion seam = out.slice(at, at + n);
-    Motion walked;
-    {
-      std::lock_guard<std::mutex> lock(m->mutex);
-      const LatentTrajectory tr = encode_trajectory(m->model, seam);
-      std::vector<float> codes(tr.codes.size());
-      for (int f = 0; f < n; ++f) {
-        const float t = n > 1 ? float(f) / (n - 1) : 0.0f;
-        for (int z = 0; z < tr.latent; ++z)
-          codes[size_t(f) * tr.latent + z] = (1.0f - t) * tr.codes[z] +
-                                             t * tr.codes[size_t(n - 1) * tr.latent + z];
-      }
-      walked = decode_trajectory(m->model, codes, n, &tr.transforms);
-    }
-    if (walked.frames != n || walked.points != out.points)
-      throw ApiError(500, "a latent seam decoded to " + std::to_string(walked.frames) + " frames of " +
-                              std::to_string(walked.points) + " points, expected " +
-                              std::to_string(n) + " of " + std::to_string(out.points));
-    std::copy(walked.positions.begin(), walked.positions.end(),
-              out.positions.begin() + size_t(at) * out.points * 3);
+    if (m->model.family() == Family::SeqVae)
+      vae_seam(*m, out, at, n, k);
+    else
+      pose_ae_seam(*m, out, at, n);
   }
   return out;
 }

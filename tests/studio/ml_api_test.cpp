@@ -1,5 +1,6 @@
 // The studio's ML routes end to end: train tiny models through /api/train (a background job
 // followed over server-sent events), then continue, vary, keep, sample and use the latent map.
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -159,7 +160,7 @@ TEST_F(StudioMl, PoseAutoencoderTrainsThenDrawsAndPerturbsTheLatentMap) {
   EXPECT_EQ(std::vector<float>(f_fade.begin() + 100 * frame, f_fade.end()),
             std::vector<float>(f_walk.begin() + 100 * frame, f_walk.end()));
   EXPECT_EQ(post("/api/pieces", {{"clips", clips}, {"seams", {{{"frames", 10}, {"model_id", 99}}}}}, 400)["error"],
-            "seam 1: model 99 does not exist; a latent seam needs a pose autoencoder");
+            "seam 1: model 99 does not exist; a latent seam needs a pose autoencoder or a sequence VAE");
 
   // Two dancers compared: a take with itself aligns on the diagonal at distance 0.
   auto same = client_->Get(("/api/models/" + std::to_string(model) + "/compare?a=" +
@@ -229,6 +230,40 @@ TEST_F(StudioMl, SequenceVaeVariesAPhraseAndSamples) {
   EXPECT_EQ(s["variations"].size(), 2u);
   const json bad = post("/api/vary", {{"model_id", model}, {"take_id", take}, {"sigma", -1}}, 400);
   EXPECT_EQ(bad["error"], "sigma must be a finite number >= 0, got -1");
+
+  // A seam through the VAE: the same length as a cross-fade and the same frames outside the
+  // seam; inside it, the VAE's reading of the phrase around it.
+  const json clips = {{{"take_id", take}, {"out", 100}}, {{"take_id", take}, {"in", 500}, {"out", 600}}};
+  const json faded = post("/api/pieces", {{"clips", clips}, {"seams", {{{"frames", 10}}}}}, 201)["piece"];
+  const json read = post("/api/pieces", {{"name", "read"}, {"clips", clips},
+                                         {"seams", {{{"frames", 10}, {"model_id", model}}}}}, 201)["piece"];
+  EXPECT_EQ(read["body"]["seams"][0]["model_id"], model);
+  auto frames_of = [&](const json& piece) {
+    auto r = client_->Get(("/api/pieces/" + std::to_string(piece["id"].get<int64_t>()) + "/frames").c_str());
+    EXPECT_TRUE(r && r->status == 200) << (r ? r->body : "no reply");
+    std::vector<float> v(r ? r->body.size() / 4 : 0);
+    if (r) std::memcpy(v.data(), r->body.data(), r->body.size());
+    return v;
+  };
+  const std::vector<float> f_fade = frames_of(faded), f_read = frames_of(read);
+  const size_t frame = 15 * 3;
+  ASSERT_EQ(f_fade.size(), size_t(190) * frame);
+  ASSERT_EQ(f_read.size(), f_fade.size());
+  EXPECT_EQ(std::vector<float>(f_fade.begin(), f_fade.begin() + 90 * frame),
+            std::vector<float>(f_read.begin(), f_read.begin() + 90 * frame));
+  EXPECT_NE(std::vector<float>(f_fade.begin() + 93 * frame, f_fade.begin() + 97 * frame),
+            std::vector<float>(f_read.begin() + 93 * frame, f_read.begin() + 97 * frame));
+  EXPECT_EQ(std::vector<float>(f_fade.begin() + 100 * frame, f_fade.end()),
+            std::vector<float>(f_read.begin() + 100 * frame, f_read.end()));
+  for (float v : f_read) ASSERT_TRUE(std::isfinite(v));
+  // A piece shorter than the VAE's phrase cannot be read through it.
+  const json tiny = post("/api/pieces", {{"clips", {{{"take_id", take}, {"out", 8}}, {{"take_id", take}, {"out", 6}}}},
+                                         {"seams", {{{"frames", 2}, {"model_id", model}}}}}, 201)["piece"];
+  auto r = client_->Get(("/api/pieces/" + std::to_string(tiny["id"].get<int64_t>()) + "/frames").c_str());
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 400);
+  EXPECT_EQ(json::parse(r->body)["error"],
+            "seam 1: the sequence VAE reads phrases of 16 frames; the piece has only 12");
 }
 
 TEST_F(StudioMl, RnnContinuesATakeIntoANewCataloguedTake) {
