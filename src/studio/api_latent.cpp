@@ -39,20 +39,30 @@ std::shared_ptr<LatentMapReply> latent_map(Context& ctx, CachedModel& m) {
   auto map = std::make_shared<LatentMapReply>();
   map->plane = fit.plane;
   map->scale = fit.scale;
-  const int rows = fit.rows, latent = fit.latent;
-  const int stride = std::max(1, int((rows + kLatentMapPoints - 1) / kLatentMapPoints));
-  nlohmann::json points = nlohmann::json::array(), t = nlohmann::json::array();
-  nlohmann::json drawn_codes = nlohmann::json::array();  // for t-SNE / UMAP in the browser
-  for (int r = 0; r < rows; r += stride) {
-    points.push_back({fit.points[size_t(r) * 2], fit.points[size_t(r) * 2 + 1]});
-    t.push_back(fit.times[r]);
-    drawn_codes.push_back(std::vector<float>(fit.codes.begin() + size_t(r) * latent,
-                                             fit.codes.begin() + size_t(r + 1) * latent));
-  }
-  map->body = {{"model_id", m.record.id}, {"poses", rows},        {"points", points},
-               {"t", t},                  {"latent", latent},     {"codes", drawn_codes}};
+  map->fit = std::move(fit);
   std::lock_guard<std::mutex> lock(ctx.ml->mutex);
   return ctx.ml->latent_maps.emplace(m.record.id, map).first->second;
+}
+
+// min(poses, max_points) poses spread evenly over all of them; their codes only when asked for.
+nlohmann::json map_body(const CachedModel& m, const LatentMap& fit, size_t max_points,
+                        bool with_codes) {
+  const int rows = fit.rows, latent = fit.latent;
+  const size_t kept = std::min(size_t(rows), max_points);
+  nlohmann::json points = nlohmann::json::array(), t = nlohmann::json::array();
+  nlohmann::json codes = nlohmann::json::array();
+  for (size_t i = 0; i < kept; ++i) {
+    const size_t r = i * size_t(rows) / kept;
+    points.push_back({fit.points[size_t(r) * 2], fit.points[size_t(r) * 2 + 1]});
+    t.push_back(fit.times[r]);
+    if (with_codes)
+      codes.push_back(std::vector<float>(fit.codes.begin() + size_t(r) * latent,
+                                         fit.codes.begin() + size_t(r + 1) * latent));
+  }
+  nlohmann::json body = {{"model_id", m.record.id}, {"poses", rows}, {"points", points},
+                         {"t", t},                  {"latent", latent}};
+  if (with_codes) body["codes"] = codes;
+  return body;
 }
 
 }  // namespace
@@ -63,11 +73,23 @@ void add_latent_routes(httplib::Server& http, Context& ctx) {
         auto m = cached_model(ctx, {{"model_id", path_id(req)}});
         require_family(*m, Family::PoseAe, "the latent map");
         auto map = latent_map(ctx, *m);
-        nlohmann::json body = map->body;
         // ?codes=1: the latent codes of the drawn poses (and of the take), for the browser's
         // own projections (t-SNE, UMAP); without it the reply stays small.
         const bool with_codes = req.has_param("codes") && req.get_param_value("codes") == "1";
-        if (!with_codes) body.erase("codes");
+        size_t max_points = kLatentMapPoints;
+        if (req.has_param("points")) {
+          int64_t n = -1;  // not a number: the range's message below says what is expected
+          try {
+            n = query_id(req, "points");
+          } catch (const ApiError&) {
+          }
+          if (n < 2 || n > kLatentMapMaxPoints)
+            throw ApiError(400, "?points=" + req.get_param_value("points") +
+                                    ": expected a number of poses from 2 to " +
+                                    std::to_string(kLatentMapMaxPoints));
+          max_points = size_t(n);
+        }
+        nlohmann::json body = map_body(*m, map->fit, max_points, with_codes);
         if (req.has_param("take_id")) {
           const int64_t id = query_id(req, "take_id");
           const auto take = ctx.workspace->load_take(require_take(ctx, id).id);

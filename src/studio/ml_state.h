@@ -24,6 +24,8 @@ namespace choreo::studio {
 
 constexpr size_t kKeptVariations = 64;     // unkept variations remembered for "keep"
 constexpr size_t kLatentMapPoints = 4000;  // training poses drawn on the map at most
+// ?points= may ask for more, for the browser's UMAP of a large corpus (issue 16: 20,000 poses).
+constexpr int kLatentMapMaxPoints = 50000;
 constexpr int kMaxGenerateFrames = 10000;
 constexpr int kMaxCount = 16;
 constexpr size_t kCachedEncodings = 16;  // phrases per VAE whose encoding is kept
@@ -62,11 +64,11 @@ struct Loose {
 // The latent map of a pose AE: the PCA plane of its training poses and the scale that puts the
 // projected points into [-1, 1] for drawing.
 // A model's fitted map (generate/latent_paths.h fit_latent_map) as the studio serves it: the
-// plane and scale a drawn path comes back through, and the reply, thinned to kLatentMapPoints.
+// plane and scale a drawn path comes back through, and every pose, thinned per request.
 struct LatentMapReply {
   LatentPlane plane;
   float scale = 1.0f;
-  nlohmann::json body;
+  LatentMap fit;
 };
 
 struct Job {

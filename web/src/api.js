@@ -120,10 +120,11 @@ export const keepVariation = (vid) => sendJson('POST', '/api/vary/keep', { vid }
 
 // --- the pose-AE latent map ---
 // {codes: true} adds the latent codes of the mapped poses (and of the take), for t-SNE / UMAP.
-export function latentMap(modelId, takeId, { codes = false } = {}) {
+export function latentMap(modelId, takeId, { codes = false, points = null } = {}) {
   const q = [];
   if (takeId !== undefined && takeId !== null) q.push(`take_id=${takeId}`);
   if (codes) q.push('codes=1');
+  if (points) q.push(`points=${points}`);
   return getJson(`/api/models/${modelId}/latent${q.length ? `?${q.join('&')}` : ''}`);
 }
 export const latentDecode = (body) => sendJson('POST', '/api/latent/decode', body).then((j) => j.variations.map(loose));

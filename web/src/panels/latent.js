@@ -10,16 +10,15 @@ import { bindModelSelect } from './models.js';
 import { looseTake } from './stage.js';
 
 const $ = (id) => document.getElementById(id);
-// Poses embedded: tsne-js is O(n²) a step and took 78 s for 600 poses on a 2-core machine.
-const LIMITS = { tsne: 300, umap: 2000 };
+// Poses embedded: tsne-js is exact t-SNE, O(n²) a step (78 s for 600 poses on a 2-core
+// machine); UMAP (fast_umap.js) is about linear in the poses and does 20,000 in under 10 s.
+const LIMITS = { tsne: 300, umap: 20000 };
 const TAKE_ROWS = { tsne: 100, umap: 200 };  // frames of the take on stage embedded with them
 
-// Every k-th row so that at most `n` remain, with their indices.
+// The indices of min(n, rows) rows spread evenly over them.
 function every(rows, n) {
-  const k = Math.max(1, Math.ceil(rows.length / n));
-  const out = [];
-  for (let i = 0; i < rows.length; i += k) out.push(i);
-  return out;
+  const kept = Math.min(n, rows.length);
+  return Array.from({ length: kept }, (_, i) => Math.floor(i * rows.length / kept));
 }
 
 export function setupLatent(ctx) {
@@ -80,38 +79,52 @@ export function setupLatent(ctx) {
     }
   }
 
+  // The catalogued take on stage (not a slice or a loose variation), whose path is drawn.
+  function stagedTakeId() {
+    const take = ctx.currentTake();
+    return take && take.id !== null && take.offset === undefined ? take.id : null;
+  }
+
   async function loadMap() {
     const id = Number($('latent-model').value);
-    for (const v of Object.values(views)) Object.assign(v, { points: [], t: [], codes: [], takePath: null, path: [] });
+    for (const v of Object.values(views)) Object.assign(v, { points: [], t: [], codes: [], takePath: null, path: [], liftPoints: null });
+    for (const m of ['tsne', 'umap']) $(`latent-${m}-info`).textContent = '';
     if (!id) { map = null; Object.values(views).forEach(draw); return say(msg, 'Train a pose autoencoder to see its latent map.'); }
     try {
-      const take = ctx.currentTake();
-      const takeId = take && take.id !== null && take.offset === undefined ? take.id : null;
-      map = await api.withLoading(ctx.status, 'loading latent map…', api.latentMap(id, takeId, { codes: true }));
+      map = await api.withLoading(ctx.status, 'loading latent map…', api.latentMap(id, stagedTakeId(), { codes: true }));
       Object.assign(views.pca, { points: map.points, t: map.t, codes: map.codes, takePath: map.take_path || null });
       say(msg, `${map.points.length} training poses`);
     } catch (e) { map = null; say(msg, e.message, true); }
     Object.values(views).forEach(draw);
   }
 
-  // t-SNE / UMAP of a subset of the mapped poses plus the take's frames, in a worker.
-  function embed(method) {
-    const picked = every(map.codes, LIMITS[method]);
-    const takeCodes = map.take_codes || [];
+  // t-SNE / UMAP of a subset of the mapped poses plus the take's frames, in a worker. `src` is
+  // the server's reply with up to LIMITS.umap poses' codes (the PCA view keeps its 4000).
+  function embed(method, src) {
+    const picked = every(src.codes, LIMITS[method]);
+    const takeCodes = src.take_codes || [];
     const takePicked = every(takeCodes, TAKE_ROWS[method]);
-    const rows = [...picked.map((i) => map.codes[i]), ...takePicked.map((i) => takeCodes[i])];
+    const rows = [...picked.map((i) => src.codes[i]), ...takePicked.map((i) => takeCodes[i])];
+    const init = [...picked.map((i) => src.points[i]), ...takePicked.map((i) => src.take_path[i])];
+    const dims = rows[0].length;
+    const flat = new Float32Array(rows.length * dims);
+    rows.forEach((r, i) => flat.set(r, i * dims));
     const info = $(`latent-${method}-info`);
     info.textContent = `computing ${rows.length} poses…`;
     return new Promise((resolve) => {
       const worker = new Worker(new URL('../workers/embed.js', import.meta.url), { type: 'module' });
       worker.onmessage = (ev) => {
+        if (ev.data.progress !== undefined) {
+          info.textContent = `computing ${rows.length} poses… ${Math.round(100 * ev.data.progress)} % of ${ev.data.epochs} epochs`;
+          return;
+        }
         worker.terminate();
         if (ev.data.error) { info.textContent = ev.data.error; return resolve(null); }
         const pts = ev.data.points;
         Object.assign(views[method], {
           points: pts.slice(0, picked.length),
-          t: picked.map((i) => map.t[i]),
-          codes: picked.map((i) => map.codes[i]),
+          t: picked.map((i) => src.t[i]),
+          codes: picked.map((i) => src.codes[i]),
           takePath: takePicked.length ? pts.slice(picked.length) : null,
           path: [],
         });
@@ -122,13 +135,19 @@ export function setupLatent(ctx) {
         draw(views[method]);
         resolve(ev.data);
       };
-      worker.postMessage({ method, rows, seed: 1 });
+      worker.postMessage({ method, flat, dims, init: method === 'umap' ? init : null, seed: 1 }, [flat.buffer]);
     });
   }
 
   $('latent-embed').onclick = async () => {
     if (!map || !map.codes) return say(msg, 'Load a pose autoencoder\'s map first.', true);
-    await Promise.all([embed('tsne'), embed('umap')]);
+    let src = map;
+    if (map.poses > map.codes.length) {
+      try {
+        src = await api.withLoading(ctx.status, 'loading poses…', api.latentMap(map.model_id, stagedTakeId(), { codes: true, points: LIMITS.umap }));
+      } catch (e) { return say(msg, e.message, true); }
+    }
+    await Promise.all([embed('tsne', src), embed('umap', src)]);
     say(msg, 'projected with t-SNE and UMAP');
   };
 

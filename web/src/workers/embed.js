@@ -1,8 +1,10 @@
-// Runs t-SNE (tsne-js) or UMAP (umap-js) off the page's thread, so the studio stays responsive
-// while the latent map is projected. In: {method: 'tsne' | 'umap', rows: [[code...]...], seed}.
-// Out: {points: [[x, y]...] in [-0.95, 0.95], ms} or {error}.
-import { UMAP } from 'umap-js';
+// Runs t-SNE (tsne-js) or UMAP (umap-js, through fast_umap.js) off the page's thread, so the
+// studio stays responsive while the latent map is projected. In: {method: 'tsne' | 'umap',
+// flat: Float32Array of rows × dims codes (transferred, not copied), dims, init: [[x, y]...] (the
+// rows' PCA points, UMAP's start), seed}. Out: {progress: 0..1} during UMAP's epochs, then
+// {points: [[x, y]...] in [-0.95, 0.95], ms, epochs} or {error}.
 import TSNE from 'tsne-js/build/tsne.min.js';
+import { FastUMAP, neighboursFor } from './fast_umap.js';
 
 // A small seeded generator: the same poses give the same map each time.
 function mulberry32(seed) {
@@ -28,20 +30,29 @@ function scaled(points) {
 }
 
 self.onmessage = (ev) => {
-  const { method, rows, seed = 1 } = ev.data;
+  const { method, flat, dims, init = null, seed = 1 } = ev.data;
   const started = performance.now();
+  const n = flat.length / dims;
   try {
-    let points;
+    let points, epochs;
     if (method === 'umap') {
-      const umap = new UMAP({ nComponents: 2, nNeighbors: Math.min(15, rows.length - 1), minDist: 0.1, random: mulberry32(seed) });
-      points = umap.fit(rows);
+      const rows = Array.from({ length: n }, (_, i) => flat.subarray(i * dims, (i + 1) * dims));
+      const umap = new FastUMAP({ nComponents: 2, nNeighbors: neighboursFor(n), minDist: 0.1, random: mulberry32(seed) }, init);
+      epochs = umap.initializeFit(rows);
+      self.postMessage({ progress: 0, epochs });
+      for (let e = 1; e <= epochs; e++) {
+        umap.step();
+        if (e % 10 === 0) self.postMessage({ progress: e / epochs, epochs });
+      }
+      points = umap.getEmbedding();
     } else {
+      const rows = Array.from({ length: n }, (_, i) => Array.from(flat.subarray(i * dims, (i + 1) * dims)));
       const tsne = new TSNE({ dim: 2, perplexity: Math.min(30, Math.floor((rows.length - 1) / 3)), earlyExaggeration: 4, learningRate: 100, nIter: 250, metric: 'euclidean' });
       tsne.init({ data: rows, type: 'dense' });
       tsne.run();
       points = tsne.getOutputScaled();
     }
-    self.postMessage({ points: scaled(points), ms: performance.now() - started });
+    self.postMessage({ points: scaled(points), ms: performance.now() - started, epochs });
   } catch (e) {
     self.postMessage({ error: `${method}: ${e.message || e}` });
   }
