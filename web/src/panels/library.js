@@ -4,6 +4,8 @@
 // filtering only hides rows, so typing in the search box does not rebuild the list.
 import * as api from '../api.js';
 
+// The drag data type of a take dragged from the library.
+export const TAKE_DRAG = 'application/x-choreo-take';
 const $ = (id) => document.getElementById(id);
 const EXPORT_FORMATS = ['npy', 'json', 'c3d', 'csv', 'bvh'];
 const KEPT_KINDS = new Set(['vary', 'sample', 'latent-path', 'perturb']);  // variations kept by hand
@@ -61,6 +63,12 @@ export function setupLibrary(ctx) {
   function buildRow(t) {
     const li = document.createElement('li');
     li.dataset.id = t.id;
+    // Dragged onto the timeline's track (panels/timeline.js) to place the take there.
+    li.draggable = true;
+    li.addEventListener('dragstart', (ev) => {
+      ev.dataTransfer.setData(TAKE_DRAG, String(t.id));
+      ev.dataTransfer.effectAllowed = 'copy';
+    });
     const tick = document.createElement('input');
     tick.type = 'checkbox';
     tick.title = 'Use for training';

@@ -1,13 +1,16 @@
 // The timeline under the stage: a piece built from takes. Clips are placed from a take's menu
-// ("Add to timeline") or from the Sample panel, trimmed with their in/out frames, moved left or
-// right, and joined by seams whose cross-fade length is set between them. Every edit is saved
+// ("Add to timeline"), from the Sample panel or by dragging a take from the library onto the
+// track, trimmed with their in/out frames, moved by dragging or with ◀ ▶, and joined by seams
+// whose cross-fade length is set between them. Every edit is saved
 // as a new version in the workspace, so Undo / Redo go through the server and survive a reload.
 import * as api from '../api.js';
 import { say } from '../tabs.js';
+import { TAKE_DRAG } from './library.js';
 
 const $ = (id) => document.getElementById(id);
 const DEFAULT_SEAM = 15;
 const EXPORT_FORMATS = ['bvh', 'npy', 'json', 'c3d', 'csv', 'html'];
+const CLIP_DRAG = 'application/x-choreo-clip';  // a clip's index, dragged along the track
 
 export function setupTimeline(ctx) {
   const { store } = ctx;
@@ -80,22 +83,35 @@ export function setupTimeline(ctx) {
     }
   }
 
-  // Adds clips for the takes (whole takes) at the end of the piece.
-  async function addTakes(ids) {
+  // Puts `clip` before clip i (last when i is the count) with a seam to the neighbour it joins,
+  // at most half of either clip, so that a clip's two seams never overlap.
+  function insertClip(b, i, clip) {
+    const n = b.clips.length;
+    if (n) {
+      const other = b.clips[Math.min(i, n - 1)];
+      const room = Math.min(other.out - other.in, clip.out - clip.in);
+      b.seams.splice(Math.min(i, n - 1), 0, { frames: Math.max(1, Math.min(DEFAULT_SEAM, Math.floor(room / 2))) });
+    }
+    b.clips.splice(i, 0, clip);
+  }
+
+  // Adds clips for the takes (whole takes) before clip `at`, or at the end of the piece.
+  async function addTakes(ids, at = null) {
     const saved = await edit((next) => {
+      let i = at ?? next.clips.length;
       for (const id of ids) {
         const t = takeById(id);
-        if (!t) continue;
-        if (next.clips.length) {
-          // At most half of either clip, so that a clip's two seams never overlap.
-          const prev = next.clips[next.clips.length - 1];
-          const room = Math.min(prev.out - prev.in, t.frames);
-          next.seams.push({ frames: Math.max(1, Math.min(DEFAULT_SEAM, Math.floor(room / 2))) });
-        }
-        next.clips.push({ take_id: id, in: 0, out: t.frames });
+        if (t) insertClip(next, i++, { take_id: id, in: 0, out: t.frames });
       }
     });
     if (saved) say(msg, `${saved.body.clips.length} clip(s), ${saved.layout.frames} frames`);
+  }
+
+  // Clip `from` dropped before clip `to` (the count: last). Seams stay where they are, as with
+  // ◀ and ▶: each joins the clips now beside it.
+  function moveClip(from, to) {
+    const dest = to > from ? to - 1 : to;
+    if (dest !== from) edit((b) => { b.clips.splice(dest, 0, ...b.clips.splice(from, 1)); });
   }
   ctx.addToTimeline = addTakes;
   ctx.takeActions.push({ label: 'Add to timeline', run: (t) => addTakes([t.id]) });
@@ -148,7 +164,13 @@ export function setupTimeline(ctx) {
     const title = document.createElement('div');
     title.className = 'clip-name';
     title.textContent = t ? t.name : `take ${c.take_id} (deleted)`;
-    title.title = `frames ${c.in} to ${c.out} (${c.out - c.in} frames); in and out trim the take`;
+    title.title = `frames ${c.in} to ${c.out} (${c.out - c.in} frames); in and out trim the take; drag to move the clip`;
+    // The name is the handle: a whole draggable block would take the number inputs' drags.
+    title.draggable = true;
+    title.addEventListener('dragstart', (ev) => {
+      ev.dataTransfer.setData(CLIP_DRAG, String(k));
+      ev.dataTransfer.effectAllowed = 'move';
+    });
     const controls = document.createElement('div');
     controls.className = 'clip-controls';
     controls.append(numberInput(c.in, `clip ${k + 1} in`, (v) => edit((b) => { b.clips[k].in = v; })),
@@ -171,8 +193,9 @@ export function setupTimeline(ctx) {
     return el;
   }
 
-  // A seam: its length in frames, and how it blends: a cross-fade, or a straight walk through
-  // a pose autoencoder's latent space between the seam's first and last pose.
+  // A seam: its length in frames, and how it blends: a cross-fade, a straight walk through a
+  // pose autoencoder's latent space between the seam's first and last pose, or a sequence
+  // VAE's reading of the phrase around the seam.
   function seamEditor(k, seam) {
     const el = document.createElement('div');
     el.className = 'seam';
@@ -181,6 +204,7 @@ export function setupTimeline(ctx) {
     how.setAttribute('aria-label', `seam ${k + 1} blend`);
     how.append(new Option('fade', ''));
     for (const m of store.state.models.filter((x) => x.family === 'pose-ae')) how.append(new Option(`latent: ${m.name}`, String(m.id)));
+    for (const m of store.state.models.filter((x) => x.family === 'seq-vae')) how.append(new Option(`VAE: ${m.name}`, String(m.id)));
     how.value = seam.model_id ? String(seam.model_id) : '';
     how.onchange = () => edit((b) => {
       b.seams[k] = { frames: b.seams[k].frames };
@@ -191,6 +215,37 @@ export function setupTimeline(ctx) {
   }
 
   const swap = (a, i, j) => { [a[i], a[j]] = [a[j], a[i]]; };
+
+  // --- dropping takes and clips on the track ---
+  const track = $('track');
+  // The clip a drop at clientX goes before: the first whose middle lies right of it.
+  function dropIndex(x) {
+    const blocks = [...track.querySelectorAll('.clip')];
+    const k = blocks.findIndex((b) => { const r = b.getBoundingClientRect(); return x < r.left + r.width / 2; });
+    return k < 0 ? blocks.length : k;
+  }
+  function markDrop(k) {
+    const blocks = [...track.querySelectorAll('.clip')];
+    blocks.forEach((b, i) => b.classList.toggle('drop-before', i === k));
+    track.classList.toggle('drop-end', k !== null && k === blocks.length);
+  }
+  const ours = (ev) => [...ev.dataTransfer.types].some((t) => t === TAKE_DRAG || t === CLIP_DRAG);
+  track.addEventListener('dragover', (ev) => {
+    if (!ours(ev)) return;
+    ev.preventDefault();
+    ev.dataTransfer.dropEffect = [...ev.dataTransfer.types].includes(CLIP_DRAG) ? 'move' : 'copy';
+    markDrop(dropIndex(ev.clientX));
+  });
+  track.addEventListener('dragleave', (ev) => { if (!track.contains(ev.relatedTarget)) markDrop(null); });
+  track.addEventListener('drop', (ev) => {
+    if (!ours(ev)) return;
+    ev.preventDefault();
+    const at = dropIndex(ev.clientX);
+    markDrop(null);
+    const clip = ev.dataTransfer.getData(CLIP_DRAG);
+    if (clip !== '') moveClip(Number(clip), at);
+    else addTakes([Number(ev.dataTransfer.getData(TAKE_DRAG))], at);
+  });
 
   store.subscribe(['piece', 'pieces', 'takes', 'models'], render);
 
