@@ -338,6 +338,15 @@ async function main() {
       expect(html.includes('<html') && html.length > 100000, 'piece HTML is not a player page');
       await page.setInputFiles('#file-input', npy);
       await page.waitForFunction((n) => document.querySelector('#frame-counter').textContent.includes(`/ ${n}`), undone.layout.frames, { timeout: 30000 });
+      // C3D too: exported, re-imported, the same length on stage.
+      const c3d = await download('c3d');
+      expect(fs.readFileSync(c3d)[1] === 0x50, 'piece C3D lacks the C3D header byte');
+      const before = await page.evaluate(() => window.choreoStudio.state.takes.length);
+      await page.setInputFiles('#file-input', c3d);
+      await page.waitForFunction((n) => window.choreoStudio.state.takes.length === n + 1, before, { timeout: 30000 });
+      await page.waitForFunction(() => window.choreoStudio.state.stage[0]?.meta.format === 'c3d', null, { timeout: 30000 });
+      const c3dTake = await page.evaluate(() => window.choreoStudio.state.stage[0].meta);
+      expect(c3dTake.frames === undone.layout.frames && c3dTake.points === 43, `re-imported C3D: ${c3dTake.frames} frames, ${c3dTake.points} points`);
       if (ae !== null) {
         // A seam that walks the pose AE's latent space instead of cross-fading: same length.
         await page.selectOption('#track select[aria-label="seam 1 blend"]', String(ae));
@@ -347,6 +356,26 @@ async function main() {
         await page.waitForFunction((want) => window.choreoStudio.state.stage[0]?.meta.name === want, `${latest.name} (v${latest.version})`, { timeout: 30000 });
         expect(await page.evaluate(() => window.choreoStudio.viewer.frameCount) === undone.layout.frames, 'the latent seam changed the length');
       }
+    });
+
+    await test('dragging a take onto the track places it, dragging a clip moves it', async () => {
+      const clipTakes = () => page.evaluate(() => window.choreoStudio.state.piece.body.clips.map((c) => c.take_id));
+      const start = await clipTakes();
+      const phrase = page.locator('#takes li').filter({ has: page.locator('.take-name', { hasText: /vary|sample/ }) }).first();
+      const phraseId = Number(await phrase.getAttribute('data-id'));
+      await phrase.dragTo(page.locator('#track'), { targetPosition: { x: 4, y: 20 } });
+      await page.waitForFunction((n) => window.choreoStudio.state.piece.body.clips.length === n || document.querySelector('#timeline-msg').textContent, start.length + 1, { timeout: 30000 });
+      expect(await page.evaluate(() => window.choreoStudio.state.piece.body.clips.length) === start.length + 1, `the drop was refused: ${await page.textContent('#timeline-msg')}`);
+      const placed = await clipTakes();
+      expect(placed[0] === phraseId, `the dropped take is not the first clip: ${placed}`);
+      await page.screenshot({ path: path.join(artifacts, 'studio-timeline-drop.png') });
+      // The new first clip dragged past the second one's middle goes after it.
+      const second = page.locator('#track .clip').nth(1);
+      const box = await second.boundingBox();
+      await page.locator('#track .clip').first().locator('.clip-name').dragTo(second, { targetPosition: { x: box.width - 10, y: 10 } });
+      await page.waitForFunction((id) => window.choreoStudio.state.piece.body.clips[1].take_id === id, phraseId, { timeout: 30000 });
+      const moved = await clipTakes();
+      expect(JSON.stringify(moved) === JSON.stringify([start[0], phraseId, ...start.slice(1)]), `clips after the move: ${moved}`);
     });
 
     if (BENCH_MOVES > 0 && vae !== null) {
@@ -483,6 +512,53 @@ async function main() {
       expect(/decoded a 120-frame dance from the path on the t-SNE map/.test(text), `unexpected message: ${text}`);
       expect(await page.evaluate(() => window.choreoStudio.viewer.frameCount) === 120, 'the drawn dance is not on stage');
       await page.screenshot({ path: path.join(artifacts, 'studio-latent-maps.png'), fullPage: true });
+    });
+
+    // CHOREO_BENCH_UMAP=N: UMAP of N poses (issue 16: 20,000 in < 10 s without freezing the
+    // page), from a pose AE trained briefly on enough CMU salsa takes.
+    if (Number(process.env.CHOREO_BENCH_UMAP) > 0) await test('bench: UMAP of many poses', async () => {
+      const want = Number(process.env.CHOREO_BENCH_UMAP);
+      const dir = path.join(shared, 'data', 'cmu-salsa');
+      const ids = [];
+      let frames = 0;
+      for (const f of fs.readdirSync(dir).filter((n) => n.endsWith('.bvh')).sort()) {
+        if (frames >= want) break;
+        const res = await fetch(`${url}api/import?name=${f}`, { method: 'POST', body: fs.readFileSync(path.join(dir, f)) });
+        const take = (await res.json()).take;
+        ids.push(take.id);
+        frames += take.frames;
+      }
+      expect(frames >= want, `only ${frames} frames in ${dir}`);
+      const res = await fetch(url + 'api/train', {
+        method: 'POST', headers: { 'Content-Type': 'application/json' },
+        body: JSON.stringify({ take_ids: ids, family: 'pose-ae', preset: 'quick', name: 'bench-umap', settings: { steps: 4, hidden: 32, latent: 8, 'checkpoint-every': 4 } }),
+      });
+      const job = (await res.json()).job;
+      let model = null;
+      while (model === null) {
+        const j = (await (await fetch(url + 'api/jobs')).json()).jobs.find((x) => x.id === job.id);
+        if (j.status !== 'running') { expect(j.status === 'finished', `bench pose AE ${j.status}: ${j.message}`); model = j.model_id; }
+        else await new Promise((r) => setTimeout(r, 250));
+      }
+      await page.evaluate(() => window.choreoStudio.refresh());
+      await page.click('#tabs button[data-tab="latent"]');
+      await page.selectOption('#latent-model', String(model));
+      // The map shows at most 4000 of the poses (the earlier model's had 1197).
+      await page.waitForFunction(() => /^4000 training poses/.test(document.querySelector('#latent-msg').textContent), null, { timeout: 120000 });
+      // The page's longest stall while UMAP runs: the worst lateness of a 10 ms timer.
+      await page.evaluate(() => {
+        const s = window.benchStall = { worst: 0, last: performance.now() };
+        s.timer = setInterval(() => { const now = performance.now(); s.worst = Math.max(s.worst, now - s.last - 10); s.last = now; }, 10);
+      });
+      const started = Date.now();
+      await page.click('#latent-embed');
+      await page.waitForFunction((n) => Number(/^(\d+) poses in/.exec(document.querySelector('#latent-umap-info').textContent)?.[1]) >= n, want, { timeout: 300000 });
+      const wall = Date.now() - started;
+      const stall = await page.evaluate(() => { clearInterval(window.benchStall.timer); return window.benchStall.worst; });
+      const info = await page.textContent('#latent-umap-info');
+      console.log(`     bench UMAP: ${info} (worker); click → drawn ${(wall / 1000).toFixed(1)} s (with the t-SNE beside it and loading the codes); longest page stall ${stall.toFixed(0)} ms; load ${os.loadavg()[0].toFixed(2)}`);
+      expect(Number(/^(\d+) poses/.exec(info)[1]) >= want, `UMAP of fewer poses than asked: ${info}`);
+      await page.screenshot({ path: path.join(artifacts, 'studio-umap-bench.png'), fullPage: true });
     });
 
     await test('comparing two dancers draws both paths, the distance and 3 moments (or the server\'s reason)', async () => {
