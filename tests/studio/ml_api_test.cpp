@@ -104,6 +104,22 @@ TEST_F(StudioMl, PoseAutoencoderTrainsThenDrawsAndPerturbsTheLatentMap) {
     ASSERT_LE(std::abs(p[0].get<double>()), 1.0);
     ASSERT_LE(std::abs(p[1].get<double>()), 1.0);
   }
+  // ?points= asks for more or fewer poses (the browser's UMAP takes 20,000), spread evenly.
+  auto few = client_->Get(("/api/models/" + std::to_string(model) + "/latent?points=50&codes=1").c_str());
+  ASSERT_TRUE(few);
+  ASSERT_EQ(few->status, 200) << few->body;
+  const json f = json::parse(few->body);
+  EXPECT_EQ(f["points"].size(), 50u);
+  ASSERT_EQ(f["codes"].size(), 50u);
+  EXPECT_EQ(f["codes"][0].size(), 8u);
+  EXPECT_DOUBLE_EQ(f["t"][25].get<double>(), m["t"][1000].get<double>());  // pose 25 * 2000 / 50
+  for (const char* bad : {"1", "50001", "many"}) {
+    auto r = client_->Get(("/api/models/" + std::to_string(model) + "/latent?points=" + bad).c_str());
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 400);
+    EXPECT_EQ(json::parse(r->body)["error"],
+              std::string("?points=") + bad + ": expected a number of poses from 2 to 50000");
+  }
   // A take id that is not a number is the caller's mistake, not the server's.
   auto bad_id = client_->Get(("/api/models/" + std::to_string(model) + "/latent?take_id=abc").c_str());
   ASSERT_TRUE(bad_id);
