@@ -28,6 +28,16 @@ bool looks_like_webm(const std::string& bytes) {
          static_cast<unsigned char>(bytes[2]) == 0xdf && static_cast<unsigned char>(bytes[3]) == 0xa3;
 }
 
+// The file of the recording named in the route; 404 unless it is a .webm in the folder.
+std::string recording_path(Context& ctx, const std::string& name) {
+  // resolve() refuses names that leave the workspace ("..", absolute paths, symlinks out).
+  const std::string path = ctx.workspace->resolve(std::string(kFolder) + "/" + name);
+  std::error_code ec;
+  if (fs::path(name).extension() != ".webm" || !fs::is_regular_file(path, ec))
+    throw ApiError(404, "no recording named '" + name + "'");
+  return path;
+}
+
 }  // namespace
 
 void add_recording_routes(httplib::Server& http, Context& ctx) {
@@ -58,13 +68,15 @@ void add_recording_routes(httplib::Server& http, Context& ctx) {
   });
 
   http.Get(R"(/api/recordings/([^/]+))", [&ctx](const httplib::Request& req, httplib::Response& res) {
+    res.set_content(read_file(recording_path(ctx, req.matches[1])), "video/webm");
+  });
+
+  http.Delete(R"(/api/recordings/([^/]+))", [&ctx](const httplib::Request& req, httplib::Response& res) {
     const std::string name = req.matches[1];
-    // resolve() refuses names that leave the workspace ("..", absolute paths, symlinks out).
-    const std::string path = ctx.workspace->resolve(std::string(kFolder) + "/" + name);
     std::error_code ec;
-    if (fs::path(name).extension() != ".webm" || !fs::is_regular_file(path, ec))
-      throw ApiError(404, "no recording named '" + name + "'");
-    res.set_content(read_file(path), "video/webm");
+    if (!fs::remove(recording_path(ctx, name), ec) || ec)
+      throw ApiError(500, "could not delete recording '" + name + "': " + ec.message());
+    send_json(res, {{"deleted", name}});
   });
 }
 

@@ -38,6 +38,20 @@ TEST_F(StudioRecordings, KeepsListsAndServesWebm) {
   ASSERT_TRUE(video && video->status == 200);
   EXPECT_EQ(video->body, kWebm);
   EXPECT_EQ(video->get_header_value("Content-Type"), "video/webm");
+
+  // Deleting one removes its file; the other stays; a second delete is a 404.
+  auto gone = client_->Delete("/api/recordings/salsa_take.webm");
+  ASSERT_TRUE(gone);
+  EXPECT_EQ(gone->status, 200) << gone->body;
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/recordings/salsa_take.webm"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/recordings/salsa_take-2.webm"));
+  auto again = client_->Delete("/api/recordings/salsa_take.webm");
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->status, 404);
+  EXPECT_EQ(json::parse(again->body)["error"], "no recording named 'salsa_take.webm'");
+  auto outside = client_->Delete("/api/recordings/catalogue.sqlite");
+  ASSERT_TRUE(outside);
+  EXPECT_EQ(outside->status, 404);
 }
 
 TEST_F(StudioRecordings, RefusesWhatIsNotAWebmAndNamesOutsideTheFolder) {

@@ -153,6 +153,8 @@ export async function saveRecording(blob, name) {
   return (await check(res)).json().then((j) => j.recording);
 }
 export const listRecordings = () => getJson('/api/recordings').then((j) => j.recordings);
+export const downloadRecording = (name) => saveDownload(`/api/recordings/${encodeURIComponent(name)}`, name);
+export const deleteRecording = (name) => sendJson('DELETE', `/api/recordings/${encodeURIComponent(name)}`);
 
 // Two takes on a pose AE's latent map, aligned in time: paths, the distance per aligned pair
 // and the moments where they differ most.

@@ -1,8 +1,10 @@
 // Record: a WebM video of the stage, made in the browser from the canvas (captureStream and
-// MediaRecorder, nothing native), downloaded and kept in the workspace's recordings/ folder.
+// MediaRecorder, nothing native), downloaded and kept in the workspace's recordings/ folder;
+// the Recordings tab lists what is kept there, to download again or delete.
 // The stage plays while it records: the canvas only changes, and so only gives frames, when
 // something moves.
 import * as api from '../api.js';
+import { addTab, say } from '../tabs.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -40,8 +42,40 @@ export function setupRecord(ctx) {
       const rec = await api.withLoading(ctx.status, 'saving the recording…', api.saveRecording(blob, name));
       api.saveBlob(blob, rec.name);
       ctx.setStatus(`recorded ${rec.name} (${(rec.bytes / 1024).toFixed(0)} kB, in the workspace's recordings/)`);
+      listKept();
     } catch (e) { ctx.showError(e); }
   }
+
+  // --- the recordings kept in the workspace ---
+  const section = addTab('recordings', 'Recordings', `
+    <p class="hint">WebM videos of the stage kept in the workspace's recordings/ folder.</p>
+    <ul id="recordings" class="recordings"></ul>
+    <p id="recordings-msg" class="msg"></p>`);
+  const msg = $('recordings-msg');
+  async function listKept() {
+    let list;
+    try { list = await api.listRecordings(); } catch (e) { return say(msg, e.message, true); }
+    const rows = list.map((r) => {
+      const li = document.createElement('li');
+      li.dataset.name = r.name;
+      const name = document.createElement('span');
+      name.textContent = `${r.name} · ${(r.bytes / 1024).toFixed(0)} kB`;
+      const get = document.createElement('button');
+      get.textContent = 'Download';
+      get.onclick = () => api.downloadRecording(r.name).catch((e) => say(msg, e.message, true));
+      const del = document.createElement('button');
+      del.textContent = 'Delete';
+      del.onclick = async () => {
+        if (!confirm(`Delete the recording ${r.name}?`)) return;
+        try { await api.deleteRecording(r.name); say(msg, `deleted ${r.name}`); listKept(); } catch (e) { say(msg, e.message, true); }
+      };
+      li.append(name, ' ', get, ' ', del);
+      return li;
+    });
+    $('recordings').replaceChildren(...rows);
+    if (!rows.length) say(msg, 'No recordings yet: press ● Record under the stage.');
+  }
+  section.addEventListener('shown', listKept);
 
   button.onclick = () => (recorder ? recorder.stop() : start());
 }
