@@ -147,7 +147,9 @@ export function setupLatent(ctx) {
         src = await api.withLoading(ctx.status, 'loading poses…', api.latentMap(map.model_id, stagedTakeId(), { codes: true, points: LIMITS.umap }));
       } catch (e) { return say(msg, e.message, true); }
     }
-    await Promise.all([embed('tsne', src), embed('umap', src)]);
+    // UMAP first: it is the quick one, and exact t-SNE beside it would take half the cores.
+    await embed('umap', src);
+    await embed('tsne', src);
     say(msg, 'projected with t-SNE and UMAP');
   };
 
