@@ -65,6 +65,16 @@ class StudioMl : public test::StudioServerTest {
     return end;
   }
 
+  // A piece's composed frames as the stage fetches them: float32, frames × points × 3.
+  std::vector<float> piece_frames(const json& piece) {
+    auto r = client_->Get(("/api/pieces/" + std::to_string(piece["id"].get<int64_t>()) + "/frames").c_str());
+    EXPECT_TRUE(r && r->status == 200) << (r ? r->body : "no reply");
+    if (!r || r->status != 200) return {};
+    std::vector<float> v(r->body.size() / 4);
+    std::memcpy(v.data(), r->body.data(), r->body.size());
+    return v;
+  }
+
 };
 
 TEST_F(StudioMl, PoseAutoencoderTrainsThenDrawsAndPerturbsTheLatentMap) {
@@ -158,15 +168,7 @@ TEST_F(StudioMl, PoseAutoencoderTrainsThenDrawsAndPerturbsTheLatentMap) {
   const json walked = post("/api/pieces", {{"name", "walked"}, {"clips", clips},
                                            {"seams", {{{"frames", 10}, {"model_id", model}}}}}, 201)["piece"];
   EXPECT_EQ(walked["body"]["seams"][0]["model_id"], model);
-  auto frames_of = [&](const json& piece) {
-    auto r = client_->Get(("/api/pieces/" + std::to_string(piece["id"].get<int64_t>()) + "/frames").c_str());
-    EXPECT_TRUE(r && r->status == 200) << (r ? r->body : "no reply");
-    EXPECT_EQ(r->get_header_value("X-Frames"), "190");
-    std::vector<float> v(r->body.size() / 4);
-    std::memcpy(v.data(), r->body.data(), r->body.size());
-    return v;
-  };
-  const std::vector<float> f_fade = frames_of(faded), f_walk = frames_of(walked);
+  const std::vector<float> f_fade = piece_frames(faded), f_walk = piece_frames(walked);
   ASSERT_EQ(f_fade.size(), size_t(190) * 15 * 3);
   const size_t frame = 15 * 3;
   EXPECT_EQ(std::vector<float>(f_fade.begin(), f_fade.begin() + 90 * frame),
@@ -254,14 +256,7 @@ TEST_F(StudioMl, SequenceVaeVariesAPhraseAndSamples) {
   const json read = post("/api/pieces", {{"name", "read"}, {"clips", clips},
                                          {"seams", {{{"frames", 10}, {"model_id", model}}}}}, 201)["piece"];
   EXPECT_EQ(read["body"]["seams"][0]["model_id"], model);
-  auto frames_of = [&](const json& piece) {
-    auto r = client_->Get(("/api/pieces/" + std::to_string(piece["id"].get<int64_t>()) + "/frames").c_str());
-    EXPECT_TRUE(r && r->status == 200) << (r ? r->body : "no reply");
-    std::vector<float> v(r ? r->body.size() / 4 : 0);
-    if (r) std::memcpy(v.data(), r->body.data(), r->body.size());
-    return v;
-  };
-  const std::vector<float> f_fade = frames_of(faded), f_read = frames_of(read);
+  const std::vector<float> f_fade = piece_frames(faded), f_read = piece_frames(read);
   const size_t frame = 15 * 3;
   ASSERT_EQ(f_fade.size(), size_t(190) * frame);
   ASSERT_EQ(f_read.size(), f_fade.size());

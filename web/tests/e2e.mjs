@@ -556,7 +556,7 @@ async function main() {
       const wall = Date.now() - started;
       const stall = await page.evaluate(() => { clearInterval(window.benchStall.timer); return window.benchStall.worst; });
       const info = await page.textContent('#latent-umap-info');
-      console.log(`     bench UMAP: ${info} (worker); click → drawn ${(wall / 1000).toFixed(1)} s (with the t-SNE beside it and loading the codes); longest page stall ${stall.toFixed(0)} ms; load ${os.loadavg()[0].toFixed(2)}`);
+      console.log(`     bench UMAP: ${info} (worker); click → drawn ${(wall / 1000).toFixed(1)} s (loading the codes too); longest page stall ${stall.toFixed(0)} ms; load ${os.loadavg()[0].toFixed(2)}`);
       expect(Number(/^(\d+) poses/.exec(info)[1]) >= want, `UMAP of fewer poses than asked: ${info}`);
       await page.screenshot({ path: path.join(artifacts, 'studio-umap-bench.png'), fullPage: true });
     });
@@ -610,6 +610,18 @@ async function main() {
         return result;
       }, list[0].name);
       expect(played.width > 0 && played.height > 0 && played.time > 0, `the recording does not play: ${JSON.stringify(played)}`);
+      // The Recordings tab lists it, downloads it again and deletes it.
+      await page.click('#tabs button[data-tab="recordings"]');
+      const row = page.locator(`#recordings li[data-name="${list[0].name}"]`);
+      await row.waitFor();
+      const [again] = await Promise.all([page.waitForEvent('download'), row.locator('button:text-is("Download")').click()]);
+      expect(fs.readFileSync(await again.path()).length === bytes.length, 'the downloaded recording differs');
+      page.once('dialog', (d) => d.accept());
+      await row.locator('button:text-is("Delete")').click();
+      await page.waitForFunction(() => /deleted/.test(document.querySelector('#recordings-msg').textContent));
+      expect(await page.locator('#recordings li').count() === 0, 'the deleted recording is still listed');
+      const left = (await (await fetch(url + 'api/recordings')).json()).recordings;
+      expect(left.length === 0, `recordings left in the workspace: ${JSON.stringify(left)}`);
     });
 
     await test('no uncaught errors in the page', async () => {
