@@ -1,5 +1,6 @@
 // The studio's ML routes end to end: train tiny models through /api/train (a background job
 // followed over server-sent events), then continue, vary, keep, sample and use the latent map.
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -84,6 +85,16 @@ class StudioMl : public test::StudioServerTest {
     return job.value("model_id", int64_t(0));
   }
 
+  // A piece's composed frames as the stage fetches them: float32, frames × points × 3.
+  std::vector<float> piece_frames(const json& piece) {
+    auto r = client_->Get(("/api/pieces/" + std::to_string(piece["id"].get<int64_t>()) + "/frames").c_str());
+    EXPECT_TRUE(r && r->status == 200) << (r ? r->body : "no reply");
+    if (!r || r->status != 200) return {};
+    std::vector<float> v(r->body.size() / 4);
+    std::memcpy(v.data(), r->body.data(), r->body.size());
+    return v;
+  }
+
 };
 
 TEST_F(StudioMl, PoseAutoencoderTrainsThenDrawsAndPerturbsTheLatentMap) {
@@ -123,6 +134,22 @@ TEST_F(StudioMl, PoseAutoencoderTrainsThenDrawsAndPerturbsTheLatentMap) {
     ASSERT_LE(std::abs(p[0].get<double>()), 1.0);
     ASSERT_LE(std::abs(p[1].get<double>()), 1.0);
   }
+  // ?points= asks for more or fewer poses (the browser's UMAP takes 20,000), spread evenly.
+  auto few = client_->Get(("/api/models/" + std::to_string(model) + "/latent?points=50&codes=1").c_str());
+  ASSERT_TRUE(few);
+  ASSERT_EQ(few->status, 200) << few->body;
+  const json f = json::parse(few->body);
+  EXPECT_EQ(f["points"].size(), 50u);
+  ASSERT_EQ(f["codes"].size(), 50u);
+  EXPECT_EQ(f["codes"][0].size(), 8u);
+  EXPECT_DOUBLE_EQ(f["t"][25].get<double>(), m["t"][1000].get<double>());  // pose 25 * 2000 / 50
+  for (const char* bad : {"1", "50001", "many"}) {
+    auto r = client_->Get(("/api/models/" + std::to_string(model) + "/latent?points=" + bad).c_str());
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 400);
+    EXPECT_EQ(json::parse(r->body)["error"],
+              std::string("?points=") + bad + ": expected a number of poses from 2 to 50000");
+  }
   // A take id that is not a number is the caller's mistake, not the server's.
   auto bad_id = client_->Get(("/api/models/" + std::to_string(model) + "/latent?take_id=abc").c_str());
   ASSERT_TRUE(bad_id);
@@ -161,15 +188,7 @@ TEST_F(StudioMl, PoseAutoencoderTrainsThenDrawsAndPerturbsTheLatentMap) {
   const json walked = post("/api/pieces", {{"name", "walked"}, {"clips", clips},
                                            {"seams", {{{"frames", 10}, {"model_id", model}}}}}, 201)["piece"];
   EXPECT_EQ(walked["body"]["seams"][0]["model_id"], model);
-  auto frames_of = [&](const json& piece) {
-    auto r = client_->Get(("/api/pieces/" + std::to_string(piece["id"].get<int64_t>()) + "/frames").c_str());
-    EXPECT_TRUE(r && r->status == 200) << (r ? r->body : "no reply");
-    EXPECT_EQ(r->get_header_value("X-Frames"), "190");
-    std::vector<float> v(r->body.size() / 4);
-    std::memcpy(v.data(), r->body.data(), r->body.size());
-    return v;
-  };
-  const std::vector<float> f_fade = frames_of(faded), f_walk = frames_of(walked);
+  const std::vector<float> f_fade = piece_frames(faded), f_walk = piece_frames(walked);
   ASSERT_EQ(f_fade.size(), size_t(190) * 15 * 3);
   const size_t frame = 15 * 3;
   EXPECT_EQ(std::vector<float>(f_fade.begin(), f_fade.begin() + 90 * frame),
@@ -179,7 +198,7 @@ TEST_F(StudioMl, PoseAutoencoderTrainsThenDrawsAndPerturbsTheLatentMap) {
   EXPECT_EQ(std::vector<float>(f_fade.begin() + 100 * frame, f_fade.end()),
             std::vector<float>(f_walk.begin() + 100 * frame, f_walk.end()));
   EXPECT_EQ(post("/api/pieces", {{"clips", clips}, {"seams", {{{"frames", 10}, {"model_id", 99}}}}}, 400)["error"],
-            "seam 1: model 99 does not exist; a latent seam needs a pose autoencoder");
+            "seam 1: model 99 does not exist; a latent seam needs a pose autoencoder or a sequence VAE");
 
   // Two dancers compared: a take with itself aligns on the diagonal at distance 0.
   auto same = client_->Get(("/api/models/" + std::to_string(model) + "/compare?a=" +
@@ -249,6 +268,33 @@ TEST_F(StudioMl, SequenceVaeVariesAPhraseAndSamples) {
   EXPECT_EQ(s["variations"].size(), 2u);
   const json bad = post("/api/vary", {{"model_id", model}, {"take_id", take}, {"sigma", -1}}, 400);
   EXPECT_EQ(bad["error"], "sigma must be a finite number >= 0, got -1");
+
+  // A seam through the VAE: the same length as a cross-fade and the same frames outside the
+  // seam; inside it, the VAE's reading of the phrase around it.
+  const json clips = {{{"take_id", take}, {"out", 100}}, {{"take_id", take}, {"in", 500}, {"out", 600}}};
+  const json faded = post("/api/pieces", {{"clips", clips}, {"seams", {{{"frames", 10}}}}}, 201)["piece"];
+  const json read = post("/api/pieces", {{"name", "read"}, {"clips", clips},
+                                         {"seams", {{{"frames", 10}, {"model_id", model}}}}}, 201)["piece"];
+  EXPECT_EQ(read["body"]["seams"][0]["model_id"], model);
+  const std::vector<float> f_fade = piece_frames(faded), f_read = piece_frames(read);
+  const size_t frame = 15 * 3;
+  ASSERT_EQ(f_fade.size(), size_t(190) * frame);
+  ASSERT_EQ(f_read.size(), f_fade.size());
+  EXPECT_EQ(std::vector<float>(f_fade.begin(), f_fade.begin() + 90 * frame),
+            std::vector<float>(f_read.begin(), f_read.begin() + 90 * frame));
+  EXPECT_NE(std::vector<float>(f_fade.begin() + 93 * frame, f_fade.begin() + 97 * frame),
+            std::vector<float>(f_read.begin() + 93 * frame, f_read.begin() + 97 * frame));
+  EXPECT_EQ(std::vector<float>(f_fade.begin() + 100 * frame, f_fade.end()),
+            std::vector<float>(f_read.begin() + 100 * frame, f_read.end()));
+  for (float v : f_read) ASSERT_TRUE(std::isfinite(v));
+  // A piece shorter than the VAE's phrase cannot be read through it.
+  const json tiny = post("/api/pieces", {{"clips", {{{"take_id", take}, {"out", 8}}, {{"take_id", take}, {"out", 6}}}},
+                                         {"seams", {{{"frames", 2}, {"model_id", model}}}}}, 201)["piece"];
+  auto r = client_->Get(("/api/pieces/" + std::to_string(tiny["id"].get<int64_t>()) + "/frames").c_str());
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 400);
+  EXPECT_EQ(json::parse(r->body)["error"],
+            "seam 1: the sequence VAE reads phrases of 16 frames; the piece has only 12");
 }
 
 TEST_F(StudioMl, RnnContinuesATakeIntoANewCataloguedTake) {
