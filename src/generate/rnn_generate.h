@@ -42,8 +42,10 @@ struct RnnGenerateOptions {
   bool mean = false;            // --mode mean: the most likely component's mean, no noise
   // How long the sampling noise takes to forget itself, in seconds: its frame-to-frame
   // correlation is exp(-1 / (noise_seconds · fps)) (MdnSampling::smoothness). 0 draws every
-  // frame afresh, which trembles: each frame's own noise shows as jerk.
-  float noise_seconds = 0.3f;
+  // frame afresh, which trembles: each frame's own noise shows as jerk. 0.2 s rather than 0.3:
+  // salsa's figures were smoother than its dancers (jerk 0.43× real at 0.3, 0.56× at 0.2) and
+  // Bandai-Namco's stay within 2× (1.82×); 0.15 s trembled on Bandai-Namco (2.33×).
+  float noise_seconds = 0.2f;
   uint64_t seed = 0;            // take k uses the generator seeded with seed + k
   // Put every proposed frame back onto the dancer's body (its bone lengths, stored in the
   // model) before it is kept and fed back. false: the network's raw positions (--free-body).

@@ -90,7 +90,7 @@ TEST(Settings, TheQuickPresetIsAConfigFile) {
   apply_settings(vae, nlohmann::json::parse(R"({"layers": 2, "hidden": 128, "seq-len": 32,
                    "dense": 128, "latent": 32, "stride": 8, "epochs": 20, "steps": 8000,
                    "arch": "conv", "free-bits": 0.2, "remove-orientation": true,
-                   "rotate": false})"),
+                   "rotate": false, "time-warp": 1.5, "lr": 5e-4})"),
                  "quick.json");
   EXPECT_EQ(to_json(preset_options(Family::SeqVae, "quick")), to_json(vae));
   const ModelOptions rnn = preset_options(Family::Rnn, "quick");
@@ -118,7 +118,9 @@ TEST(Settings, EveryBooleanKeyIsASwitchOfTrainAndHelpListsIt) {
       {"no-rotate", "rotate", false},
       {"no-time-input", "time-input", false},
       {"remove-orientation", "remove-orientation", true},
-      {"keep-orientation", "remove-orientation", false}};
+      {"keep-orientation", "remove-orientation", false},
+      {"mirror", "mirror", true},
+      {"no-mirror", "mirror", false}};
   std::set<std::tuple<std::string, std::string, bool>> actual;
   std::set<std::string> switched;
   for (const SettingSwitch& s : setting_switches()) {
