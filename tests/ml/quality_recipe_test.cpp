@@ -77,13 +77,8 @@ TEST(ThreadPolicy, NegativeThreadsIsAClearError) {
 
 // ---- generation keeps the body ----
 
-// A tiny RNN and VAE on the first 400 frames of a Bandai-Namco take (a BVH: rigid bones).
-// `travels`: the RNN's opt-in residual, travelling recipe.
-std::string tiny_bvh_model(Family family, bool travels = false) {
-  static std::map<std::pair<Family, bool>, std::string> cache;
-  if (cache.count({family, travels})) return cache[{family, travels}];
-  const std::string dir =
-      test::scratch_dir(std::string("body-") + to_string(family) + (travels ? "-travel" : ""));
+// The quick preset at tiny sizes, on the first 400 frames of a Bandai-Namco take written to dir.
+TrainRequest tiny_bvh_request(Family family, const std::string& dir) {
   const Motion take =
       read_motion(test::shared_file("bandai-namco-1/dataset-1_dance-short_normal_001.bvh"));
   write_motion(dir + "/slice.json", take.slice(0, 400));
@@ -92,8 +87,6 @@ std::string tiny_bvh_model(Family family, bool travels = false) {
   req.options.rnn.hidden = 32;
   req.options.rnn.batch = 8;
   req.options.rnn.chunk = 32;
-  req.options.rnn.residual = req.options.rnn.travel = travels;
-  if (travels) req.options.rnn.pca = 0;  // windows shift in point coordinates only
   req.options.seq_vae.seq_len = 16;
   req.options.seq_vae.layers = 1;
   req.options.seq_vae.hidden = 32;
@@ -108,6 +101,18 @@ std::string tiny_bvh_model(Family family, bool travels = false) {
   req.threads = 1;
   req.write_metrics = false;
   req.device = "cpu";
+  return req;
+}
+
+// A tiny RNN and VAE on the first 400 frames of a Bandai-Namco take (a BVH: rigid bones).
+// `travels`: the RNN's opt-in residual, travelling recipe.
+std::string tiny_bvh_model(Family family, bool travels = false) {
+  static std::map<std::pair<Family, bool>, std::string> cache;
+  if (cache.count({family, travels})) return cache[{family, travels}];
+  TrainRequest req = tiny_bvh_request(
+      family, test::scratch_dir(std::string("body-") + to_string(family) + (travels ? "-travel" : "")));
+  req.options.rnn.residual = req.options.rnn.travel = travels;
+  if (travels) req.options.rnn.pca = 0;  // windows shift in point coordinates only
   train_model(req);
   return cache[{family, travels}] = req.out;
 }
@@ -204,24 +209,11 @@ TEST(Augment, ReplayAtSpeedInterpolatesFromTheFirstFrame) {
 
 TEST(Augment, AVaeTrainedOnMirrorImagesAndTimeWarpsStillLearnsAndSaysSo) {
   CHOREO_REQUIRE_SHARED_DATA();
-  const std::string dir = test::scratch_dir("augment-vae");
-  const Motion take =
-      read_motion(test::shared_file("bandai-namco-1/dataset-1_dance-short_normal_001.bvh"));
-  write_motion(dir + "/slice.json", take.slice(0, 400));
-  TrainRequest req;
-  req.options = preset_options(Family::SeqVae, "quick");
-  auto& v = req.options.seq_vae;
-  v.seq_len = 16, v.layers = 1, v.hidden = 32, v.dense = 32, v.latent = 8, v.batch = 8, v.lr = 3e-3;
-  v.time_warp = 1.5;
+  TrainRequest req = tiny_bvh_request(Family::SeqVae, test::scratch_dir("augment-vae"));
+  req.options.seq_vae.lr = 3e-3;
+  req.options.seq_vae.time_warp = 1.5;
   req.options.common.mirror = true;
   req.options.common.steps = 60;
-  req.options.common.checkpoint_every = 1000;
-  req.options.common.max_val_windows = 16;
-  req.data = {dir + "/slice.json"};
-  req.out = dir + "/model.choreo";
-  req.threads = 1;
-  req.write_metrics = false;
-  req.device = "cpu";
   std::vector<double> losses;
   std::string log;
   TrainCallbacks cb;
