@@ -19,18 +19,21 @@ mkdir -p "$OUT/obj"
 FLAGS=(-std=c++20 -g -O1 -fno-omit-frame-pointer -fsanitize=address,undefined
        -fno-sanitize-recover=undefined -I "$ROOT/src" -I "$ROOT/fuzz" -isystem /usr/include/eigen3)
 
-# The importers and what they use. Objects are rebuilt only when their source is newer.
+# The importers and what they use. An object is rebuilt when its source or any header of src/
+# is newer: a header that changed a struct's layout (options.h) under an object compiled before
+# it made the model target crash in a destructor (ccache, when there, keeps this cheap).
 SOURCES=("$ROOT"/src/motion/*.cpp)
 # The model file's metadata reader uses the options and the preprocessing state it stores.
 MODEL_SOURCES=("$ROOT/src/models/model_file.cpp" "$ROOT/src/models/options.cpp" "$ROOT"/src/preprocess/*.cpp)
 [[ " $TARGETS " == *" model "* ]] && SOURCES+=("${MODEL_SOURCES[@]}")
 compile() {
   local src="$1" obj="$OUT/obj/$(basename "${1%.cpp}").o"
-  if [[ ! -f "$obj" || "$src" -nt "$obj" || "$ROOT/src/motion/limits.h" -nt "$obj" ]]; then
+  if [[ ! -f "$obj" || "$src" -nt "$obj" || "$NEWEST_HEADER" -nt "$obj" ]]; then
     $LAUNCHER "$CXX" "${FLAGS[@]}" -fsanitize=fuzzer-no-link -c "$src" -o "$obj"
   fi
 }
-export -f compile; export OUT CXX ROOT LAUNCHER
+NEWEST_HEADER="$(ls -t "$ROOT"/src/*/*.h | head -1)"
+export -f compile; export OUT CXX ROOT LAUNCHER NEWEST_HEADER
 pids=()
 for src in "${SOURCES[@]}"; do
   compile "$src" &

@@ -67,7 +67,9 @@ export function setupRecord(ctx) {
       del.textContent = 'Delete';
       del.onclick = async () => {
         if (!confirm(`Delete the recording ${r.name}?`)) return;
-        try { await api.deleteRecording(r.name); say(msg, `deleted ${r.name}`); listKept(); } catch (e) { say(msg, e.message, true); }
+        // The list is refreshed first: an empty list says "No recordings yet", which would
+        // otherwise replace the confirmation at once.
+        try { await api.deleteRecording(r.name); await listKept(); say(msg, `deleted ${r.name}`); } catch (e) { say(msg, e.message, true); }
       };
       li.append(name, ' ', get, ' ', del);
       return li;
