@@ -364,7 +364,9 @@ async function main() {
       const phrase = page.locator('#takes li').filter({ has: page.locator('.take-name', { hasText: /vary|sample/ }) }).first();
       const phraseId = Number(await phrase.getAttribute('data-id'));
       await phrase.dragTo(page.locator('#track'), { targetPosition: { x: 4, y: 20 } });
-      await page.waitForFunction((n) => window.choreoStudio.state.piece.body.clips.length === n || document.querySelector('#timeline-msg').textContent, start.length + 1, { timeout: 30000 });
+      // Until the clip lands or the drop is refused: the message line already holds the last
+      // piece's summary ("4 clip(s), …"), so only an error there means a refusal.
+      await page.waitForFunction((n) => window.choreoStudio.state.piece.body.clips.length === n || document.querySelector('#timeline-msg').classList.contains('error'), start.length + 1, { timeout: 30000 });
       expect(await page.evaluate(() => window.choreoStudio.state.piece.body.clips.length) === start.length + 1, `the drop was refused: ${await page.textContent('#timeline-msg')}`);
       const placed = await clipTakes();
       expect(placed[0] === phraseId, `the dropped take is not the first clip: ${placed}`);
