@@ -31,7 +31,9 @@ extern "C" void on_sigint(int) { g_stop.store(true); }
 
 struct TrainFlags {
   std::string family;
-  std::string preset = "paper";
+  // The recipe that dances after minutes on a laptop (docs/benchmarks.md, "Quality"); the
+  // paper's sizes need a GPU or hours, and after the same 10 minutes they have not learned.
+  std::string preset = "quick";
   std::string config;
   std::vector<std::string> data;
   std::string out;
@@ -165,7 +167,8 @@ void register_train(CLI::App& app) {
       ->check(CLI::IsMember({"rnn", "pose-ae", "seq-vae"}));
   cmd->add_option("--data", f->data, "Motion files or directories")->required();
   cmd->add_option("--out", f->out, "Model file to write (also the latest checkpoint)")->required();
-  cmd->add_option("--preset", f->preset, "paper (the paper's sizes) or quick (minutes on a CPU)")
+  cmd->add_option("--preset", f->preset,
+                  "quick (minutes on a CPU) or paper (the paper's sizes, for a GPU or a long run)")
       ->capture_default_str()
       ->check(CLI::IsMember({"paper", "quick"}));
   cmd->add_option("--config", f->config, "JSON file of settings (same keys as the flags)");

@@ -145,8 +145,8 @@ struct ModelOptions {
   CommonOptions common;
 };
 
-// "paper" (default) or "quick" (trains a usable model of each family on a 2-core CPU in
-// minutes). Throws choreo::Error (BadArgument) for other names.
+// "paper" (the structs' own defaults: the paper's sizes) or "quick" (trains a usable model of
+// each family on a 2-core CPU in minutes; what `choreo train` and the studio start from). Throws choreo::Error (BadArgument) for other names.
 ModelOptions preset_options(Family family, const std::string& preset);
 
 // The settings table (options.cpp): every tunable option declared once, with its flat key (the

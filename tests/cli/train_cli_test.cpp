@@ -17,11 +17,12 @@ nlohmann::json last_json_line(const std::string& output) {
   return nlohmann::json::parse(output.substr(begin == std::string::npos ? 0 : begin + 1));
 }
 
-TEST(TrainCli, PoseAeQuickTrainsAndDescribesItself) {
+// No --preset: the quick recipe is the default (issue 12), and the model file says so.
+TEST(TrainCli, PoseAeQuickTrainsByDefaultAndDescribesItself) {
   CHOREO_REQUIRE_SHARED_DATA();
   std::string dir = test::scratch_dir("train_cli");
   std::string data = test::shared_file(kTake), model = dir + "/ae.choreo";
-  auto r = test::run_choreo("train pose-ae --preset quick --steps 30 --threads 1 --data '" + data +
+  auto r = test::run_choreo("train pose-ae --steps 30 --threads 1 --data '" + data +
                             "' --out '" + model + "'");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("30 steps"), std::string::npos) << r.output;
