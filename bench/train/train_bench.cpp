@@ -3,8 +3,9 @@
 //   rnn-modes    seconds for the RNN to reach a held-out NLL in both training modes
 //   memory       peak RSS when training on every Bandai-Namco take twice (~60k frames)
 //   peer         PirouNet's LSTM-VAE (../shared/peers/pirounet, PyTorch: Debian's python3-torch)
-//                and choreo's paper-size seq-vae, back to back at the same sizes and threads;
-//                prints both and the ratio (not part of "all": it needs the peer)
+//                and choreo's paper-size seq-vae (fp32, then --bf16), back to back at the same
+//                sizes and threads (OpenBLAS's own pool pinned to the same count on both
+//                sides); prints each and the ratios (not part of "all": it needs the peer)
 // Usage: choreo-train-bench [throughput|rnn-modes|memory|peer|all] [--data DIR] [--threads N]
 //        [--seconds S] [--steps N] [--rounds R] [--peer FILE] [--python EXE]
 //        S: time budget of the slower RNN mode, default 120. peer: N timed steps after 2
@@ -34,6 +35,8 @@ int g_rounds = 2;
 std::string g_peer = "../shared/peers/pirounet/vae_train_step.py";
 std::string g_python = "/usr/bin/python3";  // Debian's, where python3-torch installs
 
+std::vector<std::string> g_log;  // the last run's log lines
+
 struct Trace {
   std::vector<std::pair<double, double>> val;  // (seconds, validation loss)
 };
@@ -56,10 +59,12 @@ TrainResult run(ModelOptions o, const std::vector<std::string>& data, Trace* tra
   req.threads = g_threads;
   req.write_metrics = false;
   std::atomic<bool> stop{false};
+  g_log.clear();
   auto t0 = std::chrono::steady_clock::now();
   double last_report = -1;
   TrainCallbacks cb;
   cb.stop = &stop;
+  cb.on_log = [](const std::string& line) { g_log.push_back(line); };
   cb.on_progress = [&](const TrainProgress& p) {
     double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (trace && p.validated) trace->val.push_back({s, p.val_loss});
@@ -92,7 +97,10 @@ void throughput() {
 
 // One run of the peer script; its seconds per step (after its own 2 warm-up steps).
 double peer_step_seconds() {
-  std::string cmd = fmt::format("'{}' '{}' {} {} 22", g_python, g_peer, g_threads, g_steps);
+  // PyTorch 1.13's set_num_threads does not reach OpenBLAS's own pool: without these the
+  // peer's "1 thread" multiplied its matrices on every core (2.2 s per step pinned, 1.4 unpinned).
+  std::string cmd = fmt::format("OPENBLAS_NUM_THREADS={0} OMP_NUM_THREADS={0} '{1}' '{2}' {0} {3} 22",
+                                g_threads, g_python, g_peer, g_steps);
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) throw std::runtime_error("cannot run " + cmd);
   std::string out;
@@ -106,34 +114,50 @@ double peer_step_seconds() {
   return std::atof(out.c_str() + at + 10);
 }
 
-double choreo_step_seconds() {
+// Seconds per step of choreo's paper-size VAE; with bf16, *bf16_ran says whether the trainer
+// took the bf16 path (the CPU has the instructions) or fell back to fp32.
+double choreo_step_seconds(bool bf16 = false, bool* bf16_ran = nullptr) {
   ModelOptions o = preset_options(Family::SeqVae, "paper");  // the peer's sizes (3 x 384, Z 256)
+  o.seq_vae.bf16 = bf16;
   o.common.steps = 2 + g_steps + 1;                            // the last step checkpoints
   o.common.checkpoint_every = 1000000;
   o.common.max_val_windows = 16;
   StepClock clock;
   clock.warmup = 2;
   run(o, {g_data}, nullptr, 0, &clock);
+  if (bf16_ran)
+    *bf16_ran = std::any_of(g_log.begin(), g_log.end(),
+                            [](const std::string& l) { return l.rfind("bf16:", 0) == 0; });
   return clock.seconds / std::max(1, clock.steps);
+}
+
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 void peer() {
   constexpr double kFrames = 32 * 128;  // batch x phrase, both sides
   fmt::print("# seq-vae at the paper's sizes (3 x 384 LSTM, latent 256, 128 frames, batch 32, 22 "
-             "points): PirouNet (PyTorch) vs choreo, {} thread(s), {} timed steps, {} rounds\n",
+             "points): PirouNet (PyTorch) vs choreo (fp32, then --bf16), {} thread(s), {} timed "
+             "steps, {} rounds\n",
              g_threads, g_steps, g_rounds);
-  std::vector<double> ratios;
+  std::vector<double> fp32_ratios, bf16_ratios;
   for (int r = 0; r < g_rounds; ++r) {
+    bool bf16_ran = false;
     const double p = peer_step_seconds(), c = choreo_step_seconds();
-    ratios.push_back(p / c);
-    fmt::print("round {}: pirounet {:.3f} s/step ({:.0f} frames/s), choreo {:.3f} s/step ({:.0f} "
-               "frames/s): choreo {:.2f}x the peer\n",
-               r + 1, p, kFrames / p, c, kFrames / c, p / c);
+    const double b = choreo_step_seconds(true, &bf16_ran);
+    fp32_ratios.push_back(p / c);
+    bf16_ratios.push_back(p / b);
+    fmt::print("round {}: pirounet {:.3f} s/step ({:.0f} frames/s); choreo fp32 {:.3f} s/step "
+               "({:.0f} frames/s, {:.2f}x the peer); choreo --bf16 {:.3f} s/step ({:.0f} frames/s, "
+               "{:.2f}x the peer){}\n",
+               r + 1, p, kFrames / p, c, kFrames / c, p / c, b, kFrames / b, p / b,
+               bf16_ran ? "" : " [no bf16 instructions here: that run was fp32]");
   }
-  std::sort(ratios.begin(), ratios.end());
-  const size_t n = ratios.size();
-  const double median = n % 2 ? ratios[n / 2] : 0.5 * (ratios[n / 2 - 1] + ratios[n / 2]);
-  fmt::print("median: choreo {:.2f}x the peer's frames/s\n", median);
+  fmt::print("median: choreo fp32 {:.2f}x, --bf16 {:.2f}x the peer's frames/s\n",
+             median_of(fp32_ratios), median_of(bf16_ratios));
 }
 
 void rnn_modes() {

@@ -118,6 +118,10 @@ struct SeqVaeOptions {
   // one per phrase, linear interpolation between frames): other dancers move the same figures
   // faster or slower. 1 = off.
   double time_warp = 1.0;
+  // The LSTM layers' matrix products in bfloat16 (models/lstm_bptt.h), on CPUs that multiply it
+  // in hardware (AVX512_BF16 or AMX); gates, cell state, weights and the optimizer stay fp32.
+  // Elsewhere, on CUDA and for arch "conv" it changes nothing (the log says so).
+  bool bf16 = false;
 };
 
 // Settings shared by every family: the data split, preprocessing and the training run.

@@ -1,5 +1,7 @@
 #include "models/seq_vae.h"
 
+#include "models/lstm_bptt.h"
+
 namespace choreo {
 
 namespace {
@@ -27,6 +29,7 @@ SeqVaeImpl::SeqVaeImpl(int64_t dims_, const SeqVaeOptions& o) : dims(dims_), opt
     dec_out = register_module("dec_out", torch::nn::Conv1d(Conv1dOptions(H, dims, 5).padding(2)));
     return;
   }
+  bf16_lstm = o.bf16 && cpu_has_bf16_matmul();
   auto lstm = [&](int64_t in) {
     return torch::nn::LSTM(torch::nn::LSTMOptions(in, o.hidden).num_layers(o.layers).batch_first(true));
   };
@@ -46,7 +49,8 @@ std::pair<torch::Tensor, torch::Tensor> SeqVaeImpl::encode(const torch::Tensor& 
     torch::Tensor e = torch::relu(enc_dense->forward(h.flatten(1)));  // (B, H*L/8) -> (B, E)
     return {mu->forward(e), logvar->forward(e)};
   }
-  torch::Tensor h = std::get<0>(enc_lstm->forward(x));       // (B, L, H)
+  torch::Tensor h = bf16_lstm && x.is_cpu() ? lstm_bptt(enc_lstm, x, LstmMath::Bf16)
+                                            : std::get<0>(enc_lstm->forward(x));  // (B, L, H)
   h = h.select(1, h.size(1) - 1);                             // (B, H)
   torch::Tensor e = torch::relu(enc_dense->forward(h));       // (B, E)
   return {mu->forward(e), logvar->forward(e)};                // (B, Z) each
@@ -68,6 +72,9 @@ torch::Tensor SeqVaeImpl::decode(const torch::Tensor& z, int64_t length) {
     return dec_out->forward(h).transpose(1, 2);  // (B, D, L) -> (B, L, D)
   }
   torch::Tensor e = torch::relu(dec_dense->forward(z));              // (B, E)
+  // The paper's decoder reads the same dense(z) at every step.
+  if (bf16_lstm && z.is_cpu() && !options.time_input)
+    return out->forward(lstm_bptt_repeated(dec_lstm, e, length, LstmMath::Bf16));
   torch::Tensor seq = e.unsqueeze(1).expand({e.size(0), length, e.size(1)});  // (B, L, E)
   if (options.time_input) {
     // (L, 3): t/l, sin 2πt/l, cos 2πt/l, the same for every phrase of the batch.
@@ -75,7 +82,9 @@ torch::Tensor SeqVaeImpl::decode(const torch::Tensor& z, int64_t length) {
     torch::Tensor clock = torch::stack({t, torch::sin(2 * M_PI * t), torch::cos(2 * M_PI * t)}, 1);
     seq = torch::cat({seq, clock.unsqueeze(0).expand({e.size(0), length, kTimeChannels})}, 2);  // (B, L, E+3)
   }
-  torch::Tensor h = std::get<0>(dec_lstm->forward(seq.contiguous()));         // (B, L, H)
+  seq = seq.contiguous();
+  torch::Tensor h = bf16_lstm && z.is_cpu() ? lstm_bptt(dec_lstm, seq, LstmMath::Bf16)
+                                            : std::get<0>(dec_lstm->forward(seq));  // (B, L, H)
   return out->forward(h);                                            // (B, L, D)
 }
 

@@ -43,6 +43,9 @@ struct SeqVaeImpl : torch::nn::Module {
 
  private:
   bool conv() const { return options.arch == "conv"; }
+  // options.bf16 on a CPU that multiplies bfloat16 in hardware: the LSTMs run through
+  // models/lstm_bptt.h on CPU tensors (CUDA keeps LibTorch's, i.e. cuDNN's, LSTM).
+  bool bf16_lstm = false;
 };
 TORCH_MODULE(SeqVae);
 

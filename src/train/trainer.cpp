@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "models/model_file.h"
+#include "models/lstm_bptt.h"
 #include "models/network.h"
 #include "motion/atomic_file.h"
 #include "motion/error.h"
@@ -295,6 +296,17 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   }
   set_compute_threads(threads.threads);
   log(fmt::format("threads: {}", threads.reason));
+  if (options.family == Family::SeqVae && options.seq_vae.bf16) {
+    if (options.seq_vae.arch != "lstm")
+      log("warning: bf16 applies to LSTM layers only: the conv VAE trains in fp32");
+    else if (!device.is_cpu())
+      log("warning: bf16 is a CPU path: on " + device.str() + " the LSTMs train in fp32");
+    else if (!cpu_has_bf16_matmul())
+      log("warning: this CPU has no bfloat16 matrix instructions (AVX512_BF16 or AMX): training "
+          "in fp32");
+    else
+      log("bf16: the LSTMs' matrix products in bfloat16 (gates, cell state and weights fp32)");
+  }
   torch::Tensor train_starts = global_starts(split.train, corpus).to(device);
   torch::Tensor val_starts = global_starts(val_windows, corpus).to(device);
 

@@ -120,7 +120,8 @@ TEST(Settings, EveryBooleanKeyIsASwitchOfTrainAndHelpListsIt) {
       {"remove-orientation", "remove-orientation", true},
       {"keep-orientation", "remove-orientation", false},
       {"mirror", "mirror", true},
-      {"no-mirror", "mirror", false}};
+      {"no-mirror", "mirror", false},
+      {"bf16", "bf16", true}};
   std::set<std::tuple<std::string, std::string, bool>> actual;
   std::set<std::string> switched;
   for (const SettingSwitch& s : setting_switches()) {
@@ -133,8 +134,9 @@ TEST(Settings, EveryBooleanKeyIsASwitchOfTrainAndHelpListsIt) {
     EXPECT_FALSE(s.help.empty()) << s.flag;
   }
   EXPECT_EQ(actual, expected);
-  for (const SettingInfo& s : setting_keys())
+  for (const SettingInfo& s : setting_keys()) {
     if (s.type == SettingType::Bool) EXPECT_TRUE(switched.count(s.key)) << "no switch: " << s.key;
+  }
 
   const auto r = test::run_choreo("train --help");
   ASSERT_EQ(r.exit_code, 0) << r.output;
