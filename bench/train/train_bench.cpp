@@ -3,7 +3,7 @@
 //   rnn-modes    seconds for the RNN to reach a held-out NLL in both training modes
 //   memory       peak RSS when training on every Bandai-Namco take twice (~60k frames)
 //   peer         PirouNet's LSTM-VAE (../shared/peers/pirounet, PyTorch: Debian's python3-torch)
-//                and choreo's paper-size seq-vae (fp32, then --bf16), back to back at the same
+//                and choreo's paper-size seq-vae (--no-bf16, then the default bf16), back to back at the same
 //                sizes and threads (OpenBLAS's own pool pinned to the same count on both
 //                sides); prints each and the ratios (not part of "all": it needs the peer)
 // Usage: choreo-train-bench [throughput|rnn-modes|memory|peer|all] [--data DIR] [--threads N]
@@ -140,7 +140,7 @@ double median_of(std::vector<double> v) {
 void peer() {
   constexpr double kFrames = 32 * 128;  // batch x phrase, both sides
   fmt::print("# seq-vae at the paper's sizes (3 x 384 LSTM, latent 256, 128 frames, batch 32, 22 "
-             "points): PirouNet (PyTorch) vs choreo (fp32, then --bf16), {} thread(s), {} timed "
+             "points): PirouNet (PyTorch) vs choreo (--no-bf16, then bf16), {} thread(s), {} timed "
              "steps, {} rounds\n",
              g_threads, g_steps, g_rounds);
   std::vector<double> fp32_ratios, bf16_ratios;
@@ -150,13 +150,13 @@ void peer() {
     const double b = choreo_step_seconds(true, &bf16_ran);
     fp32_ratios.push_back(p / c);
     bf16_ratios.push_back(p / b);
-    fmt::print("round {}: pirounet {:.3f} s/step ({:.0f} frames/s); choreo fp32 {:.3f} s/step "
-               "({:.0f} frames/s, {:.2f}x the peer); choreo --bf16 {:.3f} s/step ({:.0f} frames/s, "
+    fmt::print("round {}: pirounet {:.3f} s/step ({:.0f} frames/s); choreo --no-bf16 {:.3f} s/step "
+               "({:.0f} frames/s, {:.2f}x the peer); choreo bf16 {:.3f} s/step ({:.0f} frames/s, "
                "{:.2f}x the peer){}\n",
                r + 1, p, kFrames / p, c, kFrames / c, p / c, b, kFrames / b, p / b,
                bf16_ran ? "" : " [no bf16 instructions here: that run was fp32]");
   }
-  fmt::print("median: choreo fp32 {:.2f}x, --bf16 {:.2f}x the peer's frames/s\n",
+  fmt::print("median: choreo --no-bf16 {:.2f}x, bf16 {:.2f}x the peer's frames/s\n",
              median_of(fp32_ratios), median_of(bf16_ratios));
 }
 

@@ -127,7 +127,7 @@ const std::vector<Setting>& table() {
       toggle("augment", {kAe}, CHOREO_MEMBER(pose_ae.augment), "pose-ae: random rotation and proportion changes", {}, {"no-augment", "pose-ae: no random rotation and proportion changes"}),
       toggle("rotate", {kVae}, CHOREO_MEMBER(seq_vae.rotate), "seq-vae: random rotation about the up axis, one per batch", {}, {"no-rotate", "seq-vae: no random rotation augmentation"}),
       toggle("time-input", {kVae}, CHOREO_MEMBER(seq_vae.time_input), "seq-vae: the decoder also reads where in the phrase it is", {}, {"no-time-input", "seq-vae: the paper's decoder, which reads only z at every step"}),
-      toggle("bf16", {kVae}, CHOREO_MEMBER(seq_vae.bf16), "seq-vae lstm: matrix products in bfloat16 on CPUs with AVX512_BF16 or AMX (2-3x faster steps)", {"bf16"}, {}),
+      toggle("bf16", {kVae}, CHOREO_MEMBER(seq_vae.bf16), "seq-vae lstm: matrix products in bfloat16 on CPUs with AVX512_BF16 or AMX (about 2.5x faster steps)", {}, {"no-bf16", "seq-vae lstm: matrix products in fp32 also where the CPU has bfloat16 instructions"}),
       toggle("mirror", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.mirror), "Train also on left-right mirror images (half the windows; points paired by their Left/Right names)", {"mirror"}, {"no-mirror", "No left-right mirror images in training"}),
       toggle("remove-orientation", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.remove_orientation), "Rotate every frame to face forward before training", {"remove-orientation"}, {"keep-orientation", "Train on frames as they face (the quick seq-vae turns them forward by default)"}),
   };
@@ -427,7 +427,7 @@ ModelOptions model_options_from_json(const nlohmann::json& j) {
     o.seq_vae.time_input = v.value("time_input", false);
     o.seq_vae.arch = v.value("arch", "lstm");
     o.seq_vae.time_warp = v.value("time_warp", 1.0);
-    o.seq_vae.bf16 = v.value("bf16", false);
+    o.seq_vae.bf16 = v.value("bf16", false);  // files without the key were trained in fp32
     const auto& c = j.at("common");
     o.common.val_split = c.at("val_split");
     o.common.remove_orientation = c.at("remove_orientation");

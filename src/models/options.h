@@ -120,8 +120,9 @@ struct SeqVaeOptions {
   double time_warp = 1.0;
   // The LSTM layers' matrix products in bfloat16 (models/lstm_bptt.h), on CPUs that multiply it
   // in hardware (AVX512_BF16 or AMX); gates, cell state, weights and the optimizer stay fp32.
-  // Elsewhere, on CUDA and for arch "conv" it changes nothing (the log says so).
-  bool bf16 = false;
+  // The paper-size step is 2.1x PirouNet's (0.85x in fp32) and held-out quality did not drop
+  // (docs/benchmarks.md). Elsewhere, on CUDA and for arch "conv" it changes nothing.
+  bool bf16 = true;
 };
 
 // Settings shared by every family: the data split, preprocessing and the training run.

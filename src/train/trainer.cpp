@@ -296,17 +296,13 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   }
   set_compute_threads(threads.threads);
   log(fmt::format("threads: {}", threads.reason));
-  if (options.family == Family::SeqVae && options.seq_vae.bf16) {
-    if (options.seq_vae.arch != "lstm")
-      log("warning: bf16 applies to LSTM layers only: the conv VAE trains in fp32");
-    else if (!device.is_cpu())
-      log("warning: bf16 is a CPU path: on " + device.str() + " the LSTMs train in fp32");
-    else if (!cpu_has_bf16_matmul())
-      log("warning: this CPU has no bfloat16 matrix instructions (AVX512_BF16 or AMX): training "
-          "in fp32");
-    else
-      log("bf16: the LSTMs' matrix products in bfloat16 (gates, cell state and weights fp32)");
-  }
+  // Said only where it matters: the LSTM VAE on a CPU (the conv VAE and CUDA are fp32 anyway).
+  if (options.family == Family::SeqVae && options.seq_vae.bf16 && options.seq_vae.arch == "lstm" &&
+      device.is_cpu())
+    log(cpu_has_bf16_matmul()
+            ? "bf16: the LSTMs' matrix products in bfloat16 (gates, cell state and weights fp32; "
+              "--no-bf16 for fp32)"
+            : "fp32: this CPU has no bfloat16 matrix instructions (AVX512_BF16 or AMX)");
   torch::Tensor train_starts = global_starts(split.train, corpus).to(device);
   torch::Tensor val_starts = global_starts(val_windows, corpus).to(device);
 

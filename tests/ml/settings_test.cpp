@@ -121,7 +121,7 @@ TEST(Settings, EveryBooleanKeyIsASwitchOfTrainAndHelpListsIt) {
       {"keep-orientation", "remove-orientation", false},
       {"mirror", "mirror", true},
       {"no-mirror", "mirror", false},
-      {"bf16", "bf16", true}};
+      {"no-bf16", "bf16", false}};
   std::set<std::tuple<std::string, std::string, bool>> actual;
   std::set<std::string> switched;
   for (const SettingSwitch& s : setting_switches()) {

@@ -78,22 +78,43 @@ double tail_mean(const std::vector<double>& v, size_t n) {
   return s / n;
 }
 
-void expect_learns(Family family, long long steps) {
-  CHOREO_REQUIRE_SHARED_DATA();
-  std::string dir = test::scratch_dir(std::string("learn_") + to_string(family));
-  TrainRun r = train(tiny(family), dir + "/m.choreo", steps);
-  ASSERT_EQ(r.result.status, TrainStatus::Finished) << r.result.message;
-  ASSERT_EQ(r.losses.size(), size_t(steps));
+// Returns the model file.
+std::string expect_learns(const ModelOptions& options, long long steps, const std::string& name) {
+  const Family family = options.family;
+  std::string dir = test::scratch_dir("learn_" + name);
+  TrainRun r = train(options, dir + "/m.choreo", steps);
+  EXPECT_EQ(r.result.status, TrainStatus::Finished) << r.result.message;
+  EXPECT_EQ(r.losses.size(), size_t(steps));
+  if (r.losses.size() != size_t(steps)) return "";
   double first = head_mean(r.losses, 3), last = tail_mean(r.losses, 3);
   EXPECT_LT(last, first / 2) << to_string(family) << ": loss " << first << " -> " << last;
   EXPECT_TRUE(std::filesystem::exists(dir + "/m.choreo"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/m.best.choreo"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/m.choreo.metrics.jsonl"));
+  return dir + "/m.choreo";
+}
+
+void expect_learns(Family family, long long steps) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  expect_learns(tiny(family), steps, to_string(family));
 }
 
 TEST(Train, RnnLossFallsByHalf) { expect_learns(Family::Rnn, 40); }
 TEST(Train, PoseAeLossFallsByHalf) { expect_learns(Family::PoseAe, 40); }
 TEST(Train, SeqVaeLossFallsByHalf) { expect_learns(Family::SeqVae, 40); }
+
+// The LSTM VAE (the paper's) through models/lstm_bptt.h in bfloat16 where the CPU multiplies
+// it (its default), and in fp32 with --no-bf16; the model file says which.
+TEST(Train, LstmSeqVaeLearnsInBf16AndInFp32) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  for (bool bf16 : {true, false}) {
+    ModelOptions o = tiny(Family::SeqVae);
+    o.seq_vae.arch = "lstm";
+    o.seq_vae.bf16 = bf16;
+    const std::string model = expect_learns(o, 40, bf16 ? "lstm_vae_bf16" : "lstm_vae_fp32");
+    EXPECT_EQ(read_model_info(model).meta["options"]["seq_vae"]["bf16"], bf16);
+  }
+}
 
 TEST(Train, RnnSlidingWindowModeLearns) {
   CHOREO_REQUIRE_SHARED_DATA();
