@@ -106,6 +106,11 @@ const std::vector<Setting>& table() {
       {"beta", {kVae}, CHOREO_MEMBER(seq_vae.beta), 0, 1e3, "seq-vae elbo: weight of the KL term after the warm-up"},
       {"kl-warmup", {kVae}, CHOREO_MEMBER(seq_vae.kl_warmup), 0.0, 1.0, "seq-vae elbo: fraction of the steps over which beta ramps up"},
       {"time-warp", {kVae}, CHOREO_MEMBER(seq_vae.time_warp), 1.0, 4.0, "seq-vae: training phrases replayed at a random speed in [1/this, this] (1 = off)"},
+      {"weight-decay", {kVae}, CHOREO_MEMBER(seq_vae.weight_decay), 0.0, 1000.0, "seq-vae: decoupled (AdamW) weight decay per unit of lr (0 = off)"},
+      {"dropout", {kVae}, CHOREO_MEMBER(seq_vae.dropout), 0.0, 0.9, "seq-vae conv: dropout of hidden feature maps in training (0 = off)"},
+      {"lr-end", {kVae}, CHOREO_MEMBER(seq_vae.lr_end), 0.0, 1.0, "seq-vae: the learning rate falls along a half cosine to lr * this at the last step (1 = constant)"},
+      {"time-reverse", {kVae}, CHOREO_MEMBER(seq_vae.time_reverse), 0.0, 1.0, "seq-vae: fraction of training phrases played backwards (0 = off)"},
+      {"input-noise-mm", {kVae}, CHOREO_MEMBER(seq_vae.input_noise_mm), 0.0, 1e4, "seq-vae: Gaussian noise (mm) on the encoder's training input; the target stays clean (0 = off)"},
       {"free-bits", {kVae}, CHOREO_MEMBER(seq_vae.free_bits), 0.0, 10.0, "seq-vae elbo: KL floor per latent unit, nats"},
       {"lr", {kRnn}, CHOREO_MEMBER(rnn.lr), 1e-12, 10, "Adam learning rate"},
       {"lr", {kAe}, CHOREO_MEMBER(pose_ae.lr), 1e-12, 10},
@@ -363,7 +368,10 @@ nlohmann::json to_json(const ModelOptions& o) {
                   {"loss", o.seq_vae.loss}, {"recon_mm", o.seq_vae.recon_mm},
                   {"beta", o.seq_vae.beta}, {"kl_warmup", o.seq_vae.kl_warmup},
                   {"free_bits", o.seq_vae.free_bits}, {"time_input", o.seq_vae.time_input},
-                  {"arch", o.seq_vae.arch}, {"time_warp", o.seq_vae.time_warp}};
+                  {"arch", o.seq_vae.arch}, {"time_warp", o.seq_vae.time_warp},
+                  {"weight_decay", o.seq_vae.weight_decay}, {"dropout", o.seq_vae.dropout},
+                  {"input_noise_mm", o.seq_vae.input_noise_mm},
+                  {"time_reverse", o.seq_vae.time_reverse}, {"lr_end", o.seq_vae.lr_end}};
   j["common"] = {{"val_split", o.common.val_split},
                  {"remove_orientation", o.common.remove_orientation}, {"mirror", o.common.mirror},
                  {"center", o.common.center}, {"normalize", o.common.normalize},
@@ -425,6 +433,11 @@ ModelOptions model_options_from_json(const nlohmann::json& j) {
     o.seq_vae.time_input = v.value("time_input", false);
     o.seq_vae.arch = v.value("arch", "lstm");
     o.seq_vae.time_warp = v.value("time_warp", 1.0);
+    o.seq_vae.weight_decay = v.value("weight_decay", 0.0);
+    o.seq_vae.dropout = v.value("dropout", 0.0);
+    o.seq_vae.input_noise_mm = v.value("input_noise_mm", 0.0);
+    o.seq_vae.time_reverse = v.value("time_reverse", 0.0);
+    o.seq_vae.lr_end = v.value("lr_end", 1.0);
     const auto& c = j.at("common");
     o.common.val_split = c.at("val_split");
     o.common.remove_orientation = c.at("remove_orientation");

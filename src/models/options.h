@@ -118,6 +118,23 @@ struct SeqVaeOptions {
   // one per phrase, linear interpolation between frames): other dancers move the same figures
   // faster or slower. 1 = off.
   double time_warp = 1.0;
+  // Regularisers against the conv VAE learning its training takes by heart (training loss 72
+  // against validation 136 on Bandai-Namco, held-out takes worse still); all off by default.
+  // Decoupled weight decay (AdamW): after every step the weights (not the biases) shrink by
+  // lr * weight_decay of themselves, whatever the gradient's scale.
+  double weight_decay = 0.0;
+  // arch "conv": dropout of this fraction of every hidden feature map, encoder and decoder,
+  // during training only.
+  double dropout = 0.0;
+  // The encoder reads each training phrase with Gaussian noise of this standard deviation (mm)
+  // on every coordinate; the decoder must still reconstruct the clean phrase (denoising).
+  double input_noise_mm = 0.0;
+  // This fraction of the training phrases is played backwards: every pose stays a real pose and
+  // the joints' paths stay smooth, only the direction of time changes. 0 = off.
+  double time_reverse = 0.0;
+  // The learning rate follows a half cosine from lr at the first step to lr * lr_end at the
+  // last (of --steps, or of the epochs). 1 = constant (choreo 0.2).
+  double lr_end = 1.0;
 };
 
 // Settings shared by every family: the data split, preprocessing and the training run.

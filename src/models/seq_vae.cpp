@@ -39,10 +39,16 @@ SeqVaeImpl::SeqVaeImpl(int64_t dims_, const SeqVaeOptions& o) : dims(dims_), opt
   out = register_module("out", torch::nn::Linear(o.hidden, dims));
 }
 
+torch::Tensor SeqVaeImpl::dropped(const torch::Tensor& h) const {
+  if (options.dropout <= 0 || !is_training()) return h;
+  return F::dropout(h, F::DropoutFuncOptions().p(options.dropout).training(true));
+}
+
 std::pair<torch::Tensor, torch::Tensor> SeqVaeImpl::encode(const torch::Tensor& x) {
   if (conv()) {
     torch::Tensor h = x.transpose(1, 2);  // (B, D, L)
-    for (const auto& layer : *enc_conv) h = torch::leaky_relu(layer->as<torch::nn::Conv1d>()->forward(h), 0.2);
+    for (const auto& layer : *enc_conv)
+      h = dropped(torch::leaky_relu(layer->as<torch::nn::Conv1d>()->forward(h), 0.2));
     torch::Tensor e = torch::relu(enc_dense->forward(h.flatten(1)));  // (B, H*L/8) -> (B, E)
     return {mu->forward(e), logvar->forward(e)};
   }
@@ -63,7 +69,7 @@ torch::Tensor SeqVaeImpl::decode(const torch::Tensor& z, int64_t length) {
                                 .scale_factor(std::vector<double>{2.0})
                                 .mode(torch::kLinear)
                                 .align_corners(false));                           // (B, H, 2x)
-      h = torch::leaky_relu(layer->as<torch::nn::Conv1d>()->forward(h), 0.2);
+      h = dropped(torch::leaky_relu(layer->as<torch::nn::Conv1d>()->forward(h), 0.2));
     }
     return dec_out->forward(h).transpose(1, 2);  // (B, D, L) -> (B, L, D)
   }

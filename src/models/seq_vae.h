@@ -43,6 +43,8 @@ struct SeqVaeImpl : torch::nn::Module {
 
  private:
   bool conv() const { return options.arch == "conv"; }
+  // arch "conv": h with options.dropout of it zeroed while training; h itself otherwise.
+  torch::Tensor dropped(const torch::Tensor& h) const;
 };
 TORCH_MODULE(SeqVae);
 

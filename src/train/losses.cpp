@@ -22,10 +22,14 @@ double vae_resolution_canonical(const SeqVaeOptions& o, const PipelineState& p) 
   return o.resolution_mm / mm * p.scale;
 }
 
-double vae_recon_sigma_canonical(const SeqVaeOptions& o, const PipelineState& p) {
+double vae_mm_canonical(double length_mm, const PipelineState& p) {
   double mm = millimetres_per_unit(p.unit);
-  if (mm <= 0) return o.recon_mm * 1e-3;  // unknown unit: as for the resolution
-  return o.recon_mm / mm * p.scale;
+  if (mm <= 0) return length_mm * 1e-3;  // unknown unit: as for the resolution
+  return length_mm / mm * p.scale;
+}
+
+double vae_recon_sigma_canonical(const SeqVaeOptions& o, const PipelineState& p) {
+  return vae_mm_canonical(o.recon_mm, p);
 }
 
 double vae_beta_at(const SeqVaeOptions& o, long long step, long long total_steps) {
@@ -195,6 +199,17 @@ torch::Tensor vae_elbo(const torch::Tensor& recon, const torch::Tensor& x, const
 
 }  // namespace
 
+torch::Tensor played_backwards(const torch::Tensor& x, double fraction, uint64_t seed, long long step) {
+  auto gen = step_generator(seed ^ 0xC2B2AE3D27D4EB4Full, step);  // its own: other draws stay
+  torch::Tensor back = (torch::rand({x.size(0)}, gen) < fraction).view({x.size(0), 1, 1});
+  return torch::where(back.to(x.device()), x.flip({1}), x);  // (B, L, D)
+}
+
+torch::Tensor with_noise(const torch::Tensor& x, double sd, uint64_t seed, long long step) {
+  auto gen = step_generator(seed ^ 0x9E3779B97F4A7C15ull, step);
+  return x + sd * torch::randn(x.sizes(), gen).to(x.device());
+}
+
 torch::Tensor training_loss(const Network& net, const LossSetup& s, const torch::Tensor& data,
                             const torch::Tensor& starts, uint64_t seed, long long step) {
   const ModelOptions& o = s.options;
@@ -253,13 +268,19 @@ torch::Tensor training_loss(const Network& net, const LossSetup& s, const torch:
                                           L, o.seq_vae.time_warp, gen)
                             : gather_windows(data, starts, L);  // (B, L, D)
       x = mirrored_half(x, s, seed, step);
+      if (o.seq_vae.time_reverse > 0) x = played_backwards(x, o.seq_vae.time_reverse, seed, step);
       if (o.seq_vae.rotate) {
         const double theta = torch::rand({1}, gen).item<double>() * 2.0 * M_PI;
         // (B, L, P, 3) x (3, 3)^T: every point rotated about the up axis through the origin.
         x = torch::matmul(x.view({B, L, -1, 3}), up_rotation(s.pipeline.up, theta).to(x.device()).t())
                 .reshape({B, L, -1});
       }
-      auto [mu, logvar] = net.seq_vae->encode(x);                           // (B, Z)
+      // What the encoder reads; the loss compares the decoder's output with the clean x.
+      torch::Tensor seen =
+          o.seq_vae.input_noise_mm > 0
+              ? with_noise(x, vae_mm_canonical(o.seq_vae.input_noise_mm, s.pipeline), seed, step)
+              : x;
+      auto [mu, logvar] = net.seq_vae->encode(seen);                        // (B, Z)
       torch::Tensor eps = torch::randn(mu.sizes(), gen).to(mu.device());
       torch::Tensor z = mu + torch::exp(0.5 * logvar) * eps;
       torch::Tensor recon = net.seq_vae->decode(z, L);                      // (B, L, D)

@@ -33,6 +33,14 @@ torch::Tensor mirror_windows(const torch::Tensor& x, const LossSetup& s);
 // per frame, linearly interpolated; needs (L - 1) * max(speed) + 1 <= W.
 torch::Tensor replay_at_speed(const torch::Tensor& windows, int64_t L, const torch::Tensor& speed);
 
+// (B, L, D) phrases with a random `fraction` of them reversed in time; a pure function of
+// (seed, step).
+torch::Tensor played_backwards(const torch::Tensor& x, double fraction, uint64_t seed, long long step);
+
+// x + Gaussian noise of standard deviation sd (x's units) on every element; a pure function of
+// (seed, step).
+torch::Tensor with_noise(const torch::Tensor& x, double sd, uint64_t seed, long long step);
+
 // data (rows, D), starts (B) -> (B, L, D): one index_select, no per-window copies.
 torch::Tensor gather_windows(const torch::Tensor& data, const torch::Tensor& starts, int64_t length);
 
@@ -53,6 +61,8 @@ long long frames_per_step_window(const LossSetup& s, int window_length);
 
 // The VAE's divisor of the MSE: the capture resolution in canonical units, squared.
 double vae_resolution_canonical(const SeqVaeOptions& o, const PipelineState& p);
+// A length in mm in canonical units (an unknown unit: mm read as 1/1000 of the cube).
+double vae_mm_canonical(double length_mm, const PipelineState& p);
 // The ELBO decoder's standard deviation (recon_mm) in canonical units.
 double vae_recon_sigma_canonical(const SeqVaeOptions& o, const PipelineState& p);
 // β at `step` of the ELBO: ramps linearly from 0 to beta over the first kl_warmup of the run.

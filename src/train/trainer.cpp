@@ -113,12 +113,30 @@ double family_lr(const ModelOptions& o) {
   return o.family == Family::Rnn ? o.rnn.lr : o.family == Family::PoseAe ? o.pose_ae.lr : o.seq_vae.lr;
 }
 
+// Decoupled weight decay (Loshchilov & Hutter, AdamW) on top of the Adam step: Adam's own
+// weight_decay adds to the gradient, which its per-weight scaling then mostly cancels. Biases
+// keep their values: they set offsets, not the network's capacity. Kept beside Adam rather than
+// switching to torch::optim::AdamW so that checkpoints written before resume with their state.
+void decay_weights(const std::vector<torch::Tensor>& params, double rate) {
+  torch::NoGradGuard no_grad;
+  for (const torch::Tensor& p : params)
+    if (p.dim() >= 2) p.mul_(1.0 - rate);
+}
+
 int family_batch(const ModelOptions& o) {
   return o.family == Family::Rnn ? o.rnn.batch
          : o.family == Family::PoseAe ? o.pose_ae.batch : o.seq_vae.batch;
 }
 
 }  // namespace
+
+// A function of the step alone, so that --resume carries on along the same curve.
+double scheduled_lr(const ModelOptions& o, long long step, long long total_steps) {
+  const double lr = family_lr(o);
+  if (o.family != Family::SeqVae || o.seq_vae.lr_end >= 1.0 || total_steps <= 1) return lr;
+  const double t = std::min(1.0, double(step) / double(total_steps - 1));
+  return lr * (o.seq_vae.lr_end + (1.0 - o.seq_vae.lr_end) * 0.5 * (1.0 + std::cos(M_PI * t)));
+}
 
 TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   auto log = [&](const std::string& s) { if (cb.on_log) cb.on_log(s); };
@@ -536,7 +554,13 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     loss.backward();
     if (averager) averager->average();  // mean gradient over ranks: the step of batch N·B
     if (options.family == Family::SeqVae) guard.clip(module->parameters());
+    const double lr_now = scheduled_lr(options, step, total_steps);
+    if (lr_now != family_lr(options))
+      for (auto& group : adam.param_groups())
+        static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr_now);
     adam.step();
+    if (options.family == Family::SeqVae && options.seq_vae.weight_decay > 0)
+      decay_weights(module->parameters(), lr_now * options.seq_vae.weight_decay);
     ++step;
     last_loss = loss_value;
     running_loss += loss_value;

@@ -79,6 +79,10 @@ struct TrainResult {
 // Throws choreo::Error for unreadable data, bad options or an unusable --resume file.
 TrainResult train_model(const TrainRequest& request, const TrainCallbacks& callbacks = {});
 
+// The learning rate of the step after `step` of total_steps: the family's lr, or for a VAE with
+// lr_end < 1 a half cosine from lr at the first step down to lr * lr_end at the last.
+double scheduled_lr(const ModelOptions& options, long long step, long long total_steps);
+
 // "m.choreo" -> "m.best.choreo" (the checkpoint at the best validation loss).
 std::string best_checkpoint_path(const std::string& out);
 

@@ -4,6 +4,8 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <fmt/format.h>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "eval/motion_metrics.h"
@@ -14,6 +16,7 @@
 #include "models/seq_vae.h"
 #include "models/model.h"
 #include "models/model_file.h"
+#include "models/network.h"
 #include "motion/error.h"
 #include "motion/io.h"
 #include "train/losses.h"
@@ -309,6 +312,117 @@ TEST(VaeArch, TheConvVaeEncodesAndDecodesWholePhrasesAndTheQuickPresetUsesIt) {
   } catch (const Error& e) {
     EXPECT_STREQ(e.what(), "seq-len 20: the conv VAE needs a multiple of 8");
   }
+}
+
+// ---- the VAE's regularisers (weight decay, dropout, input noise): off unless asked ----
+
+TEST(VaeRegularise, DropoutDropsOnlyWhileTrainingAndZeroIsTheSameNetwork) {
+  SeqVaeOptions o;
+  o.arch = "conv";
+  o.seq_len = 16;
+  o.hidden = 16;
+  o.dense = 12;
+  o.latent = 4;
+  torch::Tensor x = torch::randn({4, 16, 6});  // (B, L, D)
+  torch::manual_seed(3);
+  SeqVae plain(/*dims=*/6, o);
+  o.dropout = 0.5;
+  torch::manual_seed(3);
+  SeqVae dropping(/*dims=*/6, o);  // the same weights
+  plain->train();
+  dropping->train();
+  torch::NoGradGuard no_grad;
+  EXPECT_TRUE(torch::equal(plain->encode(x).first, plain->encode(x).first));
+  EXPECT_FALSE(torch::allclose(dropping->encode(x).first, dropping->encode(x).first));
+  torch::Tensor z = torch::randn({4, 4});
+  EXPECT_FALSE(torch::allclose(dropping->decode(z, 16), plain->decode(z, 16)));
+  dropping->eval();
+  plain->eval();
+  EXPECT_TRUE(torch::allclose(dropping->encode(x).first, plain->encode(x).first));
+  EXPECT_TRUE(torch::allclose(dropping->decode(z, 16), plain->decode(z, 16)));
+}
+
+TEST(VaeRegularise, TimeReversePlaysTheAskedFractionOfPhrasesBackwards) {
+  torch::Tensor x = torch::randn({200, 8, 3});  // (B, L, D)
+  EXPECT_TRUE(torch::equal(played_backwards(x, 1.0, 1, 0), x.flip({1})));
+  EXPECT_TRUE(torch::equal(played_backwards(x, 0.0, 1, 0), x));
+  torch::Tensor half = played_backwards(x, 0.5, 1, 7);
+  EXPECT_TRUE(torch::equal(half, played_backwards(x, 0.5, 1, 7)));  // a function of (seed, step)
+  int back = 0;
+  for (int64_t b = 0; b < x.size(0); ++b) {
+    const bool reversed = torch::equal(half[b], x[b].flip({0}));
+    EXPECT_TRUE(reversed || torch::equal(half[b], x[b])) << b;
+    back += reversed;
+  }
+  EXPECT_GT(back, 70);
+  EXPECT_LT(back, 130);
+}
+
+TEST(VaeRegularise, TheLearningRateFallsAlongAHalfCosineToLrEnd) {
+  ModelOptions o = preset_options(Family::SeqVae, "paper");
+  o.seq_vae.lr = 1e-3;
+  EXPECT_EQ(scheduled_lr(o, 900, 1000), 1e-3);  // lr_end 1: constant
+  o.seq_vae.lr_end = 0.1;
+  EXPECT_DOUBLE_EQ(scheduled_lr(o, 0, 1001), 1e-3);
+  EXPECT_NEAR(scheduled_lr(o, 500, 1001), 0.55e-3, 1e-12);
+  EXPECT_DOUBLE_EQ(scheduled_lr(o, 1000, 1001), 1e-4);
+  for (long long step = 1; step < 1001; ++step)
+    EXPECT_LT(scheduled_lr(o, step, 1001), scheduled_lr(o, step - 1, 1001)) << step;
+  o.family = Family::Rnn;  // the other families keep their constant rate
+  EXPECT_EQ(scheduled_lr(o, 900, 1000), o.rnn.lr);
+}
+
+// Sum of squares of a trained model's weights (rank >= 2) and of its biases.
+std::pair<double, double> weight_and_bias_squares(const std::string& path) {
+  const ModelFile file = read_model_file(path);
+  const ModelOptions o = model_options_from_json(file.meta.at("options"));
+  Network net = build_network(o, Model::load(path, "cpu").dims());
+  load_weights(*net.module(), file.weights, torch::kCPU, path);
+  double w = 0, b = 0;
+  for (const torch::Tensor& p : net.module()->parameters())
+    (p.dim() >= 2 ? w : b) += p.square().sum().item<double>();
+  return {w, b};
+}
+
+TEST(VaeRegularise, WeightDecayShrinksTheWeightsAndTheModelStillLearns) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  std::map<double, std::pair<double, double>> squares;
+  for (double decay : {0.0, 20.0}) {
+    TrainRequest req = tiny_bvh_request(Family::SeqVae, test::scratch_dir(fmt::format("decay-{}", decay)));
+    req.options.seq_vae.lr = 3e-3;
+    req.options.seq_vae.weight_decay = decay;  // 6 % of each weight per step: visible in 30 steps
+    std::vector<double> losses;
+    TrainCallbacks cb;
+    cb.on_progress = [&](const TrainProgress& p) { losses.push_back(p.step_loss); };
+    ASSERT_EQ(train_model(req, cb).status, TrainStatus::Finished);
+    EXPECT_LT(losses.back(), losses.front()) << "weight decay " << decay;
+    squares[decay] = weight_and_bias_squares(req.out);
+    EXPECT_DOUBLE_EQ(Model::load(req.out, "cpu").options().seq_vae.weight_decay, decay);
+  }
+  // 30 steps of (1 - 0.06): the weights' squares fall by far more than training moves them.
+  EXPECT_LT(squares[20.0].first, 0.5 * squares[0.0].first);
+  EXPECT_GT(squares[20.0].second, 0.5 * squares[0.0].second);  // biases are not decayed
+}
+
+TEST(VaeRegularise, InputNoiseHasTheAskedSpreadAndADenoisingVaeStillLearns) {
+  torch::Tensor x = torch::randn({64, 16, 30});  // (B, L, D)
+  torch::Tensor noisy = with_noise(x, 0.05, 1, 3);
+  EXPECT_TRUE(torch::equal(noisy, with_noise(x, 0.05, 1, 3)));  // a function of (seed, step)
+  EXPECT_FALSE(torch::equal(noisy, with_noise(x, 0.05, 1, 4)));
+  EXPECT_NEAR((noisy - x).std().item<double>(), 0.05, 0.002);
+  EXPECT_NEAR((noisy - x).mean().item<double>(), 0.0, 0.002);
+  CHOREO_REQUIRE_SHARED_DATA();
+  TrainRequest req = tiny_bvh_request(Family::SeqVae, test::scratch_dir("noise-vae"));
+  req.options.seq_vae.lr = 3e-3;
+  req.options.seq_vae.input_noise_mm = 20;
+  req.options.common.steps = 60;
+  std::vector<double> l;
+  TrainCallbacks cb;
+  cb.on_progress = [&](const TrainProgress& p) { l.push_back(p.step_loss); };
+  ASSERT_EQ(train_model(req, cb).status, TrainStatus::Finished);
+  ASSERT_EQ(l.size(), 60u);
+  EXPECT_LT((l[57] + l[58] + l[59]) / 3, (l[0] + l[1] + l[2]) / 3 / 2);
+  EXPECT_DOUBLE_EQ(Model::load(req.out, "cpu").options().seq_vae.input_noise_mm, 20.0);
 }
 
 // ---- model files of choreo 0.1 ----

@@ -42,7 +42,9 @@ TEST(Settings, EveryKeyAppliesToItsFamiliesAndOnlyThose) {
       }
     }
   }
-  for (const char* key : {"lookback", "latent", "seq-len", "free-bits", "arch", "epochs", "seed"})
+  for (const char* key : {"lookback", "latent", "seq-len", "free-bits", "arch", "epochs", "seed",
+                          "weight-decay", "dropout", "input-noise-mm", "time-reverse",
+                          "lr-end"})
     EXPECT_TRUE(seen.count(key)) << key;
 }
 
@@ -70,6 +72,35 @@ TEST(Settings, ErrorsNameTheKeyNotAFlag) {
   apply_settings(quick, {{"epochs", 3}}, "c.json");
   EXPECT_EQ(quick.common.steps, 0);
   EXPECT_EQ(quick.common.epochs, 3);
+}
+
+TEST(Settings, TheVaeRegularisersRoundTripAndFilesWithoutThemReadThemAsOff) {
+  ModelOptions vae = preset_options(Family::SeqVae, "paper");
+  EXPECT_EQ(vae.seq_vae.weight_decay, 0.0);
+  EXPECT_EQ(vae.seq_vae.dropout, 0.0);
+  EXPECT_EQ(vae.seq_vae.input_noise_mm, 0.0);
+  EXPECT_EQ(vae.seq_vae.time_reverse, 0.0);
+  EXPECT_EQ(vae.seq_vae.lr_end, 1.0);
+  apply_settings(vae, nlohmann::json::parse(R"({"weight-decay": 0.1, "dropout": 0.2,
+                   "input-noise-mm": 5, "time-reverse": 0.5,
+                   "lr-end": 0.1})"), "c.json");
+  nlohmann::json j = to_json(vae);
+  const ModelOptions back = model_options_from_json(j);
+  EXPECT_EQ(back.seq_vae.weight_decay, 0.1);
+  EXPECT_EQ(back.seq_vae.dropout, 0.2);
+  EXPECT_EQ(back.seq_vae.input_noise_mm, 5.0);
+  EXPECT_EQ(back.seq_vae.time_reverse, 0.5);
+  EXPECT_EQ(back.seq_vae.lr_end, 0.1);
+  for (const char* key : {"weight_decay", "dropout", "input_noise_mm", "time_reverse", "lr_end"})
+    j["seq_vae"].erase(key);
+  const ModelOptions old = model_options_from_json(j);  // a file written before these existed
+  EXPECT_EQ(old.seq_vae.weight_decay, 0.0);
+  EXPECT_EQ(old.seq_vae.dropout, 0.0);
+  EXPECT_EQ(old.seq_vae.input_noise_mm, 0.0);
+  EXPECT_EQ(old.seq_vae.time_reverse, 0.0);
+  EXPECT_EQ(old.seq_vae.lr_end, 1.0);
+  apply_settings(vae, {{"dropout", 0.95}}, "c.json");
+  EXPECT_EQ(error_of([&] { validate(vae); }), "dropout 0.95 is out of range: expected 0 to 0.9");
 }
 
 TEST(Settings, TrainHelpListsEveryValueKeyWithItsHelp) {
