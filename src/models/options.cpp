@@ -322,6 +322,12 @@ const std::vector<PresetRow>& quick_rows() {
       // Mirror images (the mirror setting) did not help: 43.8 mm, and salsa RNN fid_k 3.9x.
       {{kVae}, "time-warp", 1.5},
       {{kVae}, "lr", 5e-4},
+      // Tried on top of this and not kept (2026-12-17, docs/benchmarks.md, "Regularisers"):
+      // weight-decay 0.5 (46.4 mm), dropout 0.1 (39.7), time-reverse 0.5 (40.8), lr-end 0.1
+      // (41.2), stride 2 (43.1); input-noise-mm 10 gave 37.2 mm at seed 1 but 48.4 and 40.7 at
+      // seeds 2 and 3. This recipe itself: 39.3 / 38.8 / 39.8 mm at seeds 1 / 2 / 3, σ3/σ0.5
+      // 3.07 / 2.77 / 2.67.
+
       // Phrases turned to face forward learn faster than phrases turned at random (held-out
       // error 74 vs 90 mm after 2500 steps on Bandai-Namco); generation puts the facing back.
       // The trainer falls back to random turns for figures without named hips/shoulders.
