@@ -43,6 +43,8 @@ struct SeqVaeImpl : torch::nn::Module {
 
  private:
   bool conv() const { return options.arch == "conv"; }
+  // arch "conv": h with options.dropout of it zeroed while training; h itself otherwise.
+  torch::Tensor dropped(const torch::Tensor& h) const;
   // options.bf16 on a CPU that multiplies bfloat16 in hardware: the LSTMs run through
   // models/lstm_bptt.h on CPU tensors (CUDA keeps LibTorch's, i.e. cuDNN's, LSTM).
   bool bf16_lstm = false;
