@@ -5,7 +5,7 @@
 //   fast    choreo's RnnSampler (FastLstm: fused GEMV/GEMM per layer, preallocated buffers)
 // at batch 1 and batch 64, and the time of one 128-frame sequence-VAE variation (3 x 384, latent
 // 256): encode the phrase, add noise, decode.
-// Usage: choreo-generate-bench [--frames N] [--threads T]
+// Usage: choreo-generate-bench [--frames N] [--threads T] [--only vae]
 #include <fmt/format.h>
 #include <torch/torch.h>
 
@@ -13,7 +13,9 @@
 #include <cstring>
 #include <string>
 
+#include "models/lstm_decode.h"
 #include "models/lstm_mdn.h"
+#include "models/network.h"
 #include "models/rnn_sampler.h"
 #include "models/seq_vae.h"
 
@@ -64,28 +66,32 @@ double fast_ms_per_frame(LstmMdnImpl& net, int batch, int frames, bool stateful,
 
 int main(int argc, char** argv) {
   int frames = 200, threads = 1;
+  bool vae_only = false;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--frames")) frames = std::stoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--only")) vae_only = !std::strcmp(argv[i + 1], "vae");
     else if (!std::strcmp(argv[i], "--threads")) threads = std::stoi(argv[i + 1]);
   }
-  torch::set_num_threads(threads);
+  set_compute_threads(threads);  // torch and OpenBLAS alike
   torch::manual_seed(0);
   LstmMdnOptions o;  // the paper preset: 3 x 512, K = 3, n = 1, m = 10
   LstmMdn net(/*dims=*/159, o);
-  net->eval();
-  fmt::print("LSTM+MDN {} x {}, D = 159, K = {}, {} thread(s), {} frames per measurement\n", o.layers,
-             o.hidden, o.mixtures, threads, frames);
-  fmt::print("{:>6} {:>16} {:>16} {:>12} {:>14}\n", "batch", "plain ms/frame", "fast ms/frame",
-             "speed-up", "fast frames/s");
-  for (int batch : {1, 64}) {
-    const int n = batch == 1 ? frames : std::max(20, frames / 4);
-    const double plain = plain_ms_per_frame(*net, batch, n);
-    const double fast = fast_ms_per_frame(*net, batch, n, /*stateful=*/true, o.lookback);
-    fmt::print("{:>6} {:>16.3f} {:>16.3f} {:>11.2f}x {:>14.0f}\n", batch, plain, fast, plain / fast,
-               1e3 * batch / fast);
+  if (!vae_only) {
+    net->eval();
+    fmt::print("LSTM+MDN {} x {}, D = 159, K = {}, {} thread(s), {} frames per measurement\n", o.layers,
+               o.hidden, o.mixtures, threads, frames);
+    fmt::print("{:>6} {:>16} {:>16} {:>12} {:>14}\n", "batch", "plain ms/frame", "fast ms/frame",
+               "speed-up", "fast frames/s");
+    for (int batch : {1, 64}) {
+      const int n = batch == 1 ? frames : std::max(20, frames / 4);
+      const double plain = plain_ms_per_frame(*net, batch, n);
+      const double fast = fast_ms_per_frame(*net, batch, n, /*stateful=*/true, o.lookback);
+      fmt::print("{:>6} {:>16.3f} {:>16.3f} {:>11.2f}x {:>14.0f}\n", batch, plain, fast, plain / fast,
+                 1e3 * batch / fast);
+    }
+    const double windowed = fast_ms_per_frame(*net, 1, std::max(20, frames / 5), /*stateful=*/false, o.lookback);
+    fmt::print("sliding window (m = {} steps per frame), batch 1: {:.3f} ms/frame\n", o.lookback, windowed);
   }
-  const double windowed = fast_ms_per_frame(*net, 1, std::max(20, frames / 5), /*stateful=*/false, o.lookback);
-  fmt::print("sliding window (m = {} steps per frame), batch 1: {:.3f} ms/frame\n", o.lookback, windowed);
 
   SeqVaeOptions v;  // the paper preset: l = 128, 3 x 384, dense 256, latent 256
   SeqVae vae(/*dims=*/159, v);
@@ -111,5 +117,16 @@ int main(int argc, char** argv) {
   for (int r = 0; r < reps; ++r) revary();
   fmt::print("  the same phrase at another sigma, encoding cached (noise + decode): {:.1f} ms\n",
              1e3 * seconds_since(t0) / reps);
+  // The same decode through LstmVaeDecoder (models/lstm_decode.h), what Model::decode_phrase uses.
+  LstmVaeDecoder fast(*vae);
+  auto fast_revary = [&] { return fast.decode(mu + 0.5 * torch::randn_like(mu), v.seq_len); };
+  torch::manual_seed(1);
+  torch::Tensor a = revary();
+  torch::manual_seed(1);
+  torch::Tensor b = fast_revary();
+  t0 = Clock::now();
+  for (int r = 0; r < reps; ++r) fast_revary();
+  fmt::print("  the same through the fast decoder: {:.1f} ms (largest difference {:.2g})\n",
+             1e3 * seconds_since(t0) / reps, (a - b).abs().max().item<float>());
   return 0;
 }

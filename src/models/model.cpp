@@ -285,7 +285,12 @@ std::vector<float> Model::decode_phrase(const float* z, int count) const {
     throw_bad_argument(fmt::format("decode_phrase: count must be >= 1, got {}", count));
   torch::NoGradGuard no_grad;
   torch::Tensor zt = from_floats(z, count, latent(), m.device);  // (B, Z)
-  return to_vector(m.net.seq_vae->decode(zt, seq_len()));        // (B, l, D)
+  std::call_once(m.fast_decoder_once, [&m] {
+    if (m.device.is_cpu() && m.meta.options.seq_vae.arch == "lstm")
+      m.fast_decoder = std::make_unique<LstmVaeDecoder>(*m.net.seq_vae);
+  });
+  if (m.fast_decoder) return to_vector(m.fast_decoder->decode(zt, seq_len()));  // (B, l, D)
+  return to_vector(m.net.seq_vae->decode(zt, seq_len()));                        // (B, l, D)
 }
 
 }  // namespace choreo

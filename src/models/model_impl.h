@@ -6,7 +6,9 @@
 #include <torch/torch.h>
 
 #include <memory>
+#include <mutex>
 
+#include "models/lstm_decode.h"
 #include "models/model.h"
 #include "models/network.h"
 
@@ -19,6 +21,10 @@ struct Model::Impl {
   torch::Device device{torch::kCPU};
   int points = 0;
   int dims = 0;  // points * 3
+  // The LSTM sequence VAE's inference decoder (models/lstm_decode.h), built on the first
+  // decode_phrase: a copy of the weights, so it assumes they no longer change (a loaded model).
+  mutable std::once_flag fast_decoder_once;
+  mutable std::unique_ptr<LstmVaeDecoder> fast_decoder;
 };
 
 // The one door to a Model's internals, for code inside choreo_ml that needs the network itself.
