@@ -13,8 +13,6 @@ namespace {
 
 constexpr int64_t kTimeChannels = 3;  // seq_vae.cpp's decoder clock: t/l, sin 2πt/l, cos 2πt/l
 
-inline float sigmoid(float x) { return 1.0f / (1.0f + std::exp(-x)); }
-
 torch::Tensor cpu_copy(const torch::Tensor& t) { return t.detach().to(torch::kFloat32).contiguous().clone(); }
 
 }  // namespace
@@ -55,7 +53,10 @@ torch::Tensor LstmVaeDecoder::run_layer(const Layer& layer, const torch::Tensor&
   torch::Tensor hs = torch::empty({B, L, H}, torch::kFloat32);  // (B, L, H)
   torch::Tensor gates = torch::empty({B, G}, torch::kFloat32);  // (B, 4H)
   torch::Tensor h = torch::zeros({B, H}, torch::kFloat32);      // (B, H) the previous step's
-  std::vector<float> c(size_t(B * H), 0.0f);
+  torch::Tensor c_t = torch::zeros({B, H}, torch::kFloat32);  // (B, H) the cell
+  torch::Tensor tc = torch::empty({B, H}, torch::kFloat32);   // (B, H) tanh of the cell
+  float* c = c_t.data_ptr<float>();
+  const float* tcp = tc.data_ptr<float>();
   torch::Tensor g1 = gates.view({B * G}), h1 = h.view({B * H});  // used only at B = 1
   torch::Tensor w_hh_t = layer.w_hh.t();
   float* g = gates.data_ptr<float>();
@@ -70,19 +71,31 @@ torch::Tensor LstmVaeDecoder::run_layer(const Layer& layer, const torch::Tensor&
       else
         at::addmm_out(gates, gates, h, w_hh_t);  // (B, 4H) += h W_hh^T
     }
+    // sigmoid(x) = (1 + tanh(x/2)) / 2, so one vectorised tanh covers all four gates: glibc's
+    // scalar tanhf took as long as the GEMVs.
+    for (int64_t b = 0; b < B; ++b) {
+      float* gb = g + b * G;
+      for (int64_t j = 0; j < 2 * H; ++j) gb[j] *= 0.5f;      // i, f
+      for (int64_t j = 3 * H; j < G; ++j) gb[j] *= 0.5f;      // o
+    }
+    at::tanh_(gates);
     for (int64_t b = 0; b < B; ++b) {
       const float* gb = g + b * G;
-      float* cb = c.data() + b * H;
+      float* cb = c + b * H;
+      for (int64_t j = 0; j < H; ++j) {
+        const float i = 0.5f + 0.5f * gb[j];
+        const float f = 0.5f + 0.5f * gb[H + j];
+        cb[j] = f * cb[j] + i * gb[2 * H + j];  // c' = f*c + i*g
+      }
+    }
+    at::tanh_out(tc, c_t);
+    for (int64_t b = 0; b < B; ++b) {
+      const float* gb = g + b * G;
+      const float* tb = tcp + b * H;
       float* hb = hp + b * H;
       float* ob = out + (b * L + t) * H;
       for (int64_t j = 0; j < H; ++j) {
-        const float i = sigmoid(gb[j]);
-        const float f = sigmoid(gb[H + j]);
-        const float gg = std::tanh(gb[2 * H + j]);
-        const float o = sigmoid(gb[3 * H + j]);
-        const float cn = f * cb[j] + i * gg;
-        cb[j] = cn;
-        const float hn = o * std::tanh(cn);
+        const float hn = (0.5f + 0.5f * gb[3 * H + j]) * tb[j];  // h' = o*tanh(c')
         hb[j] = hn;
         ob[j] = hn;
       }

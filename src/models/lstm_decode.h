@@ -4,8 +4,8 @@
 // dispatch and in layer 0's input product, which it computes for all l steps although layer 0
 // reads the same dense(z) at every step. Here each layer's input product is one GEMM over the
 // whole phrase (layer 0's is one row, plus the clock's 3 channels when time_input), and each
-// timestep is one GEMV/GEMM of W_hh with h into a preallocated buffer followed by one fused pass
-// of the gate nonlinearities. Weights are copied from the module once; decode() allocates its
+// timestep is one GEMV/GEMM of W_hh with h into a preallocated buffer, then the gates through two
+// vectorised tanh calls (sigmoid written as a tanh). Weights are copied from the module once; decode() allocates its
 // own buffers, so one decoder may serve several threads. Internal to choreo_ml (LibTorch).
 //
 //   LstmVaeDecoder fast(*vae);                   // vae: a SeqVae with arch "lstm", on the CPU
