@@ -10,6 +10,8 @@
 #include <string>
 #include <thread>
 
+#include "models/lstm_bptt.h"  // cpu_has_bf16_matmul
+
 namespace choreo {
 
 double largest_step_gemm_mflop(const ModelOptions& o, int dims) {
@@ -31,17 +33,20 @@ ThreadChoice choose_threads(const ModelOptions& options, int dims, const ThreadM
                             bool serving) {
   ThreadChoice c;
   c.gemm_mflop = largest_step_gemm_mflop(options, dims);
-  if (c.gemm_mflop < kSplitGemmMflop) {
+  const bool bf16 = machine.bf16_matmul && options.family == Family::SeqVae &&
+                    options.seq_vae.arch == "lstm" && options.seq_vae.bf16;
+  const double split = bf16 ? kSplitBf16GemmMflop : kSplitGemmMflop;
+  if (c.gemm_mflop < split) {
     c.threads = 1;
-    c.reason = fmt::format("largest GEMM {:.1f} MFLOP < {:.0f}: one thread", c.gemm_mflop,
-                           kSplitGemmMflop);
+    c.reason = fmt::format("largest GEMM {:.1f} MFLOP < {:.0f}{}: one thread", c.gemm_mflop, split,
+                           bf16 ? " (bf16)" : "");
     return c;
   }
   const int cores = std::max(1, machine.cores);
   const int idle = std::max(1, cores - std::max(0, machine.busy_cores));
   c.threads = std::max(1, idle - (serving ? 1 : 0));
-  c.reason = fmt::format("largest GEMM {:.1f} MFLOP: {} of {} cores ({} busy{})", c.gemm_mflop,
-                         c.threads, cores, std::max(0, machine.busy_cores),
+  c.reason = fmt::format("largest GEMM {:.1f} MFLOP{}: {} of {} cores ({} busy{})", c.gemm_mflop,
+                         bf16 ? " (bf16)" : "", c.threads, cores, std::max(0, machine.busy_cores),
                          serving ? ", one kept for the studio" : "");
   return c;
 }
@@ -65,6 +70,7 @@ bool cpu_jiffies(long long* busy, long long* total) {
 
 ThreadMachine current_machine() {
   ThreadMachine m;
+  m.bf16_matmul = cpu_has_bf16_matmul();
   cpu_set_t set;
   CPU_ZERO(&set);
   if (sched_getaffinity(0, sizeof(set), &set) == 0)

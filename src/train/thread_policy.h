@@ -18,6 +18,7 @@ namespace choreo {
 struct ThreadMachine {
   int cores = 1;        // CPUs this process may run on (affinity)
   int busy_cores = 0;   // cores kept busy by other processes right now (rounded)
+  bool bf16_matmul = false;  // the CPU multiplies bfloat16 in hardware (models/lstm_bptt.h)
 };
 
 struct ThreadChoice {
@@ -35,9 +36,13 @@ double largest_step_gemm_mflop(const ModelOptions& options, int dims);
 // threads were slower for every model that was measured, the paper-size VAE (37.7 MFLOP) too:
 // 905 frames/s on one thread, 465 on two (docs/benchmarks.md, "Thread policy").
 constexpr double kSplitGemmMflop = 200.0;
+// The same for an LSTM VAE whose products run in bfloat16: they go to oneDNN on torch's own pool,
+// which did gain from a second core (paper-size VAE, 6 steps: 1,411 frames/s on one thread,
+// 1,851 on two), where fp32's OpenBLAS pool beside torch's did not.
+constexpr double kSplitBf16GemmMflop = 20.0;
 
-// One thread below kSplitGemmMflop; otherwise every core that is not busy, less one while the
-// studio serves requests (`serving`), never fewer than one.
+// One thread below kSplitGemmMflop (kSplitBf16GemmMflop for bf16 LSTMs); otherwise every core
+// that is not busy, less one while the studio serves requests (`serving`), never fewer than one.
 ThreadChoice choose_threads(const ModelOptions& options, int dims, const ThreadMachine& machine,
                             bool serving);
 

@@ -52,6 +52,20 @@ TEST(ThreadPolicy, OneThreadForSmallProductsAllIdleCoresForABigVae) {
   EXPECT_EQ(choose_threads(big_vae(), 66, ThreadMachine{1, 0}, false).threads, 1);
 }
 
+// Its bf16 products run in oneDNN on torch's pool, which gains from more cores: the paper's VAE
+// splits where the CPU has the instructions, and not with --no-bf16 or the conv VAE.
+TEST(ThreadPolicy, APaperVaeInBf16UsesTheIdleCores) {
+  const ThreadMachine bf16_cpu{8, 2, /*bf16_matmul=*/true};
+  ModelOptions vae = preset_options(Family::SeqVae, "paper");
+  const ThreadChoice c = choose_threads(vae, 66, bf16_cpu, false);
+  EXPECT_EQ(c.threads, 6);
+  EXPECT_NE(c.reason.find("(bf16)"), std::string::npos) << c.reason;
+  EXPECT_EQ(choose_threads(vae, 66, bf16_cpu, /*serving=*/true).threads, 5);
+  vae.seq_vae.bf16 = false;
+  EXPECT_EQ(choose_threads(vae, 66, bf16_cpu, false).threads, 1);
+  EXPECT_EQ(choose_threads(preset_options(Family::SeqVae, "quick"), 66, bf16_cpu, false).threads, 1);
+}
+
 TEST(ThreadPolicy, BusyCoresAndTheStudioAreLeftAlone) {
   const ModelOptions vae = big_vae();
   EXPECT_EQ(choose_threads(vae, 66, ThreadMachine{8, 3}, false).threads, 5);
