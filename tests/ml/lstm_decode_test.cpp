@@ -18,6 +18,7 @@ SeqVaeOptions tiny_options(bool time_input) {
   o.dense = 5;
   o.latent = 4;
   o.time_input = time_input;
+  o.bf16 = false;  // the module's own fp32 LSTM is the reference (bf16 would round its products)
   return o;
 }
 
@@ -70,6 +71,7 @@ TEST(LstmVaeDecoder, ModelDecodePhraseIsTheModulesDecoding) {
   SeqVaeOptions& v = req.options.seq_vae;
   v.arch = "lstm";
   v.seq_len = 16, v.layers = 2, v.hidden = 16, v.dense = 8, v.latent = 4, v.batch = 4;
+  v.bf16 = false;  // the module decodes in fp32, as the fast decoder does
   req.options.common.steps = 4;  // trained a little: the weights are a file's, not an init's
   req.options.common.checkpoint_every = 4;
   req.options.common.max_val_windows = 4;
