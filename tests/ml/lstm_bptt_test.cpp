@@ -39,12 +39,19 @@ void expect_close(const Grads& got, const Grads& want, double tolerance) {
   for (size_t k = 0; k < got.dw.size(); ++k) EXPECT_LT(rel_error(got.dw[k], want.dw[k]), tolerance) << "parameter " << k;
 }
 
+// A random 2-layer LSTM (In → H, B × L) through LibTorch and through lstm_bptt in `math`.
+std::pair<Grads, Grads> both_ways(int64_t in, int64_t hidden, int64_t batch, int64_t length,
+                                  LstmMath math) {
+  torch::nn::LSTM lstm(torch::nn::LSTMOptions(in, hidden).num_layers(2).batch_first(true));
+  const torch::Tensor x = torch::randn({batch, length, in}), w = torch::randn({batch, length, hidden});
+  const Grads want = run(lstm, x, w, [&](const torch::Tensor& t) { return std::get<0>(lstm->forward(t)); });
+  const Grads got = run(lstm, x, w, [&](const torch::Tensor& t) { return lstm_bptt(lstm, t, math); });
+  return {got, want};
+}
+
 TEST(LstmBptt, MatchesLibTorchsLstmAndItsGradients) {
   torch::manual_seed(3);
-  torch::nn::LSTM lstm(torch::nn::LSTMOptions(5, 7).num_layers(2).batch_first(true));
-  const torch::Tensor x = torch::randn({3, 6, 5}), w = torch::randn({3, 6, 7});
-  const Grads want = run(lstm, x, w, [&](const torch::Tensor& in) { return std::get<0>(lstm->forward(in)); });
-  const Grads got = run(lstm, x, w, [&](const torch::Tensor& in) { return lstm_bptt(lstm, in, LstmMath::Fp32); });
+  const auto [got, want] = both_ways(5, 7, 3, 6, LstmMath::Fp32);
   expect_close(got, want, 1e-5);
   EXPECT_GT(want.dx.abs().max().item<float>(), 1e-3);  // the comparison is not of zeros
 }
@@ -80,10 +87,7 @@ TEST(LstmBptt, InferenceWithoutGradientsGivesTheSameStates) {
 
 TEST(LstmBptt, Bfloat16ProductsStayWithinBfloat16Rounding) {
   torch::manual_seed(5);
-  torch::nn::LSTM lstm(torch::nn::LSTMOptions(8, 16).num_layers(2).batch_first(true));
-  const torch::Tensor x = torch::randn({4, 10, 8}), w = torch::randn({4, 10, 16});
-  const Grads want = run(lstm, x, w, [&](const torch::Tensor& in) { return std::get<0>(lstm->forward(in)); });
-  const Grads got = run(lstm, x, w, [&](const torch::Tensor& in) { return lstm_bptt(lstm, in, LstmMath::Bf16); });
+  const auto [got, want] = both_ways(8, 16, 4, 10, LstmMath::Bf16);
   expect_close(got, want, 3e-2);  // bf16 keeps 8 bits of mantissa: ~0.4 % per product
   EXPECT_GT(rel_error(got.out, want.out), 1e-6);  // the products did run in bf16
 }

@@ -298,16 +298,20 @@ TEST(RnnTravel, ATravellingRnnKeepsItsPlaceInTheRoomAndContinuesFromThePrompt) {
 
 // ---- the conv sequence VAE ----
 
+SeqVaeOptions tiny_conv_vae(int seq_len, int latent) {
+  SeqVaeOptions o;
+  o.arch = "conv";
+  o.seq_len = seq_len;
+  o.hidden = 16;
+  o.dense = 12;
+  o.latent = latent;
+  return o;
+}
+
 TEST(VaeArch, TheConvVaeEncodesAndDecodesWholePhrasesAndTheQuickPresetUsesIt) {
   EXPECT_EQ(preset_options(Family::SeqVae, "quick").seq_vae.arch, "conv");
   EXPECT_EQ(preset_options(Family::SeqVae, "paper").seq_vae.arch, "lstm");
-  SeqVaeOptions o;
-  o.arch = "conv";
-  o.seq_len = 24;
-  o.hidden = 16;
-  o.dense = 12;
-  o.latent = 5;
-  SeqVae vae(/*dims=*/9, o);
+  SeqVae vae(/*dims=*/9, tiny_conv_vae(/*seq_len=*/24, /*latent=*/5));
   torch::Tensor x = torch::randn({3, 24, 9});  // (B, L, D)
   auto [mu, logvar] = vae->encode(x);
   EXPECT_EQ(mu.sizes(), (std::vector<int64_t>{3, 5}));
@@ -331,12 +335,7 @@ TEST(VaeArch, TheConvVaeEncodesAndDecodesWholePhrasesAndTheQuickPresetUsesIt) {
 // ---- the VAE's regularisers (weight decay, dropout, input noise): off unless asked ----
 
 TEST(VaeRegularise, DropoutDropsOnlyWhileTrainingAndZeroIsTheSameNetwork) {
-  SeqVaeOptions o;
-  o.arch = "conv";
-  o.seq_len = 16;
-  o.hidden = 16;
-  o.dense = 12;
-  o.latent = 4;
+  SeqVaeOptions o = tiny_conv_vae(/*seq_len=*/16, /*latent=*/4);
   torch::Tensor x = torch::randn({4, 16, 6});  // (B, L, D)
   torch::manual_seed(3);
   SeqVae plain(/*dims=*/6, o);
