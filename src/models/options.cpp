@@ -100,7 +100,7 @@ const std::vector<Setting>& table() {
       {"resolution-mm", {kVae}, CHOREO_MEMBER(seq_vae.resolution_mm), 1e-6, 1e6, "seq-vae: capture resolution that scales the MSE"},
       {"offset-augment", {kAe}, CHOREO_MEMBER(pose_ae.offset_augment), 0, 100, "pose-ae: random horizontal offsets in [0, this) (0 = off)"},
       {"self-feed", {kRnn}, CHOREO_MEMBER(rnn.self_feed), 0.0, 1.0, "rnn: fraction of inputs replaced by the model's own prediction (0-1)"},
-      {"arch", {kVae}, CHOREO_MEMBER(seq_vae.arch), -kAny, kAny, "seq-vae: lstm (the paper) or conv (1-D convolutions over time)", "lstm conv"},
+      {"arch", {kVae}, CHOREO_MEMBER(seq_vae.arch), -kAny, kAny, "seq-vae: lstm (the paper), conv (1-D convolutions over time) or conv-grid (convolutions with a latent per eighth of the phrase)", "lstm conv conv-grid"},
       {"vae-loss", {kVae}, CHOREO_MEMBER(seq_vae.loss), -kAny, kAny, "seq-vae: elbo (default) or mse (the paper's notebook)", "elbo mse"},
       {"recon-mm", {kVae}, CHOREO_MEMBER(seq_vae.recon_mm), 1e-3, 1e4, "seq-vae elbo: the decoder's standard deviation in mm"},
       {"beta", {kVae}, CHOREO_MEMBER(seq_vae.beta), 0, 1e3, "seq-vae elbo: weight of the KL term after the warm-up"},
@@ -269,9 +269,13 @@ void validate(const ModelOptions& o) {
         },
         m);
   }
-  if (o.family == Family::SeqVae && o.seq_vae.arch == "conv" && o.seq_vae.seq_len % 8 != 0)
-    throw_bad_argument(
-        fmt::format("seq-len {}: the conv VAE needs a multiple of 8", o.seq_vae.seq_len));
+  const SeqVaeOptions& v = o.seq_vae;
+  if (o.family == Family::SeqVae && v.arch != "lstm" && v.seq_len % 8 != 0)
+    throw_bad_argument(fmt::format("seq-len {}: the conv VAE needs a multiple of 8", v.seq_len));
+  if (o.family == Family::SeqVae && v.arch == "conv-grid" && v.latent % (v.seq_len / 8) != 0)
+    throw_bad_argument(fmt::format(
+        "latent {}: conv-grid splits the latent over seq-len / 8 = {} times, so it needs a multiple of {}",
+        v.latent, v.seq_len / 8, v.seq_len / 8));
 }
 
 namespace {
@@ -294,12 +298,16 @@ const std::vector<PresetRow>& paper_rows() {
 const std::vector<PresetRow>& quick_rows() {
   static const std::vector<PresetRow> rows = {
       {{kRnn, kVae}, "layers", 2},
-      {{kRnn, kVae}, "hidden", 128},
+      {{kRnn}, "hidden", 128},
+      // The pose AE's hidden layers as wide as a 43-joint body's 129 coordinates: at the paper's
+      // 64 they were its bottleneck (salsa training and validation loss equal), held-out salsa
+      // 12.4 -> 7.2 mm, Bandai-Namco 7.5 -> 6.8 mm (256: 6.9 mm on salsa).
+      {{kAe}, "hidden", 128},
       {{kRnn, kAe}, "lr", 1e-3},
       {{kRnn}, "mode", "teacher-forced"},
       {{kVae}, "seq-len", 32},
       {{kVae}, "dense", 128},
-      {{kVae}, "latent", 32},
+      {{kVae}, "latent", 64},
       {{kVae}, "stride", 8},
       // 20 epochs where --steps 0 asks for epochs; before the steps, which it would reset.
       {{kRnn, kAe, kVae}, "epochs", 20},
@@ -308,11 +316,20 @@ const std::vector<PresetRow>& quick_rows() {
       // --epochs or --steps replace it.
       {{kRnn}, "steps", 1200},
       {{kAe}, "steps", 20000},
-      {{kVae}, "steps", 8000},
+      // 12000 VAE steps: the conv-grid VAE below at 2 threads in ~7 minutes (8000: 30.2 mm
+      // held out on Bandai-Namco, 12000: 28.7 mm).
+      {{kVae}, "steps", 12000},
       // Convolutions over time: on Bandai-Namco, 2000 steps took 59 s instead of 257 s and
       // reconstructed held-out phrases to 59 mm instead of 80 mm; 8000 steps, 49 mm (free bits
       // 0.05, as the LSTM VAE has).
-      {{kVae}, "arch", "conv"},
+      // ... whose latent is a grid over time (conv-grid: 16 channels at each of the phrase's 4
+      // eighths, 64 units) instead of one vector from a dense layer that read the whole phrase,
+      // with 256 channels: held-out reconstruction on Bandai-Namco 30.2 / 30.0 mm at seeds 1 / 2
+      // instead of 39.3 / 38.8, σ3/σ0.5 3.88 / 3.08, salsa 36.2 instead of 59.3 mm (8000
+      // steps, docs/benchmarks.md, "A latent per eighth of the phrase"; 12000 steps: 28.7 mm,
+      // σ3/σ0.5 4.43). 128 channels: 32.2 mm; latent 32 / 128: 35.1 / 36.4 mm.
+      {{kVae}, "arch", "conv-grid"},
+      {{kVae}, "hidden", 256},
       // Each latent unit keeps at least 0.2 nats: on Bandai-Namco (8000 steps) held-out
       // reconstruction 44.8 instead of 48.7 mm and σ3/σ0.5 2.95 instead of 2.45, samples still
       // moving (stagnation 0). With the LSTM VAE 0.5 had made samples stand still.

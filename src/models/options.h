@@ -111,8 +111,9 @@ struct SeqVaeOptions {
   // channels beside dense(z)): with z alone repeated over l steps it must invent the phrase's
   // timing itself and tends to decode a pose that barely moves. false = the paper's decoder.
   bool time_input = true;
-  // "lstm" (the paper: LSTM encoder and decoder) or "conv" (1-D convolutions over time, see
-  // models/seq_vae.h; seq_len a multiple of 8).
+  // "lstm" (the paper: LSTM encoder and decoder), "conv" (1-D convolutions over time, see
+  // models/seq_vae.h; seq_len a multiple of 8) or "conv-grid" (the same convolutions, the
+  // latent a grid of latent / (seq_len / 8) channels at each of the seq_len / 8 times).
   std::string arch = "lstm";
   // Training phrases are replayed at a random speed in [1/time_warp, time_warp] (log-uniform,
   // one per phrase, linear interpolation between frames): other dancers move the same figures
@@ -121,15 +122,15 @@ struct SeqVaeOptions {
   // The LSTM layers' matrix products in bfloat16 (models/lstm_bptt.h), on CPUs that multiply it
   // in hardware (AVX512_BF16 or AMX); gates, cell state, weights and the optimizer stay fp32.
   // The paper-size step is 2.1x PirouNet's (0.85x in fp32) and held-out quality did not drop
-  // (docs/benchmarks.md). Elsewhere, on CUDA and for arch "conv" it changes nothing.
+  // (docs/benchmarks.md). Elsewhere, on CUDA and for the conv arches it changes nothing.
   bool bf16 = true;
   // Regularisers against the conv VAE learning its training takes by heart (training loss 72
   // against validation 136 on Bandai-Namco, held-out takes worse still); all off by default.
   // Decoupled weight decay (AdamW): after every step the weights (not the biases) shrink by
   // lr * weight_decay of themselves, whatever the gradient's scale.
   double weight_decay = 0.0;
-  // arch "conv": dropout of this fraction of every hidden feature map, encoder and decoder,
-  // during training only.
+  // arch "conv" and "conv-grid": dropout of this fraction of every hidden feature map, encoder
+  // and decoder, during training only.
   double dropout = 0.0;
   // The encoder reads each training phrase with Gaussian noise of this standard deviation (mm)
   // on every coordinate; the decoder must still reconstruct the clean phrase (denoising).

@@ -19,11 +19,21 @@ SeqVaeImpl::SeqVaeImpl(int64_t dims_, const SeqVaeOptions& o) : dims(dims_), opt
     enc_conv->push_back(torch::nn::Conv1d(Conv1dOptions(dims, H, 5).padding(2)));
     for (int i = 0; i < 3; ++i)
       enc_conv->push_back(torch::nn::Conv1d(Conv1dOptions(H, H, 4).stride(2).padding(1)));
-    enc_dense = register_module("enc_dense", torch::nn::Linear(cells, o.dense));
-    mu = register_module("mu", torch::nn::Linear(o.dense, o.latent));
-    logvar = register_module("logvar", torch::nn::Linear(o.dense, o.latent));
-    dec_dense = register_module("dec_dense", torch::nn::Linear(o.latent, o.dense));
-    dec_grid = register_module("dec_grid", torch::nn::Linear(o.dense, cells));
+    if (grid()) {
+      // Each of the L/8 times keeps its own latent channels: a width-3 convolution reads them
+      // off the encoder's grid and back into the decoder's, so no layer sees the whole phrase.
+      const int64_t C = o.latent / (o.seq_len / kConvShrink);
+      mu_grid = register_module("mu_grid", torch::nn::Conv1d(Conv1dOptions(H, C, 3).padding(1)));
+      logvar_grid =
+          register_module("logvar_grid", torch::nn::Conv1d(Conv1dOptions(H, C, 3).padding(1)));
+      dec_in = register_module("dec_in", torch::nn::Conv1d(Conv1dOptions(C, H, 3).padding(1)));
+    } else {
+      enc_dense = register_module("enc_dense", torch::nn::Linear(cells, o.dense));
+      mu = register_module("mu", torch::nn::Linear(o.dense, o.latent));
+      logvar = register_module("logvar", torch::nn::Linear(o.dense, o.latent));
+      dec_dense = register_module("dec_dense", torch::nn::Linear(o.latent, o.dense));
+      dec_grid = register_module("dec_grid", torch::nn::Linear(o.dense, cells));
+    }
     dec_conv = register_module("dec_conv", torch::nn::ModuleList());
     for (int i = 0; i < 3; ++i) dec_conv->push_back(torch::nn::Conv1d(Conv1dOptions(H, H, 5).padding(2)));
     dec_out = register_module("dec_out", torch::nn::Conv1d(Conv1dOptions(H, dims, 5).padding(2)));
@@ -52,6 +62,8 @@ std::pair<torch::Tensor, torch::Tensor> SeqVaeImpl::encode(const torch::Tensor& 
     torch::Tensor h = x.transpose(1, 2);  // (B, D, L)
     for (const auto& layer : *enc_conv)
       h = dropped(torch::leaky_relu(layer->as<torch::nn::Conv1d>()->forward(h), 0.2));
+    if (grid())  // (B, H, L/8) -> (B, C, L/8) each, flattened channel by channel to (B, Z)
+      return {mu_grid->forward(h).flatten(1), logvar_grid->forward(h).flatten(1)};
     torch::Tensor e = torch::relu(enc_dense->forward(h.flatten(1)));  // (B, H*L/8) -> (B, E)
     return {mu->forward(e), logvar->forward(e)};
   }
@@ -66,8 +78,14 @@ torch::Tensor SeqVaeImpl::decode(const torch::Tensor& z, int64_t length) {
   if (conv()) {
     TORCH_CHECK(length == options.seq_len, "the conv VAE decodes phrases of ", options.seq_len,
                 " frames, not ", length);
-    torch::Tensor e = torch::relu(dec_dense->forward(z));                          // (B, E)
-    torch::Tensor h = dec_grid->forward(e).view({z.size(0), options.hidden, -1});  // (B, H, L/8)
+    torch::Tensor h;
+    if (grid()) {
+      const int64_t T = options.seq_len / kConvShrink;
+      h = torch::leaky_relu(dec_in->forward(z.view({z.size(0), -1, T})), 0.2);  // (B, H, L/8)
+    } else {
+      torch::Tensor e = torch::relu(dec_dense->forward(z));           // (B, E)
+      h = dec_grid->forward(e).view({z.size(0), options.hidden, -1});  // (B, H, L/8)
+    }
     for (const auto& layer : *dec_conv) {
       h = F::interpolate(h, F::InterpolateFuncOptions()
                                 .scale_factor(std::vector<double>{2.0})

@@ -11,6 +11,13 @@
 // (~10 M vs ~16 M, counted by hand), but each layer is one GEMM over the whole phrase instead of
 // l small sequential steps, so it trains several times faster.
 //
+// arch "conv-grid" (the quick preset since 2026-12-17) keeps those convolutions but drops the
+// dense layers around z: μ and log σ² are Z / (L/8) channels at each of the L/8 times of the
+// encoder's grid, and the decoder starts from that grid. Each eighth of the phrase is described
+// where it happens, not by one vector that has to place every movement in time, and on
+// held-out takes it reconstructs far better (docs/benchmarks.md, "A latent per eighth of the
+// phrase"). z is still one flat (B, Z) vector, channel by channel, to everything outside.
+//
 // Legend: B batch, L phrase length, D dims, H LSTM width (conv: channels), E dense width,
 // Z latent.
 #pragma once
@@ -40,9 +47,14 @@ struct SeqVaeImpl : torch::nn::Module {
   torch::nn::ModuleList enc_conv{nullptr}, dec_conv{nullptr};
   torch::nn::Linear dec_grid{nullptr};
   torch::nn::Conv1d dec_out{nullptr};
+  // arch "conv-grid": the latent is a grid of Z / (L/8) channels at each of the L/8 times;
+  // mu_grid and logvar_grid read it off the encoder's last grid, dec_in starts the decoder's.
+  // They replace enc_dense, mu, logvar, dec_dense and dec_grid.
+  torch::nn::Conv1d mu_grid{nullptr}, logvar_grid{nullptr}, dec_in{nullptr};
 
  private:
-  bool conv() const { return options.arch == "conv"; }
+  bool conv() const { return options.arch == "conv" || grid(); }
+  bool grid() const { return options.arch == "conv-grid"; }
   // arch "conv": h with options.dropout of it zeroed while training; h itself otherwise.
   torch::Tensor dropped(const torch::Tensor& h) const;
   // options.bf16 on a CPU that multiplies bfloat16 in hardware: the LSTMs run through

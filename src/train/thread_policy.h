@@ -29,7 +29,8 @@ struct ThreadChoice {
 
 // The largest matrix product a step has to finish before the next can start, in MFLOP: an
 // LSTM's recurrent product 2·B·4H·H per timestep (its input product is batched over time), a
-// dense layer's 2·B·in·out for the pose autoencoder.
+// conv VAE's widest convolution 2·(B·L)·H·5H over the whole batch, a dense layer's 2·B·in·out
+// for the pose autoencoder.
 double largest_step_gemm_mflop(const ModelOptions& options, int dims);
 
 // Products below this many MFLOP run on one thread. On this project's 2-core development VM two

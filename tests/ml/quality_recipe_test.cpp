@@ -63,7 +63,21 @@ TEST(ThreadPolicy, APaperVaeInBf16UsesTheIdleCores) {
   EXPECT_EQ(choose_threads(vae, 66, bf16_cpu, /*serving=*/true).threads, 5);
   vae.seq_vae.bf16 = false;
   EXPECT_EQ(choose_threads(vae, 66, bf16_cpu, false).threads, 1);
-  EXPECT_EQ(choose_threads(preset_options(Family::SeqVae, "quick"), 66, bf16_cpu, false).threads, 1);
+  // The conv VAE multiplies in fp32 whatever the CPU: its own size decides (the next test).
+  const ThreadChoice conv = choose_threads(preset_options(Family::SeqVae, "quick"), 66, bf16_cpu, false);
+  EXPECT_EQ(conv.reason.find("(bf16)"), std::string::npos) << conv.reason;
+}
+
+// A conv VAE's widest product is a width-5 convolution over the whole batch: the quick one's
+// 2 * (32 * 32) * 256 * 5*256 = 671 MFLOP splits, at 128 channels (168 MFLOP) it does not.
+TEST(ThreadPolicy, AConvVaeSplitsByItsWidestConvolution) {
+  const ThreadMachine eight{8, 0};
+  ModelOptions vae = preset_options(Family::SeqVae, "quick");
+  EXPECT_NEAR(largest_step_gemm_mflop(vae, 66), 671.1, 0.1);
+  EXPECT_EQ(choose_threads(vae, 66, eight, false).threads, 8);
+  vae.seq_vae.hidden = 128;
+  EXPECT_NEAR(largest_step_gemm_mflop(vae, 66), 167.8, 0.1);
+  EXPECT_EQ(choose_threads(vae, 66, eight, false).threads, 1);
 }
 
 TEST(ThreadPolicy, BusyCoresAndTheStudioAreLeftAlone) {
@@ -308,9 +322,7 @@ SeqVaeOptions tiny_conv_vae(int seq_len, int latent) {
   return o;
 }
 
-TEST(VaeArch, TheConvVaeEncodesAndDecodesWholePhrasesAndTheQuickPresetUsesIt) {
-  EXPECT_EQ(preset_options(Family::SeqVae, "quick").seq_vae.arch, "conv");
-  EXPECT_EQ(preset_options(Family::SeqVae, "paper").seq_vae.arch, "lstm");
+TEST(VaeArch, TheConvVaeEncodesAndDecodesWholePhrases) {
   SeqVae vae(/*dims=*/9, tiny_conv_vae(/*seq_len=*/24, /*latent=*/5));
   torch::Tensor x = torch::randn({3, 24, 9});  // (B, L, D)
   auto [mu, logvar] = vae->encode(x);
@@ -329,6 +341,41 @@ TEST(VaeArch, TheConvVaeEncodesAndDecodesWholePhrasesAndTheQuickPresetUsesIt) {
     FAIL() << "expected an error";
   } catch (const Error& e) {
     EXPECT_STREQ(e.what(), "seq-len 20: the conv VAE needs a multiple of 8");
+  }
+}
+
+TEST(VaeArch, TheLatentGridKeepsEachEighthOfThePhraseInItsOwnChannelsAndTheQuickPresetUsesIt) {
+  EXPECT_EQ(preset_options(Family::SeqVae, "quick").seq_vae.arch, "conv-grid");
+  EXPECT_EQ(preset_options(Family::SeqVae, "paper").seq_vae.arch, "lstm");
+  SeqVaeOptions o = tiny_conv_vae(/*seq_len=*/64, /*latent=*/16);  // 8 times x 2 channels
+  o.arch = "conv-grid";
+  SeqVae vae(/*dims=*/9, o);
+  EXPECT_FALSE(vae->enc_dense);  // no layer reads the whole phrase
+  torch::Tensor x = torch::randn({3, 64, 9});  // (B, L, D)
+  auto [mu, logvar] = vae->encode(x);
+  EXPECT_EQ(mu.sizes(), (std::vector<int64_t>{3, 16}));
+  EXPECT_EQ(logvar.sizes(), (std::vector<int64_t>{3, 16}));
+  const torch::Tensor y = vae->decode(mu, 64);
+  ASSERT_EQ(y.sizes(), (std::vector<int64_t>{3, 64, 9}));
+  // z is channel-major, (C, L/8) flattened: unit 0 is channel 0 at the first eighth. Moving it
+  // moves the phrase's beginning and leaves its end exactly as it was (the decoder's receptive
+  // field from one latent time is 39 frames).
+  torch::Tensor z = mu.clone();
+  z.select(1, 0).add_(3.0);
+  const torch::Tensor moved = (vae->decode(z, 64) - y).abs();
+  EXPECT_GT(moved.narrow(1, 0, 8).max().item<double>(), 1e-4);
+  EXPECT_EQ(moved.narrow(1, 48, 16).max().item<double>(), 0.0);
+  ModelOptions bad = preset_options(Family::SeqVae, "quick");
+  bad.seq_vae.arch = "conv-grid";
+  bad.seq_vae.seq_len = 32;
+  bad.seq_vae.latent = 30;
+  try {
+    validate(bad);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(),
+                 "latent 30: conv-grid splits the latent over seq-len / 8 = 4 times, so it needs "
+                 "a multiple of 4");
   }
 }
 

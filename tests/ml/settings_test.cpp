@@ -118,9 +118,9 @@ TEST(Settings, TheQuickPresetIsAConfigFile) {
   ModelOptions vae;
   vae.family = Family::SeqVae;
   vae.preset = "quick";
-  apply_settings(vae, nlohmann::json::parse(R"({"layers": 2, "hidden": 128, "seq-len": 32,
-                   "dense": 128, "latent": 32, "stride": 8, "epochs": 20, "steps": 8000,
-                   "arch": "conv", "free-bits": 0.2, "remove-orientation": true,
+  apply_settings(vae, nlohmann::json::parse(R"({"layers": 2, "hidden": 256, "seq-len": 32,
+                   "dense": 128, "latent": 64, "stride": 8, "epochs": 20, "steps": 12000,
+                   "arch": "conv-grid", "free-bits": 0.2, "remove-orientation": true,
                    "rotate": false, "time-warp": 1.5, "lr": 5e-4})"),
                  "quick.json");
   EXPECT_EQ(to_json(preset_options(Family::SeqVae, "quick")), to_json(vae));
@@ -133,6 +133,8 @@ TEST(Settings, TheQuickPresetIsAConfigFile) {
   EXPECT_EQ(rnn.common.epochs, 20);
   const ModelOptions ae = preset_options(Family::PoseAe, "quick");
   EXPECT_EQ(ae.pose_ae.lr, 1e-3);
+  EXPECT_EQ(ae.pose_ae.hidden, 128);
+  EXPECT_EQ(ae.pose_ae.latent, 32);
   EXPECT_EQ(ae.common.steps, 20000);
   EXPECT_FALSE(preset_options(Family::SeqVae, "paper").seq_vae.time_input);
   EXPECT_EQ(error_of([] { preset_options(Family::Rnn, "fast"); }),
