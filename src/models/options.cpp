@@ -94,7 +94,7 @@ const std::vector<Setting>& table() {
       {"pca", {kRnn}, CHOREO_MEMBER(rnn.pca), 0.0, 1.0, "rnn: train in the PCA space keeping this fraction of variance (0 = off)"},
       {"mode", {kRnn}, CHOREO_MEMBER(rnn.mode), -kAny, kAny, "rnn: windows (the paper) or teacher-forced"},
       {"chunk", {kRnn}, CHOREO_MEMBER(rnn.chunk), 2, 4096, "rnn teacher-forced: timesteps per training sequence"},
-      {"dense", {kVae}, CHOREO_MEMBER(seq_vae.dense), 1, 4096, "seq-vae: dense layer width"},
+      {"dense", {kVae}, CHOREO_MEMBER(seq_vae.dense), 1, 4096, "seq-vae: dense layer width (lstm, conv; conv-grid has none)"},
       {"stride", {kVae}, CHOREO_MEMBER(seq_vae.stride), 1, 1 << 20, "seq-vae: frames between training phrase starts"},
       {"kl-weight", {kVae}, CHOREO_MEMBER(seq_vae.kl_weight), 0, 1e6, "seq-vae: weight of the KL term"},
       {"resolution-mm", {kVae}, CHOREO_MEMBER(seq_vae.resolution_mm), 1e-6, 1e6, "seq-vae: capture resolution that scales the MSE"},
@@ -330,6 +330,11 @@ const std::vector<PresetRow>& quick_rows() {
       // σ3/σ0.5 4.43). 128 channels: 32.2 mm; latent 32 / 128: 35.1 / 36.4 mm.
       {{kVae}, "arch", "conv-grid"},
       {{kVae}, "hidden", 256},
+      // ... and half its training phrases mirrored left for right (points paired by their
+      // Left/Right names; figures without them train unmirrored, with a warning): held-out
+      // salsa 36.4 -> 29.7 mm, Bandai-Namco 28.7 -> 28.4 mm, σ3/σ0.5 4.64 / 4.41 (12000 steps).
+      // The conv VAE before the grid had not gained from it (43.8 against 39.3 mm).
+      {{kVae}, "mirror", true},
       // Each latent unit keeps at least 0.2 nats: on Bandai-Namco (8000 steps) held-out
       // reconstruction 44.8 instead of 48.7 mm and σ3/σ0.5 2.95 instead of 2.45, samples still
       // moving (stagnation 0). With the LSTM VAE 0.5 had made samples stand still.

@@ -55,7 +55,7 @@ struct SeqVaeImpl : torch::nn::Module {
  private:
   bool conv() const { return options.arch == "conv" || grid(); }
   bool grid() const { return options.arch == "conv-grid"; }
-  // arch "conv": h with options.dropout of it zeroed while training; h itself otherwise.
+  // conv arches: h with options.dropout of it zeroed while training; h itself otherwise.
   torch::Tensor dropped(const torch::Tensor& h) const;
   // options.bf16 on a CPU that multiplies bfloat16 in hardware: the LSTMs run through
   // models/lstm_bptt.h on CPU tensors (CUDA keeps LibTorch's, i.e. cuDNN's, LSTM).
