@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <functional>
 #include <fmt/format.h>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -25,6 +26,16 @@
 
 namespace choreo {
 namespace {
+
+// What a call throws as choreo::Error, or "(no error)".
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
 
 // ---- the thread policy: a pure function of sizes and the machine ----
 
@@ -98,12 +109,8 @@ TEST(ThreadPolicy, NegativeThreadsIsAClearError) {
   req.data = {"unused.bvh"};
   req.out = test::scratch_dir("threads") + "/m.choreo";
   req.threads = -2;
-  try {
-    train_model(req);
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("threads must be >= 1"), std::string::npos) << e.what();
-  }
+  const std::string error = error_of([&] { train_model(req); });
+  EXPECT_NE(error.find("threads must be >= 1"), std::string::npos) << error;
 }
 
 // ---- generation keeps the body ----
@@ -336,12 +343,7 @@ TEST(VaeArch, TheConvVaeEncodesAndDecodesWholePhrases) {
   EXPECT_THROW(vae->decode(mu, 16), c10::Error);  // the grid is the phrase length
   ModelOptions bad = preset_options(Family::SeqVae, "quick");
   bad.seq_vae.seq_len = 20;
-  try {
-    validate(bad);
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_STREQ(e.what(), "seq-len 20: the conv VAE needs a multiple of 8");
-  }
+  EXPECT_EQ(error_of([&] { validate(bad); }), "seq-len 20: the conv VAE needs a multiple of 8");
 }
 
 TEST(VaeArch, TheLatentGridKeepsEachEighthOfThePhraseInItsOwnChannelsAndTheQuickPresetUsesIt) {
@@ -358,25 +360,21 @@ TEST(VaeArch, TheLatentGridKeepsEachEighthOfThePhraseInItsOwnChannelsAndTheQuick
   const torch::Tensor y = vae->decode(mu, 64);
   ASSERT_EQ(y.sizes(), (std::vector<int64_t>{3, 64, 9}));
   // z is channel-major, (C, L/8) flattened: unit 0 is channel 0 at the first eighth. Moving it
-  // moves the phrase's beginning and leaves its end exactly as it was (the decoder's receptive
-  // field from one latent time is 39 frames).
+  // moves the phrase's beginning and leaves its last 25 frames exactly as they were (the
+  // decoder's receptive field from the first latent time ends at frame 38).
   torch::Tensor z = mu.clone();
   z.select(1, 0).add_(3.0);
   const torch::Tensor moved = (vae->decode(z, 64) - y).abs();
   EXPECT_GT(moved.narrow(1, 0, 8).max().item<double>(), 1e-4);
-  EXPECT_EQ(moved.narrow(1, 48, 16).max().item<double>(), 0.0);
+  EXPECT_EQ(moved.narrow(1, 39, 25).max().item<double>(), 0.0);
+  EXPECT_GT(moved.narrow(1, 30, 9).max().item<double>(), 0.0);  // ... and reaches up to it
   ModelOptions bad = preset_options(Family::SeqVae, "quick");
   bad.seq_vae.arch = "conv-grid";
   bad.seq_vae.seq_len = 32;
   bad.seq_vae.latent = 30;
-  try {
-    validate(bad);
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_STREQ(e.what(),
-                 "latent 30: conv-grid splits the latent over seq-len / 8 = 4 times, so it needs "
-                 "a multiple of 4");
-  }
+  EXPECT_EQ(error_of([&] { validate(bad); }),
+            "latent 30: conv-grid splits the latent over seq-len / 8 = 4 times, so it needs a "
+            "multiple of 4");
 }
 
 // ---- the VAE's regularisers (weight decay, dropout, input noise): off unless asked ----
@@ -509,13 +507,9 @@ TEST(ModelVersions, AVersionOneFileLoadsWithoutBodyAndSaysSo) {
   // A bone that points outside the model's points is the file's fault, named as such.
   file.meta["body"] = nlohmann::json::parse("[[0, 99, 0.1]]");
   write_model_file(path, file);
-  try {
-    Model::load(path, "cpu");
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("bad bone"), std::string::npos) << e.what();
-  }
+  const std::string error = error_of([&] { Model::load(path, "cpu"); });
+  EXPECT_NE(error.find(path), std::string::npos) << error;
+  EXPECT_NE(error.find("bad bone"), std::string::npos) << error;
 }
 
 }  // namespace
