@@ -16,6 +16,8 @@
 #include <sstream>
 #include <thread>
 
+#include "motion/error.h"
+
 namespace choreo::test {
 namespace fs = std::filesystem;
 
@@ -24,6 +26,15 @@ std::string shared_data_dir() {
   fs::path base = env && *env ? fs::path(env) : fs::path(CHOREO_SHARED_DIR);
   fs::path data = base / "data";
   return fs::is_directory(data) ? data.string() : std::string();
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
 }
 
 std::string shared_file(const std::string& relative) {

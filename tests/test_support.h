@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,10 @@ namespace choreo::test {
 std::string shared_data_dir();
 // Path of a file under shared data; calls GTEST_SKIP-compatible logic via the macro below.
 std::string shared_file(const std::string& relative);
+
+// The message of the choreo::Error that `f` throws, or "(no error)": for tests of the exact
+// words a user reads.
+std::string error_of(const std::function<void()>& f);
 
 // A fresh empty directory under the build tree's temp area, removed at process exit.
 std::string scratch_dir(const std::string& name);

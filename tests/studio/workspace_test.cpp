@@ -27,14 +27,7 @@ Motion small_motion(int frames = 12, int points = 3) {
   return m;
 }
 
-std::string error_text(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::error_of;
 
 TEST(Workspace, CreatesFoldersAndCatalogueInWalMode) {
   const std::string dir = test::scratch_dir("ws-create") + "/fresh";
@@ -59,11 +52,11 @@ TEST(Workspace, CreatesFoldersAndCatalogueInWalMode) {
 
 TEST(Workspace, OpenWithoutCreateNamesTheMissingFolder) {
   const std::string dir = test::scratch_dir("ws-missing") + "/nope";
-  EXPECT_EQ(error_text([&] { Workspace::open(dir, false); }),
+  EXPECT_EQ(error_of([&] { Workspace::open(dir, false); }),
             dir + ": no such workspace (run `choreo studio --workspace " + dir + "` to create it)");
   // `--check` of some other folder says so instead of making a catalogue there.
   const std::string other = test::scratch_dir("ws-not-one");
-  EXPECT_EQ(error_text([&] { Workspace::open(other, false); }),
+  EXPECT_EQ(error_of([&] { Workspace::open(other, false); }),
             other + ": is not a choreo workspace: it has no catalogue.sqlite");
   EXPECT_FALSE(fs::exists(other + "/catalogue.sqlite"));
 }
@@ -138,7 +131,7 @@ TEST(Workspace, RenameOntoATakenNameFails) {
   const TakeRecord b = ws->add_take(small_motion(), info);
   TakePatch patch;
   patch.name = "a";
-  EXPECT_EQ(error_text([&] { ws->update_take(b.id, patch); }),
+  EXPECT_EQ(error_of([&] { ws->update_take(b.id, patch); }),
             "a take named 'a' already exists (id " + std::to_string(a.id) + ")");
   patch.name = "c";
   patch.favourite = true;
@@ -163,16 +156,16 @@ TEST(Workspace, DeleteRemovesTheRowAndTheFile) {
 TEST(Workspace, ResolveRefusesPathsThatLeaveTheWorkspace) {
   const std::string dir = test::scratch_dir("ws-escape");
   auto ws = Workspace::open(dir);
-  EXPECT_EQ(error_text([&] { ws->resolve("../outside.json"); }),
+  EXPECT_EQ(error_of([&] { ws->resolve("../outside.json"); }),
             "workspace path '../outside.json' contains '..'; expected a path inside the workspace");
-  EXPECT_EQ(error_text([&] { ws->resolve("takes/../../x"); }),
+  EXPECT_EQ(error_of([&] { ws->resolve("takes/../../x"); }),
             "workspace path 'takes/../../x' contains '..'; expected a path inside the workspace");
-  EXPECT_EQ(error_text([&] { ws->resolve("/etc/passwd"); }),
+  EXPECT_EQ(error_of([&] { ws->resolve("/etc/passwd"); }),
             "workspace path '/etc/passwd' is absolute; expected a path inside the workspace");
-  EXPECT_EQ(error_text([&] { ws->resolve(""); }), "workspace path is empty");
+  EXPECT_EQ(error_of([&] { ws->resolve(""); }), "workspace path is empty");
   fs::create_directories(dir + "/../elsewhere");
   fs::create_directory_symlink(fs::canonical(dir + "/../elsewhere"), dir + "/takes/link");
-  EXPECT_EQ(error_text([&] { ws->resolve("takes/link/secret.json"); }),
+  EXPECT_EQ(error_of([&] { ws->resolve("takes/link/secret.json"); }),
             "workspace path 'takes/link/secret.json' leaves the workspace");
   EXPECT_EQ(ws->resolve("takes/a.json"), (fs::canonical(dir) / "takes/a.json").string());
 }
@@ -210,7 +203,7 @@ TEST(Workspace, OneStudioPerWorkspace) {
   EXPECT_EQ(first->check().serving_pid, int(::getpid()));
   auto second = Workspace::open(dir);
   EXPECT_EQ(second->check().serving_pid, int(::getpid()));  // read from studio.lock
-  EXPECT_EQ(error_text([&] { second->lock_for_serving(); }),
+  EXPECT_EQ(error_of([&] { second->lock_for_serving(); }),
             fs::canonical(dir).string() + ": the workspace is in use by another choreo studio (pid " +
                 std::to_string(::getpid()) + "); stop it first, or pick another --workspace");
   first.reset();  // the lock goes with it
@@ -233,7 +226,7 @@ TEST(Workspace, RecoverTidiesWhatAKilledStudioLeft) {
   job = ws->add_job(job);
   EXPECT_EQ(ws->check().leftovers.size(), 4u);
 
-  EXPECT_EQ(error_text([&] { ws->recover(); }),
+  EXPECT_EQ(error_of([&] { ws->recover(); }),
             "Workspace::recover needs lock_for_serving() first");
   ws->lock_for_serving();
   const std::vector<std::string> actions = ws->recover();
@@ -260,7 +253,7 @@ TEST(Workspace, ModelsAndJobsAreCatalogued) {
   m.family = "pose-ae";
   m.file = ws->reserve_model_file("ae");
   EXPECT_EQ(m.file, "models/ae.choreo");
-  EXPECT_EQ(error_text([&] { ws->add_model(m); }),
+  EXPECT_EQ(error_of([&] { ws->add_model(m); }),
             "models/ae.choreo: model file is missing; write it before cataloguing it");
   std::ofstream(dir + "/" + m.file) << "x";
   m.trained_from = {1, 2};

@@ -19,14 +19,7 @@ namespace choreo {
 namespace {
 namespace fs = std::filesystem;
 
-std::string error_text(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::error_of;
 
 std::vector<std::string> directory_listing(const std::string& dir) {
   std::vector<std::string> names;
@@ -44,9 +37,9 @@ TEST(Io, FormatFromPath) {
   EXPECT_EQ(format_from_path("dir.v2/take.Json"), Format::Json);
   EXPECT_EQ(format_from_path("take.csv"), Format::Csv);
   EXPECT_STREQ(to_string(Format::C3d), "c3d");
-  EXPECT_EQ(error_text([] { format_from_path("notes/take.txt"); }),
+  EXPECT_EQ(error_of([] { format_from_path("notes/take.txt"); }),
             "notes/take.txt: unknown file type '.txt', expected .bvh, .c3d, .npy, .json or .csv");
-  EXPECT_EQ(error_text([] { format_from_path("take"); }),
+  EXPECT_EQ(error_of([] { format_from_path("take"); }),
             "take: unknown file type '', expected .bvh, .c3d, .npy, .json or .csv");
 }
 
@@ -68,9 +61,9 @@ TEST(Io, ExpandMotionPaths) {
   EXPECT_EQ(expand_motion_paths({dir + "/b.bvh", dir + "/sub/deeper"}),
             (std::vector<std::string>{dir + "/b.bvh", dir + "/sub/deeper/d.json",
                                       dir + "/sub/deeper/e.c3d"}));
-  EXPECT_EQ(error_text([&] { expand_motion_paths({dir + "/missing.bvh"}); }),
+  EXPECT_EQ(error_of([&] { expand_motion_paths({dir + "/missing.bvh"}); }),
             dir + "/missing.bvh: no such file or directory");
-  EXPECT_EQ(error_text([&] { expand_motion_paths({dir + "/empty"}); }),
+  EXPECT_EQ(error_of([&] { expand_motion_paths({dir + "/empty"}); }),
             dir + "/empty: directory holds no .bvh, .c3d, .npy, .json or .csv file");
 }
 
@@ -120,7 +113,7 @@ TEST(Io, ReadMotionAppliesVicon53PresetToCsv) {
 TEST(Io, WriteMotionToBvhIsRefused) {
   const std::string dir = test::scratch_dir("write_bvh");
   Motion m(3, 2, 30.0f);
-  EXPECT_EQ(error_text([&] { write_motion(dir + "/out.bvh", m); }),
+  EXPECT_EQ(error_of([&] { write_motion(dir + "/out.bvh", m); }),
             dir +
                 "/out.bvh: BVH output needs joint rotations; use `choreo export` (it fits a "
                 "skeleton to the positions)");
@@ -133,7 +126,7 @@ TEST(Io, WriteMotionNeverLeavesAPartialFile) {
   bad.positions.pop_back();  // inconsistent sizes
   for (const char* ext : {".npy", ".json", ".csv", ".c3d"}) {
     const std::string path = dir + "/out" + ext;
-    EXPECT_EQ(error_text([&] { write_motion(path, bad); }),
+    EXPECT_EQ(error_of([&] { write_motion(path, bad); }),
               path + ": holds 17 values, expected frames*points*3 = 18");
     EXPECT_FALSE(fs::exists(path)) << path;
   }
@@ -189,12 +182,12 @@ TEST(Io, BytesAndFilesAreOneFormatCode) {
     EXPECT_EQ(a.names, b.names) << to_string(f);
     EXPECT_EQ(parse_format(to_string(f)), f);
   }
-  EXPECT_EQ(error_text([&] { encode_motion(m, Format::Bvh, "t.bvh"); }),
+  EXPECT_EQ(error_of([&] { encode_motion(m, Format::Bvh, "t.bvh"); }),
             "t.bvh: BVH output needs joint rotations; use `choreo export` (it fits a skeleton to "
             "the positions)");
-  EXPECT_EQ(error_text([&] { parse_format("gif"); }),
+  EXPECT_EQ(error_of([&] { parse_format("gif"); }),
             "unknown format 'gif', expected bvh, c3d, npy, json or csv");
-  EXPECT_EQ(error_text([&] { parse_motion("HIERARCHY\n", "bad.bvh"); }).rfind("bad.bvh:", 0), 0u);
+  EXPECT_EQ(error_of([&] { parse_motion("HIERARCHY\n", "bad.bvh"); }).rfind("bad.bvh:", 0), 0u);
 }
 
 TEST(Io, OneSamePointsCheck) {
@@ -203,9 +196,9 @@ TEST(Io, OneSamePointsCheck) {
   EXPECT_NO_THROW(require_same_points(take, 3, {"LTOE", "RTOE", "HEAD"}, "the take", "the model"));
   EXPECT_NO_THROW(require_same_points(take, 3, {"p0", "p1", "p2"}, "the take", "the model"));
   EXPECT_EQ(
-      error_text([&] { require_same_points(take, 4, {}, "generated take", "the reference"); }),
+      error_of([&] { require_same_points(take, 4, {}, "generated take", "the reference"); }),
       "generated take has 3 points, the reference has 4");
-  EXPECT_EQ(error_text([&] {
+  EXPECT_EQ(error_of([&] {
               require_same_points(take, 3, {"LTOE", "LTOE", "HEAD"}, "the prompt", "the model");
             }),
             "the prompt: point 1 is 'RTOE', the model's is 'LTOE'");
