@@ -75,11 +75,12 @@ void load_optimizer(torch::optim::Optimizer& optimizer, const std::string& bytes
   }
 }
 
-void set_compute_threads(int threads) {
-  torch::set_num_threads(threads);
+void set_compute_threads(int torch_threads, int blas_threads) {
+  torch::set_num_threads(torch_threads);
   // Looked up at run time: the BLAS behind LibTorch is whatever Debian's alternatives chose.
   using SetThreads = void (*)(int);
-  if (auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(threads);
+  if (auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+    f(blas_threads);
 }
 
 torch::Device pick_device(const std::string& name) {

@@ -39,9 +39,12 @@ void load_optimizer(torch::optim::Optimizer& optimizer, const std::string& bytes
 // "" -> CUDA when available, else CPU; "cpu" / "cuda" (throws when CUDA is absent).
 torch::Device pick_device(const std::string& name);
 
-// One thread count for both pools a CPU step can use: LibTorch's (OpenMP) and OpenBLAS's own
-// (libopenblas0-pthread starts one thread per core unless told otherwise), so that the two
-// never run side by side on the same cores.
-void set_compute_threads(int threads);
+// The thread counts of the two pools a CPU step can use: LibTorch's (OpenMP: element-wise work,
+// oneDNN) and OpenBLAS's own (fp32 matrix products; libopenblas0-pthread starts one thread per
+// core unless told otherwise). Training gives its threads to one of them and one to the other
+// (train/thread_policy.h, ComputePool), so that the two never take turns on the same cores.
+void set_compute_threads(int torch_threads, int blas_threads);
+// The same count for both: where one thread is the rule (generation) or nothing was measured.
+inline void set_compute_threads(int threads) { set_compute_threads(threads, threads); }
 
 }  // namespace choreo

@@ -37,13 +37,15 @@ torch::Tensor point_error_sum(const torch::Tensor& a, const torch::Tensor& b) {
 }  // namespace
 
 EvalResult evaluate_model(const EvalRequest& req) {
-  // Evaluation batches are large (thousands of windows at once): every idle core pays.
-  const ThreadMachine machine = current_machine();
-  set_compute_threads(req.threads > 0 ? req.threads
-                                      : std::max(1, machine.cores - machine.busy_cores));
   Model model = Model::load(req.model, req.device);
   const ModelImpl& m = ModelInternals::of(model);
   const ModelOptions& o = m.meta.options;
+  // Evaluation batches are large (thousands of windows at once): every idle core pays, in the
+  // pool that does the model's products (the other one thread, as in training).
+  const ThreadMachine machine = current_machine();
+  const int threads = req.threads > 0 ? req.threads : std::max(1, machine.cores - machine.busy_cores);
+  const bool blas = compute_pool(o, machine) == ComputePool::Blas;
+  set_compute_threads(blas ? 1 : threads, blas ? threads : 1);
   Corpus corpus = load_corpus(req.data, req.read, m.meta.pipeline.options, &m.meta.pipeline);
   torch::NoGradGuard no_grad;
 

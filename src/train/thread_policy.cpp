@@ -40,13 +40,31 @@ double largest_step_gemm_mflop(const ModelOptions& o, int dims) {
   return flops / 1e6;
 }
 
+const char* to_string(ComputePool pool) { return pool == ComputePool::Torch ? "torch" : "OpenBLAS"; }
+
+namespace {
+
+bool bf16_lstm_vae(const ModelOptions& o, const ThreadMachine& machine) {
+  return machine.bf16_matmul && o.family == Family::SeqVae && o.seq_vae.arch == "lstm" &&
+         o.seq_vae.bf16;
+}
+
+}  // namespace
+
+ComputePool compute_pool(const ModelOptions& o, const ThreadMachine& machine) {
+  const bool conv = o.family == Family::SeqVae && o.seq_vae.arch != "lstm";
+  return conv || bf16_lstm_vae(o, machine) ? ComputePool::Torch : ComputePool::Blas;
+}
+
 ThreadChoice choose_threads(const ModelOptions& options, int dims, const ThreadMachine& machine,
                             bool serving) {
   ThreadChoice c;
   c.gemm_mflop = largest_step_gemm_mflop(options, dims);
-  const bool bf16 = machine.bf16_matmul && options.family == Family::SeqVae &&
-                    options.seq_vae.arch == "lstm" && options.seq_vae.bf16;
-  const double split = bf16 ? kSplitBf16GemmMflop : kSplitGemmMflop;
+  c.pool = compute_pool(options, machine);
+  const bool bf16 = bf16_lstm_vae(options, machine);
+  const double split = bf16                           ? kSplitBf16GemmMflop
+                       : c.pool == ComputePool::Torch ? kSplitGemmMflop
+                                                      : kSplitBlasGemmMflop;
   if (c.gemm_mflop < split) {
     c.threads = 1;
     c.reason = fmt::format("largest GEMM {:.1f} MFLOP < {:.0f}{}: one thread", c.gemm_mflop, split,
@@ -56,9 +74,10 @@ ThreadChoice choose_threads(const ModelOptions& options, int dims, const ThreadM
   const int cores = std::max(1, machine.cores);
   const int idle = std::max(1, cores - std::max(0, machine.busy_cores));
   c.threads = std::max(1, idle - (serving ? 1 : 0));
-  c.reason = fmt::format("largest GEMM {:.1f} MFLOP{}: {} of {} cores ({} busy{})", c.gemm_mflop,
-                         bf16 ? " (bf16)" : "", c.threads, cores, std::max(0, machine.busy_cores),
-                         serving ? ", one kept for the studio" : "");
+  c.reason = fmt::format("largest GEMM {:.1f} MFLOP{}: {} of {} cores ({} busy{}) in {}'s pool",
+                         c.gemm_mflop, bf16 ? " (bf16)" : "", c.threads, cores,
+                         std::max(0, machine.busy_cores), serving ? ", one kept for the studio" : "",
+                         to_string(c.pool));
   return c;
 }
 

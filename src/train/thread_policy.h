@@ -21,8 +21,18 @@ struct ThreadMachine {
   bool bf16_matmul = false;  // the CPU multiplies bfloat16 in hardware (models/lstm_bptt.h)
 };
 
+// The two thread pools a CPU step can use. LibTorch runs its element-wise work, oneDNN's
+// convolutions and its bfloat16 products on its own (OpenMP) pool; fp32 matrix products go to
+// OpenBLAS, whose pthreads pool is separate. Given the same cores, the two take turns on them:
+// the paper-size fp32 VAE trained at 540 frames/s with both pools at 2 threads, 1,068 on one
+// thread, and 1,347 with OpenBLAS at 2 and torch at 1 (docs/benchmarks.md, "Thread policy").
+// So the threads go to the pool that does the model's products, and the other keeps one.
+enum class ComputePool { Torch, Blas };
+const char* to_string(ComputePool pool);  // "torch", "OpenBLAS"
+
 struct ThreadChoice {
   int threads = 1;
+  ComputePool pool = ComputePool::Blas;  // the pool that gets `threads`; the other runs on one
   double gemm_mflop = 0.0;  // the largest GEMM of one training step's sequential chain
   std::string reason;       // one line for the log, `choreo info` and the metrics log
 };
@@ -33,17 +43,25 @@ struct ThreadChoice {
 // for the pose autoencoder.
 double largest_step_gemm_mflop(const ModelOptions& options, int dims);
 
-// Products below this many MFLOP run on one thread. On this project's 2-core development VM two
-// threads were slower for every model that was measured, the paper-size VAE (37.7 MFLOP) too:
-// 905 frames/s on one thread, 465 on two (docs/benchmarks.md, "Thread policy").
+// Where a model's products run: a conv VAE's convolutions and a bf16 LSTM VAE's products (on a
+// CPU with bfloat16 instructions) in torch's pool, every other fp32 product in OpenBLAS's.
+ComputePool compute_pool(const ModelOptions& options, const ThreadMachine& machine);
+
+// Products below these many MFLOP run on one thread (2-core development VM, each pool alone):
+// - fp32 products in OpenBLAS's pool, 6, between the largest product that lost and the smallest
+//   that gained: the quick pose AE (4.2 MFLOP) lost 21 % on two threads in two runs, the paper
+//   one (1.1) 3-41 %; the quick RNN (8.4) gained 9 % in two runs, the paper-size VAE (37.7) went
+//   from 1,068 to 1,347 frames/s, the paper RNN (134) from 1,014 to 1,521.
+constexpr double kSplitBlasGemmMflop = 6.0;
+// - a conv VAE's convolutions in torch's pool (oneDNN), 200: at 671 MFLOP (the quick VAE) two
+//   threads made 23,099 frames/s against 15,259; at 168 MFLOP splitting did not pay.
 constexpr double kSplitGemmMflop = 200.0;
-// The same for an LSTM VAE whose products run in bfloat16: they go to oneDNN on torch's own pool,
-// which did gain from a second core (paper-size VAE, 6 steps: 1,411 frames/s on one thread,
-// 1,851 on two), where fp32's OpenBLAS pool beside torch's did not.
+// - an LSTM VAE's bfloat16 products in torch's pool (oneDNN), 20: the paper-size VAE, 6 steps,
+//   1,411 frames/s on one thread, 1,851 on two.
 constexpr double kSplitBf16GemmMflop = 20.0;
 
-// One thread below kSplitGemmMflop (kSplitBf16GemmMflop for bf16 LSTMs); otherwise every core
-// that is not busy, less one while the studio serves requests (`serving`), never fewer than one.
+// One thread below the pool's threshold above; otherwise every core that is not busy, less one
+// while the studio serves requests (`serving`), never fewer than one.
 ThreadChoice choose_threads(const ModelOptions& options, int dims, const ThreadMachine& machine,
                             bool serving);
 

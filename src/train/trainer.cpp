@@ -308,11 +308,13 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   if (req.threads > 0) {
     threads.threads = req.threads;
     threads.gemm_mflop = largest_step_gemm_mflop(options, int(model_dims));
-    threads.reason = fmt::format("{} (requested)", req.threads);
+    threads.pool = compute_pool(options, current_machine());
+    threads.reason = fmt::format("{} (requested) in {}'s pool", req.threads, to_string(threads.pool));
   } else {
     threads = choose_threads(options, int(model_dims), current_machine(), req.serving);
   }
-  set_compute_threads(threads.threads);
+  const bool blas = threads.pool == ComputePool::Blas;
+  set_compute_threads(blas ? 1 : threads.threads, blas ? threads.threads : 1);
   log(fmt::format("threads: {}", threads.reason));
   // Said only where it matters: the LSTM VAE on a CPU (the conv VAE and CUDA are fp32 anyway).
   if (options.family == Family::SeqVae && options.seq_vae.bf16 && options.seq_vae.arch == "lstm" &&

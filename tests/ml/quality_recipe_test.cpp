@@ -23,19 +23,13 @@
 #include "train/losses.h"
 #include "train/thread_policy.h"
 #include "train/trainer.h"
+#include "test_support.h"
 
 namespace choreo {
 namespace {
 
 // What a call throws as choreo::Error, or "(no error)".
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::error_of;
 
 // ---- the thread policy: a pure function of sizes and the machine ----
 
@@ -47,24 +41,37 @@ ModelOptions big_vae() {
   return o;
 }
 
-TEST(ThreadPolicy, OneThreadForSmallProductsAllIdleCoresForABigVae) {
+TEST(ThreadPolicy, OneThreadForSmallProductsAllIdleCoresForBigOnes) {
   const ThreadMachine eight{8, 0};
-  const ModelOptions ae = preset_options(Family::PoseAe, "paper");
-  EXPECT_LT(largest_step_gemm_mflop(ae, 66), kSplitGemmMflop);
-  EXPECT_EQ(choose_threads(ae, 66, eight, false).threads, 1);
-  EXPECT_EQ(choose_threads(preset_options(Family::Rnn, "quick"), 66, eight, false).threads, 1);
-  // The paper's VAE: 2 * 32 * 4*384 * 384 = 37.7 MFLOP per timestep, one thread.
+  // Small products: the pose AEs (2 * 128 * 128*128 = 4.2 MFLOP at the quick sizes).
+  for (const char* preset : {"paper", "quick"}) {
+    const ModelOptions ae = preset_options(Family::PoseAe, preset);
+    EXPECT_LT(largest_step_gemm_mflop(ae, 66), kSplitBlasGemmMflop) << preset;
+    EXPECT_EQ(choose_threads(ae, 66, eight, false).threads, 1) << preset;
+  }
+  EXPECT_NEAR(largest_step_gemm_mflop(preset_options(Family::PoseAe, "quick"), 66), 4.19, 0.01);
+  // The quick RNN (2 * 64 * 4*128 * 128 = 8.4 MFLOP per timestep), the paper's RNN (134.2) and,
+  // without bf16, the paper's VAE (2 * 32 * 4*384 * 384 = 37.7): every idle core, in OpenBLAS's
+  // pool.
+  const ModelOptions rnn = preset_options(Family::Rnn, "quick");
+  EXPECT_NEAR(largest_step_gemm_mflop(rnn, 66), 8.39, 0.01);
+  EXPECT_EQ(choose_threads(rnn, 66, eight, false).threads, 8);
+  const ThreadChoice paper_rnn = choose_threads(preset_options(Family::Rnn, "paper"), 66, eight, false);
+  EXPECT_NEAR(paper_rnn.gemm_mflop, 134.2, 0.1);
+  EXPECT_EQ(paper_rnn.threads, 8);
+  EXPECT_EQ(paper_rnn.pool, ComputePool::Blas);
   const ModelOptions vae = preset_options(Family::SeqVae, "paper");
   EXPECT_NEAR(largest_step_gemm_mflop(vae, 66), 37.75, 0.01);
-  EXPECT_EQ(choose_threads(vae, 66, eight, false).threads, 1);
-  const ThreadChoice c = choose_threads(big_vae(), 66, eight, false);
+  const ThreadChoice c = choose_threads(vae, 66, eight, false);
   EXPECT_EQ(c.threads, 8);
-  EXPECT_NE(c.reason.find("1073.7 MFLOP"), std::string::npos) << c.reason;
+  EXPECT_EQ(c.pool, ComputePool::Blas);
+  EXPECT_NE(c.reason.find("37.7 MFLOP: 8 of 8 cores (0 busy) in OpenBLAS's pool"), std::string::npos)
+      << c.reason;
   EXPECT_EQ(choose_threads(big_vae(), 66, ThreadMachine{1, 0}, false).threads, 1);
 }
 
-// Its bf16 products run in oneDNN on torch's pool, which gains from more cores: the paper's VAE
-// splits where the CPU has the instructions, and not with --no-bf16 or the conv VAE.
+// Its bf16 products run in oneDNN on torch's pool: there the paper's VAE splits over torch's
+// threads, with --no-bf16 over OpenBLAS's.
 TEST(ThreadPolicy, APaperVaeInBf16UsesTheIdleCores) {
   const ThreadMachine bf16_cpu{8, 2, /*bf16_matmul=*/true};
   ModelOptions vae = preset_options(Family::SeqVae, "paper");
@@ -72,11 +79,16 @@ TEST(ThreadPolicy, APaperVaeInBf16UsesTheIdleCores) {
   EXPECT_EQ(c.threads, 6);
   EXPECT_NE(c.reason.find("(bf16)"), std::string::npos) << c.reason;
   EXPECT_EQ(choose_threads(vae, 66, bf16_cpu, /*serving=*/true).threads, 5);
+  EXPECT_EQ(c.pool, ComputePool::Torch);
+  // In fp32 the same products go to OpenBLAS: its pool gets the threads instead.
   vae.seq_vae.bf16 = false;
-  EXPECT_EQ(choose_threads(vae, 66, bf16_cpu, false).threads, 1);
-  // The conv VAE multiplies in fp32 whatever the CPU: its own size decides (the next test).
+  EXPECT_EQ(choose_threads(vae, 66, bf16_cpu, false).pool, ComputePool::Blas);
+  EXPECT_EQ(compute_pool(preset_options(Family::SeqVae, "paper"), ThreadMachine{8, 0}), ComputePool::Blas);
+  // The conv VAE multiplies in fp32 whatever the CPU, in oneDNN on torch's pool: its own size
+  // decides (the next test).
   const ThreadChoice conv = choose_threads(preset_options(Family::SeqVae, "quick"), 66, bf16_cpu, false);
   EXPECT_EQ(conv.reason.find("(bf16)"), std::string::npos) << conv.reason;
+  EXPECT_EQ(conv.pool, ComputePool::Torch);
 }
 
 // A conv VAE's widest product is a width-5 convolution over the whole batch: the quick one's
