@@ -54,7 +54,8 @@ ComputePool compute_pool(const ModelOptions& options, const ThreadMachine& machi
 //   from 1,068 to 1,347 frames/s, the paper RNN (134) from 1,014 to 1,521.
 constexpr double kSplitBlasGemmMflop = 6.0;
 // - a conv VAE's convolutions in torch's pool (oneDNN), 200: at 671 MFLOP (the quick VAE) two
-//   threads made 23,099 frames/s against 15,259; at 168 MFLOP splitting did not pay.
+//   threads made 23,099 frames/s against 15,259; at 168 MFLOP (its 128-channel predecessor) they
+//   made 37,655 against 45,263, though with both pools at 2 then.
 constexpr double kSplitGemmMflop = 200.0;
 // - an LSTM VAE's bfloat16 products in torch's pool (oneDNN), 20: the paper-size VAE, 6 steps,
 //   1,411 frames/s on one thread, 1,851 on two.
