@@ -316,8 +316,9 @@ const std::vector<PresetRow>& quick_rows() {
       // --epochs or --steps replace it.
       {{kRnn}, "steps", 1200},
       {{kAe}, "steps", 20000},
-      // 12000 VAE steps: the conv-grid VAE below at 2 threads in ~7 minutes (8000: 30.2 mm
-      // held out on Bandai-Namco, 12000: 28.7 mm).
+      // 12000 VAE steps: the conv-grid VAE below, mirror images and all, in 8 min 4 s at the
+      // default 2 threads on the idle 2-core machine (8000: 30.2 mm held out on Bandai-Namco,
+      // 12000: 28.7 mm).
       {{kVae}, "steps", 12000},
       // Convolutions over time: on Bandai-Namco, 2000 steps took 59 s instead of 257 s and
       // reconstructed held-out phrases to 59 mm instead of 80 mm; 8000 steps, 49 mm (free bits
@@ -342,7 +343,8 @@ const std::vector<PresetRow>& quick_rows() {
       // Phrases replayed at a random speed in [1/1.5, 1.5] at half the learning rate: held-out
       // reconstruction on Bandai-Namco 39.3 instead of 44.8 mm and σ3/σ0.5 3.07 instead of
       // 2.95 (8000 steps; time warp alone 40.4 mm / 2.78, lr 5e-4 alone 40.7 mm / 2.70).
-      // Mirror images (the mirror setting) did not help: 43.8 mm, and salsa RNN fid_k 3.9x.
+      // Mirror images did not help that conv VAE (43.8 mm) or the salsa RNN (fid_k 3.9x); the
+      // grid VAE above gains from them.
       {{kVae}, "time-warp", 1.5},
       {{kVae}, "lr", 5e-4},
       // Tried on top of this and not kept (2026-12-17, docs/benchmarks.md, "Regularisers"):

@@ -5,6 +5,7 @@
 
 #include <thread>
 
+#include "models/lstm_bptt.h"  // cpu_has_bf16_matmul
 #include "models/mdn.h"
 #include "models/model.h"
 #include "models/model_impl.h"
@@ -41,11 +42,17 @@ EvalResult evaluate_model(const EvalRequest& req) {
   const ModelImpl& m = ModelInternals::of(model);
   const ModelOptions& o = m.meta.options;
   // Evaluation batches are large (thousands of windows at once): every idle core pays, in the
-  // pool that does the model's products (the other one thread, as in training).
-  const ThreadMachine machine = current_machine();
-  const int threads = req.threads > 0 ? req.threads : std::max(1, machine.cores - machine.busy_cores);
-  const bool blas = compute_pool(o, machine) == ComputePool::Blas;
-  set_compute_threads(blas ? 1 : threads, blas ? threads : 1);
+  // pool that does the model's products (the other one thread, as in training). The busy cores
+  // are sampled (200 ms) only when no count was asked for.
+  ThreadChoice threads;
+  threads.pool = compute_pool(o, cpu_has_bf16_matmul());
+  if (req.threads > 0) {
+    threads.threads = req.threads;
+  } else {
+    const ThreadMachine machine = current_machine();
+    threads.threads = std::max(1, machine.cores - machine.busy_cores);
+  }
+  set_compute_threads(threads.torch_threads(), threads.blas_threads());
   Corpus corpus = load_corpus(req.data, req.read, m.meta.pipeline.options, &m.meta.pipeline);
   torch::NoGradGuard no_grad;
 

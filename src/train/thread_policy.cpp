@@ -44,24 +44,23 @@ const char* to_string(ComputePool pool) { return pool == ComputePool::Torch ? "t
 
 namespace {
 
-bool bf16_lstm_vae(const ModelOptions& o, const ThreadMachine& machine) {
-  return machine.bf16_matmul && o.family == Family::SeqVae && o.seq_vae.arch == "lstm" &&
-         o.seq_vae.bf16;
+bool bf16_lstm_vae(const ModelOptions& o, bool bf16_matmul) {
+  return bf16_matmul && o.family == Family::SeqVae && o.seq_vae.arch == "lstm" && o.seq_vae.bf16;
 }
 
 }  // namespace
 
-ComputePool compute_pool(const ModelOptions& o, const ThreadMachine& machine) {
+ComputePool compute_pool(const ModelOptions& o, bool bf16_matmul) {
   const bool conv = o.family == Family::SeqVae && o.seq_vae.arch != "lstm";
-  return conv || bf16_lstm_vae(o, machine) ? ComputePool::Torch : ComputePool::Blas;
+  return conv || bf16_lstm_vae(o, bf16_matmul) ? ComputePool::Torch : ComputePool::Blas;
 }
 
 ThreadChoice choose_threads(const ModelOptions& options, int dims, const ThreadMachine& machine,
                             bool serving) {
   ThreadChoice c;
   c.gemm_mflop = largest_step_gemm_mflop(options, dims);
-  c.pool = compute_pool(options, machine);
-  const bool bf16 = bf16_lstm_vae(options, machine);
+  c.pool = compute_pool(options, machine.bf16_matmul);
+  const bool bf16 = bf16_lstm_vae(options, machine.bf16_matmul);
   const double split = bf16                           ? kSplitBf16GemmMflop
                        : c.pool == ComputePool::Torch ? kSplitGemmMflop
                                                       : kSplitBlasGemmMflop;

@@ -35,6 +35,10 @@ struct ThreadChoice {
   ComputePool pool = ComputePool::Blas;  // the pool that gets `threads`; the other runs on one
   double gemm_mflop = 0.0;  // the largest GEMM of one training step's sequential chain
   std::string reason;       // one line for the log, `choreo info` and the metrics log
+
+  // What to hand models/network.h's set_compute_threads(torch, blas).
+  int torch_threads() const { return pool == ComputePool::Torch ? threads : 1; }
+  int blas_threads() const { return pool == ComputePool::Blas ? threads : 1; }
 };
 
 // The largest matrix product a step has to finish before the next can start, in MFLOP: an
@@ -44,14 +48,15 @@ struct ThreadChoice {
 double largest_step_gemm_mflop(const ModelOptions& options, int dims);
 
 // Where a model's products run: a conv VAE's convolutions and a bf16 LSTM VAE's products (on a
-// CPU with bfloat16 instructions) in torch's pool, every other fp32 product in OpenBLAS's.
-ComputePool compute_pool(const ModelOptions& options, const ThreadMachine& machine);
+// CPU that multiplies bfloat16 in hardware, `bf16_matmul`) in torch's pool, every other fp32
+// product in OpenBLAS's.
+ComputePool compute_pool(const ModelOptions& options, bool bf16_matmul);
 
 // Products below these many MFLOP run on one thread (2-core development VM, each pool alone):
 // - fp32 products in OpenBLAS's pool, 6, between the largest product that lost and the smallest
-//   that gained: the quick pose AE (4.2 MFLOP) lost 21 % on two threads in two runs, the paper
-//   one (1.1) 3-41 %; the quick RNN (8.4) gained 9 % in two runs, the paper-size VAE (37.7) went
-//   from 1,068 to 1,347 frames/s, the paper RNN (134) from 1,014 to 1,521.
+//   that gained: on two threads the quick pose AE (4.2 MFLOP) lost 21 and 31 % in two runs, the
+//   paper one (1.1) 3-41 % in three; the quick RNN (8.4) gained 6-9 % in three, the paper-size
+//   VAE (37.7) went from 1,068 to 1,347 frames/s, the paper RNN (134) from 1,014 to 1,521.
 constexpr double kSplitBlasGemmMflop = 6.0;
 // - a conv VAE's convolutions in torch's pool (oneDNN), 200: at 671 MFLOP (the quick VAE) two
 //   threads made 23,099 frames/s against 15,259; at 168 MFLOP (its 128-channel predecessor) they

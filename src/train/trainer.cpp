@@ -308,13 +308,12 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   if (req.threads > 0) {
     threads.threads = req.threads;
     threads.gemm_mflop = largest_step_gemm_mflop(options, int(model_dims));
-    threads.pool = compute_pool(options, current_machine());
+    threads.pool = compute_pool(options, cpu_has_bf16_matmul());
     threads.reason = fmt::format("{} (requested) in {}'s pool", req.threads, to_string(threads.pool));
   } else {
     threads = choose_threads(options, int(model_dims), current_machine(), req.serving);
   }
-  const bool blas = threads.pool == ComputePool::Blas;
-  set_compute_threads(blas ? 1 : threads.threads, blas ? threads.threads : 1);
+  set_compute_threads(threads.torch_threads(), threads.blas_threads());
   log(fmt::format("threads: {}", threads.reason));
   // Said only where it matters: the LSTM VAE on a CPU (the conv VAE and CUDA are fp32 anyway).
   if (options.family == Family::SeqVae && options.seq_vae.bf16 && options.seq_vae.arch == "lstm" &&

@@ -83,7 +83,14 @@ TEST(ThreadPolicy, APaperVaeInBf16UsesTheIdleCores) {
   // In fp32 the same products go to OpenBLAS: its pool gets the threads instead.
   vae.seq_vae.bf16 = false;
   EXPECT_EQ(choose_threads(vae, 66, bf16_cpu, false).pool, ComputePool::Blas);
-  EXPECT_EQ(compute_pool(preset_options(Family::SeqVae, "paper"), ThreadMachine{8, 0}), ComputePool::Blas);
+  EXPECT_EQ(compute_pool(preset_options(Family::SeqVae, "paper"), /*bf16_matmul=*/false),
+            ComputePool::Blas);
+  // The counts each pool is handed: the chosen one gets the threads, the other one.
+  EXPECT_EQ(c.torch_threads(), 6);
+  EXPECT_EQ(c.blas_threads(), 1);
+  const ThreadChoice fp32 = choose_threads(vae, 66, bf16_cpu, false);
+  EXPECT_EQ(fp32.torch_threads(), 1);
+  EXPECT_EQ(fp32.blas_threads(), 6);
   // The conv VAE multiplies in fp32 whatever the CPU, in oneDNN on torch's pool: its own size
   // decides (the next test).
   const ThreadChoice conv = choose_threads(preset_options(Family::SeqVae, "quick"), 66, bf16_cpu, false);
