@@ -249,7 +249,9 @@ Motion motion_from_json(const json& j, const std::string& name) {
   Motion m;
   m.fps = kDefaultFps;
   if (j.contains("fps")) m.fps = r.number(j["fps"], "fps");
-  if (!(m.fps > 0)) r.fail("fps", "must be positive, got " + j["fps"].dump());
+  // A rate beyond float's range reads as inf, which the writer cannot put back (JSON has no inf).
+  if (!(m.fps > 0 && std::isfinite(m.fps)))
+    r.fail("fps", "must be positive and below 3.4e38, got " + j["fps"].dump());
   if (j.contains("up")) {
     const std::string up = r.string(j["up"], "up");
     m.up = r.wrap("up", [&] { return parse_up_axis(up); });

@@ -131,5 +131,14 @@ TEST(FuzzRegressions, JsonNumberOverflow) {
             "f.json: invalid JSON: number overflow parsing '-1e400'");
 }
 
+// fuzz_json, 2026-12-17 (15 s of CI's fuzz stage): an fps within double's range but beyond
+// float's (6.7e79) read as inf, and the writer's null for it did not read back.
+TEST(FuzzRegressions, JsonFpsBeyondFloat) {
+  const std::string take =
+      R"({"format": "choreo-motion", "version": 1, "fps": 6.7e79, "frames": [[0, 0, 0]]})";
+  EXPECT_EQ(outcome([&] { return parse_json_motion(take, "f.json"); }, "f.json"),
+            "f.json: fps must be positive and below 3.4e38, got 6.7e+79");
+}
+
 }  // namespace
 }  // namespace choreo

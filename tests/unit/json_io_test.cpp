@@ -237,7 +237,7 @@ TEST(JsonIo, ObjectErrors) {
   EXPECT_EQ(error_of(R"({"format":"choreo-motion","version":1,"fps":"fast","frames":[]})"),
             "t.json: fps is a string, expected a number");
   EXPECT_EQ(error_of(R"({"format":"choreo-motion","version":1,"fps":0,"frames":[]})"),
-            "t.json: fps must be positive, got 0");
+            "t.json: fps must be positive and below 3.4e38, got 0");
   EXPECT_EQ(error_of(R"({"format":"choreo-motion","version":1,"up":"x","frames":[]})"),
             "t.json: up is invalid: up axis must be 'y' or 'z', got 'x'");
   EXPECT_EQ(error_of(R"({"format":"choreo-motion","version":1,"names":["a",3],"frames":[]})"),
