@@ -13,8 +13,12 @@ std::mutex g_mutex;
 int g_holders = 0;  // guards alive; the settings change only at 0 <-> 1
 
 #if defined(__GLIBC__)
-constexpr int kGlibcDefault = 128 * 1024;  // M_MMAP_THRESHOLD and M_TRIM_THRESHOLD's defaults
-constexpr int kKeepAll = 1 << 30;          // 1 GiB: above any one block a training step frees
+constexpr int kKeepAll = 1 << 30;  // 1 GiB: above any one block a training step frees
+// After a run: where glibc's own rising threshold ends (32 MB, the heap trimmed above twice
+// that). Any mallopt call switches that rule off for good, and its starting point, 128 KB,
+// would send every later block above it to mmap again.
+constexpr int kMmapAfter = 32 << 20;
+constexpr int kTrimAfter = 64 << 20;
 #endif
 }  // namespace
 
@@ -31,10 +35,9 @@ HeapReuse::~HeapReuse() {
   std::lock_guard<std::mutex> lock(g_mutex);
   if (--g_holders > 0) return;
 #if defined(__GLIBC__)
-  // The defaults' values; glibc's own rising threshold stays off, as after any mallopt call.
-  mallopt(M_MMAP_THRESHOLD, kGlibcDefault);
-  mallopt(M_TRIM_THRESHOLD, kGlibcDefault);
-  malloc_trim(0);
+  mallopt(M_MMAP_THRESHOLD, kMmapAfter);
+  mallopt(M_TRIM_THRESHOLD, kTrimAfter);
+  malloc_trim(0);  // the free memory back to the system
 #endif
 }
 

@@ -8,8 +8,9 @@
 // faults in 14 paper-VAE steps, about 40 % of the run (docs/benchmarks.md, "Page faults").
 // With every block taken from the heap and the heap never trimmed, the same blocks come back.
 // The cost is that the process keeps its peak footprint until the run ends; the guard then
-// restores glibc's defaults and returns the free memory (malloc_trim), which matters in the
-// studio, where training is one job of a long-running server.
+// sets the thresholds where glibc's own rule would have taken them and returns the free memory
+// (malloc_trim), which matters in the studio, where training is one job of a long-running
+// server.
 //
 //   { HeapReuse keep; ... train ... }   // nested or concurrent guards: the last one restores
 #pragma once

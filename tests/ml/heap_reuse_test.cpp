@@ -1,6 +1,6 @@
 // train/heap_reuse.h: while a guard lives, a large freed block stays in the heap (no mmap per
 // allocation, so a training step's tensors come back without page faults); after the last
-// guard, glibc's defaults are back.
+// guard, the freed memory goes back to the system.
 #include "train/heap_reuse.h"
 
 #include <gtest/gtest.h>
