@@ -130,6 +130,12 @@ for dataset in $DATASETS; do
     for s in 0 0.5 1 2 3 4; do score "vary_$s" "$dir/gen/vary_$s" --source "$prompt" --start 0; done
     score sample "$dir/gen/sample"
   fi
+  # Joint angles against the training takes, the dancer's whole range of motion (the held-out
+  # takes are one style's narrower range): summarise.py takes joint_off_fraction from these.
+  for name in rnn_free rnn_prompted vary_0 vary_1 vary_3 sample; do
+    [[ -d "$dir/gen/$name" ]] &&
+      "$CHOREO" eval-motion "$dir/gen/$name" --reference "$dir/train" --json >"$dir/gen/$name.joints.json"
+  done
 
   # One picture: real, RNN (free), VAE at σ 0 / 1 / 3, a sample (only when the RNN and the VAE were trained).
   if has rnn && has seq-vae; then

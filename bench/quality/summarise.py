@@ -13,7 +13,8 @@ import os
 import re
 import sys
 
-MEASURES = ["bone_length_spread", "bone_length_spread_ratio", "bone_off_fraction", "speed_ratio",
+MEASURES = ["bone_length_spread", "bone_length_spread_ratio", "bone_off_fraction", "joint_off_fraction",
+            "speed_ratio",
             "acceleration_ratio", "jerk_ratio", "stagnation", "fid_k", "fid_k_ratio", "diversity", "pose_diversity",
             "distance_to_source", "foot_skating_ratio"]
 
@@ -41,6 +42,16 @@ def mean_of(rows):
         if values:
             out[key] = round(sum(values) / len(values), 4)
     return out
+
+
+def with_joints(m, gen, name):
+    """m with joint_off_fraction scored against the training takes (run.sh's NAME.joints.json)."""
+    path = gen + name + ".joints.json"
+    if os.path.exists(path):
+        joints = mean_of(load(path)).get("joint_off_fraction")
+        if joints is not None:
+            m["joint_off_fraction"] = joints
+    return m
 
 
 def main():
@@ -71,7 +82,8 @@ def pose_ae_line(gen, t_ae, line):
 
 
 def rnn_line(gen, t_rnn, real, line):
-    free, prompted = mean_of(load(gen + "rnn_free.json")), mean_of(load(gen + "rnn_prompted.json"))
+    free = with_joints(mean_of(load(gen + "rnn_free.json")), gen, "rnn_free")
+    prompted = with_joints(mean_of(load(gen + "rnn_prompted.json")), gen, "rnn_prompted")
     fid_real = real.get("fid_k")
     for name, m in (("free", free), ("prompted", prompted)):
         if fid_real and m.get("fid_k") is not None:
@@ -90,11 +102,12 @@ def vae_line(gen, t_vae, line):
     monotone = all(dist[a] is not None and dist[b] is not None and dist[a] <= dist[b]
                    for a, b in zip(sigmas, sigmas[1:]))
     ratio = dist["3"] / dist["0.5"] if dist["0.5"] else None
-    sample = mean_of(load(gen + "sample.json"))
+    sample = with_joints(mean_of(load(gen + "sample.json")), gen, "sample")
+    joints = {s: with_joints({}, gen, "vary_" + s).get("joint_off_fraction") for s in ("0", "1", "3")}
     line(model="seq-vae", train_seconds=t_vae, train_steps=steps_trained(gen + "../vae.choreo.log"),
          heldout_recon_mm=vae.get("mpjpe_mm"),
          distance_to_source=dist, sigma3_over_sigma05=ratio and round(ratio, 3),
-         monotone=monotone, sample=sample)
+         monotone=monotone, vary_joint_off_fraction=joints, sample=sample)
 
 
 if __name__ == "__main__":

@@ -133,6 +133,8 @@ void register_eval_motion(CLI::App& app) {
       fmt::print("  bone spread {} (ratio {}, frames with a bone 1.5x off {})   stagnation {}\n",
                  num(j["bone_length_spread"]), num(j["bone_length_spread_ratio"]),
                  num(j["bone_off_fraction"]), num(j["stagnation"]));
+      fmt::print("  frames with a joint bent beyond the reference's range {}\n",
+                 num(j["joint_off_fraction"]));
       fmt::print("  fid_k {} (real vs real {}, ratio {})\n", num(j["fid_k"]),
                  num(j["fid_k_baseline"]), num(j["fid_k_ratio"]));
       fmt::print("  speed ratio {}   acceleration ratio {}   jerk ratio {}\n", num(j["speed_ratio"]),

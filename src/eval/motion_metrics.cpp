@@ -187,6 +187,43 @@ std::optional<double> foot_skating_of(const Motion& m, const std::vector<int>& f
   return sum / double(n);
 }
 
+// The angle at j.b in degrees at frame f; negative when a point is not observed or an edge has
+// no length.
+double joint_angle(const Motion& m, int f, const JointRange& j) {
+  if (!group_valid(m, f, j.a) || !group_valid(m, f, j.b) || !group_valid(m, f, j.c)) return -1.0;
+  double a[3], b[3], c[3];
+  group_mean(m, f, j.a, a);
+  group_mean(m, f, j.b, b);
+  group_mean(m, f, j.c, c);
+  double dot = 0, na = 0, nc = 0;
+  for (int k = 0; k < 3; ++k) {
+    dot += (a[k] - b[k]) * (c[k] - b[k]);
+    na += (a[k] - b[k]) * (a[k] - b[k]);
+    nc += (c[k] - b[k]) * (c[k] - b[k]);
+  }
+  if (na <= 0 || nc <= 0) return -1.0;
+  return std::acos(std::clamp(dot / std::sqrt(na * nc), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+// Every pair of edges that share an end, both at least min_fraction of the longest edge (by
+// mean length); the range is left open until the reference's angles fill it.
+std::vector<JointRange> joints_of(const std::vector<Edge>& edges, const std::vector<double>& length,
+                                  double min_fraction) {
+  const double longest = length.empty() ? 0.0 : *std::max_element(length.begin(), length.end());
+  std::vector<JointRange> out;
+  for (size_t i = 0; i < edges.size(); ++i)
+    for (size_t k = i + 1; k < edges.size(); ++k) {
+      if (length[i] < min_fraction * longest || length[k] < min_fraction * longest) continue;
+      const std::vector<int>* ends_i[2] = {&edges[i].from, &edges[i].to};
+      const std::vector<int>* ends_k[2] = {&edges[k].from, &edges[k].to};
+      for (int x = 0; x < 2; ++x)
+        for (int y = 0; y < 2; ++y)
+          if (*ends_i[x] == *ends_k[y] && *ends_i[1 - x] != *ends_k[1 - y])
+            out.push_back({*ends_i[1 - x], *ends_i[x], *ends_k[1 - y]});
+    }
+  return out;
+}
+
 double safe_ratio(double a, double b) { return b > 0 ? a / b : (a > 0 ? INFINITY : 1.0); }
 
 double mean_point_distance(const Motion& a, int a_start, const Motion& b, int b_start, int frames) {
@@ -299,6 +336,17 @@ ReferenceStats reference_stats(const std::vector<const Motion*>& takes,
   r.stats.mean_jerk /= w_total;
   r.stats.median_frame_speed = median(speeds);
   if (skating_takes) r.stats.foot_skating = skating / skating_takes;
+  r.joints = joints_of(r.edges, r.stats.bone_length, options.joint_min_bone);
+  for (JointRange& j : r.joints) {
+    std::vector<double> angles;
+    for (const Motion* m : takes)
+      for (int f = 0; f < m->frames; ++f) {
+        const double a = joint_angle(*m, f, j);
+        if (a >= 0) angles.push_back(a);
+      }
+    j.low_deg = percentile(angles, options.joint_quantile);
+    j.high_deg = angles.empty() ? 180.0 : percentile(angles, 1.0 - options.joint_quantile);
+  }
   r.features = kinetic_features(takes, options.kinetic);
   // Real against real: every other take, or the two halves of a single take.
   std::vector<const Motion*> half_a, half_b;
@@ -339,6 +387,21 @@ MotionEvaluation evaluate_motion(const Motion& generated, const ReferenceStats& 
         }
       }
     e.bone_off_fraction = double(off) / generated.frames;
+  }
+  if (!reference.joints.empty()) {
+    int off = 0, seen = 0;
+    for (int f = 0; f < generated.frames; ++f) {
+      bool any = false, bent = false;
+      for (const JointRange& j : reference.joints) {
+        const double a = joint_angle(generated, f, j);
+        if (a < 0) continue;
+        any = true;
+        bent = bent || a < j.low_deg - o.joint_margin_deg || a > j.high_deg + o.joint_margin_deg;
+      }
+      seen += any;
+      off += bent;
+    }
+    if (seen > 0) e.joint_off_fraction = double(off) / seen;
   }
   e.speed_ratio = safe_ratio(e.stats.mean_speed, reference.stats.mean_speed);
   e.acceleration_ratio = safe_ratio(e.stats.mean_acceleration, reference.stats.mean_acceleration);
@@ -407,6 +470,7 @@ nlohmann::json to_json(const MotionEvaluation& e) {
   j["mean_bone_spread"] = e.stats.mean_bone_spread;
   j["bone_length_spread"] = e.stats.raw_bone_spread;
   j["bone_off_fraction"] = e.bone_off_fraction;
+  j["joint_off_fraction"] = opt(e.joint_off_fraction);
   j["speed_ratio"] = finite(e.speed_ratio);
   j["acceleration_ratio"] = finite(e.acceleration_ratio);
   j["jerk_ratio"] = finite(e.jerk_ratio);

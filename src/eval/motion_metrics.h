@@ -34,6 +34,13 @@ struct MotionEvalOptions {
   // A foot is in ground contact when it is within this fraction of the body height above the
   // ground (the take's 5th percentile of foot heights).
   double contact_fraction = 0.05;
+  // A joint is the angle at a point between two body edges that meet there, both at least
+  // this fraction of the longest edge (fingers and other tiny bones a viewer cannot see are
+  // left out). A frame is "off" when some joint lies more than joint_margin_deg outside the
+  // reference's range, taken between its joint_quantile and 1 - joint_quantile quantiles.
+  double joint_min_bone = 0.1;
+  double joint_margin_deg = 10.0;
+  double joint_quantile = 0.001;
   KineticOptions kinetic;
 };
 
@@ -51,6 +58,13 @@ struct TakeStats {
   std::optional<double> foot_skating;  // mean horizontal foot speed in contact, units/s
 };
 
+// The angle at b between the edges to a and to c (each a group of points, as in Edge), and the
+// range the reference takes it through, in degrees.
+struct JointRange {
+  std::vector<int> a, b, c;
+  double low_deg = 0.0, high_deg = 180.0;
+};
+
 struct ReferenceStats {
   int points = 0;
   std::vector<std::string> names;
@@ -58,6 +72,7 @@ struct ReferenceStats {
                                       // but those to a point that never moves (Bandai's root)
   std::vector<int> feet;              // points recognised as feet (foot_points)
   TakeStats stats;                    // frame-weighted over the reference takes
+  std::vector<JointRange> joints;     // see MotionEvalOptions::joint_min_bone
   KineticFeatures features;
   // FID_k of real against real: the reference's takes split in two halves (every other take;
   // the two halves in time for a single take). What a perfect generator would score, to read
@@ -72,6 +87,9 @@ struct MotionEvaluation {
   // Fraction of frames where some bone is more than 1.5x or less than 1/1.5 of its reference
   // length (a stretched or collapsed limb a viewer sees).
   double bone_off_fraction = 0.0;
+  // Fraction of frames where some joint bends beyond anything the reference does (a folded or
+  // twisted figure, which fixed bone lengths alone do not rule out); null without joints.
+  std::optional<double> joint_off_fraction;
   double speed_ratio = 0.0;
   double acceleration_ratio = 0.0;
   double jerk_ratio = 0.0;

@@ -160,6 +160,50 @@ TEST(EvalMotion, MismatchedPointsIsAClearError) {
 namespace choreo {
 namespace {
 
+// An arm of three points bending at the elbow between two angles (upper arm along +x, forearm
+// turning in the x-y plane), plus a finger a twentieth of a forearm's length off the wrist:
+// too short to count.
+Motion bending_arm(int frames, double elbow_from_deg, double elbow_to_deg) {
+  Motion m(frames, 4, 30.0f);
+  m.edges = {{{0}, {1}}, {{1}, {2}}, {{2}, {3}}};
+  for (int f = 0; f < frames; ++f) {
+    const double t = frames > 1 ? double(f) / (frames - 1) : 0.0;
+    const double elbow = (elbow_from_deg + t * (elbow_to_deg - elbow_from_deg)) * M_PI / 180.0;
+    float* p = m.at(f, 0);
+    p[0] = p[1] = p[2] = 0;
+    m.at(f, 1)[0] = 1;
+    // The forearm leaves the elbow at `elbow` from the way back to the shoulder (-x).
+    m.at(f, 2)[0] = float(1 - std::cos(elbow));
+    m.at(f, 2)[1] = float(std::sin(elbow));
+    for (int k = 0; k < 3; ++k) m.at(f, 3)[k] = m.at(f, 2)[k] + (k == 1 ? 0.05f : 0.0f);
+    // The whole arm drifts along z: a point that never moves is not part of the body.
+    for (int p = 0; p < 4; ++p) m.at(f, p)[2] += 0.01f * float(f);
+  }
+  return m;
+}
+
+TEST(EvalMotionJoints, AJointBentBeyondTheReferencesRangeIsOffAndTinyBonesDoNotCount) {
+  const Motion real = bending_arm(100, 60, 120);
+  const ReferenceStats ref = reference_stats({&real});
+  ASSERT_EQ(ref.joints.size(), 1u) << "the elbow; the finger is under a tenth of the longest bone";
+  EXPECT_NEAR(ref.joints[0].low_deg, 60, 0.5);
+  EXPECT_NEAR(ref.joints[0].high_deg, 120, 0.5);
+  const MotionEvaluation same = evaluate_motion(real, ref);
+  ASSERT_TRUE(same.joint_off_fraction.has_value());
+  EXPECT_EQ(*same.joint_off_fraction, 0.0);
+  // Folded shut: from 120 on to 180 degrees (a straight arm), and within the margin to 125.
+  Motion folding = bending_arm(100, 60, 180);
+  double expected = 0;
+  for (int f = 0; f < 100; ++f) expected += 60 + f * 120.0 / 99 > 130 ? 1 : 0;
+  EXPECT_NEAR(*evaluate_motion(folding, ref).joint_off_fraction, expected / 100, 1e-12);
+  EXPECT_GT(expected, 30);
+  // The finger, turned to point anywhere, changes nothing.
+  Motion wiggling = real;
+  for (int f = 0; f < wiggling.frames; ++f) wiggling.at(f, 3)[2] += 0.05f * float(f % 3);
+  EXPECT_EQ(*evaluate_motion(wiggling, ref).joint_off_fraction, 0.0);
+  EXPECT_TRUE(to_json(same).contains("joint_off_fraction"));
+}
+
 TEST(EvalMotionBaseline, RigidSkeletonScoresZeroSpreadMarkersTheirOwnAndFidHasARealBaseline) {
   CHOREO_REQUIRE_SHARED_DATA();
   const Motion bvh = read_motion(test::shared_file("cmu/60_10_scaled.bvh"));
