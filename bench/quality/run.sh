@@ -131,11 +131,15 @@ for dataset in $DATASETS; do
     score sample "$dir/gen/sample"
   fi
   # Joint angles against the training takes, the dancer's whole range of motion (the held-out
-  # takes are one style's narrower range): summarise.py takes joint_off_fraction from these.
+  # takes are one style's narrower range), in one call so the training takes are read once:
+  # summarise.py takes each folder's joint_off_fraction from joints.json.
+  joint_dirs=()
   for name in rnn_free rnn_prompted vary_0 vary_1 vary_3 sample; do
-    [[ -d "$dir/gen/$name" ]] &&
-      "$CHOREO" eval-motion "$dir/gen/$name" --reference "$dir/train" --json >"$dir/gen/$name.joints.json"
+    if [[ -d "$dir/gen/$name" ]]; then joint_dirs+=("$dir/gen/$name"); fi
   done
+  if ((${#joint_dirs[@]})); then
+    "$CHOREO" eval-motion "${joint_dirs[@]}" --reference "$dir/train" --json >"$dir/gen/joints.json"
+  fi
 
   # One picture: real, RNN (free), VAE at σ 0 / 1 / 3, a sample (only when the RNN and the VAE were trained).
   if has rnn && has seq-vae; then

@@ -44,13 +44,21 @@ def mean_of(rows):
     return out
 
 
+def joint_off(gen, name):
+    """joint_off_fraction of the takes in gen/NAME scored against the training takes (run.sh's
+    joints.json, one entry per take, its "file" in that folder); None without them."""
+    path = gen + "joints.json"
+    if not os.path.exists(path):
+        return None
+    rows = [r for r in load(path) if os.path.basename(os.path.dirname(r["file"])) == name]
+    return mean_of(rows).get("joint_off_fraction")
+
+
 def with_joints(m, gen, name):
-    """m with joint_off_fraction scored against the training takes (run.sh's NAME.joints.json)."""
-    path = gen + name + ".joints.json"
-    if os.path.exists(path):
-        joints = mean_of(load(path)).get("joint_off_fraction")
-        if joints is not None:
-            m["joint_off_fraction"] = joints
+    """m with its joint_off_fraction replaced by the one against the training takes."""
+    joints = joint_off(gen, name)
+    if joints is not None:
+        m["joint_off_fraction"] = joints
     return m
 
 
@@ -103,7 +111,7 @@ def vae_line(gen, t_vae, line):
                    for a, b in zip(sigmas, sigmas[1:]))
     ratio = dist["3"] / dist["0.5"] if dist["0.5"] else None
     sample = with_joints(mean_of(load(gen + "sample.json")), gen, "sample")
-    joints = {s: with_joints({}, gen, "vary_" + s).get("joint_off_fraction") for s in ("0", "1", "3")}
+    joints = {s: joint_off(gen, "vary_" + s) for s in ("0", "1", "3")}
     line(model="seq-vae", train_seconds=t_vae, train_steps=steps_trained(gen + "../vae.choreo.log"),
          heldout_recon_mm=vae.get("mpjpe_mm"),
          distance_to_source=dist, sigma3_over_sigma05=ratio and round(ratio, 3),

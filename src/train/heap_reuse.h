@@ -5,7 +5,8 @@
 // 32 MB) with a fresh mmap and unmaps it on free, and trims the heap's free top above 128 KB.
 // A training step allocates and frees the same tensors every step (the paper VAE's LSTM traces
 // are 25 MB per layer), so each step faulted them in again, page by page: 1.1 million page
-// faults in 14 paper-VAE steps, about 40 % of the run (docs/benchmarks.md, "Page faults").
+// faults in 14 paper-VAE steps; without them the same steps took 14.7 s instead of 24.0
+// (docs/benchmarks.md, "Page faults").
 // With every block taken from the heap and the heap never trimmed, the same blocks come back.
 // The cost is that the process keeps its peak footprint until the run ends; the guard then
 // sets the thresholds where glibc's own rule would have taken them and returns the free memory

@@ -144,8 +144,8 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   auto log = [&](const std::string& s) { if (cb.on_log) cb.on_log(s); };
   if (req.out.empty()) throw_bad_argument("train: out (the model file to write) is required");
   if (req.data.empty()) throw_bad_argument("train: data needs at least one file or directory");
-  // Each step's freed tensors stay in the heap for the next (train/heap_reuse.h: the paper VAE's
-  // step spent ~40 % of its time faulting pages in).
+  // Each step's freed tensors stay in the heap for the next (train/heap_reuse.h: 14 paper-VAE
+  // steps took 24.0 s re-faulting them, 14.7 s without).
   HeapReuse keep_freed_memory;
 
   // --- what to train: fresh options, or everything from the file being resumed ---
