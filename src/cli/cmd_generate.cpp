@@ -48,6 +48,9 @@ void register_generate(CLI::App& app) {
       ->check(CLI::IsMember({"sample", "mean"}));
   cmd->add_flag("--free-body", [args](int64_t n) { args->gen.keep_body = n == 0; },
                 "Keep the network's raw positions (default: every frame on the dancer's bone lengths)");
+  cmd->add_flag("--free-joints", [args](int64_t n) { args->gen.keep_joints = n == 0; },
+                "Keep the bone lengths only (default: also bend every joint no further than the "
+                "dancer did in the training takes)");
   cmd->add_flag("--stateful", args->stateful, "Carry the LSTM state: one step per frame");
   cmd->add_flag("--windowed", args->windowed, "Re-read the last m frames per proposal");
   add_take_output_flags(cmd, args->out, args->format, args->device);

@@ -101,6 +101,7 @@ RolloutOptions rollout_options(const Model& model, const RnnGenerateOptions& o, 
   r.seed = o.seed;
   r.stateful = stateful;
   r.keep_body = o.keep_body;
+  r.keep_joints = o.keep_joints;
   return r;
 }
 

@@ -34,22 +34,29 @@ struct RnnGenerateOptions {
   int frames = 100;             // new frames per take, any length
   int count = 1;                // K takes, generated together in one batch
   // The defaults are what the quality benchmark found to move like the dancer (docs/
-  // benchmarks.md, "Quality"): a mostly-likely component, three quarters of its σ, noise that
-  // drifts smoothly over a fraction of a second. temperature 1, sigma_scale 1, noise_seconds 0
-  // sample the mixture as trained.
+  // benchmarks.md, "Quality" and "Joints kept"): a mostly-likely component, 0.65 of its σ, noise
+  // that drifts smoothly over a fraction of a second. temperature 1, sigma_scale 1,
+  // noise_seconds 0 sample the mixture as trained.
   float temperature = 0.3f;     // softmax temperature of the mixture-component pick
-  float sigma_scale = 0.75f;    // multiplies the picked Gaussian's σ
+  // With the joints kept (below), the quick RNN of training seed 1: 0.75 (with 0.2 s) threw the
+  // figure into wide kicks (Bandai-Namco fid_k 6.7x real), 0.6 moved too little (speed 0.47x
+  // real); 0.65 with 0.15 s: Bandai-Namco speed 0.55x, fid_k 0.36x, salsa 0.83x, 2.2x. Seed 2's
+  // RNNs move more at every setting (speed 0.8x / 1.0x).
+  float sigma_scale = 0.65f;    // multiplies the picked Gaussian's σ
   bool mean = false;            // --mode mean: the most likely component's mean, no noise
   // How long the sampling noise takes to forget itself, in seconds: its frame-to-frame
   // correlation is exp(-1 / (noise_seconds · fps)) (MdnSampling::smoothness). 0 draws every
-  // frame afresh, which trembles: each frame's own noise shows as jerk. 0.2 s rather than 0.3:
-  // salsa's figures were smoother than its dancers (jerk 0.43× real at 0.3, 0.56× at 0.2) and
-  // Bandai-Namco's stay within 2× (1.82×); 0.15 s trembled on Bandai-Namco (2.33×).
-  float noise_seconds = 0.2f;
+  // frame afresh, which trembles: each frame's own noise shows as jerk. Shorter moves more
+  // (0.12 s: jerk 2.04x real on Bandai-Namco), longer less (0.2 s at σ 0.6: speed 0.47x).
+  float noise_seconds = 0.15f;
   uint64_t seed = 0;            // take k uses the generator seeded with seed + k
   // Put every proposed frame back onto the dancer's body (its bone lengths, stored in the
   // model) before it is kept and fed back. false: the network's raw positions (--free-body).
   bool keep_body = true;
+  // ... and its joints too (preprocess/body.h): the bones leaving one point turn together where
+  // the dancer's do, and every bend stays within the training takes' range (model files written
+  // before 2026-12-20 store no joints). false: lengths only (--free-joints).
+  bool keep_joints = true;
   // One LSTM step per frame carrying the state (fast), or re-read the last m frames from a zero
   // state per proposal (as sliding-window training saw them). Unset: the model's training mode
   // decides (teacher-forced -> stateful, windows -> sliding window).

@@ -119,6 +119,7 @@ struct RnnRollout::Impl {
   bool stateful = false;
   MdnSampling sampling;
   bool keep_body = false;
+  bool keep_joints = false;
   std::vector<std::mt19937_64> rngs;
   // Frames of the last block not handed out yet, (count, left, D) canonical, when the model
   // proposes more frames at once than were asked for.
@@ -137,6 +138,7 @@ struct RnnRollout::Impl {
     sampling.smoothness = o.smoothness;
     sampling.mean = o.mean;
     keep_body = o.keep_body;
+    keep_joints = o.keep_joints;
   }
 
   void seed_generators(uint64_t seed) {
@@ -159,7 +161,7 @@ struct RnnRollout::Impl {
   }
 
   void keep(float* frame) const {  // (D) canonical, in place
-    project_onto_body(model.meta.body, frame);
+    project_onto_body(model.meta.body, frame, keep_joints);
     keep_in_place(model.meta.placement, frame);
   }
   bool constrained() const {

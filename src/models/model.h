@@ -63,6 +63,9 @@ struct RolloutOptions {
   // Put every proposed frame back onto the stored body and floor placement before it is kept
   // and fed back (a no-op for a model that stores neither).
   bool keep_body = false;
+  // With keep_body: also turn bones back into the stored joints' ranges (a no-op for a model
+  // file without them).
+  bool keep_joints = false;
 };
 
 class Model;
@@ -83,7 +86,8 @@ class RnnRollout {
   std::vector<float> next(int frames);
   // From the next proposal on (the next frame for a model that proposes one frame at a time;
   // frames already proposed in a block of `predict` are kept). Only the sampling fields of
-  // `options` are read: temperature, sigma_scale, mean, smoothness, keep_body.
+  // `options` are read: temperature, sigma_scale, mean, smoothness, keep_body,
+  // keep_joints.
   void set_sampling(const RolloutOptions& options);
   // Take b's generator becomes seed + b and the noise starts afresh: from the same frames, the
   // same seed replays the same frames.

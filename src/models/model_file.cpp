@@ -152,7 +152,11 @@ static std::string describe_model_fields(const ModelInfo& info) {
   // Files written before the recipe key were trained the choreo 0.1 way.
   s << "recipe:      " << (m.contains("recipe") ? str("recipe") : std::string("v1 (choreo 0.1)"));
   if (m.contains("body") && m["body"].is_array() && !m["body"].empty())
-    s << ", body of " << m["body"].size() << " fixed bones";
+    s << ", body of " << m["body"].size() << " fixed bones"
+      << (m.contains("joints") && m["joints"].is_object()
+              ? fmt::format(", {} bend ranges, {} rigid stars", m["joints"].value("bends", nlohmann::json::array()).size(),
+                            m["joints"].value("stars", nlohmann::json::array()).size())
+              : std::string(" (no joint ranges: a file from before they were stored)"));
   else
     s << ", no stored body (generated frames are not projected)";
   s << "\n";
@@ -283,6 +287,7 @@ nlohmann::json to_json(const ModelMeta& m) {
   j["choreo_version"] = m.choreo_version;
   j["recipe"] = m.recipe;
   j["body"] = m.body.to_json();
+  if (m.body.has_joints()) j["joints"] = m.body.joints_to_json();
   if (!m.placement.empty()) j["placement"] = m.placement.to_json();
   j["seed_frames"] = seed;
   if (m.latent_stats)
@@ -348,6 +353,7 @@ void read_fields(const nlohmann::json& j, const std::string& path, ModelMeta& m)
   m.shape = motion_shape_from_json(j["shape"], path);
   const int points = m.shape.points, D = points * 3;
   if (j.contains("body")) m.body = BodyModel::from_json(j["body"], points);
+  if (j.contains("joints")) m.body.read_joints(j["joints"]);
   if (j.contains("placement")) m.placement = Placement::from_json(j["placement"], points);
   const int64_t model_dims = m.model_dims();
   if (j.value("model_dims", model_dims) != model_dims)

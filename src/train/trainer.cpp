@@ -23,6 +23,7 @@
 #include "models/network.h"
 #include "motion/atomic_file.h"
 #include "motion/error.h"
+#include "preprocess/axes.h"
 #include "preprocess/body.h"
 #include "preprocess/facing.h"
 #include "preprocess/placement.h"
@@ -252,7 +253,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   // The dancer's bone lengths, and a stretch of real frames for unprompted generation: both
   // go into the model file so that generation never needs the training files again.
   const BodyModel body = fit_body(corpus.data.data(), corpus.rows, corpus.like,
-                                  corpus.pipeline.static_points);
+                                  corpus.pipeline.static_points, up_index(corpus.pipeline.up));
   std::vector<float> seed_frames;  // (seed_rows, D)
   int seed_rows = 0;
   {
@@ -274,7 +275,8 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
                           corpus.pipeline.options.center)
           : Placement{};
   if (!body.empty())
-    log(fmt::format("body: {} bones of fixed length (generation keeps them)", body.bones.size()));
+    log(fmt::format("body: {} bones of fixed length, {} bend ranges, {} rigid stars (generation "
+                    "keeps them)", body.bones.size(), body.bends.size(), body.stars.size()));
 
   // One contiguous tensor (rows, D) on the device; the host copy is released.
   torch::Tensor data =

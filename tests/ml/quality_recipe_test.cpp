@@ -210,6 +210,41 @@ TEST(KeepBody, RnnOutputKeepsEveryBoneLengthAndTheRawOutputDoesNot) {
   EXPECT_GT(worst_bone_spread(raw.takes[0]), 1e-3);  // 30 steps: the network alone stretches
 }
 
+// Largest angle (radians) by which a joint of the take lies outside the model's ranges. The
+// takes are in the room, the ranges canonical: angles do not change between the two.
+double worst_joint_error(const BodyModel& body, const Motion& m) {
+  double worst = 0;
+  for (int f = 0; f < m.frames; ++f) worst = std::max(worst, body_joint_error(body, m.at(f, 0)));
+  return worst;
+}
+
+double worst_star_error(const BodyModel& body, const Motion& m) {
+  double worst = 0;
+  for (int f = 0; f < m.frames; ++f) worst = std::max(worst, body_star_error(body, m.at(f, 0)));
+  return worst;
+}
+
+TEST(KeepBody, RnnOutputKeepsTheJointsOfTheTrainingTakesAndFreeJointsKeepsOnlyTheLengths) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const Model model = Model::load(tiny_bvh_model(Family::Rnn), "cpu");
+  ASSERT_EQ(model.body().stars.size(), 2u);  // the hips and the chest
+  ASSERT_EQ(model.body().bends.size(), model.body().bones.size());
+  RnnGenerateOptions o;
+  o.frames = 60;
+  o.count = 2;
+  o.seed = 4;
+  for (const Motion& m : generate_rnn(model, nullptr, 0, o).takes) {
+    EXPECT_LT(worst_joint_error(model.body(), m), 1e-3);
+    EXPECT_LT(worst_star_error(model.body(), m), 1e-3);  // float rounding of the stored star
+    EXPECT_LT(worst_bone_spread(m), 1e-4);  // the lengths still hold
+  }
+  o.keep_joints = false;
+  const Motion free = generate_rnn(model, nullptr, 0, o).takes[0];
+  EXPECT_GT(worst_joint_error(model.body(), free), 0.1);
+  EXPECT_GT(worst_star_error(model.body(), free), 0.1);
+  EXPECT_LT(worst_bone_spread(free), 1e-4);
+}
+
 TEST(KeepBody, VaeSamplesAndVariationsKeepEveryBoneLength) {
   CHOREO_REQUIRE_SHARED_DATA();
   const Model vae = Model::load(tiny_bvh_model(Family::SeqVae), "cpu");
@@ -508,7 +543,7 @@ TEST(ModelVersions, AVersionOneFileLoadsWithoutBodyAndSaysSo) {
   CHOREO_REQUIRE_SHARED_DATA();
   ModelFile file = read_model_file(test::tiny_model(Family::SeqVae));
   // What a choreo 0.1 file lacks: the recipe, the body, the seed frames, the v2 option keys.
-  for (const char* key : {"recipe", "body", "seed_frames"}) file.meta.erase(key);
+  for (const char* key : {"recipe", "body", "joints", "seed_frames"}) file.meta.erase(key);
   for (const char* key : {"loss", "recon_mm", "beta", "kl_warmup", "free_bits"})
     file.meta["options"]["seq_vae"].erase(key);
   for (const char* key : {"self_feed", "residual", "travel"}) file.meta["options"]["rnn"].erase(key);
@@ -517,6 +552,7 @@ TEST(ModelVersions, AVersionOneFileLoadsWithoutBodyAndSaysSo) {
   const Model old = Model::load(path, "cpu");
   EXPECT_EQ(old.recipe(), "v1");
   EXPECT_TRUE(old.body().empty());
+  EXPECT_FALSE(old.body().has_joints());
   EXPECT_EQ(old.options().seq_vae.loss, "mse");  // trained the 0.1 way: kept that way on resume
   EXPECT_FALSE(old.options().rnn.residual);
   EXPECT_FALSE(old.options().rnn.travel);
@@ -529,6 +565,13 @@ TEST(ModelVersions, AVersionOneFileLoadsWithoutBodyAndSaysSo) {
   const std::string error = error_of([&] { Model::load(path, "cpu"); });
   EXPECT_NE(error.find(path), std::string::npos) << error;
   EXPECT_NE(error.find("bad bone"), std::string::npos) << error;
+  // A joint between bones that do not meet, likewise.
+  file = read_model_file(test::tiny_model(Family::SeqVae));
+  file.meta["joints"] = nlohmann::json::parse(R"({"up": 1, "bends": [[0, 0, 0.1, 0.2]], "stars": []})");
+  write_model_file(path, file);
+  const std::string joint_error = error_of([&] { Model::load(path, "cpu"); });
+  EXPECT_NE(joint_error.find(path), std::string::npos) << joint_error;
+  EXPECT_NE(joint_error.find("bad bend"), std::string::npos) << joint_error;
 }
 
 }  // namespace
