@@ -151,11 +151,13 @@ static std::string describe_model_fields(const ModelInfo& info) {
   }
   // Files written before the recipe key were trained the choreo 0.1 way.
   s << "recipe:      " << (m.contains("recipe") ? str("recipe") : std::string("v1 (choreo 0.1)"));
+  const auto count = [&](const char* key) {
+    return m["joints"].value(key, nlohmann::json::array()).size();
+  };
   if (m.contains("body") && m["body"].is_array() && !m["body"].empty())
     s << ", body of " << m["body"].size() << " fixed bones"
       << (m.contains("joints") && m["joints"].is_object()
-              ? fmt::format(", {} bend ranges, {} rigid stars", m["joints"].value("bends", nlohmann::json::array()).size(),
-                            m["joints"].value("stars", nlohmann::json::array()).size())
+              ? fmt::format(", {} bend ranges, {} rigid stars", count("bends"), count("stars"))
               : std::string(" (no joint ranges: a file from before they were stored)"));
   else
     s << ", no stored body (generated frames are not projected)";

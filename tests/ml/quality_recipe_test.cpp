@@ -229,6 +229,8 @@ TEST(KeepBody, RnnOutputKeepsTheJointsOfTheTrainingTakesAndFreeJointsKeepsOnlyTh
   const Model model = Model::load(tiny_bvh_model(Family::Rnn), "cpu");
   ASSERT_EQ(model.body().stars.size(), 2u);  // the hips and the chest
   ASSERT_EQ(model.body().bends.size(), model.body().bones.size());
+  EXPECT_NE(describe_model(read_model_info(tiny_bvh_model(Family::Rnn))).find("20 bend ranges, 2 rigid stars"),
+            std::string::npos);
   RnnGenerateOptions o;
   o.frames = 60;
   o.count = 2;
