@@ -9,7 +9,7 @@ include(CMakePackageConfigHelpers)
 # then fails to compile until it does.
 set(CHOREO_PUBLIC_HEADERS
   export/bvh_export.h export/bvh_writer.h
-  generate/latent_paths.h generate/rnn_generate.h generate/vae_vary.h
+  generate/latent_paths.h generate/rnn_generate.h generate/sigma_fit.h generate/vae_vary.h
   models/model.h models/model_file.h models/options.h
   motion/error.h motion/io.h motion/motion.h
   preprocess/body.h preprocess/canonical.h preprocess/pca.h preprocess/pipeline.h

@@ -40,8 +40,9 @@ void register_generate(CLI::App& app) {
                   "How long the sampling noise drifts before it forgets itself (0 = fresh noise "
                   "every frame, which trembles)")
       ->capture_default_str();
-  cmd->add_option("--sigma-scale", args->gen.sigma_scale, "Multiplies the chosen Gaussian's σ")
-      ->capture_default_str();
+  cmd->add_option("--sigma-scale", args->gen.sigma_scale,
+                  "Multiplies the chosen Gaussian's σ (default: the model's own, fitted when it "
+                  "was trained; 0.65 for an older model)");
   cmd->add_option("--seed", args->gen.seed, "Take k uses seed + k")->capture_default_str();
   cmd->add_option("--mode", args->mode, "sample, or mean (the most likely component's mean)")
       ->capture_default_str()
@@ -70,7 +71,7 @@ void register_generate(CLI::App& app) {
                           {"model", std::filesystem::absolute(args->model).string()},
                           {"seed", args->gen.seed + uint64_t(k)},
                           {"temperature", args->gen.temperature},
-                          {"sigma_scale", args->gen.sigma_scale},
+                          {"sigma_scale", g.sigma_scale},
                           {"noise_seconds", args->gen.noise_seconds},
                           {"mode", args->mode},
                           {"stateful", g.stateful},

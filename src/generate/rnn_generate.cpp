@@ -59,8 +59,8 @@ void require_rnn(const Model& model) {
 void validate_sampling(const RnnGenerateOptions& o) {
   if (!(o.temperature >= 0))
     throw_bad_argument(fmt::format("temperature must be >= 0, got {}", o.temperature));
-  if (!(o.sigma_scale >= 0))
-    throw_bad_argument(fmt::format("sigma_scale must be >= 0, got {}", o.sigma_scale));
+  if (o.sigma_scale && !(*o.sigma_scale >= 0))
+    throw_bad_argument(fmt::format("sigma_scale must be >= 0, got {}", *o.sigma_scale));
   if (!(o.noise_seconds >= 0 && o.noise_seconds <= 3600))
     throw_bad_argument(fmt::format("noise-seconds must be in [0, 3600], got {}", o.noise_seconds));
 }
@@ -94,7 +94,7 @@ RolloutOptions rollout_options(const Model& model, const RnnGenerateOptions& o, 
   r.frames = o.frames;
   r.count = o.count;
   r.temperature = o.temperature;
-  r.sigma_scale = o.sigma_scale;
+  r.sigma_scale = sigma_scale_for(model, o);
   r.mean = o.mean;
   const double fps = model.like().fps > 0 ? model.like().fps : 30.0;
   r.smoothness = o.noise_seconds > 0 ? float(std::exp(-1.0 / (o.noise_seconds * fps))) : 0.0f;
@@ -111,6 +111,10 @@ bool stateful_of(const Model& model, const RnnGenerateOptions& o) {
 
 }  // namespace
 
+float sigma_scale_for(const Model& model, const RnnGenerateOptions& o) {
+  return o.sigma_scale.value_or(model.fitted_sigma_scale().value_or(kDefaultSigmaScale));
+}
+
 RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_start,
                           const RnnGenerateOptions& o) {
   require_rnn(model);
@@ -125,6 +129,7 @@ RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_s
   out.context = ctx.what;
   out.context_frames = m;
   out.stateful = stateful_of(model, o);
+  out.sigma_scale = sigma_scale_for(model, o);
   const std::vector<float> made =
       model.rollout(ctx.frames.data(), m, rollout_options(model, o, out.stateful));  // (count, frames, D)
 

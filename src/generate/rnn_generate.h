@@ -38,11 +38,12 @@ struct RnnGenerateOptions {
   // that drifts smoothly over a fraction of a second. temperature 1, sigma_scale 1,
   // noise_seconds 0 sample the mixture as trained.
   float temperature = 0.3f;     // softmax temperature of the mixture-component pick
-  // With the joints kept (below), the quick RNN of training seed 1: 0.75 (with 0.2 s) threw the
-  // figure into wide kicks (Bandai-Namco fid_k 6.7x real), 0.6 moved too little (speed 0.47x
-  // real); 0.65 with 0.15 s: Bandai-Namco speed 0.55x, fid_k 0.36x, salsa 0.83x, 2.2x. Seed 2's
-  // RNNs move more at every setting (speed 0.8x / 1.0x).
-  float sigma_scale = 0.65f;    // multiplies the picked Gaussian's σ
+  // Multiplies the picked Gaussian's σ. Unset: the model's own, fitted when it was trained so
+  // that its rollouts move at kSigmaFitSpeed of the dancer's speed (generate/sigma_fit.h), else
+  // kDefaultSigmaScale. One fixed scale did not suit every model: at 0.65 the quick RNNs of
+  // training seeds 1 / 2 / 3 moved at 0.55 / 0.80 / 1.05x real speed on Bandai-Namco, and seeds
+  // 2 and 3 trembled (jerk 3.1x / 3.8x real).
+  std::optional<float> sigma_scale;
   bool mean = false;            // --mode mean: the most likely component's mean, no noise
   // How long the sampling noise takes to forget itself, in seconds: its frame-to-frame
   // correlation is exp(-1 / (noise_seconds · fps)) (MdnSampling::smoothness). 0 draws every
@@ -63,11 +64,20 @@ struct RnnGenerateOptions {
   std::optional<bool> stateful;
 };
 
+// With the joints kept (below), the quick RNN of training seed 1: 0.75 (with 0.2 s) threw the
+// figure into wide kicks (Bandai-Namco fid_k 6.7x real), 0.6 moved too little (speed 0.47x
+// real); 0.65 with 0.15 s: Bandai-Namco speed 0.55x, fid_k 0.36x, salsa 0.83x, 2.2x.
+inline constexpr float kDefaultSigmaScale = 0.65f;
+
+// The σ scale generation uses: the options', else the model's fitted one, else the default.
+float sigma_scale_for(const Model& model, const RnnGenerateOptions& options);
+
 struct RnnGenerated {
   std::vector<Motion> takes;   // count takes of `frames` frames: the model's names, edges, fps
   std::string context;         // what the takes continue: "prompt", "seed_frames", "mean pose"
   int context_frames = 0;
   bool stateful = false;
+  float sigma_scale = 0.0f;    // the σ scale used (sigma_scale_for)
 };
 
 // Throws choreo::Error: a model that is not an RNN (BadArgument, "...needs a rnn model..."),

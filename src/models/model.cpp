@@ -47,6 +47,7 @@ const PipelineState& Model::pipeline() const { return impl_->meta.pipeline; }
 const std::optional<Pca>& Model::pca() const { return impl_->meta.pca; }
 const BodyModel& Model::body() const { return impl_->meta.body; }
 std::string Model::recipe() const { return impl_->meta.recipe; }
+std::optional<float> Model::fitted_sigma_scale() const { return impl_->meta.sigma_scale; }
 const Motion& Model::like() const { return impl_->meta.shape; }
 int Model::points() const { return impl_->points; }
 int Model::dims() const { return impl_->dims; }

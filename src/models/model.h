@@ -131,6 +131,9 @@ class Model {
   // The training recipe that made the model: "v2" (skeleton-aware generation, ELBO VAE, robust
   // RNN training, augmented pose AE) or "v1" for files written before it.
   std::string recipe() const;
+  // An RNN's own σ scale, fitted when it was trained (generate/sigma_fit.h); unset for other
+  // families and for files written before 2026-12-20.
+  std::optional<float> fitted_sigma_scale() const;
   // A zero-frame Motion with the training data's names, edges, skeleton, fps, up and unit:
   // the `like` argument of invert_pipeline.
   const Motion& like() const;

@@ -162,6 +162,10 @@ static std::string describe_model_fields(const ModelInfo& info) {
   else
     s << ", no stored body (generated frames are not projected)";
   s << "\n";
+ if (m.contains("sampling") && m["sampling"].is_object())
+    s << fmt::format("sampling:    σ scale {:.3f} (fitted when trained: its rollouts move at {:.2f}× "
+                     "the dancer's speed)\n",
+                     m["sampling"].value("sigma_scale", 0.0), m["sampling"].value("speed_ratio", 0.0));
  if (m.contains("latent_stats") && m["latent_stats"].is_object())
     s << "latent:      " << m["latent_stats"].value("active_units", 0) << " active units (std of μ "
       << "over " << m["latent_stats"].value("phrases", 0) << " training phrases > 0.01)\n";
@@ -292,6 +296,8 @@ nlohmann::json to_json(const ModelMeta& m) {
   if (m.body.has_joints()) j["joints"] = m.body.joints_to_json();
   if (!m.placement.empty()) j["placement"] = m.placement.to_json();
   j["seed_frames"] = seed;
+  if (m.sigma_scale)
+    j["sampling"] = {{"sigma_scale", *m.sigma_scale}, {"speed_ratio", m.sigma_speed_ratio}};
   if (m.latent_stats)
     j["latent_stats"] = {{"mean", m.latent_stats->mean},
                          {"std", m.latent_stats->std},
@@ -370,6 +376,15 @@ void read_fields(const nlohmann::json& j, const std::string& path, ModelMeta& m)
       m.seed_frames.insert(m.seed_frames.end(), r.begin(), r.end());
       ++m.seed_rows;
     }
+  }
+  if (j.contains("sampling")) {
+    const nlohmann::json& s = j["sampling"];
+    if (!s.is_object() || !s.contains("sigma_scale") || !s["sigma_scale"].is_number() ||
+        !(s["sigma_scale"].get<double>() >= 0 && s["sigma_scale"].get<double>() <= 100))
+      throw_bad_input(path, fmt::format("sampling {}: expected {{\"sigma_scale\": 0..100, "
+                                        "\"speed_ratio\": ...}}", s.dump()));
+    m.sigma_scale = s["sigma_scale"].get<float>();
+    m.sigma_speed_ratio = s.value("speed_ratio", 0.0);
   }
   if (m.options.family == Family::SeqVae && j.contains("latent_stats") &&
       j["latent_stats"].is_object()) {

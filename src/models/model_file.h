@@ -101,6 +101,10 @@ struct ModelMeta {
   std::vector<float> seed_frames;
   int seed_rows = 0;
   std::optional<LatentStats> latent_stats;  // sequence VAEs since choreo 0.2
+  // An RNN's own σ scale, fitted when it was trained (generate/sigma_fit.h): "sampling":
+  // {"sigma_scale", "speed_ratio"}. Unset for other families and older files.
+  std::optional<float> sigma_scale;
+  double sigma_speed_ratio = 0.0;  // what the fit measured at that scale
   // The training data: {"files": [{"path", "bytes", "frames"}], "frames", "fingerprint"}
   // (train/corpus.h). A record, never read back as a path to open.
   nlohmann::json data = nlohmann::json::object();

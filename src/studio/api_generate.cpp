@@ -21,7 +21,9 @@ void add_generate_routes(httplib::Server& http, Context& ctx) {
     o.frames = bounded(body, "frames", 120, 1, kMaxGenerateFrames);
     o.count = bounded(body, "count", 1, 1, kMaxCount);
     o.temperature = float(json_number(body, "temperature", o.temperature));
-    o.sigma_scale = float(json_number(body, "sigma_scale", o.sigma_scale));
+    // Unset: the model's own σ scale (generate/sigma_fit.h).
+    if (body.contains("sigma_scale") && !body["sigma_scale"].is_null())
+      o.sigma_scale = float(json_number(body, "sigma_scale", kDefaultSigmaScale));
     o.seed = seed_of(body);
     std::optional<int64_t> parent;
     std::shared_ptr<const Motion> prompt;

@@ -11,6 +11,7 @@
 
 #include "eval/motion_metrics.h"
 #include "generate/rnn_generate.h"
+#include "generate/sigma_fit.h"
 #include "generate/vae_vary.h"
 #include "generate_test_models.h"
 #include "models/lstm_mdn.h"
@@ -245,6 +246,55 @@ TEST(KeepBody, RnnOutputKeepsTheJointsOfTheTrainingTakesAndFreeJointsKeepsOnlyTh
   EXPECT_GT(worst_joint_error(model.body(), free), 0.1);
   EXPECT_GT(worst_star_error(model.body(), free), 0.1);
   EXPECT_LT(worst_bone_spread(free), 1e-4);
+}
+
+// ---- the RNN's own σ scale ----
+
+TEST(SigmaFit, TheTrainerStoresTheScaleItsTakesMoveAtAndGenerationUsesItUnlessTold) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string path = tiny_bvh_model(Family::Rnn);
+  const Model model = Model::load(path, "cpu");
+  ASSERT_TRUE(model.fitted_sigma_scale().has_value());
+  const float fitted = *model.fitted_sigma_scale();
+  EXPECT_GE(fitted, 0.1f);
+  EXPECT_LE(fitted, 1.5f);
+  const ModelFile file = read_model_file(path);
+  ASSERT_TRUE(file.meta.contains("sampling"));
+  const double ratio = file.meta["sampling"]["speed_ratio"].get<double>();
+  // The bisection lands near the target unless the scale hit an end of its range.
+  if (fitted > 0.11f && fitted < 1.49f) EXPECT_NEAR(ratio, kSigmaFitSpeed, 0.1);
+  EXPECT_NE(describe_model(read_model_info(path)).find("sampling:    σ scale"), std::string::npos);
+  RnnGenerateOptions o;
+  o.frames = 20;
+  EXPECT_FLOAT_EQ(generate_rnn(model, nullptr, 0, o).sigma_scale, fitted);
+  o.sigma_scale = 0.3f;
+  EXPECT_FLOAT_EQ(generate_rnn(model, nullptr, 0, o).sigma_scale, 0.3f);
+  // A larger scale moves the figure faster: what the bisection relies on.
+  SigmaFitOptions few;
+  few.rounds = 1;
+  few.frames = 240;
+  few.settle = 60;
+  few.low = 0.05f;
+  few.high = 0.1f;
+  const double dancer = 1.0;  // any unit: the two ratios share it
+  few.target = 1e9;           // never reached: the fit returns the high end's ratio
+  const double slow = fit_sigma_scale(model, dancer, few).speed_ratio;
+  few.low = 1.0f;
+  few.high = 2.0f;
+  const double fast = fit_sigma_scale(model, dancer, few).speed_ratio;
+  EXPECT_GT(fast, 1.5 * slow);
+}
+
+TEST(SigmaFit, TheDancersStepSkipsTheJumpBetweenTakesAndBadInputIsClear) {
+  // One point; take 1 at x = 0, 1, 3, take 2 at x = 10, 10.5: steps 1, 2, 0.5.
+  const std::vector<float> frames = {0, 0, 0, 1, 0, 0, 3, 0, 0, 10, 0, 0, 10.5f, 0, 0};
+  EXPECT_DOUBLE_EQ(mean_frame_step(frames.data(), {3, 2}, 3), 3.5 / 3);
+  CHOREO_REQUIRE_SHARED_DATA();
+  const Model vae = Model::load(tiny_bvh_model(Family::SeqVae), "cpu");
+  EXPECT_NE(error_of([&] { fit_sigma_scale(vae, 1.0); }).find("for rnn models, this is a seq-vae"),
+            std::string::npos);
+  const Model rnn = Model::load(tiny_bvh_model(Family::Rnn), "cpu");
+  EXPECT_NE(error_of([&] { fit_sigma_scale(rnn, 0.0); }).find("mean step of 0"), std::string::npos);
 }
 
 TEST(KeepBody, VaeSamplesAndVariationsKeepEveryBoneLength) {
