@@ -41,18 +41,10 @@ double speed_ratio_at(const Model& model, float s, double dancer_step, const Sig
   g.sigma_scale = s;
   const RnnGenerated made = generate_rnn(model, nullptr, 0, g);
   double sum = 0;
-  long long n = 0;
   for (const Motion& m : made.takes)
-    for (int f = o.settle + 1; f < m.frames; ++f)
-      for (int p = 0; p < m.points; ++p) {
-        const float* a = m.at(f - 1, p);
-        const float* b = m.at(f, p);
-        sum += std::sqrt(double(b[0] - a[0]) * (b[0] - a[0]) + double(b[1] - a[1]) * (b[1] - a[1]) +
-                         double(b[2] - a[2]) * (b[2] - a[2]));
-        ++n;
-      }
+    sum += mean_frame_step(m.at(o.settle, 0), {m.frames - o.settle}, 3 * m.points);
   // The takes are in the room; canonical = room * the pipeline's one scale (and a turn).
-  return n ? sum / double(n) * model.pipeline().scale / dancer_step : 0.0;
+  return sum / double(made.takes.size()) * model.pipeline().scale / dancer_step;
 }
 
 }  // namespace

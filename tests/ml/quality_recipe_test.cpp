@@ -262,27 +262,37 @@ TEST(SigmaFit, TheTrainerStoresTheScaleItsTakesMoveAtAndGenerationUsesItUnlessTo
   ASSERT_TRUE(file.meta.contains("sampling"));
   const double ratio = file.meta["sampling"]["speed_ratio"].get<double>();
   // The bisection lands near the target unless the scale hit an end of its range.
-  if (fitted > 0.11f && fitted < 1.49f) EXPECT_NEAR(ratio, kSigmaFitSpeed, 0.1);
+  // The bisection lands on its target, or at an end of its range that cannot reach it (this
+  // tiny model moves too fast even at the smallest scale).
+  EXPECT_TRUE(std::abs(ratio - kSigmaFitSpeed) < 0.1 || (fitted < 0.11f && ratio > kSigmaFitSpeed) ||
+              (fitted > 1.49f && ratio < kSigmaFitSpeed))
+      << fitted << " " << ratio;
   EXPECT_NE(describe_model(read_model_info(path)).find("sampling:    σ scale"), std::string::npos);
   RnnGenerateOptions o;
   o.frames = 20;
   EXPECT_FLOAT_EQ(generate_rnn(model, nullptr, 0, o).sigma_scale, fitted);
   o.sigma_scale = 0.3f;
   EXPECT_FLOAT_EQ(generate_rnn(model, nullptr, 0, o).sigma_scale, 0.3f);
-  // A larger scale moves the figure faster: what the bisection relies on.
+  // A larger scale moves the figure faster, what the bisection relies on; and a target between
+  // the two ends' speeds is found inside the range.
   SigmaFitOptions few;
-  few.rounds = 1;
   few.frames = 240;
   few.settle = 60;
+  const double dancer = 1.0;  // any unit: the ratios share it
+  few.target = 1e9;           // never reached: the fit returns the high end's ratio
   few.low = 0.05f;
   few.high = 0.1f;
-  const double dancer = 1.0;  // any unit: the two ratios share it
-  few.target = 1e9;           // never reached: the fit returns the high end's ratio
   const double slow = fit_sigma_scale(model, dancer, few).speed_ratio;
   few.low = 1.0f;
   few.high = 2.0f;
   const double fast = fit_sigma_scale(model, dancer, few).speed_ratio;
   EXPECT_GT(fast, 1.5 * slow);
+  few.low = 0.1f;
+  few.target = 0.5 * (slow + fast);
+  const SigmaFit mid = fit_sigma_scale(model, dancer, few);
+  EXPECT_GT(mid.sigma_scale, 0.11f);
+  EXPECT_LT(mid.sigma_scale, 1.9f);
+  EXPECT_NEAR(mid.speed_ratio, few.target, 0.2 * (fast - slow));
 }
 
 TEST(SigmaFit, TheDancersStepSkipsTheJumpBetweenTakesAndBadInputIsClear) {
