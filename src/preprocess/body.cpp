@@ -37,18 +37,6 @@ std::vector<std::pair<int, int>> candidate_bones(const Motion& like) {
   return out;
 }
 
-// The angle at `at` between the points a and b of one frame; -1 when one of them is on `at`.
-double angle_at(const float* frame, int at, int a, int b) {
-  double dot = 0, na = 0, nb = 0;
-  for (int k = 0; k < 3; ++k) {
-    const double u = double(frame[3 * a + k]) - frame[3 * at + k];
-    const double v = double(frame[3 * b + k]) - frame[3 * at + k];
-    dot += u * v, na += u * u, nb += v * v;
-  }
-  if (na < 1e-18 || nb < 1e-18) return -1.0;
-  return std::acos(std::clamp(dot / std::sqrt(na * nb), -1.0, 1.0));
-}
-
 double quantile(std::vector<double> v, double q) {
   const size_t k = std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5));
   std::nth_element(v.begin(), v.begin() + long(k), v.end());
@@ -199,37 +187,65 @@ std::vector<BodyBend> fit_bends(const BodyModel& body, const float* frames, long
   return bends;
 }
 
+// The spread (q .. 1-q quantiles) of the angle between the directions of bones a and b over the
+// training frames; infinite when no frame gives both a length.
+double angle_spread(const BodyModel& body, const float* frames, long long rows, int D,
+                    long long step, double q, int a, int b) {
+  const BodyBone &x = body.bones[size_t(a)], &y = body.bones[size_t(b)];
+  std::vector<double> angles;
+  for (long long r = 0; r < rows; r += step) {
+    Vec u = direction(frames + r * D, x.parent, x.child), v = direction(frames + r * D, y.parent, y.child);
+    if (normalise(u) && normalise(v)) angles.push_back(angle(u, v));
+  }
+  return angles.empty() ? INFINITY : quantile(angles, 1.0 - q) - quantile(angles, q);
+}
+
 // Bones that leave one point (contiguous in the walk) and keep their angles to each other
-// within 3 degrees over the training frames.
+// within 3 degrees over the training frames; then, one generation further out at a time, every
+// bone leaving the far end of a member that keeps its angles to the members within 3 degrees
+// too (salsa's collar-to-shoulder offsets on the chest, the hip joints on the pelvis): left to
+// its bend alone, such a bone keeps its angle to its parent but swings round it, and with it the
+// whole arm or leg.
 std::vector<BodyStar> fit_stars(const BodyModel& body, const float* frames, long long rows, int D,
                                 long long step, double q) {
+  constexpr double kRigid = 3.0 * M_PI / 180;
   std::vector<BodyStar> stars;
   const int B = int(body.bones.size());
+  std::vector<char> taken(size_t(B), 0);  // a member of an earlier star
   for (int first = 0; first < B;) {
     int end = first + 1;
     while (end < B && body.bones[size_t(end)].parent == body.bones[size_t(first)].parent) ++end;
     const int point = body.bones[size_t(first)].parent;
-    bool rigid = end - first >= 2;
-    for (int a = first; rigid && a < end; ++a)
-      for (int b = a + 1; rigid && b < end; ++b) {
-        std::vector<double> angles;
-        for (long long r = 0; r < rows; r += step) {
-          const double x = angle_at(frames + r * D, point, body.bones[size_t(a)].child, body.bones[size_t(b)].child);
-          if (x >= 0) angles.push_back(x);
-        }
-        rigid = !angles.empty() && quantile(angles, 1.0 - q) - quantile(angles, q) < 3.0 * M_PI / 180;
-      }
+    std::vector<int> members;
+    for (int i = first; i < end; ++i)
+      if (!taken[size_t(i)]) members.push_back(i);
+    bool rigid = members.size() >= 2;
+    for (size_t a = 0; rigid && a < members.size(); ++a)
+      for (size_t b = a + 1; rigid && b < members.size(); ++b)
+        rigid = angle_spread(body, frames, rows, D, step, q, members[a], members[b]) < kRigid;
     if (rigid) {
+      for (size_t m = 0; m < members.size(); ++m)  // grows while it is walked
+        for (int c = members[m] + 1; c < B; ++c) {
+          if (taken[size_t(c)] || body.bones[size_t(c)].parent != body.bones[size_t(members[m])].child)
+            continue;
+          bool fixed = true;
+          for (size_t k = 0; fixed && k < members.size(); ++k)
+            fixed = angle_spread(body, frames, rows, D, step, q, c, members[k]) < kRigid;
+          if (fixed) members.push_back(c);
+        }
+      std::sort(members.begin(), members.end());
       // The rest directions: the first sampled frame where every bone of the star has a length.
       for (long long r = 0; r < rows; r += step) {
         BodyStar star{point, {}, {}};
-        for (int i = first; i < end; ++i) {
-          Vec d = direction(frames + r * D, point, body.bones[size_t(i)].child);
+        for (int i : members) {
+          const BodyBone& b = body.bones[size_t(i)];
+          Vec d = direction(frames + r * D, b.parent, b.child);
           if (!normalise(d)) break;
           star.bones.push_back(i);
           star.rest.push_back({float(d[0]), float(d[1]), float(d[2])});
         }
-        if (int(star.bones.size()) == end - first) {
+        if (star.bones.size() == members.size()) {
+          for (int i : members) taken[size_t(i)] = 1;
           stars.push_back(std::move(star));
           break;
         }
@@ -302,23 +318,33 @@ void project_onto_body(const BodyModel& body, float* frame, bool limit_joints) {
   // Directions come from the frame as it came in; positions are rewritten root first.
   thread_local std::vector<float> original;
   thread_local std::vector<Vec> d;
+  thread_local std::vector<char> fitted;  // a bone further out whose star already set it
   int max_point = 0;
   for (const BodyBone& b : body.bones) max_point = std::max({max_point, b.parent, b.child});
   original.assign(frame, frame + 3 * (max_point + 1));
   const int B = int(body.bones.size());
   d.resize(size_t(B));
+  fitted.assign(size_t(B), 0);
+  const auto original_direction = [&](int i) {
+    const BodyBone& b = body.bones[size_t(i)];
+    d[size_t(i)] = direction(original.data(), b.parent, b.child);
+    if (!normalise(d[size_t(i)])) d[size_t(i)] = {1, 0, 0};
+  };
   size_t bend = 0, star = 0;  // both sorted by bone: walked along with the bones
   // The bones leaving one point are contiguous in the walk: one group at a time.
   for (int first = 0; first < B;) {
     const int point = body.bones[size_t(first)].parent;
     int end = first + 1;
     while (end < B && body.bones[size_t(end)].parent == point) ++end;
-    for (int i = first; i < end; ++i) {
-      d[size_t(i)] = direction(original.data(), point, body.bones[size_t(i)].child);
-      if (!normalise(d[size_t(i)])) d[size_t(i)] = {1, 0, 0};
+    for (int i = first; i < end; ++i)
+      if (!fitted[size_t(i)]) original_direction(i);
+    const BodyStar* is_star = star < body.stars.size() && body.stars[star].bones.front() < end
+                                  ? &body.stars[star] : nullptr;
+    if (limit_joints && is_star) {
+      for (int i : is_star->bones)
+        if (i >= end) original_direction(i);
+      fit_star(*is_star, d);
     }
-    const bool is_star = star < body.stars.size() && body.stars[star].bones.front() == first;
-    if (limit_joints && is_star) fit_star(body.stars[star], d);
     const size_t first_bend = bend;
     while (bend < body.bends.size() && body.bends[bend].bone < end) ++bend;
     // A star turns as a whole, so turning it into one bend's range can push another out: go
@@ -328,6 +354,7 @@ void project_onto_body(const BodyModel& body, float* frame, bool limit_joints) {
       bool inside = true;
       for (size_t j = first_bend; j < bend; ++j) {
         const BodyBend& limit = body.bends[j];
+        if (fitted[size_t(limit.bone)]) continue;  // rigid on its star: turned with it
         Vec u;
         if (!bend_reference(body, limit, frame, u)) continue;
         Vec& v = d[size_t(limit.bone)];
@@ -341,14 +368,21 @@ void project_onto_body(const BodyModel& body, float* frame, bool limit_joints) {
           axis = cross(u, std::abs(u[0]) < 0.9 ? Vec{1, 0, 0} : Vec{0, 1, 0});
           normalise(axis);
         }
-        if (is_star)
-          for (int i = first; i < end; ++i) d[size_t(i)] = turned(d[size_t(i)], axis, to - now);
+        const bool in_star = is_star && std::binary_search(is_star->bones.begin(),
+                                                           is_star->bones.end(), limit.bone);
+        if (in_star)
+          for (int i : is_star->bones) d[size_t(i)] = turned(d[size_t(i)], axis, to - now);
         else
           v = turned(v, axis, to - now);
       }
       if (inside) break;
     }
-    if (is_star) ++star;
+    if (is_star) {
+      if (limit_joints)
+        for (int i : is_star->bones)
+          if (i >= end) fitted[size_t(i)] = 1;
+      ++star;
+    }
     for (int i = first; i < end; ++i) {
       const BodyBone& b = body.bones[size_t(i)];
       for (int k = 0; k < 3; ++k)
@@ -383,7 +417,7 @@ double body_star_error(const BodyModel& body, const float* frame) {
   std::vector<Vec> d(body.bones.size());
   for (const BodyStar& star : body.stars) {
     for (int i : star.bones) {
-      d[size_t(i)] = direction(frame, star.point, body.bones[size_t(i)].child);
+      d[size_t(i)] = direction(frame, body.bones[size_t(i)].parent, body.bones[size_t(i)].child);
       normalise(d[size_t(i)]);
     }
     std::vector<Vec> fitted = d;
@@ -434,6 +468,13 @@ void BodyModel::read_joints(const nlohmann::json& j) {
                       "low <= high <= pi] over {} bones, sorted by bone", x.dump(), B));
     bends.push_back({bone, other, float(low), float(high)});
   }
+  // A star's bones leave its point, or the far end of one of its earlier bones.
+  const auto leaves_star = [&](const BodyStar& star, int from) {
+    if (from == star.point) return true;
+    for (int m : star.bones)
+      if (bones[size_t(m)].child == from) return true;
+    return false;
+  };
   for (const auto& x : j["stars"]) {
     BodyStar star;
     bool fits = x.is_array() && x.size() == 3 && x[0].is_number_integer() && x[1].is_array() &&
@@ -443,7 +484,7 @@ void BodyModel::read_joints(const nlohmann::json& j) {
       const auto& b = x[1][i];
       const auto& r = x[2][i];
       fits = b.is_number_integer() && b.get<int>() >= 0 && b.get<int>() < B &&
-             bones[size_t(b.get<int>())].parent == star.point &&
+             leaves_star(star, bones[size_t(b.get<int>())].parent) &&
              (star.bones.empty() || star.bones.back() < b.get<int>()) && r.is_array() &&
              r.size() == 3 && r[0].is_number() && r[1].is_number() && r[2].is_number();
       if (!fits) break;
@@ -454,7 +495,8 @@ void BodyModel::read_joints(const nlohmann::json& j) {
     }
     fits = fits && (stars.empty() || stars.back().bones.front() < star.bones.front());
     if (!fits)
-      bad(fmt::format("bad star {}: expected [point, [2 or more bones leaving it, ascending], "
+      bad(fmt::format("bad star {}: expected [point, [2 or more bones leaving it, then bones "
+                      "leaving their far ends, ascending], "
                       "[a direction [x, y, z] per bone]] over {} bones, sorted by first bone",
                       x.dump(), B));
     stars.push_back(std::move(star));

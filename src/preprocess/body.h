@@ -22,7 +22,10 @@
 //          figure leans no further than the dancer did;
 //   stars  the bones that leave one point at fixed angles to each other (a BVH joint's children:
 //          the chest's neck and collars, the hips' spine and legs) turn together as one rigid
-//          piece, fitted to the generated directions (Horn's quaternion method).
+//          piece, fitted to the generated directions (Horn's quaternion method), with every bone
+//          further out that keeps fixed angles to them (CMU's collar-to-shoulder and
+//          buttock-to-thigh offsets: a bend alone keeps their angle to the parent bone but lets
+//          them swing round it, and the arm or leg with them).
 #pragma once
 
 #include <array>
@@ -48,8 +51,10 @@ struct BodyBend {
   float high = 0.0f;
 };
 
-// Bones that leave one point at fixed angles to each other: `rest` holds their directions in one
-// training frame (any rotation of the set is the same star).
+// Bones that leave one point at fixed angles to each other, and the bones further out that keep
+// fixed angles to them (each leaving the far end of an earlier bone of the star): one rigid
+// piece. `rest` holds their directions in one training frame (any rotation of the set is the
+// same star).
 struct BodyStar {
   int point = 0;
   std::vector<int> bones;                 // indices into BodyModel::bones, ascending, >= 2
@@ -78,7 +83,8 @@ struct BodyModel {
 // rows x (points*3) canonical frames of the training takes; `like` gives skeleton or edges.
 // Fits the bones, then the joints: bends (the `joint_quantile` and 1 - `joint_quantile`
 // quantiles of each angle; root bones against -`up`, up < 0: none) and stars (sibling angles
-// that vary by less than 3 degrees).
+// that vary by less than 3 degrees, then the bones further out whose angles to the star's bones
+// vary by less than 3 degrees).
 BodyModel fit_body(const float* frames, long long rows, const Motion& like,
                    const std::vector<int>& static_points, int up = -1, double max_spread = 0.05,
                    double joint_quantile = 0.001);
@@ -87,7 +93,7 @@ BodyModel fit_body(const float* frames, long long rows, const Motion& like,
 // direction(child - parent) with the directions of the frame as it came in. A zero-length
 // direction keeps the bone's previous offset direction along the first axis. With
 // limit_joints, the bones leaving each point are first fitted as their star (when they form
-// one), then turned, the star as a whole, until every bend lies within its range widened by
+// one; its bones further out take their fitted directions when the walk reaches them), then turned, the star as a whole, until every bend lies within its range widened by
 // kBendMargin; a bend whose range reaches within kBendPole of 0 or 180 degrees is left open at
 // that end (a straight knee is as good as one 2 degrees short of straight, and near the pole
 // the plane to turn in is noise: the limb would flip from side to side).

@@ -3,6 +3,7 @@
 // turn back into the joints' ranges where asked to.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -212,6 +213,71 @@ TEST(BodyJoints, BonesLeavingOnePointAtFixedAnglesTurnAsOneRigidStar) {
   EXPECT_NEAR(frame[4], std::cos(30 * M_PI / 180), 1e-3);  // the first bone gave up 30° of 60
 }
 
+// fork(spread) with a third bone 2 -> 3 fixed to the pair: it turns with them about the vertical.
+Motion fork_with_offset(double spread) {
+  const Motion two = fork(spread);
+  Motion m(two.frames, 4, 30.0f);
+  Skeleton s;
+  s.parents = {-1, 0, 0, 2};
+  s.offsets = {Vec3{0, 0, 0}, Vec3{0, 1, 0}, Vec3{1, 0, 0}, Vec3{0, 0, 0.5f}};
+  m.skeleton = s;
+  for (int f = 0; f < m.frames; ++f) {
+    for (int p = 0; p < 3; ++p)
+      for (int k = 0; k < 3; ++k) m.at(f, p)[k] = two.at(f, p)[k];
+    const double turn = 0.05 * f;
+    m.at(f, 3)[0] = m.at(f, 2)[0] - float(0.5 * std::sin(turn));
+    m.at(f, 3)[1] = m.at(f, 2)[1];
+    m.at(f, 3)[2] = m.at(f, 2)[2] + float(0.5 * std::cos(turn));
+  }
+  return m;
+}
+
+TEST(BodyJoints, ABoneFurtherOutAtFixedAnglesToAStarTurnsWithItInsteadOfSwingingRoundItsParent) {
+  const Motion m = fork_with_offset(0);
+  const BodyModel body = fit_body(m.positions.data(), m.frames, m, {});
+  ASSERT_EQ(body.stars.size(), 1u);
+  EXPECT_EQ(body.stars[0].point, 0);
+  EXPECT_EQ(body.stars[0].bones, (std::vector<int>{0, 1, 2}));  // bone 2 leaves point 2
+  EXPECT_TRUE(fit_body(fork_with_offset(20).positions.data(), 100, fork_with_offset(20), {}).stars.empty());
+  std::vector<float> frame(m.at(40, 0), m.at(40, 0) + 12);
+  const std::vector<float> real = frame;
+  EXPECT_LT(body_star_error(body, frame.data()), 1e-4);
+  project_onto_body(body, frame.data(), /*limit_joints=*/true);
+  for (int k = 0; k < 12; ++k) EXPECT_NEAR(frame[k], real[k], 1e-4);  // a real frame stays
+  // The offset swung 90° round bone 1 (its parent bone), to u × v: its bend is the same, so the
+  // bend alone keeps the swing. The star is fitted to all three directions, so it turns the
+  // offset back part of the way and bone 0 the rest: rigid again, the swing split between them.
+  double u[3], v[3];
+  for (int k = 0; k < 3; ++k) u[k] = real[6 + k], v[k] = real[9 + k] - real[6 + k];  // |u| = 1
+  const double swung[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+  for (int k = 0; k < 3; ++k) frame[9 + k] = float(real[6 + k] + swung[k]);
+  const auto swing = [&](const std::vector<float>& f) {
+    double dot = 0;
+    for (int k = 0; k < 3; ++k) dot += (f[9 + k] - f[6 + k]) * v[k];
+    return std::acos(std::clamp(dot / 0.25, -1.0, 1.0)) * 180 / M_PI;
+  };
+  ASSERT_NEAR(swing(frame), 90, 1e-3);
+  EXPECT_LT(body_joint_error(body, frame.data()), 1e-6);
+  EXPECT_GT(body_star_error(body, frame.data()), 0.5);
+  project_onto_body(body, frame.data(), /*limit_joints=*/true);
+  EXPECT_LT(body_star_error(body, frame.data()), 1e-4);
+  EXPECT_LT(swing(frame), 60);
+  EXPECT_GT(swing(frame), 20);
+  EXPECT_LT(body_length_error(body, frame.data()), 1e-5);
+  // Stored and read back, the star keeps the bone further out.
+  BodyModel back = BodyModel::from_json(body.to_json(), 4);
+  back.read_joints(body.joints_to_json());
+  ASSERT_EQ(back.stars.size(), 1u);
+  EXPECT_EQ(back.stars[0].bones, body.stars[0].bones);
+  // Bone 2 leaves the far end of bone 1, which is not in this star.
+  try {
+    back.read_joints(nlohmann::json::parse(R"({"up": -1, "bends": [], "stars": [[0, [0, 2], [[0, 1, 0], [0, 0, 1]]]]})"));
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad star [0,[0,2]"), std::string::npos) << e.what();
+  }
+}
+
 TEST(BodyJoints, JsonRoundTripAndBadJointsAreClearErrors) {
   const Motion m = fork(0);
   const BodyModel body = fit_body(m.positions.data(), m.frames, m, {}, /*up=*/1);
@@ -278,6 +344,50 @@ TEST(Body, RealBvhBonesAreRigidAndBandaiRootIsLeftOut) {
   }
   EXPECT_GT(pushed, 0.3);
   EXPECT_LT(projected, 0.02 * pushed);
+  EXPECT_GT(star_pushed, 0.3);
+  EXPECT_LT(star_projected, 1e-3);
+  EXPECT_LT(moved, 0.01);
+}
+
+
+TEST(Body, CmuSalsaShoulderAndHipOffsetsTurnWithTheChestAndPelvis) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const Motion take = read_motion(test::shared_file("cmu-salsa/60_02_scaled.bvh"));
+  PipelineState st = fit_pipeline({take}, PipelineOptions{});
+  const Prepared p = apply_pipeline(st, take);
+  const BodyModel body = fit_body(p.data.data(), p.frames, take, st.static_points, up_index(st.up));
+  const auto point = [&](const char* name) {
+    return int(std::find(take.names.begin(), take.names.end(), name) - take.names.begin());
+  };
+  // The collar-to-shoulder and buttock-to-thigh offsets of the CMU skeleton keep their angles to
+  // the chest's and the hips' bones: each rides on that star instead of swinging round its
+  // parent bone.
+  const auto star_of = [&](const char* from, const char* to) {
+    for (const BodyStar& star : body.stars)
+      for (int b : star.bones)
+        if (body.bones[size_t(b)].parent == point(from) && body.bones[size_t(b)].child == point(to))
+          return star.point;
+    return -1;
+  };
+  EXPECT_EQ(star_of("rCollar", "rShldr"), point("chest"));
+  EXPECT_EQ(star_of("lCollar", "lShldr"), point("chest"));
+  EXPECT_EQ(star_of("rButtock", "rThigh"), point("hip"));
+  EXPECT_EQ(star_of("lButtock", "lThigh"), point("hip"));
+  EXPECT_EQ(star_of("rShldr", "rForeArm"), -1);  // the shoulder itself turns
+  // Noisy real frames come back onto every star; real frames barely move.
+  std::mt19937 rng(7);
+  std::normal_distribution<float> noise(0.0f, 0.05f);
+  double star_pushed = 0, star_projected = 0, moved = 0;
+  for (int f = 0; f < p.frames; f += 50) {
+    std::vector<float> frame(&p.data[size_t(f) * p.dims], &p.data[size_t(f + 1) * p.dims]);
+    std::vector<float> same = frame;
+    project_onto_body(body, same.data(), /*limit_joints=*/true);
+    for (size_t k = 0; k < same.size(); ++k) moved = std::max(moved, double(std::abs(same[k] - frame[k])));
+    for (float& v : frame) v += noise(rng);
+    star_pushed = std::max(star_pushed, body_star_error(body, frame.data()));
+    project_onto_body(body, frame.data(), /*limit_joints=*/true);
+    star_projected = std::max(star_projected, body_star_error(body, frame.data()));
+  }
   EXPECT_GT(star_pushed, 0.3);
   EXPECT_LT(star_projected, 1e-3);
   EXPECT_LT(moved, 0.01);
