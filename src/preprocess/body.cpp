@@ -104,11 +104,12 @@ std::pair<double, double> allowed(const BodyBend& bend) {
 // The rotation (row-major 3x3) that best turns the unit vectors `from` onto `to` in the least
 // squares sense: Horn's quaternion method (J. Opt. Soc. Am. A 4, 1987), the eigenvector of the
 // largest eigenvalue of a symmetric 4x4 matrix, found by Jacobi rotations.
-std::array<double, 9> best_rotation(const std::vector<Vec>& from, const std::vector<Vec>& to) {
+std::array<double, 9> best_rotation(const std::vector<Vec>& from, const std::vector<Vec>& to,
+                                    const std::vector<double>& weight) {
   double S[3][3] = {};
   for (size_t i = 0; i < from.size(); ++i)
     for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) S[a][b] += from[i][size_t(a)] * to[i][size_t(b)];
+      for (int b = 0; b < 3; ++b) S[a][b] += weight[i] * from[i][size_t(a)] * to[i][size_t(b)];
   double N[4][4] = {
       {S[0][0] + S[1][1] + S[2][2], S[1][2] - S[2][1], S[2][0] - S[0][2], S[0][1] - S[1][0]},
       {S[1][2] - S[2][1], S[0][0] - S[1][1] - S[2][2], S[0][1] + S[1][0], S[2][0] + S[0][2]},
@@ -156,14 +157,21 @@ Vec rotate(const std::array<double, 9>& R, const std::array<float, 3>& v) {
           R[6] * v[0] + R[7] * v[1] + R[8] * v[2]};
 }
 
-// The star's bones fitted to the directions `d` (indexed by bone), in place.
-void fit_star(const BodyStar& star, std::vector<Vec>& d) {
+// The star's bones fitted to the directions `d` (indexed by bone), in place. Each bone weighs
+// its length squared: the fit of the bones' far ends, not of their directions. A network's error
+// is about the same in position for every point, so a short bone's direction (a collar-to-
+// shoulder offset) is the noisiest; weighed alike, it would shake the chest or the pelvis and
+// every limb on them.
+void fit_star(const BodyModel& body, const BodyStar& star, std::vector<Vec>& d) {
   std::vector<Vec> from, to;
+  std::vector<double> weight;
   for (size_t i = 0; i < star.bones.size(); ++i) {
     from.push_back({star.rest[i][0], star.rest[i][1], star.rest[i][2]});
     to.push_back(d[size_t(star.bones[i])]);
+    const double length = body.bones[size_t(star.bones[i])].length;
+    weight.push_back(length * length);
   }
-  const std::array<double, 9> R = best_rotation(from, to);
+  const std::array<double, 9> R = best_rotation(from, to, weight);
   for (size_t i = 0; i < star.bones.size(); ++i) d[size_t(star.bones[i])] = rotate(R, star.rest[i]);
 }
 
@@ -201,7 +209,7 @@ double angle_spread(const BodyModel& body, const float* frames, long long rows, 
 }
 
 // Bones that leave one point (contiguous in the walk) and keep their angles to each other
-// within 3 degrees over the training frames; then, one generation further out at a time, every
+// within 3 degrees over the training frames (the largest such set); then, one generation further out at a time, every
 // bone leaving the far end of a member that keeps its angles to the members within 3 degrees
 // too (salsa's collar-to-shoulder offsets on the chest, the hip joints on the pelvis): left to
 // its bend alone, such a bone keeps its angle to its parent but swings round it, and with it the
@@ -216,14 +224,23 @@ std::vector<BodyStar> fit_stars(const BodyModel& body, const float* frames, long
     int end = first + 1;
     while (end < B && body.bones[size_t(end)].parent == body.bones[size_t(first)].parent) ++end;
     const int point = body.bones[size_t(first)].parent;
-    std::vector<int> members;
+    std::vector<int> free;
     for (int i = first; i < end; ++i)
-      if (!taken[size_t(i)]) members.push_back(i);
-    bool rigid = members.size() >= 2;
-    for (size_t a = 0; rigid && a < members.size(); ++a)
-      for (size_t b = a + 1; rigid && b < members.size(); ++b)
-        rigid = angle_spread(body, frames, rows, D, step, q, members[a], members[b]) < kRigid;
-    if (rigid) {
+      if (!taken[size_t(i)]) free.push_back(i);
+    // The largest set of them rigid to each other (greedy from each start): the pelvis even
+    // where a marker on a loose strap leaves the same point.
+    const auto rigid_pair = [&](int a, int b) {
+      return angle_spread(body, frames, rows, D, step, q, a, b) < kRigid;
+    };
+    std::vector<int> members;
+    for (size_t s = 0; s < free.size(); ++s) {
+      std::vector<int> set = {free[s]};
+      for (size_t t = s + 1; t < free.size(); ++t)
+        if (std::all_of(set.begin(), set.end(), [&](int m) { return rigid_pair(m, free[t]); }))
+          set.push_back(free[t]);
+      if (set.size() > members.size()) members = std::move(set);
+    }
+    if (members.size() >= 2) {
       for (size_t m = 0; m < members.size(); ++m)  // grows while it is walked
         for (int c = members[m] + 1; c < B; ++c) {
           if (taken[size_t(c)] || body.bones[size_t(c)].parent != body.bones[size_t(members[m])].child)
@@ -343,7 +360,7 @@ void project_onto_body(const BodyModel& body, float* frame, bool limit_joints) {
     if (limit_joints && is_star) {
       for (int i : is_star->bones)
         if (i >= end) original_direction(i);
-      fit_star(*is_star, d);
+      fit_star(body, *is_star, d);
     }
     const size_t first_bend = bend;
     while (bend < body.bends.size() && body.bends[bend].bone < end) ++bend;
@@ -421,7 +438,7 @@ double body_star_error(const BodyModel& body, const float* frame) {
       normalise(d[size_t(i)]);
     }
     std::vector<Vec> fitted = d;
-    fit_star(star, fitted);
+    fit_star(body, star, fitted);
     for (int i : star.bones) worst = std::max(worst, angle(d[size_t(i)], fitted[size_t(i)]));
   }
   return worst;

@@ -22,7 +22,8 @@
 //          figure leans no further than the dancer did;
 //   stars  the bones that leave one point at fixed angles to each other (a BVH joint's children:
 //          the chest's neck and collars, the hips' spine and legs) turn together as one rigid
-//          piece, fitted to the generated directions (Horn's quaternion method), with every bone
+//          piece, fitted to the generated bones' far ends (Horn's quaternion method, each bone
+//          weighing its length squared), with every bone
 //          further out that keeps fixed angles to them (CMU's collar-to-shoulder and
 //          buttock-to-thigh offsets: a bend alone keeps their angle to the parent bone but lets
 //          them swing round it, and the arm or leg with them).
@@ -82,8 +83,8 @@ struct BodyModel {
 
 // rows x (points*3) canonical frames of the training takes; `like` gives skeleton or edges.
 // Fits the bones, then the joints: bends (the `joint_quantile` and 1 - `joint_quantile`
-// quantiles of each angle; root bones against -`up`, up < 0: none) and stars (sibling angles
-// that vary by less than 3 degrees, then the bones further out whose angles to the star's bones
+// quantiles of each angle; root bones against -`up`, up < 0: none) and stars (the largest set of
+// sibling bones whose angles vary by less than 3 degrees, then the bones further out whose angles to the star's bones
 // vary by less than 3 degrees).
 BodyModel fit_body(const float* frames, long long rows, const Motion& like,
                    const std::vector<int>& static_points, int up = -1, double max_spread = 0.05,

@@ -245,8 +245,8 @@ TEST(BodyJoints, ABoneFurtherOutAtFixedAnglesToAStarTurnsWithItInsteadOfSwinging
   project_onto_body(body, frame.data(), /*limit_joints=*/true);
   for (int k = 0; k < 12; ++k) EXPECT_NEAR(frame[k], real[k], 1e-4);  // a real frame stays
   // The offset swung 90° round bone 1 (its parent bone), to u × v: its bend is the same, so the
-  // bend alone keeps the swing. The star is fitted to all three directions, so it turns the
-  // offset back part of the way and bone 0 the rest: rigid again, the swing split between them.
+  // bend alone keeps the swing. The star is fitted to all three bones' far ends, so the offset,
+  // the shortest bone, turns back most of the way and bones 0 and 1 the rest: rigid again.
   double u[3], v[3];
   for (int k = 0; k < 3; ++k) u[k] = real[6 + k], v[k] = real[9 + k] - real[6 + k];  // |u| = 1
   const double swung[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
@@ -261,8 +261,8 @@ TEST(BodyJoints, ABoneFurtherOutAtFixedAnglesToAStarTurnsWithItInsteadOfSwinging
   EXPECT_GT(body_star_error(body, frame.data()), 0.5);
   project_onto_body(body, frame.data(), /*limit_joints=*/true);
   EXPECT_LT(body_star_error(body, frame.data()), 1e-4);
-  EXPECT_LT(swing(frame), 60);
-  EXPECT_GT(swing(frame), 20);
+  EXPECT_LT(swing(frame), 30);
+  EXPECT_GT(swing(frame), 5);
   EXPECT_LT(body_length_error(body, frame.data()), 1e-5);
   // Stored and read back, the star keeps the bone further out.
   BodyModel back = BodyModel::from_json(body.to_json(), 4);
@@ -276,6 +276,40 @@ TEST(BodyJoints, ABoneFurtherOutAtFixedAnglesToAStarTurnsWithItInsteadOfSwinging
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("bad star [0,[0,2]"), std::string::npos) << e.what();
   }
+}
+
+// A rigid pair leaving point 0 (up and to the right, turning about the vertical as in fork) and
+// a third bone 0 -> 3, a leg swinging forward and back up to 40° in the pair's frame.
+Motion pelvis_and_leg(int frames) {
+  Motion m(frames, 4, 30.0f);
+  Skeleton s;
+  s.parents = {-1, 0, 0, 0};
+  s.offsets = {Vec3{0, 0, 0}, Vec3{0, 1, 0}, Vec3{1, 0, 0}, Vec3{0, -1, 0}};
+  m.skeleton = s;
+  for (int f = 0; f < frames; ++f) {
+    const double turn = 0.05 * f, swing = 40 * M_PI / 180 * std::sin(0.2 * f);
+    const double c = std::cos(turn), sn = std::sin(turn);
+    const double local[3][3] = {{0, 1, 0}, {1, 0, 0}, {0, -std::cos(swing), std::sin(swing)}};
+    for (int k = 0; k < 3; ++k) m.at(f, 0)[k] = 0;
+    for (int b = 0; b < 3; ++b) {  // turned about the vertical
+      m.at(f, b + 1)[0] = float(local[b][0] * c - local[b][2] * sn);
+      m.at(f, b + 1)[1] = float(local[b][1]);
+      m.at(f, b + 1)[2] = float(local[b][0] * sn + local[b][2] * c);
+    }
+  }
+  return m;
+}
+
+TEST(BodyJoints, TheRigidBonesAmongThoseLeavingAPointFormAStarWithoutTheOneThatSwings) {
+  const Motion m = pelvis_and_leg(300);
+  const BodyModel body = fit_body(m.positions.data(), m.frames, m, {});
+  ASSERT_EQ(body.stars.size(), 1u);
+  EXPECT_EQ(body.stars[0].bones, (std::vector<int>{0, 1}));
+  // A real frame stays; the leg keeps its own direction when the pair is fitted.
+  std::vector<float> frame(m.at(77, 0), m.at(77, 0) + 12);
+  const std::vector<float> real = frame;
+  project_onto_body(body, frame.data(), /*limit_joints=*/true);
+  for (int k = 0; k < 12; ++k) EXPECT_NEAR(frame[k], real[k], 1e-4);
 }
 
 TEST(BodyJoints, JsonRoundTripAndBadJointsAreClearErrors) {
