@@ -157,19 +157,25 @@ Vec rotate(const std::array<double, 9>& R, const std::array<float, 3>& v) {
           R[6] * v[0] + R[7] * v[1] + R[8] * v[2]};
 }
 
-// The star's bones fitted to the directions `d` (indexed by bone), in place. Each bone weighs
-// its length squared: the fit of the bones' far ends, not of their directions. A network's error
-// is about the same in position for every point, so a short bone's direction (a collar-to-
-// shoulder offset) is the noisiest; weighed alike, it would shake the chest or the pelvis and
-// every limb on them.
+// The star's bones fitted to the directions `d` (indexed by bone), in place. The bones of a star
+// that reaches further out than its point weigh their lengths squared, a fit of where they end
+// rather than of where they point: a network's error is about the same in position for every
+// point, so the direction of a short offset on such a star (CMU's collar-to-shoulder and
+// buttock-to-thigh) is the noisiest, and weighed alike it shook the pelvis and chest and every
+// limb on them (salsa fid_k 2.6-7.3x real at training seeds 1-3, against 1.8-4.0x weighted).
+// The bones of a star at one point weigh alike: on Bandai-Namco's hips (a spine 2.3 times the
+// length of the leg offsets) the weighted fit trembled (seed 1 jerk 1.8 -> 2.4x real, fid_k
+// 0.35 -> 3.7x; docs/benchmarks.md, "Rigid offsets").
 void fit_star(const BodyModel& body, const BodyStar& star, std::vector<Vec>& d) {
+  bool reaches_out = false;
+  for (int b : star.bones) reaches_out = reaches_out || body.bones[size_t(b)].parent != star.point;
   std::vector<Vec> from, to;
   std::vector<double> weight;
   for (size_t i = 0; i < star.bones.size(); ++i) {
     from.push_back({star.rest[i][0], star.rest[i][1], star.rest[i][2]});
     to.push_back(d[size_t(star.bones[i])]);
     const double length = body.bones[size_t(star.bones[i])].length;
-    weight.push_back(length * length);
+    weight.push_back(reaches_out ? length * length : 1.0);
   }
   const std::array<double, 9> R = best_rotation(from, to, weight);
   for (size_t i = 0; i < star.bones.size(); ++i) d[size_t(star.bones[i])] = rotate(R, star.rest[i]);

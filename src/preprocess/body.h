@@ -22,11 +22,11 @@
 //          figure leans no further than the dancer did;
 //   stars  the bones that leave one point at fixed angles to each other (a BVH joint's children:
 //          the chest's neck and collars, the hips' spine and legs) turn together as one rigid
-//          piece, fitted to the generated bones' far ends (Horn's quaternion method, each bone
-//          weighing its length squared), with every bone
+//          piece, fitted to the generated directions (Horn's quaternion method), with every bone
 //          further out that keeps fixed angles to them (CMU's collar-to-shoulder and
 //          buttock-to-thigh offsets: a bend alone keeps their angle to the parent bone but lets
-//          them swing round it, and the arm or leg with them).
+//          them swing round it, and the arm or leg with them; such a star is fitted to where its
+//          bones end, each weighing its length squared).
 #pragma once
 
 #include <array>
