@@ -141,12 +141,17 @@ for dataset in $DATASETS; do
     "$CHOREO" eval-motion "${joint_dirs[@]}" --reference "$dir/train" --json >"$dir/gen/joints.json"
   fi
 
-  # One picture: real, RNN (free), VAE at σ 0 / 1 / 3, a sample (only when the RNN and the VAE were trained).
+  # One picture: real, RNN (free), VAE at σ 0 / 1 / 3, a sample; an RNN-only run draws real and
+  # two of its unprompted takes and one prompted one.
   if has rnn && has seq-vae; then
     "$CHOREO" render --strip "$prompt" "$dir/gen/rnn_free/take_000.json" "$dir/gen/vary_0/take_000.json" \
       "$dir/gen/vary_1/take_000.json" "$dir/gen/vary_3/take_000.json" "$dir/gen/sample/take_000.json" \
       "$dir/strip.svg" --labels "real (held out),rnn,vae σ0,vae σ1,vae σ3,vae sample" \
       --columns 10 --seconds 8 >/dev/null
+  elif has rnn; then
+    "$CHOREO" render --strip "$prompt" "$dir/gen/rnn_free/take_000.json" "$dir/gen/rnn_free/take_001.json" \
+      "$dir/gen/rnn_prompted/take_000.json" "$dir/strip.svg" \
+      --labels "real (held out),rnn,rnn (another take),rnn (prompted)" --columns 10 --seconds 8 >/dev/null
   fi
 
   python3 "$ROOT/bench/quality/summarise.py" "$dataset" "$dir" "$PRESET" "$THREADS" \
