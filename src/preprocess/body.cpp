@@ -162,7 +162,7 @@ Vec rotate(const std::array<double, 9>& R, const std::array<float, 3>& v) {
 // rather than of where they point: a network's error is about the same in position for every
 // point, so the direction of a short offset on such a star (CMU's collar-to-shoulder and
 // buttock-to-thigh) is the noisiest, and weighed alike it shook the pelvis and chest and every
-// limb on them (salsa fid_k 2.6-7.3x real at training seeds 1-3, against 1.8-4.0x weighted).
+// limb on them (salsa fid_k 2.6-7.3x real at training seeds 1-3, against 2.0-3.6x weighted).
 // The bones of a star at one point weigh alike: on Bandai-Namco's hips (a spine 2.3 times the
 // length of the leg offsets) the weighted fit trembled (seed 1 jerk 1.8 -> 2.4x real, fid_k
 // 0.35 -> 3.7x; docs/benchmarks.md, "Rigid offsets").
@@ -208,18 +208,19 @@ double angle_spread(const BodyModel& body, const float* frames, long long rows, 
   const BodyBone &x = body.bones[size_t(a)], &y = body.bones[size_t(b)];
   std::vector<double> angles;
   for (long long r = 0; r < rows; r += step) {
-    Vec u = direction(frames + r * D, x.parent, x.child), v = direction(frames + r * D, y.parent, y.child);
+    Vec u = direction(frames + r * D, x.parent, x.child);
+    Vec v = direction(frames + r * D, y.parent, y.child);
     if (normalise(u) && normalise(v)) angles.push_back(angle(u, v));
   }
   return angles.empty() ? INFINITY : quantile(angles, 1.0 - q) - quantile(angles, q);
 }
 
 // Bones that leave one point (contiguous in the walk) and keep their angles to each other
-// within 3 degrees over the training frames (the largest such set); then, one generation further out at a time, every
-// bone leaving the far end of a member that keeps its angles to the members within 3 degrees
-// too (salsa's collar-to-shoulder offsets on the chest, the hip joints on the pelvis): left to
-// its bend alone, such a bone keeps its angle to its parent but swings round it, and with it the
-// whole arm or leg.
+// within 3 degrees over the training frames (the largest such set); then, one generation
+// further out at a time, every bone leaving the far end of a member that keeps its angles to
+// the members within 3 degrees too (salsa's collar-to-shoulder offsets on the chest, the hip
+// joints on the pelvis): left to its bend alone, such a bone keeps its angle to its parent but
+// swings round it, and with it the whole arm or leg.
 std::vector<BodyStar> fit_stars(const BodyModel& body, const float* frames, long long rows, int D,
                                 long long step, double q) {
   constexpr double kRigid = 3.0 * M_PI / 180;
@@ -249,8 +250,8 @@ std::vector<BodyStar> fit_stars(const BodyModel& body, const float* frames, long
     if (members.size() >= 2) {
       for (size_t m = 0; m < members.size(); ++m)  // grows while it is walked
         for (int c = members[m] + 1; c < B; ++c) {
-          if (taken[size_t(c)] || body.bones[size_t(c)].parent != body.bones[size_t(members[m])].child)
-            continue;
+          const bool further_out = body.bones[size_t(c)].parent == body.bones[size_t(members[m])].child;
+          if (taken[size_t(c)] || !further_out) continue;
           bool fixed = true;
           for (size_t k = 0; fixed && k < members.size(); ++k)
             fixed = angle_spread(body, frames, rows, D, step, q, c, members[k]) < kRigid;
