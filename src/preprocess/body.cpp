@@ -362,19 +362,20 @@ void project_onto_body(const BodyModel& body, float* frame, bool limit_joints) {
     while (end < B && body.bones[size_t(end)].parent == point) ++end;
     for (int i = first; i < end; ++i)
       if (!fitted[size_t(i)]) original_direction(i);
-    const BodyStar* is_star = star < body.stars.size() && body.stars[star].bones.front() < end
-                                  ? &body.stars[star] : nullptr;
-    if (limit_joints && is_star) {
-      for (int i : is_star->bones)
+    // The star whose first bone leaves this point, if any (its bones further out come later).
+    const BodyStar* here =
+        star < body.stars.size() && body.stars[star].bones.front() < end ? &body.stars[star] : nullptr;
+    if (limit_joints && here) {
+      for (int i : here->bones)
         if (i >= end) original_direction(i);
-      fit_star(body, *is_star, d);
+      fit_star(body, *here, d);
     }
     const size_t first_bend = bend;
     while (bend < body.bends.size() && body.bends[bend].bone < end) ++bend;
     // A star turns as a whole, so turning it into one bend's range can push another out: go
     // round again, six rounds at most (where its ranges cannot all hold at once, the last turn
     // wins). A bone on its own needs one turn.
-    for (int round = 0; limit_joints && round < (is_star ? 6 : 1); ++round) {
+    for (int round = 0; limit_joints && round < (here ? 6 : 1); ++round) {
       bool inside = true;
       for (size_t j = first_bend; j < bend; ++j) {
         const BodyBend& limit = body.bends[j];
@@ -392,18 +393,18 @@ void project_onto_body(const BodyModel& body, float* frame, bool limit_joints) {
           axis = cross(u, std::abs(u[0]) < 0.9 ? Vec{1, 0, 0} : Vec{0, 1, 0});
           normalise(axis);
         }
-        const bool in_star = is_star && std::binary_search(is_star->bones.begin(),
-                                                           is_star->bones.end(), limit.bone);
+        const bool in_star =
+            here && std::binary_search(here->bones.begin(), here->bones.end(), limit.bone);
         if (in_star)
-          for (int i : is_star->bones) d[size_t(i)] = turned(d[size_t(i)], axis, to - now);
+          for (int i : here->bones) d[size_t(i)] = turned(d[size_t(i)], axis, to - now);
         else
           v = turned(v, axis, to - now);
       }
       if (inside) break;
     }
-    if (is_star) {
+    if (here) {
       if (limit_joints)
-        for (int i : is_star->bones)
+        for (int i : here->bones)
           if (i >= end) fitted[size_t(i)] = 1;
       ++star;
     }

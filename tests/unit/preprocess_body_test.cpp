@@ -211,6 +211,17 @@ TEST(BodyJoints, BonesLeavingOnePointAtFixedAnglesTurnAsOneRigidStar) {
   EXPECT_LT(body_star_error(body, frame.data()), 1e-4);
   EXPECT_LT(body_length_error(body, frame.data()), 1e-5);
   EXPECT_NEAR(frame[4], std::cos(30 * M_PI / 180), 1e-3);  // the first bone gave up 30° of 60
+  // A star at one point weighs its bones alike, whatever their lengths: with the second bone
+  // three times as long, they still split the 60° evenly.
+  Motion longer = m;
+  for (int f = 0; f < longer.frames; ++f)
+    for (int k = 0; k < 3; ++k) longer.at(f, 2)[k] *= 3;
+  const BodyModel long_body = fit_body(longer.positions.data(), longer.frames, longer, {});
+  ASSERT_EQ(long_body.stars.size(), 1u);
+  std::vector<float> squeezed = {0, 0, 0, 0, 1, 0, 3 * float(std::sin(0.1745)), 3 * float(std::cos(0.1745)), 0};
+  project_onto_body(long_body, squeezed.data(), /*limit_joints=*/true);
+  EXPECT_NEAR(angle_deg(squeezed.data(), 0, 1, 2), 70, 0.01);
+  EXPECT_NEAR(squeezed[4], std::cos(30 * M_PI / 180), 1e-3);
 }
 
 // fork(spread) with a third bone 2 -> 3 fixed to the pair: it turns with them about the vertical.
