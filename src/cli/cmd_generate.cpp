@@ -40,6 +40,11 @@ void register_generate(CLI::App& app) {
                   "How long the sampling noise drifts before it forgets itself (0 = fresh noise "
                   "every frame, which trembles)")
       ->capture_default_str();
+  cmd->add_option("--drift-seconds", args->gen.drift_seconds,
+                  "A travelling RNN: its steps' mean over about this long is taken off, so that "
+                  "it travels to and fro without drifting off (0 = walk by its steps as they are)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 3600.0));
   cmd->add_option("--sigma-scale", args->gen.sigma_scale,
                   "Multiplies the chosen Gaussian's σ (default: the model's own, fitted when it "
                   "was trained; 0.65 for an older model)");
@@ -73,6 +78,9 @@ void register_generate(CLI::App& app) {
                           {"temperature", args->gen.temperature},
                           {"sigma_scale", g.sigma_scale},
                           {"noise_seconds", args->gen.noise_seconds},
+                          {"travels", model.meta().travels()},
+                          {"drift_seconds", model.meta().travels() ? nlohmann::json(args->gen.drift_seconds)
+                                                                   : nlohmann::json(nullptr)},
                           {"mode", args->mode},
                           {"stateful", g.stateful},
                           {"context", g.context},

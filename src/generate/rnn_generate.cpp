@@ -12,8 +12,10 @@ namespace {
 
 struct Context {
   std::vector<float> frames;  // (m, D) canonical
+  std::vector<float> steps;   // (m, 2) their centre steps, for a travelling RNN; else empty
   std::vector<FrameTransform> transforms;
   std::string what;
+  const float* steps_or_null() const { return steps.empty() ? nullptr : steps.data(); }
 };
 
 // The unconditional start: see the header for the order tried.
@@ -28,6 +30,8 @@ Context unconditional_context(const Model& model, int m, uint64_t seed) {
       const size_t r = size_t(std::min(start + i, rows - 1));
       c.frames.insert(c.frames.end(), meta.seed_frames.begin() + r * D,
                       meta.seed_frames.begin() + (r + 1) * D);
+      if (meta.seed_steps.size() >= (r + 1) * 2)
+        c.steps.insert(c.steps.end(), meta.seed_steps.begin() + r * 2, meta.seed_steps.begin() + (r + 1) * 2);
     }
     c.what = "seed_frames";
     return c;
@@ -63,15 +67,29 @@ void validate_sampling(const RnnGenerateOptions& o) {
     throw_bad_argument(fmt::format("sigma_scale must be >= 0, got {}", *o.sigma_scale));
   if (!(o.noise_seconds >= 0 && o.noise_seconds <= 3600))
     throw_bad_argument(fmt::format("noise-seconds must be in [0, 3600], got {}", o.noise_seconds));
+  if (!(o.drift_seconds >= 0 && o.drift_seconds <= 3600))
+    throw_bad_argument(fmt::format("drift-seconds must be in [0, 3600], got {}", o.drift_seconds));
 }
 
 // The last `rows` frames of `take` ending at frame `end`, canonical, and the room they stand in.
 Context room_context(const Model& model, const Motion& take, int end, int rows) {
   Prepared p = apply_pipeline(model.pipeline(), take.slice(end - rows, end));
   Context c;
+  if (model.meta().travels())
+    c.steps = travel_steps(model.pipeline(), p.transforms, p.data.data(), model.meta().travel_point);
   c.frames = std::move(p.data);
   c.transforms = {p.transforms.back()};
   return c;
+}
+
+// Where a travelling RNN's take walks from: the context's last frame (unprompted: a seed frame
+// at the origin, facing forward).
+TravelWalk walk_of(const Model& model, const Context& ctx, const RnnGenerateOptions& o) {
+  const double fps = model.like().fps > 0 ? model.like().fps : 30.0;
+  const size_t D = size_t(model.dims());
+  return TravelWalk(model.pipeline(), ctx.transforms.empty() ? FrameTransform{} : ctx.transforms.back(),
+                    ctx.frames.size() >= D ? ctx.frames.data() + ctx.frames.size() - D : nullptr,
+                    model.meta().travel_point, o.drift_seconds, fps);
 }
 
 Context prompt_or_seed_context(const Model& model, const Motion* prompt, int prompt_start,
@@ -130,13 +148,20 @@ RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_s
   out.context_frames = m;
   out.stateful = stateful_of(model, o);
   out.sigma_scale = sigma_scale_for(model, o);
-  const std::vector<float> made =
-      model.rollout(ctx.frames.data(), m, rollout_options(model, o, out.stateful));  // (count, frames, D)
+  std::vector<float> steps;  // (count, frames, 2) for a travelling RNN
+  const std::vector<float> made = model.rollout(ctx.frames.data(), m,
+                                                rollout_options(model, o, out.stateful),
+                                                ctx.steps_or_null(), &steps);  // (count, frames, D)
 
-  for (int b = 0; b < o.count; ++b)
-    out.takes.push_back(
-        invert_pipeline(model.pipeline(), made.data() + size_t(b) * o.frames * D, o.frames,
-                        ctx.transforms.empty() ? nullptr : &ctx.transforms, model.like()));
+  for (int b = 0; b < o.count; ++b) {
+    // A travelling take walks by its own steps; any other holds the context's place.
+    const float* take = made.data() + size_t(b) * o.frames * D;
+    const std::vector<FrameTransform> where =
+        steps.empty() ? ctx.transforms
+                      : walk_of(model, ctx, o).walk(take, steps.data() + size_t(b) * o.frames * 2, o.frames);
+    out.takes.push_back(invert_pipeline(model.pipeline(), take, o.frames,
+                                        where.empty() ? nullptr : &where, model.like()));
+  }
   return out;
 }
 
@@ -146,11 +171,15 @@ struct RnnStream::State {
   bool stateful;
   Context ctx;  // what the frames continue; its frames are dropped once read
   RnnRollout rollout;
+  TravelWalk walk;  // a travelling RNN's place, from one call to the next
 
   State(const Model& m, const RnnGenerateOptions& o, bool s, Context c)
       : model(m), options(o), stateful(s), ctx(std::move(c)),
-        rollout(m.start_rollout(ctx.frames.data(), m.lookback(), one_take(m, o, s))) {
+        rollout(m.start_rollout(ctx.frames.data(), m.lookback(), one_take(m, o, s),
+                                ctx.steps_or_null())),
+        walk(walk_of(m, ctx, o)) {
     ctx.frames.clear();
+    ctx.steps.clear();
   }
   static RolloutOptions one_take(const Model& m, const RnnGenerateOptions& o, bool s) {
     RolloutOptions r = rollout_options(m, o, s);
@@ -173,9 +202,12 @@ RnnStream::~RnnStream() = default;
 Motion RnnStream::next(int frames) {
   if (frames < 1) throw_bad_argument(fmt::format("frames must be >= 1, got {}", frames));
   State& s = *state_;
-  const std::vector<float> made = s.rollout.next(frames);  // (frames, D)
+  std::vector<float> steps;
+  const std::vector<float> made = s.rollout.next(frames, &steps);  // (frames, D)
+  const std::vector<FrameTransform> where =
+      steps.empty() ? s.ctx.transforms : s.walk.walk(made.data(), steps.data(), frames);
   return invert_pipeline(s.model.pipeline(), made.data(), frames,
-                         s.ctx.transforms.empty() ? nullptr : &s.ctx.transforms, s.model.like());
+                         where.empty() ? nullptr : &where, s.model.like());
 }
 
 void RnnStream::set_options(const RnnGenerateOptions& o) {
@@ -192,12 +224,23 @@ void RnnStream::restart(const Motion& context, bool keep_room) {
   if (context.frames < 1) throw_bad_argument("the context has no frames to continue from");
   const int rows = std::min(context.frames, s.model.lookback());
   Context c = room_context(s.model, context, context.frames, rows);
-  s.rollout.restart(c.frames.data(), rows);
-  if (!keep_room) s.ctx.transforms = std::move(c.transforms);
+  s.rollout.restart(c.frames.data(), rows, c.steps_or_null());
+  if (!keep_room) {
+    s.walk = walk_of(s.model, c, s.options);
+    s.ctx.transforms = std::move(c.transforms);
+  }
   s.ctx.what = "restart";
 }
 
-bool RnnStream::rewind(int frames) { return state_->rollout.rewind(frames); }
+bool RnnStream::rewind(int frames) {
+  State& s = *state_;
+  if (!s.model.meta().travels()) return s.rollout.rewind(frames);
+  // Both or neither: a travelling take's place goes back with its frames.
+  TravelWalk walk = s.walk;
+  if (!walk.rewind(frames) || !s.rollout.rewind(frames)) return false;
+  s.walk = std::move(walk);
+  return true;
+}
 
 const std::string& RnnStream::context() const { return state_->ctx.what; }
 

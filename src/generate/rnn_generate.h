@@ -10,9 +10,10 @@
 //   write_motion("take_000.bvh", g.takes[0]);
 //
 // Conditional: the m = lookback frames [prompt_start, prompt_start + m) of the prompt are the
-// context; the takes continue after them, each in the prompt's room (the last prompt frame's
-// horizontal offset and yaw are held: the models see centred, optionally de-rotated frames and
-// cannot say where the dancer travels). Unconditional (prompt null): the context is a window of
+// context; the takes continue after them, each in the prompt's room. A travelling RNN (one that
+// proposes its centre's steps, LstmMdnOptions::travel_velocity) walks on from the last prompt
+// frame's place; any other holds that place and its yaw (it sees centred frames and cannot say
+// where the dancer travels). Unconditional (prompt null): the context is a window of
 // the training data stored in the model file (ModelMeta::seed_frames, chosen by the seed; never
 // the training files themselves, which may have moved), else for a file written before choreo
 // 0.2 the PCA mean pose, repeated; the takes stand at the origin facing forward. The frames
@@ -58,6 +59,12 @@ struct RnnGenerateOptions {
   // the dancer's do, and every bend stays within the training takes' range (model files written
   // before 2026-12-20 store no joints). false: lengths only (--free-joints).
   bool keep_joints = true;
+  // A travelling RNN (--travel-velocity): its steps' mean over about this many seconds is taken
+  // off before the figure walks by them (TravelWalk in preprocess/pipeline.h), so that the
+  // network's bias does not carry it off across the room; 0 walks by the steps as proposed.
+  // Salsa, training seeds 2 and 3: 1 s moved 0.42-0.45 m a second, 3 s 0.55-0.59 m (the dancers
+  // 0.39 m), fid_k alike (73-96). A stream reads it at its start and at restart().
+  float drift_seconds = 2.0f;
   // One LSTM step per frame carrying the state (fast), or re-read the last m frames from a zero
   // state per proposal (as sliding-window training saw them). Unset: the model's training mode
   // decides (teacher-forced -> stateful, windows -> sliding window).

@@ -77,16 +77,29 @@ torch::Tensor from_floats(const float* p, int64_t rows, int64_t cols, const torc
 
 }  // namespace
 
-torch::Tensor to_model_space(const ModelImpl& m, const float* frames, int rows) {
-  if (m.meta.pca) {
-    std::vector<float> codes = m.meta.pca->transform(frames, rows);
-    return from_floats(codes.data(), rows, m.meta.pca->components, m.device);
-  }
-  return from_floats(frames, rows, m.dims, m.device);
+namespace {
+
+// The model's own rows: the pose as the network reads it, then a travelling RNN's centre steps
+// times its gain (zero steps where none are given).
+std::vector<float> model_rows(const ModelImpl& m, const float* frames, int rows, const float* steps) {
+  std::vector<float> pose = m.meta.pca ? m.meta.pca->transform(frames, rows)
+                                       : std::vector<float>(frames, frames + size_t(rows) * m.dims);
+  if (!m.meta.travel_gain) return pose;
+  const std::vector<float> zeros(steps ? 0 : size_t(rows) * 2, 0.0f);
+  return with_steps(pose.data(), rows, int(pose.size() / std::max(1, rows)),
+                    steps ? steps : zeros.data(), *m.meta.travel_gain);
+}
+
+}  // namespace
+
+torch::Tensor to_model_space(const ModelImpl& m, const float* frames, int rows, const float* steps) {
+  const std::vector<float> x = model_rows(m, frames, rows, steps);
+  return from_floats(x.data(), rows, m.meta.model_dims(), m.device);
 }
 
 std::vector<float> from_model_space(const ModelImpl& m, const torch::Tensor& x) {
-  std::vector<float> v = to_vector(x);
+  const torch::Tensor pose = m.meta.travel_gain ? x.narrow(-1, 0, x.size(-1) - 2) : x;
+  std::vector<float> v = to_vector(pose);
   if (!m.meta.pca) return v;
   return m.meta.pca->inverse(v.data(), int(v.size() / m.meta.pca->components));
 }
@@ -147,13 +160,12 @@ struct RnnRollout::Impl {
     for (int b = 0; b < count; ++b) rngs.emplace_back(seed + uint64_t(b));
   }
 
-  // The seed in the model's space (PCA codes for a PCA model), once per take.
-  void begin(const float* seed, int rows, bool fresh_noise) {
+  // The seed in the model's space (PCA codes for a PCA model, a travelling RNN's centre steps
+  // beside it), once per take.
+  void begin(const float* seed, int rows, bool fresh_noise, const float* seed_steps) {
     if (rows < 1) throw_bad_argument("rollout: the seed needs at least one frame");
-    const std::optional<Pca>& pca = model.meta.pca;
     const int Dm = sampler.dims();
-    const std::vector<float> one =
-        pca ? pca->transform(seed, rows) : std::vector<float>(seed, seed + size_t(rows) * model.dims);
+    const std::vector<float> one = model_rows(model, seed, rows, seed_steps);
     std::vector<float> seeds(size_t(count) * rows * Dm);
     for (int b = 0; b < count; ++b)
       std::copy(one.begin(), one.end(), seeds.begin() + size_t(b) * rows * Dm);
@@ -176,8 +188,8 @@ struct RnnRollout::Impl {
     RnnSampler::Constrain constrain;
     if (constrained()) {
       constrain = [&](float* frames, int rows) {
-        if (!pca) {
-          for (int i = 0; i < rows; ++i) keep(frames + size_t(i) * D);
+        if (!pca) {  // the pose leads each row; a travelling RNN's steps follow untouched
+          for (int i = 0; i < rows; ++i) keep(frames + size_t(i) * sampler.dims());
           return;
         }
         std::vector<float> canonical = pca->inverse(frames, rows);  // (rows, D)
@@ -196,17 +208,29 @@ struct RnnRollout::Impl {
     return out;
   }
 
-  std::vector<float> next(int frames) {
+  // (count, frames, D) canonical; a travelling RNN's centre steps into `steps` (count, frames,
+  // 2), canonical (the gain taken off).
+  std::vector<float> next(int frames, std::vector<float>* steps) {
     if (frames < 0) throw_bad_argument(fmt::format("rollout: frames must be >= 0, got {}", frames));
     torch::NoGradGuard no_grad;
     const size_t D = size_t(model.dims);
     const int n = sampler.predict();
+    // A block's rows: D canonical floats per frame, or Dm (pose, then steps) for a travelling
+    // RNN without PCA; PCA models come back from block() already as D.
+    const size_t row = model.meta.pca ? D : size_t(sampler.dims());
+    const std::optional<float>& gain = model.meta.travel_gain;
     std::vector<float> out(size_t(count) * frames * D);
+    if (steps) steps->assign(gain ? size_t(count) * frames * 2 : 0, 0.0f);
     for (int have = 0; have < frames;) {
       if (left_frames == 0) left = block(), left_frames = n;
       const int take = std::min(left_frames, frames - have), from = n - left_frames;
       for (int b = 0; b < count; ++b)
-        std::copy_n(&left[(size_t(b) * n + from) * D], take * D, &out[(size_t(b) * frames + have) * D]);
+        for (int i = 0; i < take; ++i) {
+          const float* r = &left[(size_t(b) * n + from + i) * row];
+          const size_t at = size_t(b) * frames + have + i;
+          std::copy_n(r, D, &out[at * D]);
+          if (steps && gain) (*steps)[at * 2] = r[D] / *gain, (*steps)[at * 2 + 1] = r[D + 1] / *gain;
+        }
       left_frames -= take;
       have += take;
     }
@@ -219,14 +243,16 @@ RnnRollout::RnnRollout(RnnRollout&&) noexcept = default;
 RnnRollout& RnnRollout::operator=(RnnRollout&&) noexcept = default;
 RnnRollout::~RnnRollout() = default;
 
-std::vector<float> RnnRollout::next(int frames) { return impl_->next(frames); }
+std::vector<float> RnnRollout::next(int frames, std::vector<float>* steps) {
+  return impl_->next(frames, steps);
+}
 void RnnRollout::set_sampling(const RolloutOptions& o) { impl_->set_sampling(o); }
 void RnnRollout::reseed(uint64_t seed) {
   impl_->seed_generators(seed);
   impl_->sampler.restart_noise();
 }
-void RnnRollout::restart(const float* seed, int seed_rows) {
-  impl_->begin(seed, seed_rows, /*fresh_noise=*/false);
+void RnnRollout::restart(const float* seed, int seed_rows, const float* seed_steps) {
+  impl_->begin(seed, seed_rows, /*fresh_noise=*/false, seed_steps);
 }
 bool RnnRollout::rewind(int frames) {
   Impl& m = *impl_;
@@ -236,7 +262,8 @@ bool RnnRollout::rewind(int frames) {
   return m.sampler.rewind(frames / n);
 }
 
-RnnRollout Model::start_rollout(const float* seed, int seed_rows, const RolloutOptions& o) const {
+RnnRollout Model::start_rollout(const float* seed, int seed_rows, const RolloutOptions& o,
+                                const float* seed_steps) const {
   const Impl& m = *impl_;
   require(m, Family::Rnn, "rollout");
   if (seed_rows < 1) throw_bad_argument("rollout: the seed needs at least one frame");
@@ -244,16 +271,17 @@ RnnRollout Model::start_rollout(const float* seed, int seed_rows, const RolloutO
   torch::NoGradGuard no_grad;
   auto impl = std::make_unique<RnnRollout::Impl>(m, o);
   impl->sampler.keep_proposals(64);
-  impl->begin(seed, seed_rows, /*fresh_noise=*/true);
+  impl->begin(seed, seed_rows, /*fresh_noise=*/true, seed_steps);
   return RnnRollout(std::move(impl));
 }
 
-std::vector<float> Model::rollout(const float* seed, int seed_rows, const RolloutOptions& o) const {
+std::vector<float> Model::rollout(const float* seed, int seed_rows, const RolloutOptions& o,
+                                  const float* seed_steps, std::vector<float>* steps) const {
   if (o.frames < 0)
     throw_bad_argument(fmt::format("rollout: frames must be >= 0, got {}", o.frames));
-  RnnRollout r = start_rollout(seed, seed_rows, o);
+  RnnRollout r = start_rollout(seed, seed_rows, o, seed_steps);
   r.impl_->sampler.keep_proposals(0);  // it never rewinds: copying every proposal is waste
-  return r.next(o.frames);
+  return r.next(o.frames, steps);
 }
 
 std::vector<float> Model::encode(const float* frames, int rows) const {

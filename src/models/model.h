@@ -82,8 +82,11 @@ class RnnRollout {
   RnnRollout& operator=(RnnRollout&&) noexcept;
   ~RnnRollout();
 
-  // The next `frames` frames of every take: (count, frames, D) canonical.
-  std::vector<float> next(int frames);
+  // The next `frames` frames of every take: (count, frames, D) canonical. A travelling RNN
+  // (ModelMeta::travels) also proposes how far each frame's centre moves: into `steps`,
+  // (count, frames, 2) canonical as travel_steps (preprocess/pipeline.h) gives them; empty for
+  // every other model.
+  std::vector<float> next(int frames, std::vector<float>* steps = nullptr);
   // From the next proposal on (the next frame for a model that proposes one frame at a time;
   // frames already proposed in a block of `predict` are kept). Only the sampling fields of
   // `options` are read: temperature, sigma_scale, mean, smoothness, keep_body,
@@ -92,9 +95,10 @@ class RnnRollout {
   // Take b's generator becomes seed + b and the noise starts afresh: from the same frames, the
   // same seed replays the same frames.
   void reseed(uint64_t seed);
-  // Continue from `seed` (seed_rows, D canonical, the same for every take) instead of the
-  // frames made so far: the LSTM re-reads it; the generators and the noise go on.
-  void restart(const float* seed, int seed_rows);
+  // Continue from `seed` (seed_rows, D canonical, the same for every take; a travelling RNN's
+  // seed_steps (seed_rows, 2), standing still where null) instead of the frames made so far:
+  // the LSTM re-reads it; the generators and the noise go on.
+  void restart(const float* seed, int seed_rows, const float* seed_steps = nullptr);
   // Takes back the last `frames` frames next() handed out, as if they had not been made; the
   // next frame is drawn again from the mixture the first of them came from, with the sampling
   // of the moment and no LSTM step (a live stream dropping frames queued with old controls).
@@ -147,12 +151,17 @@ class Model {
   // rows (all rows when the model was trained teacher-forced and rows > lookback).
   MixtureProposal propose(const float* context, int rows) const;
   // The one RNN rollout: continues `seed` (seed_rows, D canonical) by options.frames new frames
-  // for each of options.count takes; returns (count, frames, D) canonical. Throws for a model
-  // that is not an RNN, an empty seed, frames < 0 or count < 1.
-  std::vector<float> rollout(const float* seed, int seed_rows, const RolloutOptions& options) const;
+  // for each of options.count takes; returns (count, frames, D) canonical. A travelling RNN
+  // reads the seed's centre steps too (seed_steps (seed_rows, 2) canonical; null: standing
+  // still) and writes the takes' own into `steps` (RnnRollout::next). Throws for a model that
+  // is not an RNN, an empty seed, frames < 0 or count < 1.
+  std::vector<float> rollout(const float* seed, int seed_rows, const RolloutOptions& options,
+                             const float* seed_steps = nullptr,
+                             std::vector<float>* steps = nullptr) const;
   // The same rollout, continued call by call (see RnnRollout); options.frames is not read.
   // Throws as rollout does.
-  RnnRollout start_rollout(const float* seed, int seed_rows, const RolloutOptions& options) const;
+  RnnRollout start_rollout(const float* seed, int seed_rows, const RolloutOptions& options,
+                           const float* seed_steps = nullptr) const;
 
   // --- pose autoencoder (family() == PoseAe) ---
   int latent() const;  // also the VAE's latent size

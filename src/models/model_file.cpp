@@ -161,6 +161,16 @@ static std::string describe_model_fields(const ModelInfo& info) {
               : std::string(" (no joint ranges: a file from before they were stored)"));
   else
     s << ", no stored body (generated frames are not projected)";
+  if (m.contains("travel") && m["travel"].is_object())
+    s << fmt::format(", travels (the steps of {} at gain {:.3g})",
+                     [&] {
+                       const int p = m["travel"].value("point", -1);
+                       const auto& names = m.value("names", nlohmann::json::array());
+                       return p >= 0 && p < int(names.size()) && names[p].is_string()
+                                  ? names[p].get<std::string>()
+                                  : std::string("the centre");
+                     }(),
+                     m["travel"].value("gain", 0.0));
   s << "\n";
  if (m.contains("sampling") && m["sampling"].is_object())
     s << fmt::format("sampling:    σ scale {:.3f} (fitted when trained: its rollouts move at {:.2f}× "
@@ -296,6 +306,12 @@ nlohmann::json to_json(const ModelMeta& m) {
   if (m.body.has_joints()) j["joints"] = m.body.joints_to_json();
   if (!m.placement.empty()) j["placement"] = m.placement.to_json();
   j["seed_frames"] = seed;
+  if (m.travel_gain) {
+    nlohmann::json steps = nlohmann::json::array();
+    for (size_t r = 0; r * 2 < m.seed_steps.size(); ++r)
+      steps.push_back({m.seed_steps[r * 2], m.seed_steps[r * 2 + 1]});
+    j["travel"] = {{"point", m.travel_point}, {"gain", *m.travel_gain}, {"seed_steps", steps}};
+  }
   if (m.sigma_scale)
     j["sampling"] = {{"sigma_scale", *m.sigma_scale}, {"speed_ratio", m.sigma_speed_ratio}};
   if (m.latent_stats)
@@ -376,6 +392,27 @@ void read_fields(const nlohmann::json& j, const std::string& path, ModelMeta& m)
       m.seed_frames.insert(m.seed_frames.end(), r.begin(), r.end());
       ++m.seed_rows;
     }
+  }
+  if (m.travels()) {
+    const nlohmann::json& t = j.value("travel", nlohmann::json());
+    const auto bad = [&](const std::string& what) {
+      throw_bad_input(path, fmt::format("travel {}: {}", t.dump(), what));
+    };
+    if (!t.is_object() || !t.contains("gain") || !t["gain"].is_number() ||
+        !(t["gain"].get<double>() > 0 && t["gain"].get<double>() < 1e6))
+      bad("a travelling RNN needs {\"point\": -1.., \"gain\": > 0, \"seed_steps\": [[a, b], ...]}");
+    m.travel_gain = t["gain"].get<float>();
+    m.travel_point = t.value("point", -1);
+    if (m.travel_point < -1 || m.travel_point >= points)
+      bad(fmt::format("point {} outside [-1, {})", m.travel_point, points));
+    for (const auto& row : t.value("seed_steps", nlohmann::json::array())) {
+      if (!row.is_array() || row.size() != 2 || !row[0].is_number() || !row[1].is_number())
+        bad(fmt::format("seed_steps rows must be [a, b], got {}", row.dump()));
+      m.seed_steps.push_back(row[0].get<float>());
+      m.seed_steps.push_back(row[1].get<float>());
+    }
+    if (int(m.seed_steps.size() / 2) != m.seed_rows)
+      bad(fmt::format("{} seed_steps rows for {} seed frames", m.seed_steps.size() / 2, m.seed_rows));
   }
   if (j.contains("sampling")) {
     const nlohmann::json& s = j["sampling"];

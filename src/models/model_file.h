@@ -100,6 +100,13 @@ struct ModelMeta {
   // generation starts, so that it never needs the training files again. Empty before 0.2.
   std::vector<float> seed_frames;
   int seed_rows = 0;
+  // A travelling RNN (LstmMdnOptions::travel_velocity): the point whose steps it proposes
+  // (preprocess/pipeline.h, travel_point), the gain its two step channels were trained at
+  // (train/corpus.h, fit_step_gain) and the seed frames' own steps, (seed_rows, 2) canonical
+  // before the gain: "travel": {"point", "gain", "seed_steps"}. Unset and empty otherwise.
+  std::optional<float> travel_gain;
+  int travel_point = -1;
+  std::vector<float> seed_steps;
   std::optional<LatentStats> latent_stats;  // sequence VAEs since choreo 0.2
   // An RNN's own σ scale, fitted when it was trained (generate/sigma_fit.h): "sampling":
   // {"sigma_scale", "speed_ratio"}. Unset for other families and older files.
@@ -111,7 +118,10 @@ struct ModelMeta {
   TrainingRecord training;
 
   int points() const { return shape.points; }
-  int model_dims() const { return pca ? pca->components : shape.points * 3; }  // the network's
+  bool travels() const { return options.family == Family::Rnn && options.rnn.travel_velocity; }
+  // The network's inputs and outputs: the pose (PCA codes or points * 3), and two centre-step
+  // channels for a travelling RNN.
+  int model_dims() const { return (pca ? pca->components : shape.points * 3) + (travels() ? 2 : 0); }
 };
 
 // The metadata block of a model file.

@@ -35,9 +35,11 @@ struct ModelInternals {
 };
 using ModelImpl = ModelInternals::Impl;
 
-// (rows, D) canonical -> (rows, model dims) on the model's device (PCA applied for a PCA RNN).
-torch::Tensor to_model_space(const ModelImpl& m, const float* frames, int rows);
-// (rows, model dims) -> (rows, D) canonical floats.
+// (rows, D) canonical -> (rows, model dims) on the model's device (PCA applied for a PCA RNN;
+// a travelling RNN's centre steps, (rows, 2) canonical, follow times its gain, 0 when null).
+torch::Tensor to_model_space(const ModelImpl& m, const float* frames, int rows,
+                             const float* steps = nullptr);
+// (rows, model dims) -> (rows, D) canonical floats (a travelling RNN's steps dropped).
 std::vector<float> from_model_space(const ModelImpl& m, const torch::Tensor& x);
 
 }  // namespace choreo

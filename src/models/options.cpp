@@ -129,6 +129,7 @@ const std::vector<Setting>& table() {
       toggle("per-dim-sigma", {kRnn}, CHOREO_MEMBER(rnn.per_dim_sigma), "rnn: one σ per output dimension", {"per-dim-sigma"}, {}),
       toggle("residual", {kRnn}, CHOREO_MEMBER(rnn.residual), "rnn (experimental): propose each frame as an offset from the last one", {"residual"}, {}),
       toggle("travel", {kRnn}, CHOREO_MEMBER(rnn.travel), "rnn (experimental, with residual): frames keep their place in the room", {"travel", "rnn (experimental, with --residual): frames keep their place in the room, training windows are shifted at random"}, {}),
+      toggle("travel-velocity", {kRnn}, CHOREO_MEMBER(rnn.travel_velocity), "rnn: also propose how far the dancer travels each frame, so generated takes move across the floor", {"travel-velocity"}, {"no-travel-velocity", "rnn: centred frames only: generated takes dance on the spot"}),
       toggle("augment", {kAe}, CHOREO_MEMBER(pose_ae.augment), "pose-ae: random rotation and proportion changes", {}, {"no-augment", "pose-ae: no random rotation and proportion changes"}),
       toggle("rotate", {kVae}, CHOREO_MEMBER(seq_vae.rotate), "seq-vae: random rotation about the up axis, one per batch", {}, {"no-rotate", "seq-vae: no random rotation augmentation"}),
       toggle("time-input", {kVae}, CHOREO_MEMBER(seq_vae.time_input), "seq-vae: the decoder also reads where in the phrase it is", {}, {"no-time-input", "seq-vae: the paper's decoder, which reads only z at every step"}),
@@ -269,6 +270,15 @@ void validate(const ModelOptions& o) {
         },
         m);
   }
+  const LstmMdnOptions& r = o.rnn;
+  if (o.family == Family::Rnn && r.travel_velocity) {
+    const char* clash = r.pca > 0                     ? "pca (the steps ride beside point coordinates)"
+                        : r.travel                    ? "travel (frames that keep their place already travel)"
+                        : o.common.remove_orientation ? "remove-orientation (the steps are the room's, the facing is kept)"
+                        : !o.common.center            ? "center off (the steps are those of each frame's centre)"
+                                                      : nullptr;
+    if (clash) throw_bad_argument(fmt::format("travel-velocity cannot be combined with {}", clash));
+  }
   const SeqVaeOptions& v = o.seq_vae;
   if (o.family == Family::SeqVae && v.arch != "lstm" && v.seq_len % 8 != 0)
     throw_bad_argument(fmt::format("seq-len {}: the conv VAE needs a multiple of 8", v.seq_len));
@@ -385,7 +395,8 @@ nlohmann::json to_json(const ModelOptions& o) {
               {"per_dim_sigma", o.rnn.per_dim_sigma}, {"pca", o.rnn.pca},
               {"mode", to_string(o.rnn.mode)}, {"chunk", o.rnn.chunk}, {"lr", o.rnn.lr},
               {"batch", o.rnn.batch}, {"epochs", o.rnn.epochs}, {"self_feed", o.rnn.self_feed},
-              {"residual", o.rnn.residual}, {"travel", o.rnn.travel}};
+              {"residual", o.rnn.residual}, {"travel", o.rnn.travel},
+              {"travel_velocity", o.rnn.travel_velocity}};
   j["pose_ae"] = {{"layers", o.pose_ae.layers}, {"hidden", o.pose_ae.hidden},
                   {"latent", o.pose_ae.latent}, {"lr", o.pose_ae.lr},
                   {"batch", o.pose_ae.batch}, {"epochs", o.pose_ae.epochs},
@@ -435,6 +446,7 @@ ModelOptions model_options_from_json(const nlohmann::json& j) {
     o.rnn.self_feed = r.value("self_feed", 0.0);
     o.rnn.residual = r.value("residual", false);
     o.rnn.travel = r.value("travel", false);
+    o.rnn.travel_velocity = r.value("travel_velocity", false);  // since 2026-12-22
     const auto& a = j.at("pose_ae");
     o.pose_ae.layers = a.at("layers");
     o.pose_ae.hidden = a.at("hidden");

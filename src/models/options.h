@@ -56,6 +56,12 @@ struct LstmMdnOptions {
   // starts. Centred frames dance on the spot, and half of a Bandai-Namco dancer's point speed
   // is travel. Applies without PCA only.
   bool travel = false;
+  // The network also proposes how far the dancer's centre moves each frame: two more channels
+  // beside the centred pose (the centre's horizontal step, in canonical units times a gain
+  // fitted on the training data, ModelMeta::travel_gain), and generated takes travel by it.
+  // Centred frames alone dance on the spot; half of a salsa dancer's hip speed is travel.
+  // Needs centred frames that keep their facing, without PCA.
+  bool travel_velocity = false;
   double lr = 1e-5;
   int batch = 64;             // windows (or chunks) per step
   int epochs = 10;

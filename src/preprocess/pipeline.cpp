@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "motion/error.h"
+#include "preprocess/axes.h"
 #include "preprocess/facing.h"
 #include "preprocess/gaps.h"
 
@@ -259,6 +260,88 @@ PipelineState PipelineState::from_json(const nlohmann::json& j) {
     }
   }
   return st;
+}
+
+namespace {
+
+// The point's horizontal canonical coordinates in one frame (0, 0 for the centre).
+std::array<float, 2> horizontal_of(const float* frame, int point, const std::array<int, 2>& axes) {
+  if (point < 0 || !frame) return {0.0f, 0.0f};
+  return {frame[3 * point + axes[0]], frame[3 * point + axes[1]]};
+}
+
+}  // namespace
+
+std::vector<float> travel_steps(const PipelineState& state,
+                                const std::vector<FrameTransform>& transforms,
+                                const float* frames, int point) {
+  const int count = int(transforms.size());
+  const std::array<int, 2> axes = horizontal_axes(state.up);
+  const size_t D = size_t(state.points) * 3;
+  std::vector<float> steps(size_t(count) * 2, 0.0f);
+  const float scale = float(state.scale);
+  for (int t = 1; t < count; ++t) {
+    const auto a = horizontal_of(frames + (t - 1) * D, point, axes);
+    const auto b = horizontal_of(frames + t * D, point, axes);
+    steps[size_t(t) * 2] = (transforms[t].h0 - transforms[t - 1].h0) * scale + (b[0] - a[0]);
+    steps[size_t(t) * 2 + 1] = (transforms[t].h1 - transforms[t - 1].h1) * scale + (b[1] - a[1]);
+  }
+  if (count > 1) steps[0] = steps[2], steps[1] = steps[3];
+  return steps;
+}
+
+TravelWalk::TravelWalk(const PipelineState& state, const FrameTransform& from,
+                       const float* from_frame, int point, double drift_seconds, double fps)
+    : points_(state.points),
+      point_(point),
+      axes_(horizontal_axes(state.up)),
+      scale_(state.scale != 0 ? float(state.scale) : 1.0f),
+      yaw_(from.yaw),
+      keep_(drift_seconds > 0 && fps > 0 ? float(std::exp(-1.0 / (drift_seconds * fps))) : 0.0f) {
+  const auto q = horizontal_of(from_frame, point_, axes_);
+  now_.at0 = from.h0 + q[0] / scale_;
+  now_.at1 = from.h1 + q[1] / scale_;
+}
+
+std::vector<FrameTransform> TravelWalk::walk(const float* frames, const float* steps, int count) {
+  std::vector<FrameTransform> out(size_t(std::max(0, count)));
+  const size_t D = size_t(points_) * 3;
+  for (int t = 0; t < count; ++t) {
+    if (before_.size() == kHistory) before_.pop_front();
+    before_.push_back(now_);
+    float s0 = steps[size_t(t) * 2], s1 = steps[size_t(t) * 2 + 1];
+    if (keep_ > 0) {
+      now_.mean0 = keep_ * now_.mean0 + (1 - keep_) * s0;
+      now_.mean1 = keep_ * now_.mean1 + (1 - keep_) * s1;
+      s0 -= now_.mean0, s1 -= now_.mean1;
+    }
+    now_.at0 += s0 / scale_;
+    now_.at1 += s1 / scale_;
+    // The frame stands so that its point is where the walk has got to.
+    const auto q = horizontal_of(frames + t * D, point_, axes_);
+    out[size_t(t)] = FrameTransform{float(now_.at0 - q[0] / scale_), float(now_.at1 - q[1] / scale_), yaw_};
+  }
+  return out;
+}
+
+bool TravelWalk::rewind(int frames) {
+  if (frames <= 0) return true;
+  if (size_t(frames) > before_.size()) return false;
+  now_ = before_[before_.size() - size_t(frames)];
+  before_.resize(before_.size() - size_t(frames));
+  return true;
+}
+
+std::vector<float> with_steps(const float* frames, long long rows, int cols, const float* steps,
+                              float gain) {
+  std::vector<float> out(size_t(rows) * (cols + 2));
+  for (long long r = 0; r < rows; ++r) {
+    float* o = out.data() + size_t(r) * (cols + 2);
+    std::copy_n(frames + size_t(r) * cols, cols, o);
+    o[cols] = steps[size_t(r) * 2] * gain;
+    o[cols + 1] = steps[size_t(r) * 2 + 1] * gain;
+  }
+  return out;
 }
 
 }  // namespace choreo

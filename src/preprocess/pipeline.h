@@ -8,6 +8,8 @@
 //   Motion back = invert_pipeline(st, p.data.data(), p.frames, &p.transforms, take);
 #pragma once
 
+#include <array>
+#include <deque>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
@@ -68,5 +70,60 @@ Prepared apply_pipeline(const PipelineState& state, const Motion& take);
 // fps, up axis and unit for the result.
 Motion invert_pipeline(const PipelineState& state, const float* data, int frames,
                        const std::vector<FrameTransform>* transforms, const Motion& like);
+
+// The travel an RNN learns beside the centred pose (LstmMdnOptions::travel_velocity) is that of
+// one point, the one that travels most smoothly in the training takes (train/corpus.h,
+// travel_point: the chest or pelvis of a skeleton). The centre, the mean of every point, jumps
+// with each swing of the arms (salsa: 0.72 m/s from frame to frame, 0.39 m in a second), so
+// generated steps of it shook the whole figure (Bandai-Namco jerk 2.2-2.6x real); the trunk
+// travels smoothly, and the pose says where the rest of the body is.
+//
+// How far `point` moved in the room from each frame to the next, in canonical units along the
+// two horizontal axes; the first frame repeats the second's (0 for a lone frame). (frames, 2).
+// frames: (frames, points*3) canonical, as apply_pipeline gave them with `transforms`; they
+// keep their facing (yaw 0), so the step is the room's own. point -1: the frames' centre.
+std::vector<float> travel_steps(const PipelineState& state,
+                                const std::vector<FrameTransform>& transforms,
+                                const float* frames, int point);
+
+// The inverse, for generated frames: where frames stand whose `point` walks on by their steps
+// ((frames, 2) as travel_steps gives them) from where it stood in the frame before, facing as
+// that frame does, one call after another. A network's steps carry a small bias that centred
+// frames cannot correct, and summed over a minute it carried the salsa figure 35-65 m the same
+// way in every take. So the steps' own slow part, their mean over about `drift_seconds`
+// (exponentially weighted), is taken off before they are summed: a take travels to and fro and
+// across the floor as the dancer does, but no longer drifts off. drift_seconds 0 sums the steps
+// as they are (the exact inverse of travel_steps).
+class TravelWalk {
+ public:
+  // `from`: the transform of the frame before the first walked one; `from_frame` its canonical
+  // frame (points*3 floats; may be null for point -1).
+  TravelWalk(const PipelineState& state, const FrameTransform& from, const float* from_frame,
+             int point, double drift_seconds, double fps);
+  // frames: (count, points*3) canonical, the walked frames themselves; steps (count, 2).
+  std::vector<FrameTransform> walk(const float* frames, const float* steps, int count);
+  // Takes back the last `frames` frames walked (a stream that drops frames it queued); false,
+  // changing nothing, for more than the last kHistory.
+  bool rewind(int frames);
+  static constexpr size_t kHistory = 512;
+
+ private:
+  struct Place {
+    double at0 = 0, at1 = 0;  // where the point stands in the room, source units
+    float mean0 = 0, mean1 = 0;
+  };
+  int points_ = 0, point_ = -1;
+  std::array<int, 2> axes_{0, 2};
+  float scale_ = 1.0f;
+  float yaw_ = 0.0f;
+  float keep_ = 0.0f;  // the mean's weight on its past: exp(-1 / (drift_seconds * fps))
+  Place now_;
+  std::deque<Place> before_;  // the places before each of the last frames walked, oldest first
+};
+
+// What a travelling RNN (LstmMdnOptions::travel_velocity) reads and proposes: each row of
+// `frames` (rows, cols) followed by its centre step times `gain`, (rows, cols + 2).
+std::vector<float> with_steps(const float* frames, long long rows, int cols, const float* steps,
+                              float gain);
 
 }  // namespace choreo

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "motion/error.h"
@@ -54,12 +56,75 @@ Corpus load_corpus(const std::vector<std::string>& paths, const ReadOptions& rea
     c.frames_per_take.push_back(p.frames);
     c.rows += p.frames;
     c.data.insert(c.data.end(), p.data.begin(), p.data.end());
+    c.transforms.insert(c.transforms.end(), p.transforms.begin(), p.transforms.end());
   }
   c.like = takes.front().slice(0, 0);
   c.like.valid.clear();
   c.fingerprint = {{"files", files}, {"frames", c.rows},
                    {"fingerprint", fmt::format("fnv1a64:{:016x}", h)}};
   return c;
+}
+
+std::vector<float> corpus_travel_steps(const Corpus& c, int point) {
+  std::vector<float> steps;
+  steps.reserve(size_t(c.rows) * 2);
+  for (size_t k = 0; k < c.frames_per_take.size(); ++k) {
+    const long long first = c.offsets[k];
+    const std::vector<FrameTransform> take(c.transforms.begin() + first,
+                                           c.transforms.begin() + first + c.frames_per_take[k]);
+    const std::vector<float> s = travel_steps(c.pipeline, take, c.data.data() + size_t(first) * c.dims, point);
+    steps.insert(steps.end(), s.begin(), s.end());
+  }
+  return steps;
+}
+
+namespace {
+
+// The mean square change of the steps from one frame to the next, within takes.
+double step_change_ms(const Corpus& c, const std::vector<float>& steps) {
+  double sum = 0;
+  long long n = 0;
+  for (size_t k = 0; k < c.frames_per_take.size(); ++k)
+    for (long long t = c.offsets[k] + 2; t < c.offsets[k] + c.frames_per_take[k]; ++t, n += 2)
+      for (int d = 0; d < 2; ++d) sum += std::pow(double(steps[size_t(t) * 2 + d]) - steps[size_t(t - 1) * 2 + d], 2);
+  return n ? sum / double(n) : 0.0;
+}
+
+}  // namespace
+
+int travel_point(const Corpus& c) {
+  int best = -1;
+  double best_ms = 0;
+  const std::vector<int>& fixed = c.pipeline.static_points;
+  for (int p = 0; p < c.points; ++p) {
+    if (std::find(fixed.begin(), fixed.end(), p) != fixed.end()) continue;
+    const double ms = step_change_ms(c, corpus_travel_steps(c, p));
+    if (best < 0 || ms < best_ms) best = p, best_ms = ms;
+  }
+  return best;
+}
+
+float fit_step_gain(const Corpus& c, const std::vector<float>& steps) {
+  double pose = 0, step = 0;
+  long long pose_n = 0, step_n = 0;
+  for (size_t k = 0; k < c.frames_per_take.size(); ++k) {
+    const long long first = c.offsets[k];
+    for (long long t = first + 2; t < first + c.frames_per_take[k]; ++t) {
+      for (int d = 0; d < c.dims; ++d) {
+        const double a = double(c.data[size_t(t) * c.dims + d]) -
+                         2.0 * c.data[size_t(t - 1) * c.dims + d] + c.data[size_t(t - 2) * c.dims + d];
+        pose += a * a;
+      }
+      pose_n += c.dims;
+      for (int d = 0; d < 2; ++d) {
+        const double a = double(steps[size_t(t) * 2 + d]) - steps[size_t(t - 1) * 2 + d];
+        step += a * a;
+      }
+      step_n += 2;
+    }
+  }
+  if (pose_n == 0 || step_n == 0 || pose <= 0 || step <= 0) return 1.0f;
+  return float(std::sqrt((pose / double(pose_n)) / (step / double(step_n))));
 }
 
 }  // namespace choreo

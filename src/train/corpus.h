@@ -21,6 +21,7 @@ struct Corpus {
   int dims = 0;                    // points * 3
   long long rows = 0;
   std::vector<float> data;         // (rows, dims) canonical coordinates
+  std::vector<FrameTransform> transforms;  // (rows) what apply_pipeline took off each frame
   PipelineState pipeline;
   Motion like;                     // zero frames: names, edges, skeleton, fps, up, unit
   // {"files": [{"path", "bytes", "frames"}], "frames": N, "fingerprint": "fnv1a64:..."}
@@ -31,5 +32,17 @@ struct Corpus {
 // resumed or evaluated model keeps its own). Throws choreo::Error naming the offending file.
 Corpus load_corpus(const std::vector<std::string>& paths, const ReadOptions& read,
                    const PipelineOptions& pipeline, const PipelineState* fitted = nullptr);
+
+// travel_steps (preprocess/pipeline.h) of every take, one after another: (rows, 2).
+std::vector<float> corpus_travel_steps(const Corpus& corpus, int point);
+
+// The point a travelling RNN follows: of the points that move, the one whose steps change least
+// from frame to frame (root mean square over the takes).
+int travel_point(const Corpus& corpus);
+
+// The gain that makes the centre's steps as hard to foresee as the pose: the RMS change of the
+// step from one frame to the next equals the RMS second difference of the pose coordinates,
+// so that the mixture's σ (one per component) fits both. 1 where either does not move.
+float fit_step_gain(const Corpus& corpus, const std::vector<float>& steps);
 
 }  // namespace choreo

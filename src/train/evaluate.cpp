@@ -64,6 +64,12 @@ EvalResult evaluate_model(const EvalRequest& req) {
     data = torch::from_blob(codes.data(), {corpus.rows, m.meta.pca->components}, torch::kFloat32)
                .clone();
   }
+  if (m.meta.travel_gain) {
+    const std::vector<float> steps = corpus_travel_steps(corpus, m.meta.travel_point);
+    std::vector<float> rows = with_steps(data.data_ptr<float>(), corpus.rows, int(data.size(1)),
+                                         steps.data(), *m.meta.travel_gain);
+    data = torch::from_blob(rows.data(), {corpus.rows, data.size(1) + 2}, torch::kFloat32).clone();
+  }
   canon = canon.to(m.device);
   data = data.to(m.device);
 
@@ -121,7 +127,7 @@ EvalResult evaluate_model(const EvalRequest& req) {
           std::vector<float> back = from_model_space(m, pick);
           predicted = torch::from_blob(back.data(), {B * n, m.dims}, torch::kFloat32).clone().to(m.device);
         } else {
-          predicted = pick;
+          predicted = pick.narrow(1, 0, m.dims);  // a travelling RNN's centre steps follow
         }
         torch::Tensor truth = gather_windows(canon, st + mm, n).reshape({B * n, -1});
         err_sum += point_error_sum(predicted, truth).item<double>();

@@ -256,7 +256,9 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   const BodyModel body = fit_body(corpus.data.data(), corpus.rows, corpus.like,
                                   corpus.pipeline.static_points, up_index(corpus.pipeline.up));
   std::vector<float> seed_frames;  // (seed_rows, D)
+  std::vector<float> seed_steps;   // (seed_rows, 2)
   int seed_rows = 0;
+  long long first_seed = 0;
   {
     size_t longest = 0;
     for (size_t i = 0; i < corpus.frames_per_take.size(); ++i)
@@ -266,7 +268,25 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     const long long first = corpus.offsets[longest] + (have - want) / 2;
     seed_frames.assign(corpus.data.begin() + first * corpus.dims,
                        corpus.data.begin() + (first + want) * corpus.dims);
+    first_seed = first;
     seed_rows = want;
+  }
+  // A travelling RNN keeps the point and the gain it was first trained with.
+  std::optional<float> travel_gain;
+  int travel_at = -1;
+  std::vector<float> travel;  // (rows, 2)
+  if (options.family == Family::Rnn && options.rnn.travel_velocity) {
+    const bool kept = resuming && was.travel_gain;
+    // The frames' centre. The point that travels most smoothly (train/corpus.h, travel_point:
+    // salsa's abdomen, Bandai-Namco's head) did worse: salsa fid_k 2.6-4.4x real at training
+    // seeds 1-3 against the centre's 1.3-2.1x, Bandai-Namco jerk 2.1-5.1x against 2.2-2.6x.
+    travel_at = kept ? was.travel_point : -1;
+    travel = corpus_travel_steps(corpus, travel_at);
+    travel_gain = kept ? *was.travel_gain : fit_step_gain(corpus, travel);
+    seed_steps.assign(travel.begin() + first_seed * 2, travel.begin() + (first_seed + seed_rows) * 2);
+    log(fmt::format("travel: the steps of {} proposed beside the pose, at gain {:.3g}",
+                    travel_at >= 0 ? corpus.like.names[size_t(travel_at)] : std::string("the centre"),
+                    *travel_gain));
   }
   // Only an RNN feeds itself its own frames, so only it needs to be kept in place.
   const Placement placement =
@@ -298,6 +318,11 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     std::vector<float> codes = pca->transform(data.data_ptr<float>(), int(data.size(0)));
     data = torch::from_blob(codes.data(), {corpus.rows, pca->components}, torch::kFloat32).clone();
   }
+  if (travel_gain) {
+    std::vector<float> rows = with_steps(data.data_ptr<float>(), corpus.rows, int(data.size(1)),
+                                         travel.data(), *travel_gain);
+    data = torch::from_blob(rows.data(), {corpus.rows, data.size(1) + 2}, torch::kFloat32).clone();
+  }
   data = data.to(device);
   const int64_t model_dims = data.size(1);
   setup.model_dims = model_dims;
@@ -305,7 +330,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     const std::vector<int> partners = mirror_partners(corpus.like);
     if (partners.empty() || model_dims != corpus.dims) {
       log(partners.empty() ? "warning: no Left/Right point names to pair: training without mirror images"
-                           : "warning: mirror images need point coordinates, not PCA codes: training without them");
+                           : "warning: mirror images need point coordinates alone, not PCA codes or centre steps: training without them");
       options.common.mirror = setup.options.common.mirror = false;
     } else {
       enable_mirror(setup, partners);
@@ -464,6 +489,11 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     meta.placement = placement;
     meta.seed_frames = seed_frames;
     meta.seed_rows = seed_rows;
+    if (travel_gain) {
+      meta.travel_gain = travel_gain;
+      meta.travel_point = travel_at;
+      meta.seed_steps = seed_steps;
+    }
     if (options.family == Family::SeqVae) {
       const nlohmann::json& ls = vae_latent_stats(at_step);
       meta.latent_stats =
@@ -527,7 +557,9 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
                   "{} steps ({} per epoch) on {}",
                   to_string(options.family), corpus.files.size(), corpus.rows, n_train,
                   val_starts.size(0), corpus.dims,
-                  pca ? fmt::format(" -> {} PCA components", pca->components) : "",
+                  pca           ? fmt::format(" -> {} PCA components", pca->components)
+                  : travel_gain ? std::string(" + 2 centre steps")
+                                : std::string(),
                   total_steps, steps_per_epoch, device.str()));
 
   module->train();

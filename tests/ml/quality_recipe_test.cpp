@@ -433,6 +433,72 @@ TEST(RnnTravel, ATravellingRnnKeepsItsPlaceInTheRoomAndContinuesFromThePrompt) {
   EXPECT_LT(std::sqrt(gap), 50.0) << "cm between the prompt's last hips and the first generated";
 }
 
+// How far the mean of a take's points travels per frame, horizontally (Y up).
+double centre_travel_per_frame(const Motion& m) {
+  double path = 0, x0 = 0, z0 = 0;
+  for (int f = 0; f < m.frames; ++f) {
+    double x = 0, z = 0;
+    for (int p = 0; p < m.points; ++p) x += m.at(f, p)[0], z += m.at(f, p)[2];
+    x /= m.points, z /= m.points;
+    if (f > 0) path += std::hypot(x - x0, z - z0);
+    x0 = x, z0 = z;
+  }
+  return path / std::max(1, m.frames - 1);
+}
+
+TEST(RnnTravel, AnRnnThatProposesItsCentreStepsWalksAcrossTheFloorWhereTheCentredOneStaysPut) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  ModelOptions clash = preset_options(Family::Rnn, "quick");
+  clash.rnn.travel_velocity = true;
+  clash.rnn.pca = 0.9;
+  EXPECT_EQ(error_of([&] { validate(clash); }),
+            "travel-velocity cannot be combined with pca (the steps ride beside point coordinates)");
+  TrainRequest req = tiny_bvh_request(Family::Rnn, test::scratch_dir("body-rnn-steps"));
+  req.options.rnn.travel_velocity = true;
+  train_model(req);
+  const Model model = Model::load(req.out, "cpu");
+  ASSERT_TRUE(model.meta().travel_gain);
+  EXPECT_GT(*model.meta().travel_gain, 0.0f);
+  EXPECT_EQ(model.meta().model_dims(), model.dims() + 2);
+  EXPECT_EQ(model.meta().seed_steps.size(), size_t(model.meta().seed_rows) * 2);
+  EXPECT_GE(model.meta().travel_point, 1) << "a point of the body, not the static joint_Root";
+  EXPECT_NE(describe_model(read_model_info(req.out)).find("travels (the steps of "), std::string::npos);
+
+  // The training slice travels; the takes of the travelling model do too, at the dancer's pace
+  // within a wide margin (a tiny model, 30 steps), the centred model's not at all.
+  const Motion slice = read_motion(test::scratch_dir("body-rnn-steps") + "/slice.json");
+  const double dancer = centre_travel_per_frame(slice);
+  ASSERT_GT(dancer, 0.1) << "cm per frame of travel in the training slice";
+  RnnGenerateOptions o;
+  o.frames = 150;
+  o.count = 2;
+  o.seed = 3;
+  const RnnGenerated walked = generate_rnn(model, nullptr, 0, o);
+  const RnnGenerated stayed = generate_rnn(Model::load(tiny_bvh_model(Family::Rnn), "cpu"), nullptr, 0, o);
+  for (int b = 0; b < 2; ++b) {
+    EXPECT_GT(centre_travel_per_frame(walked.takes[b]), 0.2 * dancer) << "take " << b;
+    EXPECT_LT(centre_travel_per_frame(walked.takes[b]), 5.0 * dancer) << "take " << b;
+    EXPECT_LT(centre_travel_per_frame(stayed.takes[b]), 0.02 * dancer) << "take " << b;
+  }
+
+  // A prompt walks on from where it ends.
+  const Motion prompt = slice.slice(300, 340);
+  o.count = 1;
+  const Motion made = generate_rnn(model, &prompt, 0, o).takes[0];
+  const double gap = std::hypot(made.at(0, 1)[0] - prompt.at(prompt.frames - 1, 1)[0],
+                                made.at(0, 1)[2] - prompt.at(prompt.frames - 1, 1)[2]);
+  EXPECT_LT(gap, 30.0) << "cm between the prompt's last hips and the first generated";
+
+  // A travelling model's file without its gain names the file and what is missing.
+  ModelFile f = read_model_file(req.out);
+  f.meta.erase("travel");
+  const std::string broken = test::scratch_dir("body-rnn-steps") + "/no-gain.choreo";
+  write_model_file(broken, f);
+  const std::string error = error_of([&] { Model::load(broken, "cpu"); });
+  EXPECT_NE(error.find(broken), std::string::npos) << error;
+  EXPECT_NE(error.find("a travelling RNN needs {\"point\""), std::string::npos) << error;
+}
+
 // ---- the conv sequence VAE ----
 
 SeqVaeOptions tiny_conv_vae(int seq_len, int latent) {

@@ -107,6 +107,58 @@ TEST(PreprocessPipelineTest, InvertWithoutTransformsLeavesTheTakeAtTheOrigin) {
   }
 }
 
+TEST(PreprocessPipelineTest, TravelStepsWalkTheTakeBackToWhereItStood) {
+  const Motion take = test::walking_figure();
+  const PipelineState st = fit_pipeline({take}, PipelineOptions{});
+  const Prepared p = apply_pipeline(st, take);
+  for (const int point : {-1, 4}) {  // the centre, and one point of the figure
+    const std::vector<float> steps = travel_steps(st, p.transforms, p.data.data(), point);
+    ASSERT_EQ(steps.size(), size_t(p.frames) * 2);
+    double walked = 0;
+    for (int t = 1; t < p.frames; ++t) walked += std::hypot(steps[t * 2], steps[t * 2 + 1]);
+    EXPECT_GT(walked / st.scale, 100.0) << "cm: the figure walks, and the steps add up";
+    EXPECT_EQ(steps[0], steps[2]);  // the first frame repeats the second's step
+    // The point's own step in the room: frame 7 to 8 (Y up: x and z are horizontal).
+    const int q = point < 0 ? 0 : point;
+    if (point >= 0)
+      EXPECT_NEAR(steps[8 * 2 + 1], (take.at(8, q)[2] - take.at(7, q)[2]) * st.scale, 1e-4);
+    // Walked from the first frame, the steps of frames 1.. put every frame back where it stood.
+    TravelWalk exact(st, p.transforms[0], p.data.data(), point, /*drift_seconds=*/0, take.fps);
+    const std::vector<FrameTransform> back =
+        exact.walk(p.data.data() + p.dims, steps.data() + 2, p.frames - 1);
+    ASSERT_EQ(back.size(), size_t(p.frames - 1));
+    for (int t = 1; t < p.frames; ++t) {
+      ASSERT_NEAR(back[t - 1].h0, p.transforms[t].h0, 1e-2) << t << " point " << point;
+      ASSERT_NEAR(back[t - 1].h1, p.transforms[t].h1, 1e-2) << t << " point " << point;
+      EXPECT_EQ(back[t - 1].yaw, p.transforms[0].yaw);
+    }
+  }
+  // Steps that keep going one way settle: after 10 drift times the figure barely moves, while
+  // steps that go back and forth (the second axis) still carry it as far as they did.
+  std::vector<float> biased(size_t(600) * 2);
+  for (int t = 0; t < 600; ++t) biased[t * 2] = 0.01f, biased[t * 2 + 1] = 0.01f * (t / 15 % 2 ? -1 : 1);
+  const std::vector<float> still(size_t(600) * p.dims, 0.0f);  // the pose does not move
+  TravelWalk settling(st, FrameTransform{}, nullptr, -1, /*drift_seconds=*/2, /*fps=*/30);
+  const std::vector<FrameTransform> a = settling.walk(still.data(), biased.data(), 300);
+  const std::vector<FrameTransform> b = settling.walk(still.data(), biased.data() + 600, 300);  // goes on
+  EXPECT_GT(a[10].h0 - a[0].h0, 0.05 * 10 * 0.01 / st.scale);
+  EXPECT_LT(std::abs(b[299].h0 - b[270].h0), 0.05 * 30 * 0.01 / st.scale) << "the drift is taken off";
+  EXPECT_NEAR(std::abs(b[29].h1 - b[14].h1), 15 * 0.01 / st.scale, 0.3 * 15 * 0.01 / st.scale)
+      << "back and forth stays";
+  // Frames taken back are walked again from where they started.
+  ASSERT_TRUE(settling.rewind(10));
+  const std::vector<FrameTransform> again = settling.walk(still.data(), biased.data() + 1180, 10);
+  EXPECT_EQ(again.back().h0, b.back().h0);
+  EXPECT_EQ(again.back().h1, b.back().h1);
+  EXPECT_FALSE(settling.rewind(int(TravelWalk::kHistory) + 1));
+  // A travelling RNN reads each row with its step beside it, times the gain.
+  const std::vector<float> steps = travel_steps(st, p.transforms, p.data.data(), -1);
+  const std::vector<float> rows = with_steps(p.data.data(), p.frames, p.dims, steps.data(), 3.0f);
+  ASSERT_EQ(rows.size(), size_t(p.frames) * (p.dims + 2));
+  EXPECT_EQ(rows[size_t(5) * (p.dims + 2) + 2], p.data[size_t(5) * p.dims + 2]);
+  EXPECT_FLOAT_EQ(rows[size_t(5) * (p.dims + 2) + p.dims + 1], 3.0f * steps[5 * 2 + 1]);
+}
+
 TEST(PreprocessPipelineTest, RejectsMismatchedTakes) {
   const Motion take = test::walking_figure(10);
   EXPECT_THROW(fit_pipeline({}, PipelineOptions{}), Error);
