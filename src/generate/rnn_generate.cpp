@@ -84,12 +84,11 @@ Context room_context(const Model& model, const Motion& take, int end, int rows) 
 
 // Where a travelling RNN's take walks from: the context's last frame (unprompted: a seed frame
 // at the origin, facing forward).
-TravelWalk walk_of(const Model& model, const Context& ctx, const RnnGenerateOptions& o) {
-  const double fps = model.like().fps > 0 ? model.like().fps : 30.0;
+TravelWalk walk_of(const Model& model, const Context& ctx) {
   const size_t D = size_t(model.dims());
   return TravelWalk(model.pipeline(), ctx.transforms.empty() ? FrameTransform{} : ctx.transforms.back(),
                     ctx.frames.size() >= D ? ctx.frames.data() + ctx.frames.size() - D : nullptr,
-                    model.meta().travel_point, o.drift_seconds, fps);
+                    model.meta().travel_point);
 }
 
 Context prompt_or_seed_context(const Model& model, const Motion* prompt, int prompt_start,
@@ -120,6 +119,7 @@ RolloutOptions rollout_options(const Model& model, const RnnGenerateOptions& o, 
   r.stateful = stateful;
   r.keep_body = o.keep_body;
   r.keep_joints = o.keep_joints;
+  r.drift_seconds = o.drift_seconds;
   return r;
 }
 
@@ -158,7 +158,7 @@ RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_s
     const float* take = made.data() + size_t(b) * o.frames * D;
     const std::vector<FrameTransform> where =
         steps.empty() ? ctx.transforms
-                      : walk_of(model, ctx, o).walk(take, steps.data() + size_t(b) * o.frames * 2, o.frames);
+                      : walk_of(model, ctx).walk(take, steps.data() + size_t(b) * o.frames * 2, o.frames);
     out.takes.push_back(invert_pipeline(model.pipeline(), take, o.frames,
                                         where.empty() ? nullptr : &where, model.like()));
   }
@@ -177,7 +177,7 @@ struct RnnStream::State {
       : model(m), options(o), stateful(s), ctx(std::move(c)),
         rollout(m.start_rollout(ctx.frames.data(), m.lookback(), one_take(m, o, s),
                                 ctx.steps_or_null())),
-        walk(walk_of(m, ctx, o)) {
+        walk(walk_of(m, ctx)) {
     ctx.frames.clear();
     ctx.steps.clear();
   }
@@ -226,7 +226,7 @@ void RnnStream::restart(const Motion& context, bool keep_room) {
   Context c = room_context(s.model, context, context.frames, rows);
   s.rollout.restart(c.frames.data(), rows, c.steps_or_null());
   if (!keep_room) {
-    s.walk = walk_of(s.model, c, s.options);
+    s.walk = walk_of(s.model, c);
     s.ctx.transforms = std::move(c.transforms);
   }
   s.ctx.what = "restart";

@@ -59,12 +59,12 @@ struct RnnGenerateOptions {
   // the dancer's do, and every bend stays within the training takes' range (model files written
   // before 2026-12-20 store no joints). false: lengths only (--free-joints).
   bool keep_joints = true;
-  // A travelling RNN (--travel-velocity): its steps' mean over about this many seconds is taken
-  // off before the figure walks by them (TravelWalk in preprocess/pipeline.h), so that the
-  // network's bias does not carry it off across the room; 0 walks by the steps as proposed.
-  // Salsa, training seeds 2 and 3: 1 s moved 0.42-0.45 m a second, 3 s 0.55-0.59 m (the dancers
-  // 0.39 m), fid_k alike (73-96). A stream reads it at its start and at restart().
-  float drift_seconds = 2.0f;
+  // A travelling RNN (--travel-velocity): each proposed step loses its mean over about this
+  // many seconds before the figure walks by it and the network reads it back (StepFilter in
+  // preprocess/pipeline.h), so that the network's bias neither carries the figure off across the
+  // room nor tells the network it is running; 0 keeps the drift (no step is ever longer than
+  // the dancer's longest).
+  float drift_seconds = 1.0f;
   // One LSTM step per frame carrying the state (fast), or re-read the last m frames from a zero
   // state per proposal (as sliding-window training saw them). Unset: the model's training mode
   // decides (teacher-forced -> stateful, windows -> sliding window).

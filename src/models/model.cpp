@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <deque>
 #include <random>
 
 #include "models/model_file.h"
@@ -135,6 +136,11 @@ struct RnnRollout::Impl {
   bool keep_body = false;
   bool keep_joints = false;
   std::vector<std::mt19937_64> rngs;
+  // A travelling RNN's step filter per take, and its state before each of the last proposals
+  // (RnnRollout::rewind puts it back with them).
+  float drift_seconds = -1.0f;
+  std::vector<StepFilter> drift;
+  std::deque<std::vector<StepFilter>> drift_before;
   // Frames of the last block not handed out yet, (count, left, D) canonical, when the model
   // proposes more frames at once than were asked for.
   std::vector<float> left;
@@ -153,6 +159,13 @@ struct RnnRollout::Impl {
     sampling.mean = o.mean;
     keep_body = o.keep_body;
     keep_joints = o.keep_joints;
+    if (o.drift_seconds != drift_seconds) {
+      drift_seconds = o.drift_seconds;
+      const double fps = model.meta.shape.fps > 0 ? model.meta.shape.fps : 30.0;
+      // The filter sees the network's own values: steps times the gain.
+      const float longest = model.meta.travel_max_step * model.meta.travel_gain.value_or(1.0f);
+      drift.assign(size_t(count), StepFilter(drift_seconds, fps, longest));
+    }
   }
 
   void seed_generators(uint64_t seed) {
@@ -186,10 +199,19 @@ struct RnnRollout::Impl {
     const std::optional<Pca>& pca = model.meta.pca;
     const int D = model.dims, n = sampler.predict();
     RnnSampler::Constrain constrain;
-    if (constrained()) {
+    const bool travels = model.meta.travel_gain.has_value();
+    if (travels) {
+      if (drift_before.size() == 64) drift_before.pop_front();
+      drift_before.push_back(drift);
+    }
+    if (constrained() || travels) {
       constrain = [&](float* frames, int rows) {
-        if (!pca) {  // the pose leads each row; a travelling RNN's steps follow untouched
-          for (int i = 0; i < rows; ++i) keep(frames + size_t(i) * sampler.dims());
+        const int Dm = sampler.dims();
+        if (travels)  // rows are (count, n): the steps follow each take's pose
+          for (int i = 0; i < rows; ++i) drift[size_t(i / n)].keep(frames + size_t(i) * Dm + D);
+        if (!constrained()) return;
+        if (!pca) {  // the pose leads each row
+          for (int i = 0; i < rows; ++i) keep(frames + size_t(i) * Dm);
           return;
         }
         std::vector<float> canonical = pca->inverse(frames, rows);  // (rows, D)
@@ -259,7 +281,14 @@ bool RnnRollout::rewind(int frames) {
   const int n = m.sampler.predict();
   if (frames <= 0) return true;
   if (m.left_frames != 0 || frames % n != 0) return false;
-  return m.sampler.rewind(frames / n);
+  const size_t blocks = size_t(frames / n);
+  if (m.model.meta.travel_gain && blocks > m.drift_before.size()) return false;
+  if (!m.sampler.rewind(int(blocks))) return false;
+  if (m.model.meta.travel_gain) {
+    m.drift = m.drift_before[m.drift_before.size() - blocks];
+    m.drift_before.resize(m.drift_before.size() - blocks);
+  }
+  return true;
 }
 
 RnnRollout Model::start_rollout(const float* seed, int seed_rows, const RolloutOptions& o,

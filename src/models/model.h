@@ -66,6 +66,10 @@ struct RolloutOptions {
   // With keep_body: also turn bones back into the stored joints' ranges (a no-op for a model
   // file without them).
   bool keep_joints = false;
+  // A travelling RNN: each proposed centre step loses its mean over about this many seconds
+  // before it is kept and fed back (StepFilter in preprocess/pipeline.h); 0 keeps them as
+  // proposed. Read at the start and by set_sampling (a new value starts the mean afresh).
+  float drift_seconds = 0.0f;
 };
 
 class Model;
@@ -90,7 +94,7 @@ class RnnRollout {
   // From the next proposal on (the next frame for a model that proposes one frame at a time;
   // frames already proposed in a block of `predict` are kept). Only the sampling fields of
   // `options` are read: temperature, sigma_scale, mean, smoothness, keep_body,
-  // keep_joints.
+  // keep_joints, drift_seconds.
   void set_sampling(const RolloutOptions& options);
   // Take b's generator becomes seed + b and the noise starts afresh: from the same frames, the
   // same seed replays the same frames.

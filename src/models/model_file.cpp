@@ -310,7 +310,8 @@ nlohmann::json to_json(const ModelMeta& m) {
     nlohmann::json steps = nlohmann::json::array();
     for (size_t r = 0; r * 2 < m.seed_steps.size(); ++r)
       steps.push_back({m.seed_steps[r * 2], m.seed_steps[r * 2 + 1]});
-    j["travel"] = {{"point", m.travel_point}, {"gain", *m.travel_gain}, {"seed_steps", steps}};
+    j["travel"] = {{"point", m.travel_point}, {"gain", *m.travel_gain},
+                   {"max_step", m.travel_max_step}, {"seed_steps", steps}};
   }
   if (m.sigma_scale)
     j["sampling"] = {{"sigma_scale", *m.sigma_scale}, {"speed_ratio", m.sigma_speed_ratio}};
@@ -403,6 +404,8 @@ void read_fields(const nlohmann::json& j, const std::string& path, ModelMeta& m)
       bad("a travelling RNN needs {\"point\": -1.., \"gain\": > 0, \"seed_steps\": [[a, b], ...]}");
     m.travel_gain = t["gain"].get<float>();
     m.travel_point = t.value("point", -1);
+    m.travel_max_step = t.value("max_step", 0.0f);
+    if (!(m.travel_max_step >= 0)) bad("max_step must be >= 0");
     if (m.travel_point < -1 || m.travel_point >= points)
       bad(fmt::format("point {} outside [-1, {})", m.travel_point, points));
     for (const auto& row : t.value("seed_steps", nlohmann::json::array())) {

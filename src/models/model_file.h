@@ -103,9 +103,12 @@ struct ModelMeta {
   // A travelling RNN (LstmMdnOptions::travel_velocity): the point whose steps it proposes
   // (preprocess/pipeline.h, travel_point), the gain its two step channels were trained at
   // (train/corpus.h, fit_step_gain) and the seed frames' own steps, (seed_rows, 2) canonical
-  // before the gain: "travel": {"point", "gain", "seed_steps"}. Unset and empty otherwise.
+  // before the gain, and the longest step generation keeps (the 99.9th percentile of the
+  // training steps' lengths, canonical; 0: any): "travel": {"point", "gain", "max_step",
+  // "seed_steps"}. Unset, -1, 0 and empty otherwise.
   std::optional<float> travel_gain;
   int travel_point = -1;
+  float travel_max_step = 0.0f;
   std::vector<float> seed_steps;
   std::optional<LatentStats> latent_stats;  // sequence VAEs since choreo 0.2
   // An RNN's own σ scale, fitted when it was trained (generate/sigma_fit.h): "sampling":

@@ -325,6 +325,11 @@ const std::vector<PresetRow>& quick_rows() {
       // per family on one core of the development machine (docs/benchmarks.md, "Quality").
       // --epochs or --steps replace it.
       {{kRnn}, "steps", 1200},
+      // The dancer travels: the RNN proposes the frames' centre step beside each centred pose,
+      // each step losing its drift before it is fed back. Salsa fid_k at training seeds 1 / 2 / 3
+      // 1.15 / 1.51 / 1.34x real unprompted instead of 2.05 / 2.71 / 3.02x, Bandai-Namco
+      // 0.30-0.94x, jerk 1.29-1.47x (docs/benchmarks.md, "The dancer travels").
+      {{kRnn}, "travel-velocity", true},
       {{kAe}, "steps", 20000},
       // 12000 VAE steps: the conv-grid VAE below, mirror images and all, in 8 min 4 s at the
       // default 2 threads on the idle 2-core machine (8000: 30.2 mm held out on Bandai-Namco,

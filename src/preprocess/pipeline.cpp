@@ -291,16 +291,14 @@ std::vector<float> travel_steps(const PipelineState& state,
 }
 
 TravelWalk::TravelWalk(const PipelineState& state, const FrameTransform& from,
-                       const float* from_frame, int point, double drift_seconds, double fps)
+                       const float* from_frame, int point)
     : points_(state.points),
       point_(point),
       axes_(horizontal_axes(state.up)),
       scale_(state.scale != 0 ? float(state.scale) : 1.0f),
-      yaw_(from.yaw),
-      keep_(drift_seconds > 0 && fps > 0 ? float(std::exp(-1.0 / (drift_seconds * fps))) : 0.0f) {
+      yaw_(from.yaw) {
   const auto q = horizontal_of(from_frame, point_, axes_);
-  now_.at0 = from.h0 + q[0] / scale_;
-  now_.at1 = from.h1 + q[1] / scale_;
+  at_ = {from.h0 + q[0] / scale_, from.h1 + q[1] / scale_};
 }
 
 std::vector<FrameTransform> TravelWalk::walk(const float* frames, const float* steps, int count) {
@@ -308,18 +306,12 @@ std::vector<FrameTransform> TravelWalk::walk(const float* frames, const float* s
   const size_t D = size_t(points_) * 3;
   for (int t = 0; t < count; ++t) {
     if (before_.size() == kHistory) before_.pop_front();
-    before_.push_back(now_);
-    float s0 = steps[size_t(t) * 2], s1 = steps[size_t(t) * 2 + 1];
-    if (keep_ > 0) {
-      now_.mean0 = keep_ * now_.mean0 + (1 - keep_) * s0;
-      now_.mean1 = keep_ * now_.mean1 + (1 - keep_) * s1;
-      s0 -= now_.mean0, s1 -= now_.mean1;
-    }
-    now_.at0 += s0 / scale_;
-    now_.at1 += s1 / scale_;
+    before_.push_back(at_);
+    at_[0] += steps[size_t(t) * 2] / scale_;
+    at_[1] += steps[size_t(t) * 2 + 1] / scale_;
     // The frame stands so that its point is where the walk has got to.
     const auto q = horizontal_of(frames + t * D, point_, axes_);
-    out[size_t(t)] = FrameTransform{float(now_.at0 - q[0] / scale_), float(now_.at1 - q[1] / scale_), yaw_};
+    out[size_t(t)] = FrameTransform{float(at_[0] - q[0] / scale_), float(at_[1] - q[1] / scale_), yaw_};
   }
   return out;
 }
@@ -327,9 +319,24 @@ std::vector<FrameTransform> TravelWalk::walk(const float* frames, const float* s
 bool TravelWalk::rewind(int frames) {
   if (frames <= 0) return true;
   if (size_t(frames) > before_.size()) return false;
-  now_ = before_[before_.size() - size_t(frames)];
+  at_ = before_[before_.size() - size_t(frames)];
   before_.resize(before_.size() - size_t(frames));
   return true;
+}
+
+StepFilter::StepFilter(double seconds, double fps, float max_length)
+    : keep_(seconds > 0 && fps > 0 ? float(std::exp(-1.0 / (seconds * fps))) : 0.0f),
+      max_length_(std::max(0.0f, max_length)) {}
+
+void StepFilter::keep(float* step) {
+  const float length = std::hypot(step[0], step[1]);
+  if (max_length_ > 0 && length > max_length_)
+    for (int k = 0; k < 2; ++k) step[k] *= max_length_ / length;
+  if (keep_ <= 0) return;
+  for (int k = 0; k < 2; ++k) {
+    mean_[k] = keep_ * mean_[k] + (1 - keep_) * step[k];
+    step[k] -= mean_[k];
+  }
 }
 
 std::vector<float> with_steps(const float* frames, long long rows, int cols, const float* steps,

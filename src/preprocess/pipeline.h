@@ -88,18 +88,13 @@ std::vector<float> travel_steps(const PipelineState& state,
 
 // The inverse, for generated frames: where frames stand whose `point` walks on by their steps
 // ((frames, 2) as travel_steps gives them) from where it stood in the frame before, facing as
-// that frame does, one call after another. A network's steps carry a small bias that centred
-// frames cannot correct, and summed over a minute it carried the salsa figure 35-65 m the same
-// way in every take. So the steps' own slow part, their mean over about `drift_seconds`
-// (exponentially weighted), is taken off before they are summed: a take travels to and fro and
-// across the floor as the dancer does, but no longer drifts off. drift_seconds 0 sums the steps
-// as they are (the exact inverse of travel_steps).
+// that frame does, one call after another.
 class TravelWalk {
  public:
   // `from`: the transform of the frame before the first walked one; `from_frame` its canonical
   // frame (points*3 floats; may be null for point -1).
   TravelWalk(const PipelineState& state, const FrameTransform& from, const float* from_frame,
-             int point, double drift_seconds, double fps);
+             int point);
   // frames: (count, points*3) canonical, the walked frames themselves; steps (count, 2).
   std::vector<FrameTransform> walk(const float* frames, const float* steps, int count);
   // Takes back the last `frames` frames walked (a stream that drops frames it queued); false,
@@ -108,17 +103,32 @@ class TravelWalk {
   static constexpr size_t kHistory = 512;
 
  private:
-  struct Place {
-    double at0 = 0, at1 = 0;  // where the point stands in the room, source units
-    float mean0 = 0, mean1 = 0;
-  };
   int points_ = 0, point_ = -1;
   std::array<int, 2> axes_{0, 2};
   float scale_ = 1.0f;
   float yaw_ = 0.0f;
-  float keep_ = 0.0f;  // the mean's weight on its past: exp(-1 / (drift_seconds * fps))
-  Place now_;
-  std::deque<Place> before_;  // the places before each of the last frames walked, oldest first
+  std::array<double, 2> at_{0, 0};        // where the point stands in the room, source units
+  std::deque<std::array<double, 2>> before_;  // where it stood before each of the last frames
+};
+
+// A travelling RNN's proposed steps, kept sane before they are kept and fed back. No step is
+// longer than the dancer's longest (ModelMeta::travel_max_step): an untrained or unlucky
+// network proposes steps of a metre a frame. And each step loses its slow part: the network's
+// steps carry a small bias that centred frames cannot correct; summed over a minute it carried
+// the salsa figure 35-65 m the same way in every take, and fed back it told the network it was
+// running (Bandai-Namco's figures bent over: fid_k 6.6x real). So the steps' mean over about
+// `seconds` (exponentially weighted) is taken off: a take travels to and fro and across the
+// floor as the dancer does, but no longer drifts off. seconds 0 keeps the drift; max_length 0
+// keeps every length.
+class StepFilter {
+ public:
+  StepFilter(double seconds, double fps, float max_length);
+  void keep(float* step);  // one frame's two steps, in place
+
+ private:
+  float keep_ = 0.0f;  // the mean's weight on its past: exp(-1 / (seconds * fps))
+  float max_length_ = 0.0f;
+  std::array<float, 2> mean_{0, 0};
 };
 
 // What a travelling RNN (LstmMdnOptions::travel_velocity) reads and proposes: each row of

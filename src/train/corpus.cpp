@@ -104,6 +104,15 @@ int travel_point(const Corpus& c) {
   return best;
 }
 
+float longest_step(const std::vector<float>& steps) {
+  std::vector<float> lengths(steps.size() / 2);
+  for (size_t t = 0; t < lengths.size(); ++t) lengths[t] = std::hypot(steps[t * 2], steps[t * 2 + 1]);
+  if (lengths.empty()) return 0.0f;
+  const size_t k = std::min(lengths.size() - 1, size_t(0.999 * double(lengths.size())));
+  std::nth_element(lengths.begin(), lengths.begin() + long(k), lengths.end());
+  return lengths[k];
+}
+
 float fit_step_gain(const Corpus& c, const std::vector<float>& steps) {
   double pose = 0, step = 0;
   long long pose_n = 0, step_n = 0;

@@ -40,6 +40,9 @@ std::vector<float> corpus_travel_steps(const Corpus& corpus, int point);
 // from frame to frame (root mean square over the takes).
 int travel_point(const Corpus& corpus);
 
+// The 99.9th percentile of the steps' lengths: the longest step a dancer takes, glitches left out.
+float longest_step(const std::vector<float>& steps);
+
 // The gain that makes the centre's steps as hard to foresee as the pose: the RMS change of the
 // step from one frame to the next equals the RMS second difference of the pose coordinates,
 // so that the mixture's σ (one per component) fits both. 1 where either does not move.

@@ -274,6 +274,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   // A travelling RNN keeps the point and the gain it was first trained with.
   std::optional<float> travel_gain;
   int travel_at = -1;
+  float travel_max = 0.0f;
   std::vector<float> travel;  // (rows, 2)
   if (options.family == Family::Rnn && options.rnn.travel_velocity) {
     const bool kept = resuming && was.travel_gain;
@@ -283,6 +284,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     travel_at = kept ? was.travel_point : -1;
     travel = corpus_travel_steps(corpus, travel_at);
     travel_gain = kept ? *was.travel_gain : fit_step_gain(corpus, travel);
+    travel_max = kept ? was.travel_max_step : longest_step(travel);
     seed_steps.assign(travel.begin() + first_seed * 2, travel.begin() + (first_seed + seed_rows) * 2);
     log(fmt::format("travel: the steps of {} proposed beside the pose, at gain {:.3g}",
                     travel_at >= 0 ? corpus.like.names[size_t(travel_at)] : std::string("the centre"),
@@ -492,6 +494,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     if (travel_gain) {
       meta.travel_gain = travel_gain;
       meta.travel_point = travel_at;
+      meta.travel_max_step = travel_max;
       meta.seed_steps = seed_steps;
     }
     if (options.family == Family::SeqVae) {

@@ -171,6 +171,7 @@ std::string tiny_bvh_model(Family family, bool travels = false) {
       family, test::scratch_dir(std::string("body-") + to_string(family) + (travels ? "-travel" : "")));
   req.options.rnn.residual = req.options.rnn.travel = travels;
   if (travels) req.options.rnn.pca = 0;  // windows shift in point coordinates only
+  if (travels) req.options.rnn.travel_velocity = false;  // its frames travel already
   train_model(req);
   return cache[{family, travels}] = req.out;
 }
@@ -453,20 +454,21 @@ TEST(RnnTravel, AnRnnThatProposesItsCentreStepsWalksAcrossTheFloorWhereTheCentre
   clash.rnn.pca = 0.9;
   EXPECT_EQ(error_of([&] { validate(clash); }),
             "travel-velocity cannot be combined with pca (the steps ride beside point coordinates)");
-  TrainRequest req = tiny_bvh_request(Family::Rnn, test::scratch_dir("body-rnn-steps"));
-  req.options.rnn.travel_velocity = true;
-  train_model(req);
-  const Model model = Model::load(req.out, "cpu");
+  EXPECT_TRUE(preset_options(Family::Rnn, "quick").rnn.travel_velocity);
+  EXPECT_FALSE(preset_options(Family::Rnn, "paper").rnn.travel_velocity);
+  const std::string path = tiny_bvh_model(Family::Rnn);
+  const Model model = Model::load(path, "cpu");
   ASSERT_TRUE(model.meta().travel_gain);
   EXPECT_GT(*model.meta().travel_gain, 0.0f);
   EXPECT_EQ(model.meta().model_dims(), model.dims() + 2);
   EXPECT_EQ(model.meta().seed_steps.size(), size_t(model.meta().seed_rows) * 2);
-  EXPECT_GE(model.meta().travel_point, 1) << "a point of the body, not the static joint_Root";
-  EXPECT_NE(describe_model(read_model_info(req.out)).find("travels (the steps of "), std::string::npos);
+  EXPECT_EQ(model.meta().travel_point, -1);  // the frames' centre
+  EXPECT_NE(describe_model(read_model_info(path)).find("travels (the steps of the centre"), std::string::npos);
 
   // The training slice travels; the takes of the travelling model do too, at the dancer's pace
   // within a wide margin (a tiny model, 30 steps), the centred model's not at all.
-  const Motion slice = read_motion(test::scratch_dir("body-rnn-steps") + "/slice.json");
+  const Motion slice =  // what tiny_bvh_request trains on
+      read_motion(test::shared_file("bandai-namco-1/dataset-1_dance-short_normal_001.bvh")).slice(0, 400);
   const double dancer = centre_travel_per_frame(slice);
   ASSERT_GT(dancer, 0.1) << "cm per frame of travel in the training slice";
   RnnGenerateOptions o;
@@ -474,7 +476,10 @@ TEST(RnnTravel, AnRnnThatProposesItsCentreStepsWalksAcrossTheFloorWhereTheCentre
   o.count = 2;
   o.seed = 3;
   const RnnGenerated walked = generate_rnn(model, nullptr, 0, o);
-  const RnnGenerated stayed = generate_rnn(Model::load(tiny_bvh_model(Family::Rnn), "cpu"), nullptr, 0, o);
+  TrainRequest centred = tiny_bvh_request(Family::Rnn, test::scratch_dir("body-rnn-centred"));
+  centred.options.rnn.travel_velocity = false;
+  train_model(centred);
+  const RnnGenerated stayed = generate_rnn(Model::load(centred.out, "cpu"), nullptr, 0, o);
   for (int b = 0; b < 2; ++b) {
     EXPECT_GT(centre_travel_per_frame(walked.takes[b]), 0.2 * dancer) << "take " << b;
     EXPECT_LT(centre_travel_per_frame(walked.takes[b]), 5.0 * dancer) << "take " << b;
@@ -484,15 +489,15 @@ TEST(RnnTravel, AnRnnThatProposesItsCentreStepsWalksAcrossTheFloorWhereTheCentre
   // A prompt walks on from where it ends.
   const Motion prompt = slice.slice(300, 340);
   o.count = 1;
-  const Motion made = generate_rnn(model, &prompt, 0, o).takes[0];
+  const Motion made = generate_rnn(model, &prompt, prompt.frames - model.lookback(), o).takes[0];
   const double gap = std::hypot(made.at(0, 1)[0] - prompt.at(prompt.frames - 1, 1)[0],
                                 made.at(0, 1)[2] - prompt.at(prompt.frames - 1, 1)[2]);
   EXPECT_LT(gap, 30.0) << "cm between the prompt's last hips and the first generated";
 
   // A travelling model's file without its gain names the file and what is missing.
-  ModelFile f = read_model_file(req.out);
+  ModelFile f = read_model_file(path);
   f.meta.erase("travel");
-  const std::string broken = test::scratch_dir("body-rnn-steps") + "/no-gain.choreo";
+  const std::string broken = test::scratch_dir("body-rnn-centred") + "/no-gain.choreo";
   write_model_file(broken, f);
   const std::string error = error_of([&] { Model::load(broken, "cpu"); });
   EXPECT_NE(error.find(broken), std::string::npos) << error;

@@ -123,7 +123,7 @@ TEST(PreprocessPipelineTest, TravelStepsWalkTheTakeBackToWhereItStood) {
     if (point >= 0)
       EXPECT_NEAR(steps[8 * 2 + 1], (take.at(8, q)[2] - take.at(7, q)[2]) * st.scale, 1e-4);
     // Walked from the first frame, the steps of frames 1.. put every frame back where it stood.
-    TravelWalk exact(st, p.transforms[0], p.data.data(), point, /*drift_seconds=*/0, take.fps);
+    TravelWalk exact(st, p.transforms[0], p.data.data(), point);
     const std::vector<FrameTransform> back =
         exact.walk(p.data.data() + p.dims, steps.data() + 2, p.frames - 1);
     ASSERT_EQ(back.size(), size_t(p.frames - 1));
@@ -133,24 +133,37 @@ TEST(PreprocessPipelineTest, TravelStepsWalkTheTakeBackToWhereItStood) {
       EXPECT_EQ(back[t - 1].yaw, p.transforms[0].yaw);
     }
   }
-  // Steps that keep going one way settle: after 10 drift times the figure barely moves, while
-  // steps that go back and forth (the second axis) still carry it as far as they did.
+  // Steps that keep going one way lose their drift: after 10 drift times they barely move the
+  // figure, while steps that go back and forth (the second axis) carry it as far as they did.
   std::vector<float> biased(size_t(600) * 2);
   for (int t = 0; t < 600; ++t) biased[t * 2] = 0.01f, biased[t * 2 + 1] = 0.01f * (t / 15 % 2 ? -1 : 1);
+  StepFilter drift(/*seconds=*/2, /*fps=*/30, /*max_length=*/0);
+  for (int t = 0; t < 600; ++t) drift.keep(&biased[t * 2]);
+  EXPECT_GT(biased[2 * 2], 0.8 * 0.01);
+  EXPECT_LT(std::abs(biased[599 * 2]), 0.05 * 0.01) << "the drift is taken off";
+  double back_and_forth = 0;
+  for (int t = 585; t < 600; ++t) back_and_forth += biased[t * 2 + 1];
+  EXPECT_NEAR(std::abs(back_and_forth), 15 * 0.01, 0.3 * 15 * 0.01) << "the to and fro stays";
+  // ... and none is longer than the longest kept, its direction kept.
+  StepFilter longest(/*seconds=*/0, /*fps=*/30, /*max_length=*/0.5f);
+  float leap[2] = {3.0f, 4.0f}, stroll[2] = {0.3f, 0.1f};
+  longest.keep(leap);
+  longest.keep(stroll);
+  EXPECT_FLOAT_EQ(leap[0], 0.3f);
+  EXPECT_FLOAT_EQ(leap[1], 0.4f);
+  EXPECT_FLOAT_EQ(stroll[0], 0.3f);
+  EXPECT_FLOAT_EQ(stroll[1], 0.1f);
   const std::vector<float> still(size_t(600) * p.dims, 0.0f);  // the pose does not move
-  TravelWalk settling(st, FrameTransform{}, nullptr, -1, /*drift_seconds=*/2, /*fps=*/30);
-  const std::vector<FrameTransform> a = settling.walk(still.data(), biased.data(), 300);
-  const std::vector<FrameTransform> b = settling.walk(still.data(), biased.data() + 600, 300);  // goes on
-  EXPECT_GT(a[10].h0 - a[0].h0, 0.05 * 10 * 0.01 / st.scale);
-  EXPECT_LT(std::abs(b[299].h0 - b[270].h0), 0.05 * 30 * 0.01 / st.scale) << "the drift is taken off";
-  EXPECT_NEAR(std::abs(b[29].h1 - b[14].h1), 15 * 0.01 / st.scale, 0.3 * 15 * 0.01 / st.scale)
-      << "back and forth stays";
+  TravelWalk walk(st, FrameTransform{}, nullptr, -1);
+  const std::vector<FrameTransform> a = walk.walk(still.data(), biased.data(), 300);
+  const std::vector<FrameTransform> b = walk.walk(still.data(), biased.data() + 600, 300);  // goes on
+  EXPECT_NEAR(b[0].h0 - a[299].h0, biased[300 * 2] / st.scale, 1e-4);
   // Frames taken back are walked again from where they started.
-  ASSERT_TRUE(settling.rewind(10));
-  const std::vector<FrameTransform> again = settling.walk(still.data(), biased.data() + 1180, 10);
+  ASSERT_TRUE(walk.rewind(10));
+  const std::vector<FrameTransform> again = walk.walk(still.data(), biased.data() + 1180, 10);
   EXPECT_EQ(again.back().h0, b.back().h0);
   EXPECT_EQ(again.back().h1, b.back().h1);
-  EXPECT_FALSE(settling.rewind(int(TravelWalk::kHistory) + 1));
+  EXPECT_FALSE(walk.rewind(int(TravelWalk::kHistory) + 1));
   // A travelling RNN reads each row with its step beside it, times the gain.
   const std::vector<float> steps = travel_steps(st, p.transforms, p.data.data(), -1);
   const std::vector<float> rows = with_steps(p.data.data(), p.frames, p.dims, steps.data(), 3.0f);
