@@ -161,11 +161,18 @@ struct RnnRollout::Impl {
     keep_joints = o.keep_joints;
     if (o.drift_seconds != drift_seconds) {
       drift_seconds = o.drift_seconds;
-      const double fps = model.meta.shape.fps > 0 ? model.meta.shape.fps : 30.0;
-      // The filter sees the network's own values: steps times the gain.
-      const float longest = model.meta.travel_max_step * model.meta.travel_gain.value_or(1.0f);
-      drift.assign(size_t(count), StepFilter(drift_seconds, fps, longest));
+      restart_drift();
     }
+  }
+
+  // The step filters start afresh: at the start, at a restart (the frames they had seen are
+  // replaced by the new context) and when their time changes.
+  void restart_drift() {
+    const double fps = model.meta.shape.fps > 0 ? model.meta.shape.fps : 30.0;
+    // The filter sees the network's own values: steps times the gain.
+    const float longest = model.meta.travel_max_step * model.meta.travel_gain.value_or(1.0f);
+    drift.assign(size_t(count), StepFilter(drift_seconds, fps, longest));
+    drift_before.clear();
   }
 
   void seed_generators(uint64_t seed) {
@@ -183,6 +190,7 @@ struct RnnRollout::Impl {
     for (int b = 0; b < count; ++b)
       std::copy(one.begin(), one.end(), seeds.begin() + size_t(b) * rows * Dm);
     sampler.begin(seeds.data(), count, rows, model.meta.options.rnn.lookback, stateful, fresh_noise);
+    restart_drift();
     left_frames = 0;
   }
 

@@ -414,6 +414,7 @@ void read_fields(const nlohmann::json& j, const std::string& path, ModelMeta& m)
       m.seed_steps.push_back(row[0].get<float>());
       m.seed_steps.push_back(row[1].get<float>());
     }
+    if (m.seed_rows == 0) m.seed_steps.clear();  // no seed frames to walk from (a trimmed file)
     if (int(m.seed_steps.size() / 2) != m.seed_rows)
       bad(fmt::format("{} seed_steps rows for {} seed frames", m.seed_steps.size() / 2, m.seed_rows));
   }

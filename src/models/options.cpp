@@ -247,6 +247,16 @@ void check_range(const char* key, double v, double lo, double hi) {
 
 }  // namespace
 
+const char* travel_clash(const ModelOptions& o) {
+  const LstmMdnOptions& r = o.rnn;
+  if (o.family != Family::Rnn || !r.travel_velocity) return nullptr;
+  return r.pca > 0                     ? "the steps ride beside point coordinates, not PCA codes"
+         : r.travel                    ? "frames that keep their place (--travel) travel already"
+         : o.common.remove_orientation ? "the steps are the room's, so the frames keep their facing"
+         : !o.common.center            ? "the steps are those of each frame's centre, so frames are centred"
+                                       : nullptr;
+}
+
 void validate(const ModelOptions& o) {
   ModelOptions copy = o;  // the table binds to mutable members; nothing is written
   for (const Setting& s : table()) {
@@ -269,15 +279,6 @@ void validate(const ModelOptions& o) {
             check_range(s.key, double(*p), s.min, s.max);
         },
         m);
-  }
-  const LstmMdnOptions& r = o.rnn;
-  if (o.family == Family::Rnn && r.travel_velocity) {
-    const char* clash = r.pca > 0                     ? "pca (the steps ride beside point coordinates)"
-                        : r.travel                    ? "travel (frames that keep their place already travel)"
-                        : o.common.remove_orientation ? "remove-orientation (the steps are the room's, the facing is kept)"
-                        : !o.common.center            ? "center off (the steps are those of each frame's centre)"
-                                                      : nullptr;
-    if (clash) throw_bad_argument(fmt::format("travel-velocity cannot be combined with {}", clash));
   }
   const SeqVaeOptions& v = o.seq_vae;
   if (o.family == Family::SeqVae && v.arch != "lstm" && v.seq_len % 8 != 0)

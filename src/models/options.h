@@ -192,6 +192,11 @@ struct SettingInfo {
 // One entry per key, in the order `choreo train --help` lists them.
 const std::vector<SettingInfo>& setting_keys();
 
+// Why an RNN's options leave out its travel (LstmMdnOptions::travel_velocity needs centred
+// frames that keep their facing, without PCA), or null where they do not. The trainer then
+// trains without it and says why, as it does for mirror images.
+const char* travel_clash(const ModelOptions& options);
+
 // Applies every key of `j` to the family's options; unknown keys throw naming `what` and the
 // key; "preset" and "family" are skipped (chosen before the settings are applied).
 void apply_settings(ModelOptions& options, const nlohmann::json& j, const std::string& what);

@@ -172,6 +172,10 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
       throw_bad_input(req.resume, "cannot resume: the file holds no optimizer state");
   }
   validate(options);
+  if (const char* clash = travel_clash(options); clash && !resuming) {
+    log(fmt::format("warning: {}: training without --travel-velocity (generated takes dance on the spot)", clash));
+    options.rnn.travel_velocity = false;
+  }
   const CommonOptions& common = options.common;
 
   if (req.threads < 0)

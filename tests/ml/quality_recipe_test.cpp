@@ -450,10 +450,10 @@ double centre_travel_per_frame(const Motion& m) {
 TEST(RnnTravel, AnRnnThatProposesItsCentreStepsWalksAcrossTheFloorWhereTheCentredOneStaysPut) {
   CHOREO_REQUIRE_SHARED_DATA();
   ModelOptions clash = preset_options(Family::Rnn, "quick");
-  clash.rnn.travel_velocity = true;
-  clash.rnn.pca = 0.9;
-  EXPECT_EQ(error_of([&] { validate(clash); }),
-            "travel-velocity cannot be combined with pca (the steps ride beside point coordinates)");
+  EXPECT_EQ(travel_clash(clash), nullptr);
+  clash.rnn.pca = 0.9;  // the trainer then trains without the travel, and says why
+  EXPECT_STREQ(travel_clash(clash), "the steps ride beside point coordinates, not PCA codes");
+  EXPECT_NO_THROW(validate(clash));
   EXPECT_TRUE(preset_options(Family::Rnn, "quick").rnn.travel_velocity);
   EXPECT_FALSE(preset_options(Family::Rnn, "paper").rnn.travel_velocity);
   const std::string path = tiny_bvh_model(Family::Rnn);

@@ -147,7 +147,9 @@ TEST(Settings, EveryBooleanKeyIsASwitchOfTrainAndHelpListsIt) {
       {"keep-orientation", "remove-orientation", false},
       {"mirror", "mirror", true},
       {"no-mirror", "mirror", false},
-      {"no-bf16", "bf16", false}};
+      {"no-bf16", "bf16", false},
+      {"travel-velocity", "travel-velocity", true},
+      {"no-travel-velocity", "travel-velocity", false}};
   std::set<std::tuple<std::string, std::string, bool>> actual;
   std::set<std::string> switched;
   for (const SettingSwitch& s : setting_switches()) {
