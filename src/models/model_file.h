@@ -100,12 +100,12 @@ struct ModelMeta {
   // generation starts, so that it never needs the training files again. Empty before 0.2.
   std::vector<float> seed_frames;
   int seed_rows = 0;
-  // A travelling RNN (LstmMdnOptions::travel_velocity): the point whose steps it proposes
-  // (preprocess/pipeline.h, travel_point), the gain its two step channels were trained at
-  // (train/corpus.h, fit_step_gain) and the seed frames' own steps, (seed_rows, 2) canonical
-  // before the gain, and the longest step generation keeps (the 99.9th percentile of the
-  // training steps' lengths, canonical; 0: any): "travel": {"point", "gain", "max_step",
-  // "seed_steps"}. Unset, -1, 0 and empty otherwise.
+  // A travelling RNN (LstmMdnOptions::travel_velocity), "travel": {"point", "gain", "max_step",
+  // "seed_steps"}: the point whose steps it proposes (-1, the frames' centre; preprocess/
+  // pipeline.h, travel_steps), the gain its two step channels were trained at (train/corpus.h,
+  // fit_step_gain), the longest step generation keeps (the 99.9th percentile of the training
+  // steps' lengths, canonical; 0: any) and the seed frames' own steps, (seed_rows, 2) canonical
+  // before the gain. Unset, -1, 0 and empty otherwise.
   std::optional<float> travel_gain;
   int travel_point = -1;
   float travel_max_step = 0.0f;

@@ -72,11 +72,11 @@ Motion invert_pipeline(const PipelineState& state, const float* data, int frames
                        const std::vector<FrameTransform>* transforms, const Motion& like);
 
 // The travel an RNN learns beside the centred pose (LstmMdnOptions::travel_velocity) is that of
-// one point, the one that travels most smoothly in the training takes (train/corpus.h,
-// travel_point: the chest or pelvis of a skeleton). The centre, the mean of every point, jumps
-// with each swing of the arms (salsa: 0.72 m/s from frame to frame, 0.39 m in a second), so
-// generated steps of it shook the whole figure (Bandai-Namco jerk 2.2-2.6x real); the trunk
-// travels smoothly, and the pose says where the rest of the body is.
+// one point, stored in the model (ModelMeta::travel_point): the frames' centre, -1, for every
+// model choreo trains. The point that travels most smoothly in the training takes (salsa's
+// abdomen, Bandai-Namco's head: the centre jumps with each swing of the arms) did worse: salsa
+// fid_k 2.6-4.4x real at training seeds 1-3 against 1.2-2.1x (docs/benchmarks.md, "The dancer
+// travels").
 //
 // How far `point` moved in the room from each frame to the next, in canonical units along the
 // two horizontal axes; the first frame repeats the second's (0 for a lone frame). (frames, 2).

@@ -78,32 +78,6 @@ std::vector<float> corpus_travel_steps(const Corpus& c, int point) {
   return steps;
 }
 
-namespace {
-
-// The mean square change of the steps from one frame to the next, within takes.
-double step_change_ms(const Corpus& c, const std::vector<float>& steps) {
-  double sum = 0;
-  long long n = 0;
-  for (size_t k = 0; k < c.frames_per_take.size(); ++k)
-    for (long long t = c.offsets[k] + 2; t < c.offsets[k] + c.frames_per_take[k]; ++t, n += 2)
-      for (int d = 0; d < 2; ++d) sum += std::pow(double(steps[size_t(t) * 2 + d]) - steps[size_t(t - 1) * 2 + d], 2);
-  return n ? sum / double(n) : 0.0;
-}
-
-}  // namespace
-
-int travel_point(const Corpus& c) {
-  int best = -1;
-  double best_ms = 0;
-  const std::vector<int>& fixed = c.pipeline.static_points;
-  for (int p = 0; p < c.points; ++p) {
-    if (std::find(fixed.begin(), fixed.end(), p) != fixed.end()) continue;
-    const double ms = step_change_ms(c, corpus_travel_steps(c, p));
-    if (best < 0 || ms < best_ms) best = p, best_ms = ms;
-  }
-  return best;
-}
-
 float longest_step(const std::vector<float>& steps) {
   std::vector<float> lengths(steps.size() / 2);
   for (size_t t = 0; t < lengths.size(); ++t) lengths[t] = std::hypot(steps[t * 2], steps[t * 2 + 1]);

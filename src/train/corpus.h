@@ -36,10 +36,6 @@ Corpus load_corpus(const std::vector<std::string>& paths, const ReadOptions& rea
 // travel_steps (preprocess/pipeline.h) of every take, one after another: (rows, 2).
 std::vector<float> corpus_travel_steps(const Corpus& corpus, int point);
 
-// The point a travelling RNN follows: of the points that move, the one whose steps change least
-// from frame to frame (root mean square over the takes).
-int travel_point(const Corpus& corpus);
-
 // The 99.9th percentile of the steps' lengths: the longest step a dancer takes, glitches left out.
 float longest_step(const std::vector<float>& steps);
 

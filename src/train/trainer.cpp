@@ -282,9 +282,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   std::vector<float> travel;  // (rows, 2)
   if (options.family == Family::Rnn && options.rnn.travel_velocity) {
     const bool kept = resuming && was.travel_gain;
-    // The frames' centre. The point that travels most smoothly (train/corpus.h, travel_point:
-    // salsa's abdomen, Bandai-Namco's head) did worse: salsa fid_k 2.6-4.4x real at training
-    // seeds 1-3 against the centre's 1.3-2.1x, Bandai-Namco jerk 2.1-5.1x against 2.2-2.6x.
+    // The frames' centre (preprocess/pipeline.h, travel_steps, says why not another point).
     travel_at = kept ? was.travel_point : -1;
     travel = corpus_travel_steps(corpus, travel_at);
     travel_gain = kept ? *was.travel_gain : fit_step_gain(corpus, travel);
