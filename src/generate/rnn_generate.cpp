@@ -30,7 +30,7 @@ Context unconditional_context(const Model& model, int m, uint64_t seed) {
       const size_t r = size_t(std::min(start + i, rows - 1));
       c.frames.insert(c.frames.end(), meta.seed_frames.begin() + r * D,
                       meta.seed_frames.begin() + (r + 1) * D);
-      if (meta.seed_steps.size() >= (r + 1) * 2)
+      if (meta.travels())  // one step per seed frame (read_fields checks)
         c.steps.insert(c.steps.end(), meta.seed_steps.begin() + r * 2, meta.seed_steps.begin() + (r + 1) * 2);
     }
     c.what = "seed_frames";

@@ -41,16 +41,13 @@ double speed_ratio_at(const Model& model, float s, double dancer_step, const Sig
   g.sigma_scale = s;
   const RnnGenerated made = generate_rnn(model, nullptr, 0, g);
   double sum = 0;
+  // Measured as the dancer's step is, canonical: centred (a travelling take's travel left out;
+  // a take that holds its place loses nothing) and scaled.
   for (const Motion& m : made.takes) {
-    if (model.meta().travels()) {  // the dancer's step is measured centred: so is theirs
-      const Prepared p = apply_pipeline(model.pipeline(), m.slice(o.settle, m.frames));
-      sum += mean_frame_step(p.data.data(), {p.frames}, p.dims) / model.pipeline().scale;
-      continue;
-    }
-    sum += mean_frame_step(m.at(o.settle, 0), {m.frames - o.settle}, 3 * m.points);
+    const Prepared p = apply_pipeline(model.pipeline(), m.slice(o.settle, m.frames));
+    sum += mean_frame_step(p.data.data(), {p.frames}, p.dims);
   }
-  // The takes are in the room; canonical = room * the pipeline's one scale (and a turn).
-  return sum / double(made.takes.size()) * model.pipeline().scale / dancer_step;
+  return sum / double(made.takes.size()) / dancer_step;
 }
 
 }  // namespace

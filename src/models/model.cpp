@@ -85,10 +85,10 @@ namespace {
 std::vector<float> model_rows(const ModelImpl& m, const float* frames, int rows, const float* steps) {
   std::vector<float> pose = m.meta.pca ? m.meta.pca->transform(frames, rows)
                                        : std::vector<float>(frames, frames + size_t(rows) * m.dims);
-  if (!m.meta.travel_gain) return pose;
+  if (!m.meta.travels()) return pose;
   const std::vector<float> zeros(steps ? 0 : size_t(rows) * 2, 0.0f);
   return with_steps(pose.data(), rows, int(pose.size() / std::max(1, rows)),
-                    steps ? steps : zeros.data(), *m.meta.travel_gain);
+                    steps ? steps : zeros.data(), m.meta.travel_gain);
 }
 
 }  // namespace
@@ -99,7 +99,7 @@ torch::Tensor to_model_space(const ModelImpl& m, const float* frames, int rows, 
 }
 
 std::vector<float> from_model_space(const ModelImpl& m, const torch::Tensor& x) {
-  const torch::Tensor pose = m.meta.travel_gain ? x.narrow(-1, 0, x.size(-1) - 2) : x;
+  const torch::Tensor pose = m.meta.travels() ? x.narrow(-1, 0, x.size(-1) - 2) : x;
   std::vector<float> v = to_vector(pose);
   if (!m.meta.pca) return v;
   return m.meta.pca->inverse(v.data(), int(v.size() / m.meta.pca->components));
@@ -141,6 +141,7 @@ struct RnnRollout::Impl {
   float drift_seconds = -1.0f;
   std::vector<StepFilter> drift;
   std::deque<std::vector<StepFilter>> drift_before;
+  size_t kept_blocks = 64;  // as many as the sampler keeps (RnnSampler::keep_proposals)
   // Frames of the last block not handed out yet, (count, left, D) canonical, when the model
   // proposes more frames at once than were asked for.
   std::vector<float> left;
@@ -170,7 +171,7 @@ struct RnnRollout::Impl {
   void restart_drift() {
     const double fps = model.meta.shape.fps > 0 ? model.meta.shape.fps : 30.0;
     // The filter sees the network's own values: steps times the gain.
-    const float longest = model.meta.travel_max_step * model.meta.travel_gain.value_or(1.0f);
+    const float longest = model.meta.travel_max_step * model.meta.travel_gain;
     drift.assign(size_t(count), StepFilter(drift_seconds, fps, longest));
     drift_before.clear();
   }
@@ -207,9 +208,9 @@ struct RnnRollout::Impl {
     const std::optional<Pca>& pca = model.meta.pca;
     const int D = model.dims, n = sampler.predict();
     RnnSampler::Constrain constrain;
-    const bool travels = model.meta.travel_gain.has_value();
-    if (travels) {
-      if (drift_before.size() == 64) drift_before.pop_front();
+    const bool travels = model.meta.travels();
+    if (travels && kept_blocks > 0) {
+      if (drift_before.size() == kept_blocks) drift_before.pop_front();
       drift_before.push_back(drift);
     }
     if (constrained() || travels) {
@@ -248,9 +249,10 @@ struct RnnRollout::Impl {
     // A block's rows: D canonical floats per frame, or Dm (pose, then steps) for a travelling
     // RNN without PCA; PCA models come back from block() already as D.
     const size_t row = model.meta.pca ? D : size_t(sampler.dims());
-    const std::optional<float>& gain = model.meta.travel_gain;
+    const bool travels = model.meta.travels();
+    const float gain = model.meta.travel_gain;
     std::vector<float> out(size_t(count) * frames * D);
-    if (steps) steps->assign(gain ? size_t(count) * frames * 2 : 0, 0.0f);
+    if (steps) steps->assign(travels ? size_t(count) * frames * 2 : 0, 0.0f);
     for (int have = 0; have < frames;) {
       if (left_frames == 0) left = block(), left_frames = n;
       const int take = std::min(left_frames, frames - have), from = n - left_frames;
@@ -259,7 +261,7 @@ struct RnnRollout::Impl {
           const float* r = &left[(size_t(b) * n + from + i) * row];
           const size_t at = size_t(b) * frames + have + i;
           std::copy_n(r, D, &out[at * D]);
-          if (steps && gain) (*steps)[at * 2] = r[D] / *gain, (*steps)[at * 2 + 1] = r[D + 1] / *gain;
+          if (steps && travels) (*steps)[at * 2] = r[D] / gain, (*steps)[at * 2 + 1] = r[D + 1] / gain;
         }
       left_frames -= take;
       have += take;
@@ -290,9 +292,9 @@ bool RnnRollout::rewind(int frames) {
   if (frames <= 0) return true;
   if (m.left_frames != 0 || frames % n != 0) return false;
   const size_t blocks = size_t(frames / n);
-  if (m.model.meta.travel_gain && blocks > m.drift_before.size()) return false;
+  if (m.model.meta.travels() && blocks > m.drift_before.size()) return false;
   if (!m.sampler.rewind(int(blocks))) return false;
-  if (m.model.meta.travel_gain) {
+  if (m.model.meta.travels()) {
     m.drift = m.drift_before[m.drift_before.size() - blocks];
     m.drift_before.resize(m.drift_before.size() - blocks);
   }
@@ -307,7 +309,7 @@ RnnRollout Model::start_rollout(const float* seed, int seed_rows, const RolloutO
   if (o.count < 1) throw_bad_argument(fmt::format("rollout: count must be >= 1, got {}", o.count));
   torch::NoGradGuard no_grad;
   auto impl = std::make_unique<RnnRollout::Impl>(m, o);
-  impl->sampler.keep_proposals(64);
+  impl->sampler.keep_proposals(impl->kept_blocks);
   impl->begin(seed, seed_rows, /*fresh_noise=*/true, seed_steps);
   return RnnRollout(std::move(impl));
 }
@@ -317,7 +319,9 @@ std::vector<float> Model::rollout(const float* seed, int seed_rows, const Rollou
   if (o.frames < 0)
     throw_bad_argument(fmt::format("rollout: frames must be >= 0, got {}", o.frames));
   RnnRollout r = start_rollout(seed, seed_rows, o, seed_steps);
-  r.impl_->sampler.keep_proposals(0);  // it never rewinds: copying every proposal is waste
+  // It never rewinds: copying every proposal is waste.
+  r.impl_->sampler.keep_proposals(r.impl_->kept_blocks = 0);
+  r.impl_->drift_before.clear();
   return r.next(o.frames, steps);
 }
 

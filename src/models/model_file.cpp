@@ -306,11 +306,11 @@ nlohmann::json to_json(const ModelMeta& m) {
   if (m.body.has_joints()) j["joints"] = m.body.joints_to_json();
   if (!m.placement.empty()) j["placement"] = m.placement.to_json();
   j["seed_frames"] = seed;
-  if (m.travel_gain) {
+  if (m.travels()) {
     nlohmann::json steps = nlohmann::json::array();
     for (size_t r = 0; r * 2 < m.seed_steps.size(); ++r)
       steps.push_back({m.seed_steps[r * 2], m.seed_steps[r * 2 + 1]});
-    j["travel"] = {{"point", m.travel_point}, {"gain", *m.travel_gain},
+    j["travel"] = {{"point", m.travel_point}, {"gain", m.travel_gain},
                    {"max_step", m.travel_max_step}, {"seed_steps", steps}};
   }
   if (m.sigma_scale)

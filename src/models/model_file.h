@@ -105,8 +105,8 @@ struct ModelMeta {
   // pipeline.h, travel_steps), the gain its two step channels were trained at (train/corpus.h,
   // fit_step_gain), the longest step generation keeps (the 99.9th percentile of the training
   // steps' lengths, canonical; 0: any) and the seed frames' own steps, (seed_rows, 2) canonical
-  // before the gain. Unset, -1, 0 and empty otherwise.
-  std::optional<float> travel_gain;
+  // before the gain. 0, -1, 0 and empty otherwise.
+  float travel_gain = 0.0f;
   int travel_point = -1;
   float travel_max_step = 0.0f;
   std::vector<float> seed_steps;

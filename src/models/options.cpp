@@ -328,8 +328,9 @@ const std::vector<PresetRow>& quick_rows() {
       {{kRnn}, "steps", 1200},
       // The dancer travels: the RNN proposes the frames' centre step beside each centred pose,
       // each step losing its drift before it is fed back. Salsa fid_k at training seeds 1 / 2 / 3
-      // 1.15 / 1.51 / 1.34x real unprompted instead of 2.05 / 2.71 / 3.02x, Bandai-Namco
-      // 0.30-0.94x, jerk 1.29-1.47x (docs/benchmarks.md, "The dancer travels").
+      // 1.16 / 1.55 / 1.27x real unprompted instead of 2.05 / 2.71 / 3.02x; Bandai-Namco
+      // 0.46-1.41x, jerk 1.73-1.94x but 2.29x at seed 3 unprompted (docs/benchmarks.md, "The
+      // dancer travels").
       {{kRnn}, "travel-velocity", true},
       {{kAe}, "steps", 20000},
       // 12000 VAE steps: the conv-grid VAE below, mirror images and all, in 8 min 4 s at the

@@ -59,7 +59,7 @@ struct LstmMdnOptions {
   // The network also proposes how far the dancer's centre moves each frame: two more channels
   // beside the centred pose (the centre's horizontal step, in canonical units times a gain
   // fitted on the training data, ModelMeta::travel_gain), and generated takes travel by it.
-  // Centred frames alone dance on the spot; half of a salsa dancer's hip speed is travel.
+  // Centred frames alone dance on the spot: they keep 70-75 % of a salsa dancer's point speed.
   // Needs centred frames that keep their facing, without PCA.
   bool travel_velocity = false;
   double lr = 1e-5;

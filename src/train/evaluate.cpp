@@ -64,10 +64,10 @@ EvalResult evaluate_model(const EvalRequest& req) {
     data = torch::from_blob(codes.data(), {corpus.rows, m.meta.pca->components}, torch::kFloat32)
                .clone();
   }
-  if (m.meta.travel_gain) {
+  if (m.meta.travels()) {
     const std::vector<float> steps = corpus_travel_steps(corpus, m.meta.travel_point);
     std::vector<float> rows = with_steps(data.data_ptr<float>(), corpus.rows, int(data.size(1)),
-                                         steps.data(), *m.meta.travel_gain);
+                                         steps.data(), m.meta.travel_gain);
     data = torch::from_blob(rows.data(), {corpus.rows, data.size(1) + 2}, torch::kFloat32).clone();
   }
   canon = canon.to(m.device);

@@ -281,15 +281,14 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   float travel_max = 0.0f;
   std::vector<float> travel;  // (rows, 2)
   if (options.family == Family::Rnn && options.rnn.travel_velocity) {
-    const bool kept = resuming && was.travel_gain;
+    const bool kept = resuming && was.travels();
     // The frames' centre (preprocess/pipeline.h, travel_steps, says why not another point).
     travel_at = kept ? was.travel_point : -1;
     travel = corpus_travel_steps(corpus, travel_at);
-    travel_gain = kept ? *was.travel_gain : fit_step_gain(corpus, travel);
+    travel_gain = kept ? was.travel_gain : fit_step_gain(corpus, travel);
     travel_max = kept ? was.travel_max_step : longest_step(travel);
     seed_steps.assign(travel.begin() + first_seed * 2, travel.begin() + (first_seed + seed_rows) * 2);
-    log(fmt::format("travel: the steps of {} proposed beside the pose, at gain {:.3g}",
-                    travel_at >= 0 ? corpus.like.names[size_t(travel_at)] : std::string("the centre"),
+    log(fmt::format("travel: the frames' centre steps proposed beside the pose, at gain {:.3g}",
                     *travel_gain));
   }
   // Only an RNN feeds itself its own frames, so only it needs to be kept in place.
@@ -494,7 +493,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     meta.seed_frames = seed_frames;
     meta.seed_rows = seed_rows;
     if (travel_gain) {
-      meta.travel_gain = travel_gain;
+      meta.travel_gain = *travel_gain;
       meta.travel_point = travel_at;
       meta.travel_max_step = travel_max;
       meta.seed_steps = seed_steps;

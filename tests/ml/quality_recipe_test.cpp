@@ -458,8 +458,8 @@ TEST(RnnTravel, AnRnnThatProposesItsCentreStepsWalksAcrossTheFloorWhereTheCentre
   EXPECT_FALSE(preset_options(Family::Rnn, "paper").rnn.travel_velocity);
   const std::string path = tiny_bvh_model(Family::Rnn);
   const Model model = Model::load(path, "cpu");
-  ASSERT_TRUE(model.meta().travel_gain);
-  EXPECT_GT(*model.meta().travel_gain, 0.0f);
+  ASSERT_TRUE(model.meta().travels());
+  EXPECT_GT(model.meta().travel_gain, 0.0f);
   EXPECT_EQ(model.meta().model_dims(), model.dims() + 2);
   EXPECT_EQ(model.meta().seed_steps.size(), size_t(model.meta().seed_rows) * 2);
   EXPECT_EQ(model.meta().travel_point, -1);  // the frames' centre
