@@ -37,9 +37,9 @@ void register_generate(CLI::App& app) {
                   "Softmax temperature of the mixture-component pick (0 = most likely)")
       ->capture_default_str();
   cmd->add_option("--noise-seconds", args->gen.noise_seconds,
-                  "How long the sampling noise drifts before it forgets itself (0 = fresh noise "
-                  "every frame, which trembles)")
-      ->capture_default_str();
+                  "How long the sampling noise drifts before it forgets itself, in seconds (0 = "
+                  "fresh noise every frame, which trembles; default: the model's own, fitted when "
+                  "it was trained; 0.15 for an older model)");
   cmd->add_option("--drift-seconds", args->gen.drift_seconds,
                   "A travelling RNN: its steps' mean over about this long is taken off, so that "
                   "it travels to and fro without drifting off (0 = walk by its steps as they are)")
@@ -77,7 +77,7 @@ void register_generate(CLI::App& app) {
                           {"seed", args->gen.seed + uint64_t(k)},
                           {"temperature", args->gen.temperature},
                           {"sigma_scale", g.sigma_scale},
-                          {"noise_seconds", args->gen.noise_seconds},
+                          {"noise_seconds", g.noise_seconds},
                           {"travels", model.meta().travels()},
                           {"drift_seconds", model.meta().travels() ? nlohmann::json(args->gen.drift_seconds)
                                                                    : nlohmann::json(nullptr)},

@@ -65,8 +65,8 @@ void validate_sampling(const RnnGenerateOptions& o) {
     throw_bad_argument(fmt::format("temperature must be >= 0, got {}", o.temperature));
   if (o.sigma_scale && !(*o.sigma_scale >= 0))
     throw_bad_argument(fmt::format("sigma_scale must be >= 0, got {}", *o.sigma_scale));
-  if (!(o.noise_seconds >= 0 && o.noise_seconds <= 3600))
-    throw_bad_argument(fmt::format("noise-seconds must be in [0, 3600], got {}", o.noise_seconds));
+  if (o.noise_seconds && !(*o.noise_seconds >= 0 && *o.noise_seconds <= 3600))
+    throw_bad_argument(fmt::format("noise-seconds must be in [0, 3600], got {}", *o.noise_seconds));
   if (!(o.drift_seconds >= 0 && o.drift_seconds <= 3600))
     throw_bad_argument(fmt::format("drift-seconds must be in [0, 3600], got {}", o.drift_seconds));
 }
@@ -114,7 +114,8 @@ RolloutOptions rollout_options(const Model& model, const RnnGenerateOptions& o, 
   r.sigma_scale = sigma_scale_for(model, o);
   r.mean = o.mean;
   const double fps = model.like().fps > 0 ? model.like().fps : 30.0;
-  r.smoothness = o.noise_seconds > 0 ? float(std::exp(-1.0 / (o.noise_seconds * fps))) : 0.0f;
+  const float noise = noise_seconds_for(model, o);
+  r.smoothness = noise > 0 ? float(std::exp(-1.0 / (noise * fps))) : 0.0f;
   r.seed = o.seed;
   r.stateful = stateful;
   r.keep_body = o.keep_body;
@@ -133,6 +134,10 @@ float sigma_scale_for(const Model& model, const RnnGenerateOptions& o) {
   return o.sigma_scale.value_or(model.fitted_sigma_scale().value_or(kDefaultSigmaScale));
 }
 
+float noise_seconds_for(const Model& model, const RnnGenerateOptions& o) {
+  return o.noise_seconds.value_or(model.fitted_noise_seconds().value_or(kDefaultNoiseSeconds));
+}
+
 RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_start,
                           const RnnGenerateOptions& o) {
   require_rnn(model);
@@ -148,6 +153,7 @@ RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_s
   out.context_frames = m;
   out.stateful = stateful_of(model, o);
   out.sigma_scale = sigma_scale_for(model, o);
+  out.noise_seconds = noise_seconds_for(model, o);
   std::vector<float> steps;  // (count, frames, 2) for a travelling RNN
   const std::vector<float> made = model.rollout(ctx.frames.data(), m,
                                                 rollout_options(model, o, out.stateful),

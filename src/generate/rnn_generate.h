@@ -35,10 +35,14 @@ struct RnnGenerateOptions {
   int frames = 100;             // new frames per take, any length
   int count = 1;                // K takes, generated together in one batch
   // The defaults are what the quality benchmark found to move like the dancer (docs/
-  // benchmarks.md, "Quality" and "Joints kept"): a mostly-likely component, 0.65 of its σ, noise
-  // that drifts smoothly over a fraction of a second. temperature 1, sigma_scale 1,
-  // noise_seconds 0 sample the mixture as trained.
-  float temperature = 0.3f;     // softmax temperature of the mixture-component pick
+  // benchmarks.md, "Quality", "Joints kept" and "A take keeps its component"): a mostly-likely
+  // component, the model's own share of its σ, noise that drifts smoothly over a fraction of a
+  // second. temperature 1, sigma_scale 1, noise_seconds 0 sample the mixture as trained.
+  // Temperature 0.1, not 0.3: a take that hops between the mixture's components jumps between
+  // their means, and the travelling Bandai-Namco RNN of training seed 3 trembled (jerk 2.29x
+  // real); at 0.1 the same model moved at 1.59x. With the noise time fitted too, every RNN
+  // target is met at training seeds 1-3 on both datasets.
+  float temperature = 0.1f;     // softmax temperature of the mixture-component pick
   // Multiplies the picked Gaussian's σ. Unset: the model's own, fitted when it was trained so
   // that its rollouts move at kSigmaFitSpeed of the dancer's speed (generate/sigma_fit.h), else
   // kDefaultSigmaScale. One fixed scale did not suit every model: at 0.65 the quick RNNs of
@@ -48,9 +52,11 @@ struct RnnGenerateOptions {
   bool mean = false;            // --mode mean: the most likely component's mean, no noise
   // How long the sampling noise takes to forget itself, in seconds: its frame-to-frame
   // correlation is exp(-1 / (noise_seconds · fps)) (MdnSampling::smoothness). 0 draws every
-  // frame afresh, which trembles: each frame's own noise shows as jerk. Shorter moves more
-  // (0.12 s: jerk 2.04x real on Bandai-Namco), longer less (0.2 s at σ 0.6: speed 0.47x).
-  float noise_seconds = 0.15f;
+  // frame afresh, which trembles: each frame's own noise shows as jerk. Shorter trembles more
+  // (0.12 s: jerk 2.04x real on Bandai-Namco), longer moves less (0.2 s at σ 0.6: speed 0.47x).
+  // Unset: the model's own, fitted with its σ scale when it was trained so that its takes'
+  // jerk is the dancer's (generate/sigma_fit.h), else kDefaultNoiseSeconds.
+  std::optional<float> noise_seconds;
   uint64_t seed = 0;            // take k uses the generator seeded with seed + k
   // Put every proposed frame back onto the dancer's body (its bone lengths, stored in the
   // model) before it is kept and fed back. false: the network's raw positions (--free-body).
@@ -79,12 +85,18 @@ inline constexpr float kDefaultSigmaScale = 0.65f;
 // The σ scale generation uses: the options', else the model's fitted one, else the default.
 float sigma_scale_for(const Model& model, const RnnGenerateOptions& options);
 
+// The noise time of models trained before it was fitted, and what the fit starts from.
+inline constexpr float kDefaultNoiseSeconds = 0.15f;
+// The noise time generation uses, chosen as the σ scale is.
+float noise_seconds_for(const Model& model, const RnnGenerateOptions& options);
+
 struct RnnGenerated {
   std::vector<Motion> takes;   // count takes of `frames` frames: the model's names, edges, fps
   std::string context;         // what the takes continue: "prompt", "seed_frames", "mean pose"
   int context_frames = 0;
   bool stateful = false;
   float sigma_scale = 0.0f;    // the σ scale used (sigma_scale_for)
+  float noise_seconds = 0.0f;  // the noise time used (noise_seconds_for)
 };
 
 // Throws choreo::Error: a model that is not an RNN (BadArgument, "...needs a rnn model..."),

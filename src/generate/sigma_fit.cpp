@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <optional>
 
 #include "generate/rnn_generate.h"
 #include "motion/error.h"
@@ -30,48 +31,126 @@ double mean_frame_step(const float* frames, const std::vector<int>& frames_per_t
   return n ? sum / double(n) : 0.0;
 }
 
+double mean_frame_jerk(const float* frames, const std::vector<int>& frames_per_take, int dims) {
+  double sum = 0;
+  long long n = 0;
+  long long row = 0;
+  for (int frames_in_take : frames_per_take) {
+    for (int t = 3; t < frames_in_take; ++t) {
+      const float* f0 = frames + (row + t - 3) * dims;
+      const float* f1 = f0 + dims;
+      const float* f2 = f1 + dims;
+      const float* f3 = f2 + dims;
+      for (int p = 0; p + 2 < dims; p += 3) {
+        double sq = 0;
+        for (int a = p; a < p + 3; ++a) {
+          const double j = double(f3[a]) - 3.0 * f2[a] + 3.0 * f1[a] - f0[a];
+          sq += j * j;
+        }
+        sum += std::sqrt(sq);
+        ++n;
+      }
+    }
+    row += frames_in_take;
+  }
+  return n ? sum / double(n) : 0.0;
+}
+
 namespace {
 
-// The mean frame step of `count` unprompted takes at σ scale s, canonical, over the dancer's.
-double speed_ratio_at(const Model& model, float s, double dancer_step, const SigmaFitOptions& o) {
+struct Pace {
+  double speed = 0, jerk = 0;  // over the dancer's (jerk 0 when dancer_jerk is 0)
+};
+
+// The mean frame step and jerk of `count` unprompted takes at σ scale s, canonical, over the
+// dancer's.
+Pace pace_at(const Model& model, float s, double dancer_step, double dancer_jerk,
+             const SigmaFitOptions& o) {
+  const double fps = model.like().fps > 0 ? model.like().fps : 30.0;
+  const int settle = int(std::lround(o.settle_seconds * fps));
   RnnGenerateOptions g;
-  g.frames = o.frames;
+  g.frames = int(std::lround(o.seconds * fps));
   g.count = o.count;
   g.seed = 0;
   g.sigma_scale = s;
+  g.noise_seconds = o.noise_seconds;
   const RnnGenerated made = generate_rnn(model, nullptr, 0, g);
-  double sum = 0;
+  Pace pace;
   // Measured as the dancer's step is, canonical: centred (a travelling take's travel left out;
   // a take that holds its place loses nothing) and scaled.
   for (const Motion& m : made.takes) {
-    const Prepared p = apply_pipeline(model.pipeline(), m.slice(o.settle, m.frames));
-    sum += mean_frame_step(p.data.data(), {p.frames}, p.dims);
+    const Prepared p = apply_pipeline(model.pipeline(), m.slice(settle, m.frames));
+    pace.speed += mean_frame_step(p.data.data(), {p.frames}, p.dims);
+    if (dancer_jerk > 0) pace.jerk += mean_frame_jerk(p.data.data(), {p.frames}, p.dims);
   }
-  return sum / double(made.takes.size()) / dancer_step;
+  const double takes = double(made.takes.size());
+  pace.speed /= takes * dancer_step;
+  if (dancer_jerk > 0) pace.jerk /= takes * dancer_jerk;
+  return pace;
 }
 
-}  // namespace
-
-SigmaFit fit_sigma_scale(const Model& model, double dancer_step, const SigmaFitOptions& o) {
+void check_fit(const Model& model, double dancer_step, const SigmaFitOptions& o) {
   if (model.family() != Family::Rnn)
     throw_bad_argument(fmt::format("the σ scale is fitted for rnn models, this is a {} model",
                                    to_string(model.family())));
   if (!(dancer_step > 0))
     throw_bad_argument(fmt::format("fitting the σ scale needs the dancer moving, got a mean step of {}",
                                    dancer_step));
-  if (o.frames <= o.settle + 1 || o.count < 1 || o.rounds < 1 || !(o.low > 0 && o.low < o.high))
+  const double fps = model.like().fps > 0 ? model.like().fps : 30.0;
+  if (!(o.settle_seconds >= 0) || (o.seconds - o.settle_seconds) * fps < 4 || o.count < 1 ||
+      o.rounds < 1 || !(o.low > 0 && o.low < o.high) || !(o.noise_seconds >= 0))
     throw_bad_argument("fitting the σ scale: bad options");
+}
+
+// fit_sigma_scale, measuring the jerk too where dancer_jerk > 0.
+SigmaFit fit_at(const Model& model, double dancer_step, double dancer_jerk, const SigmaFitOptions& o) {
+  check_fit(model, dancer_step, o);
   // Bisection over log s: faster noise moves the figure faster, so the speed rises with s.
   double lo = std::log(o.low), hi = std::log(o.high);
-  SigmaFit best{o.high, speed_ratio_at(model, o.high, dancer_step, o)};
+  Pace at = pace_at(model, o.high, dancer_step, dancer_jerk, o);
+  SigmaFit best{o.high, at.speed, o.noise_seconds, at.jerk};
   if (best.speed_ratio <= o.target) return best;  // even the largest scale moves too little
   for (int round = 0; round < o.rounds; ++round) {
     const float s = float(std::exp(0.5 * (lo + hi)));
-    const double r = speed_ratio_at(model, s, dancer_step, o);
-    if (std::abs(r - o.target) < std::abs(best.speed_ratio - o.target)) best = {s, r};
-    (r < o.target ? lo : hi) = std::log(double(s));
+    at = pace_at(model, s, dancer_step, dancer_jerk, o);
+    if (std::abs(at.speed - o.target) < std::abs(best.speed_ratio - o.target))
+      best = {s, at.speed, o.noise_seconds, at.jerk};
+    (at.speed < o.target ? lo : hi) = std::log(double(s));
   }
   return best;
+}
+
+}  // namespace
+
+SigmaFit fit_sigma_scale(const Model& model, double dancer_step, const SigmaFitOptions& o) {
+  return fit_at(model, dancer_step, 0.0, o);
+}
+
+SigmaFit fit_sampling(const Model& model, double dancer_step, double dancer_jerk,
+                      const SigmaFitOptions& options) {
+  check_fit(model, dancer_step, options);
+  if (!(dancer_jerk > 0))
+    throw_bad_argument(fmt::format("fitting the noise time needs the dancer's jerk, got {}", dancer_jerk));
+  if (options.noise_times.empty()) throw_bad_argument("fitting the noise time: no time to try");
+  const auto off = [](double ratio) { return ratio > 0 ? std::abs(std::log(ratio)) : HUGE_VAL; };
+  // A time at which no σ scale in range reaches the dancer's speed (long noise moves little)
+  // does not compete on jerk while another time reaches it.
+  const auto reached = [&](const SigmaFit& f) { return off(f.speed_ratio / options.target) < 0.1; };
+  // Every time is tried, not a bisection: the jerk need not fall with the noise time at the
+  // scale fitted for each.
+  std::optional<SigmaFit> best;
+  for (float seconds : options.noise_times) {
+    SigmaFitOptions o = options;
+    o.noise_seconds = seconds;
+    const SigmaFit fit = fit_at(model, dancer_step, dancer_jerk, o);
+    const bool better =
+        !best || (reached(fit) && !reached(*best)) ||
+        (reached(fit) == reached(*best) &&
+         (reached(fit) ? off(fit.jerk_ratio) < off(best->jerk_ratio)
+                       : off(fit.speed_ratio / o.target) < off(best->speed_ratio / o.target)));
+    if (better) best = fit;
+  }
+  return *best;
 }
 
 }  // namespace choreo

@@ -4,14 +4,25 @@
 // quick RNNs of training seeds 1 / 2 / 3 moved at 0.55 / 0.80 / 1.05x the held-out takes' speed
 // on Bandai-Namco, and the livelier two trembled (jerk 3.1x / 3.8x); the scale that brought each
 // to about 0.6x met every Bandai-Namco target at all three (docs/benchmarks.md, "Joints kept").
-// The search takes 1-2 s for a quick RNN. Torch-free header.
+// The search over four 60-s rollouts per trial takes 2-5 s for a quick RNN.
 //
-//   const double dancer = mean_frame_step(canonical.data(), frames_per_take, D);
-//   SigmaFit fit = fit_sigma_scale(model, dancer);   // fit.sigma_scale, fit.speed_ratio
+// The noise time (RnnGenerateOptions::noise_seconds) is fitted with it: how fast the figure
+// moves is the σ scale's, how smoothly the noise's. One time did not suit both dancers: at
+// 0.15 s the salsa figures moved more smoothly than their dancers (jerk 0.51-0.63x) while a
+// Bandai-Namco one trembled (2.29x). fit_sampling tries each of a few times, fits the σ scale
+// at each, and keeps the one whose takes' jerk is nearest the dancer's (13-38 s for a quick RNN).
+// Fitted, the quick RNNs of training seeds 1-3 moved at 0.87-1.01x the held-out jerk on salsa
+// and 1.33-1.58x on Bandai-Namco (docs/benchmarks.md, "A take keeps its component").
+// Torch-free header.
+//
+//   const double step = mean_frame_step(canonical.data(), frames_per_take, D);
+//   const double jerk = mean_frame_jerk(canonical.data(), frames_per_take, D);
+//   SigmaFit fit = fit_sampling(model, step, jerk);   // fit.sigma_scale, fit.noise_seconds
 #pragma once
 
 #include <vector>
 
+#include "generate/rnn_generate.h"
 #include "models/model.h"
 
 namespace choreo {
@@ -21,26 +32,52 @@ namespace choreo {
 // move those RNNs' takes at 1.03x and 1.04x of it.
 inline constexpr double kSigmaFitSpeed = 1.0;
 
+// The noise times fit_sampling tries, in seconds.
+inline const std::vector<float> kFitNoiseSeconds = {0.05f, 0.075f, 0.1f, 0.15f, 0.2f, 0.3f, 0.45f};
+
 struct SigmaFitOptions {
   double target = kSigmaFitSpeed;  // generated speed / the dancer's
   int count = 4;                   // unprompted takes per trial, seeds 0..count-1
-  int frames = 600;                // per take; the first `settle` are not measured
-  int settle = 150;
+  // Seconds per take, the first `settle_seconds` not measured. A minute, as long as the takes
+  // people generate: a rollout grows jerkier as it goes (a quick Bandai-Namco RNN's takes: 1.04x
+  // the held-out jerk over seconds 5-20, 1.38x over seconds 40-60), and a fit over 20 s chose a
+  // noise time that trembled at a minute.
+  double seconds = 60.0;
+  double settle_seconds = 5.0;
   int rounds = 7;                  // bisection rounds over log σ scale in [low, high]
   float low = 0.1f, high = 1.5f;
+  float noise_seconds = kDefaultNoiseSeconds;  // the noise time fit_sigma_scale's rollouts use
+  std::vector<float> noise_times = kFitNoiseSeconds;  // the times fit_sampling tries
 };
 
 struct SigmaFit {
   float sigma_scale = 0.0f;
   double speed_ratio = 0.0;  // measured at sigma_scale
+  float noise_seconds = 0.0f;
+  double jerk_ratio = 0.0;   // generated jerk / the dancer's, at both (0: the jerk not asked for)
 };
+
+
 
 // The mean distance a point moves from one frame to the next, over consecutive frames of each
 // take (frames: rows x dims canonical, takes of frames_per_take rows in order).
 double mean_frame_step(const float* frames, const std::vector<int>& frames_per_take, int dims);
+// The mean size of a point's jerk, its third difference over four consecutive frames of a take,
+// per frame³ (same layout).
+double mean_frame_jerk(const float* frames, const std::vector<int>& frames_per_take, int dims);
 
 // Throws choreo::Error (BadArgument) for a model that is not an RNN or a dancer_step <= 0.
-// dancer_step: mean_frame_step of the training frames, canonical.
+// dancer_step: mean_frame_step of the training frames, canonical. The σ scale at
+// options.noise_seconds; jerk_ratio stays 0.
 SigmaFit fit_sigma_scale(const Model& model, double dancer_step, const SigmaFitOptions& options = {});
+
+// The σ scale and the noise time: of options.noise_times, the time whose fitted σ scale moves the
+// takes at a jerk over the dancer's (dancer_jerk: mean_frame_jerk of the training frames,
+// canonical) nearest 1 as a ratio (|log|). Of the
+// times at which the fitted scale reaches the target speed (within 10 %), the jerk decides; if
+// none does, the one nearest the speed. Throws as fit_sigma_scale does, and for dancer_jerk <= 0
+// or no noise time.
+SigmaFit fit_sampling(const Model& model, double dancer_step, double dancer_jerk,
+                      const SigmaFitOptions& options = {});
 
 }  // namespace choreo

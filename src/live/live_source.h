@@ -23,7 +23,7 @@
 namespace choreo {
 
 struct LiveControls {
-  // Unset: the family's default (RNN: σ scale 0.5, temperature 0.3, as `choreo generate`;
+  // Unset: the family's default (RNN: the model's own σ scale, temperature 0.1, as `choreo generate`;
   // VAE: σ 1). For an RNN σ scales the picked Gaussian, for a VAE it is the latent noise.
   std::optional<float> sigma;
   std::optional<float> temperature;  // RNN only: softmax temperature of the component pick

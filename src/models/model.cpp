@@ -49,6 +49,7 @@ const std::optional<Pca>& Model::pca() const { return impl_->meta.pca; }
 const BodyModel& Model::body() const { return impl_->meta.body; }
 std::string Model::recipe() const { return impl_->meta.recipe; }
 std::optional<float> Model::fitted_sigma_scale() const { return impl_->meta.sigma_scale; }
+std::optional<float> Model::fitted_noise_seconds() const { return impl_->meta.noise_seconds; }
 const Motion& Model::like() const { return impl_->meta.shape; }
 int Model::points() const { return impl_->points; }
 int Model::dims() const { return impl_->dims; }

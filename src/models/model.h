@@ -142,6 +142,8 @@ class Model {
   // An RNN's own σ scale, fitted when it was trained (generate/sigma_fit.h); unset for other
   // families and for files written before 2026-12-20.
   std::optional<float> fitted_sigma_scale() const;
+  // ... and its noise time (RnnGenerateOptions::noise_seconds), fitted with it since 2026-12-22.
+  std::optional<float> fitted_noise_seconds() const;
   // A zero-frame Motion with the training data's names, edges, skeleton, fps, up and unit:
   // the `like` argument of invert_pipeline.
   const Motion& like() const;

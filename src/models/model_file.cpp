@@ -172,10 +172,18 @@ static std::string describe_model_fields(const ModelInfo& info) {
                      }(),
                      m["travel"].value("gain", 0.0));
   s << "\n";
- if (m.contains("sampling") && m["sampling"].is_object())
-    s << fmt::format("sampling:    σ scale {:.3f} (fitted when trained: its rollouts move at {:.2f}× "
-                     "the dancer's speed)\n",
-                     m["sampling"].value("sigma_scale", 0.0), m["sampling"].value("speed_ratio", 0.0));
+ if (m.contains("sampling") && m["sampling"].is_object()) {
+    const nlohmann::json& sm = m["sampling"];
+    if (sm.contains("noise_seconds"))
+      s << fmt::format("sampling:    σ scale {:.3f}, noise {:.3f} s (fitted when trained: its rollouts "
+                       "move at {:.2f}× the dancer's speed, {:.2f}× its jerk)\n",
+                       sm.value("sigma_scale", 0.0), sm.value("noise_seconds", 0.0),
+                       sm.value("speed_ratio", 0.0), sm.value("jerk_ratio", 0.0));
+    else
+      s << fmt::format("sampling:    σ scale {:.3f} (fitted when trained: its rollouts move at {:.2f}× "
+                       "the dancer's speed)\n",
+                       sm.value("sigma_scale", 0.0), sm.value("speed_ratio", 0.0));
+  }
  if (m.contains("latent_stats") && m["latent_stats"].is_object())
     s << "latent:      " << m["latent_stats"].value("active_units", 0) << " active units (std of μ "
       << "over " << m["latent_stats"].value("phrases", 0) << " training phrases > 0.01)\n";
@@ -313,8 +321,13 @@ nlohmann::json to_json(const ModelMeta& m) {
     j["travel"] = {{"point", m.travel_point}, {"gain", m.travel_gain},
                    {"max_step", m.travel_max_step}, {"seed_steps", steps}};
   }
-  if (m.sigma_scale)
+  if (m.sigma_scale) {
     j["sampling"] = {{"sigma_scale", *m.sigma_scale}, {"speed_ratio", m.sigma_speed_ratio}};
+    if (m.noise_seconds) {
+      j["sampling"]["noise_seconds"] = *m.noise_seconds;
+      j["sampling"]["jerk_ratio"] = m.sigma_jerk_ratio;
+    }
+  }
   if (m.latent_stats)
     j["latent_stats"] = {{"mean", m.latent_stats->mean},
                          {"std", m.latent_stats->std},
@@ -420,12 +433,20 @@ void read_fields(const nlohmann::json& j, const std::string& path, ModelMeta& m)
   }
   if (j.contains("sampling")) {
     const nlohmann::json& s = j["sampling"];
-    if (!s.is_object() || !s.contains("sigma_scale") || !s["sigma_scale"].is_number() ||
-        !(s["sigma_scale"].get<double>() >= 0 && s["sigma_scale"].get<double>() <= 100))
+    auto in = [&](const char* key, double hi) {
+      return s[key].is_number() && s[key].get<double>() >= 0 && s[key].get<double>() <= hi;
+    };
+    if (!s.is_object() || !s.contains("sigma_scale") || !in("sigma_scale", 100) ||
+        (s.contains("noise_seconds") && !in("noise_seconds", 3600)))
       throw_bad_input(path, fmt::format("sampling {}: expected {{\"sigma_scale\": 0..100, "
-                                        "\"speed_ratio\": ...}}", s.dump()));
+                                        "\"speed_ratio\": ..., \"noise_seconds\": 0..3600 (optional)}}",
+                                        s.dump()));
     m.sigma_scale = s["sigma_scale"].get<float>();
     m.sigma_speed_ratio = s.value("speed_ratio", 0.0);
+    if (s.contains("noise_seconds")) {
+      m.noise_seconds = s["noise_seconds"].get<float>();
+      m.sigma_jerk_ratio = s.value("jerk_ratio", 0.0);
+    }
   }
   if (m.options.family == Family::SeqVae && j.contains("latent_stats") &&
       j["latent_stats"].is_object()) {

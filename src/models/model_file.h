@@ -111,10 +111,13 @@ struct ModelMeta {
   float travel_max_step = 0.0f;
   std::vector<float> seed_steps;
   std::optional<LatentStats> latent_stats;  // sequence VAEs since choreo 0.2
-  // An RNN's own σ scale, fitted when it was trained (generate/sigma_fit.h): "sampling":
-  // {"sigma_scale", "speed_ratio"}. Unset for other families and older files.
+  // An RNN's own σ scale and noise time, fitted when it was trained (generate/sigma_fit.h):
+  // "sampling": {"sigma_scale", "speed_ratio", "noise_seconds", "jerk_ratio"}. Unset for other
+  // families and older files; files written before 2026-12-22 store no noise time.
   std::optional<float> sigma_scale;
   double sigma_speed_ratio = 0.0;  // what the fit measured at that scale
+  std::optional<float> noise_seconds;
+  double sigma_jerk_ratio = 0.0;
   // The training data: {"files": [{"path", "bytes", "frames"}], "frames", "fingerprint"}
   // (train/corpus.h). A record, never read back as a path to open.
   nlohmann::json data = nlohmann::json::object();

@@ -298,9 +298,13 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
                           corpus.pipeline.static_points, corpus.pipeline.up,
                           corpus.pipeline.options.center)
           : Placement{};
-  // How far the dancer's points move per frame: the RNN's σ scale is fitted against it.
+  // How far and how smoothly the dancer's points move per frame: the RNN's σ scale and noise
+  // time are fitted against them.
+  const bool rnn = options.family == Family::Rnn;
   const double dancer_step =
-      options.family == Family::Rnn ? mean_frame_step(corpus.data.data(), corpus.frames_per_take, corpus.dims) : 0.0;
+      rnn ? mean_frame_step(corpus.data.data(), corpus.frames_per_take, corpus.dims) : 0.0;
+  const double dancer_jerk =
+      rnn ? mean_frame_jerk(corpus.data.data(), corpus.frames_per_take, corpus.dims) : 0.0;
   if (!body.empty())
     log(fmt::format("body: {} bones of fixed length, {} bend ranges, {} rigid stars (generation "
                     "keeps them)", body.bones.size(), body.bends.size(), body.stars.size()));
@@ -681,17 +685,19 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     }
   }
   if (step == total_steps && last_checkpoint_step != step) save(req.out, step);
-  // The RNN's own σ scale (generate/sigma_fit.h), from rollouts of the model just written; a
-  // resumed run fits it again when it ends.
-  if (options.family == Family::Rnn && writes_files && step > 0 && dancer_step > 0) {
+  // The RNN's own σ scale and noise time (generate/sigma_fit.h), from rollouts of the model
+  // just written; a resumed run fits them again when it ends.
+  if (rnn && writes_files && step > 0 && dancer_step > 0 && dancer_jerk > 0) {
     const double started = elapsed();
     ModelFile f = read_model_file(req.out);
-    const SigmaFit fit = fit_sigma_scale(Model::load(req.out, "cpu"), dancer_step);
-    f.meta["sampling"] = {{"sigma_scale", fit.sigma_scale}, {"speed_ratio", fit.speed_ratio}};
+    const SigmaFit fit = fit_sampling(Model::load(req.out, "cpu"), dancer_step, dancer_jerk, req.sampling_fit);
+    f.meta["sampling"] = {{"sigma_scale", fit.sigma_scale}, {"speed_ratio", fit.speed_ratio},
+                          {"noise_seconds", fit.noise_seconds}, {"jerk_ratio", fit.jerk_ratio}};
     write_model_file(req.out, f);
-    log(fmt::format("sampling: σ scale {:.3f}, at which unprompted takes move at {:.2f}x the "
-                    "dancer's speed (aimed at {:.2f}x; fitted in {:.1f} s)", fit.sigma_scale,
-                    fit.speed_ratio, kSigmaFitSpeed, elapsed() - started));
+    log(fmt::format("sampling: σ scale {:.3f} and noise {:.3f} s, at which unprompted takes move "
+                    "at {:.2f}x the dancer's speed (aimed at {:.2f}x) and {:.2f}x its jerk "
+                    "(fitted in {:.1f} s)", fit.sigma_scale, fit.noise_seconds, fit.speed_ratio,
+                    kSigmaFitSpeed, fit.jerk_ratio, elapsed() - started));
   }
   if (options.family == Family::SeqVae && writes_files && step > 0) {
     const nlohmann::json& ls = vae_latent_stats(step);

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "generate/sigma_fit.h"
 #include "models/options.h"
 #include "motion/io.h"
 #include "train/distributed_options.h"
@@ -37,6 +38,9 @@ struct TrainRequest {
   // checkpoint and the run finishes early (result.message says so; --resume continues).
   // 0 = none. Not for distributed runs, whose ranks must stop at the same step.
   double max_seconds = 0.0;
+  // How an RNN's σ scale and noise time are fitted when it is trained (generate/sigma_fit.h):
+  // tests shorten it for their tiny models.
+  SigmaFitOptions sampling_fit;
   // Data-parallel run (docs/distributed.md): world_size > 1 joins a c10d/Gloo group; each rank
   // trains on its shard with the per-rank batch, rank 0 alone writes files.
   DistributedOptions distributed;

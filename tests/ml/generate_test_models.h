@@ -15,6 +15,16 @@ namespace choreo::test {
 
 inline std::string mariel_file() { return shared_file("mariel/mariel_selected_15x2000.json"); }
 
+// A tiny RNN's σ scale and noise time fitted over 10-s takes and two noise times instead of
+// a minute and seven: the same fit, a few seconds less per test model.
+inline SigmaFitOptions short_sampling_fit() {
+  SigmaFitOptions o;
+  o.seconds = 10;
+  o.settle_seconds = 2;
+  o.noise_times = {0.1f, 0.2f};
+  return o;
+}
+
 // Trains (once) and returns the path of a tiny model of `family`.
 inline std::string tiny_model(Family family) {
   static std::map<Family, std::string> cache;
@@ -51,6 +61,7 @@ inline std::string tiny_model(Family family) {
   req.threads = 1;
   req.write_metrics = false;
   req.device = "cpu";
+  req.sampling_fit = short_sampling_fit();
   train_model(req);
   cache[family] = req.out;
   return req.out;

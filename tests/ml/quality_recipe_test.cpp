@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <fmt/format.h>
@@ -159,6 +160,7 @@ TrainRequest tiny_bvh_request(Family family, const std::string& dir) {
   req.threads = 1;
   req.write_metrics = false;
   req.device = "cpu";
+  req.sampling_fit = test::short_sampling_fit();
   return req;
 }
 
@@ -269,16 +271,27 @@ TEST(SigmaFit, TheTrainerStoresTheScaleItsTakesMoveAtAndGenerationUsesItUnlessTo
               (fitted > 1.49f && ratio < kSigmaFitSpeed))
       << fitted << " " << ratio;
   EXPECT_NE(describe_model(read_model_info(path)).find("sampling:    σ scale"), std::string::npos);
+  // The noise time is fitted with it, one of the times tried, and stored with its jerk.
+  ASSERT_TRUE(model.fitted_noise_seconds().has_value());
+  const float noise = *model.fitted_noise_seconds();
+  const std::vector<float> tried = test::short_sampling_fit().noise_times;
+  EXPECT_NE(std::find(tried.begin(), tried.end(), noise), tried.end()) << noise;
+  EXPECT_GT(file.meta["sampling"]["jerk_ratio"].get<double>(), 0.0);
+  EXPECT_NE(describe_model(read_model_info(path)).find(fmt::format("noise {:.3f} s", noise)),
+            std::string::npos);
   RnnGenerateOptions o;
   o.frames = 20;
   EXPECT_FLOAT_EQ(generate_rnn(model, nullptr, 0, o).sigma_scale, fitted);
+  EXPECT_FLOAT_EQ(generate_rnn(model, nullptr, 0, o).noise_seconds, noise);
   o.sigma_scale = 0.3f;
+  o.noise_seconds = 0.6f;
   EXPECT_FLOAT_EQ(generate_rnn(model, nullptr, 0, o).sigma_scale, 0.3f);
+  EXPECT_FLOAT_EQ(generate_rnn(model, nullptr, 0, o).noise_seconds, 0.6f);
   // A larger scale moves the figure faster, what the bisection relies on; and a target between
   // the two ends' speeds is found inside the range.
   SigmaFitOptions few;
-  few.frames = 240;
-  few.settle = 60;
+  few.seconds = 8;  // 240 frames at the tiny model's 30 fps
+  few.settle_seconds = 2;
   const double dancer = 1.0;  // any unit: the ratios share it
   few.target = 1e9;           // never reached: the fit returns the high end's ratio
   few.low = 0.05f;
@@ -296,10 +309,70 @@ TEST(SigmaFit, TheTrainerStoresTheScaleItsTakesMoveAtAndGenerationUsesItUnlessTo
   EXPECT_NEAR(mid.speed_ratio, few.target, 0.2 * (fast - slow));
 }
 
+TEST(SigmaFit, TheNoiseTimeIsTheOneWhoseJerkIsTheDancersAndOldFilesKeepTheDefault) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string path = tiny_bvh_model(Family::Rnn);
+  const Model model = Model::load(path, "cpu");
+  SigmaFitOptions few;
+  few.seconds = 8;  // 240 frames at the tiny model's 30 fps
+  few.settle_seconds = 2;
+  few.low = 1e-4f;  // wide enough that the tiny model reaches the speed at both times
+  few.high = 30.0f;
+  few.rounds = 12;
+  const double step = 1.0;  // any unit: the ratios share it
+  // 0.8 of what the largest scale moves at with 0.3 s noise: within reach at 0.3 s, and at
+  // 0.05 s, which moves faster at any scale (even the smallest: the pick hops between the
+  // untrained mixture's components; this model: 0.017 to 0.12 at 0.05 s, 0.005 to 0.031 at 0.3).
+  SigmaFitOptions top = few;
+  top.target = 1e9;
+  top.noise_seconds = 0.3f;
+  few.target = 0.8 * fit_sigma_scale(model, step, top).speed_ratio;
+  // Long noise moves the figure more smoothly than short noise at the same speed: the premise.
+  SigmaFitOptions at_rough = few, at_smooth = few, both = few;
+  at_rough.noise_times = {0.05f};
+  at_smooth.noise_times = {0.3f};
+  both.noise_times = {0.05f, 0.3f};
+  const SigmaFit rough = fit_sampling(model, step, 1.0, at_rough);
+  const SigmaFit smooth = fit_sampling(model, step, 1.0, at_smooth);
+  EXPECT_FLOAT_EQ(rough.noise_seconds, 0.05f);
+  EXPECT_NEAR(rough.speed_ratio, few.target, 0.05 * few.target);
+  EXPECT_NEAR(smooth.speed_ratio, few.target, 0.05 * few.target);
+  EXPECT_GT(rough.jerk_ratio, 1.3 * smooth.jerk_ratio);
+  // A dancer as jerky as each picks that one.
+  EXPECT_FLOAT_EQ(fit_sampling(model, step, rough.jerk_ratio, both).noise_seconds, 0.05f);
+  EXPECT_FLOAT_EQ(fit_sampling(model, step, smooth.jerk_ratio, both).noise_seconds, 0.3f);
+  EXPECT_NE(error_of([&] { fit_sampling(model, step, 0.0, few); }).find("needs the dancer's jerk"),
+            std::string::npos);
+
+  // A file from before the noise time was fitted generates at the default; a bad one is an
+  // error naming the file.
+  ModelFile f = read_model_file(path);
+  f.meta["sampling"].erase("noise_seconds");
+  const std::string dir = test::scratch_dir("noise-time");
+  write_model_file(dir + "/old.choreo", f);
+  const Model old = Model::load(dir + "/old.choreo", "cpu");
+  EXPECT_FALSE(old.fitted_noise_seconds().has_value());
+  RnnGenerateOptions o;
+  o.frames = 10;
+  EXPECT_FLOAT_EQ(generate_rnn(old, nullptr, 0, o).noise_seconds, kDefaultNoiseSeconds);
+  f.meta["sampling"]["noise_seconds"] = -1;
+  write_model_file(dir + "/bad.choreo", f);
+  const std::string error = error_of([&] { Model::load(dir + "/bad.choreo", "cpu"); });
+  EXPECT_NE(error.find(dir + "/bad.choreo"), std::string::npos) << error;
+  EXPECT_NE(error.find("\"noise_seconds\": 0..3600"), std::string::npos) << error;
+}
+
 TEST(SigmaFit, TheDancersStepSkipsTheJumpBetweenTakesAndBadInputIsClear) {
   // One point; take 1 at x = 0, 1, 3, take 2 at x = 10, 10.5: steps 1, 2, 0.5.
   const std::vector<float> frames = {0, 0, 0, 1, 0, 0, 3, 0, 0, 10, 0, 0, 10.5f, 0, 0};
   EXPECT_DOUBLE_EQ(mean_frame_step(frames.data(), {3, 2}, 3), 3.5 / 3);
+  // ... and its jerk: x = t³ has a third difference of 6 everywhere, x = t² of 0; a take of
+  // three frames has none, and the jump between takes is not one.
+  std::vector<float> cubic;
+  for (int t = 0; t < 5; ++t) cubic.insert(cubic.end(), {float(t * t * t), 0, 0});
+  for (int t = 0; t < 5; ++t) cubic.insert(cubic.end(), {float(100 + t * t), 0, 0});
+  for (int t = 0; t < 3; ++t) cubic.insert(cubic.end(), {float(-50 * t * t * t), 0, 0});
+  EXPECT_DOUBLE_EQ(mean_frame_jerk(cubic.data(), {5, 5, 3}, 3), 6.0 * 2 / 4);
   CHOREO_REQUIRE_SHARED_DATA();
   const Model vae = Model::load(tiny_bvh_model(Family::SeqVae), "cpu");
   EXPECT_NE(error_of([&] { fit_sigma_scale(vae, 1.0); }).find("for rnn models, this is a seq-vae"),

@@ -12,6 +12,7 @@
 #include "models/model_impl.h"
 #include "motion/atomic_file.h"
 #include "motion/error.h"
+#include "generate_test_models.h"
 #include "test_support.h"
 #include "train/corpus.h"
 #include "train/evaluate.h"
@@ -60,6 +61,7 @@ TrainRun train(const ModelOptions& o, const std::string& out, long long steps,
   req.resume = resume;
   req.device = "cpu";
   req.threads = 1;
+  req.sampling_fit = test::short_sampling_fit();
   TrainRun run;
   TrainCallbacks cb;
   cb.on_progress = [&](const TrainProgress& p) { run.losses.push_back(p.step_loss); };

@@ -11,7 +11,7 @@ export function setupContinue(ctx) {
     <label>model <select id="continue-model"></select></label>
     <label>seed frames <input id="continue-seed" type="number" min="1" value="30"></label>
     <label>length <input id="continue-length" type="number" min="1" value="120"></label>
-    <label>temperature <input id="continue-temp" type="range" min="0" max="2" step="0.05" value="0.3"><output id="continue-temp-out">0.30</output></label>
+    <label>temperature <input id="continue-temp" type="range" min="0" max="2" step="0.05" value="0.1"><output id="continue-temp-out">0.10</output></label>
     <button id="continue-run">Continue</button>
     <p id="continue-msg" class="msg"></p>`);
   bindModelSelect(ctx.store, $('continue-model'), ['rnn']);

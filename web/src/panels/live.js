@@ -20,7 +20,7 @@ export function setupLive(ctx) {
       <option value="vmc">vmc (Unity, Unreal, Blender)</option>
       <option value="ram">ram (RAMDanceToolkit)</option></select></label>
     <label>σ <input id="live-sigma" type="range" min="0" max="3" step="0.05" value="0.5"><output id="live-sigma-out">0.50</output></label>
-    <label>temperature <input id="live-temp" type="range" min="0" max="2" step="0.05" value="0.3"><output id="live-temp-out">0.30</output></label>
+    <label>temperature <input id="live-temp" type="range" min="0" max="2" step="0.05" value="0.1"><output id="live-temp-out">0.10</output></label>
     <button id="live-start">Start</button> <button id="live-stop" disabled>Stop</button>
     <p id="live-figures" class="meta">not streaming</p>
     <p id="live-msg" class="msg"></p>`);
