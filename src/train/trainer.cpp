@@ -690,7 +690,8 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   if (rnn && writes_files && step > 0 && dancer_step > 0 && dancer_jerk > 0) {
     const double started = elapsed();
     ModelFile f = read_model_file(req.out);
-    const SigmaFit fit = fit_sampling(Model::load(req.out, "cpu"), dancer_step, dancer_jerk, req.sampling_fit);
+    const SigmaFit fit =
+        fit_sampling(Model::load(req.out, "cpu"), dancer_step, dancer_jerk, req.sampling_fit);
     f.meta["sampling"] = {{"sigma_scale", fit.sigma_scale}, {"speed_ratio", fit.speed_ratio},
                           {"noise_seconds", fit.noise_seconds}, {"jerk_ratio", fit.jerk_ratio}};
     write_model_file(req.out, f);
