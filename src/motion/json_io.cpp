@@ -57,12 +57,18 @@ class Reader {
   // A number, or NaN for null (how JSON spells a gap).
   float number_or_nan(const json& v, const std::string& path) const {
     if (v.is_null()) return std::nanf("");
+    return number(v, path);
+  }
+  float any_number(const json& v, const std::string& path) const {  // infinite beyond float
     if (!v.is_number()) wrong_type(path, v, "a number");
     return v.get<float>();
   }
+  // A number beyond a float's range (1e39) would become infinite, which the writer can only
+  // write as null: refused here, so that every file read is one that writes back as it read.
   float number(const json& v, const std::string& path) const {
-    if (!v.is_number()) wrong_type(path, v, "a number");
-    return v.get<float>();
+    const float f = any_number(v, path);
+    if (!std::isfinite(f)) fail(path, "is " + v.dump() + ", beyond a 32-bit float's range");
+    return f;
   }
   int integer(const json& v, const std::string& path) const {
     if (!v.is_number_integer()) wrong_type(path, v, "an integer");
@@ -248,7 +254,7 @@ Motion motion_from_json(const json& j, const std::string& name) {
 
   Motion m;
   m.fps = kDefaultFps;
-  if (j.contains("fps")) m.fps = r.number(j["fps"], "fps");
+  if (j.contains("fps")) m.fps = r.any_number(j["fps"], "fps");  // checked below
   // A rate beyond float's range reads as inf, which the writer cannot put back (JSON has no inf).
   if (!(m.fps > 0 && std::isfinite(m.fps)))
     r.fail("fps", "must be positive and below 3.4e38, got " + j["fps"].dump());
