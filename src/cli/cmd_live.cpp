@@ -110,8 +110,8 @@ void register_live(CLI::App& app) {
   cmd->add_option("--up", args->up, "The receiver's up axis: y or z (default: y)")
       ->check(CLI::IsMember({"y", "z"}));
   cmd->add_option("--sigma", args->sigma,
-                  "Starting σ (RNN: scale of the sampled Gaussian, default the model's own; VAE: latent "
-                  "noise, default 1)");
+                  "Starting σ (RNN: scale of the sampled Gaussian, default the model's own; VAE: "
+                  "latent noise, default 1)");
   cmd->add_option("--temperature", args->temperature,
                   "Starting temperature of the RNN's component pick (default 0.1)");
   cmd->add_option("--seed", args->seed, "Seed of the generated dance")->capture_default_str();

@@ -85,7 +85,7 @@ inline constexpr float kDefaultSigmaScale = 0.65f;
 // The σ scale generation uses: the options', else the model's fitted one, else the default.
 float sigma_scale_for(const Model& model, const RnnGenerateOptions& options);
 
-// The noise time of models trained before it was fitted, and what the fit starts from.
+// The noise time of models trained before it was fitted (and fit_sigma_scale's unless told).
 inline constexpr float kDefaultNoiseSeconds = 0.15f;
 // The noise time generation uses, chosen as the σ scale is.
 float noise_seconds_for(const Model& model, const RnnGenerateOptions& options);

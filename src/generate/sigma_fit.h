@@ -57,8 +57,6 @@ struct SigmaFit {
   double jerk_ratio = 0.0;   // generated jerk / the dancer's, at both (0: the jerk not asked for)
 };
 
-
-
 // The mean distance a point moves from one frame to the next, over consecutive frames of each
 // take (frames: rows x dims canonical, takes of frames_per_take rows in order).
 double mean_frame_step(const float* frames, const std::vector<int>& frames_per_take, int dims);
@@ -71,12 +69,11 @@ double mean_frame_jerk(const float* frames, const std::vector<int>& frames_per_t
 // options.noise_seconds; jerk_ratio stays 0.
 SigmaFit fit_sigma_scale(const Model& model, double dancer_step, const SigmaFitOptions& options = {});
 
-// The σ scale and the noise time: of options.noise_times, the time whose fitted σ scale moves the
-// takes at a jerk over the dancer's (dancer_jerk: mean_frame_jerk of the training frames,
-// canonical) nearest 1 as a ratio (|log|). Of the
-// times at which the fitted scale reaches the target speed (within 10 %), the jerk decides; if
-// none does, the one nearest the speed. Throws as fit_sigma_scale does, and for dancer_jerk <= 0
-// or no noise time.
+// The σ scale and the noise time: of options.noise_times, the time whose fitted σ scale moves
+// the takes at a jerk over the dancer's (dancer_jerk: mean_frame_jerk of the training frames,
+// canonical) nearest 1 as a ratio (|log|). Of the times at which the fitted scale reaches the
+// target speed (within 10 %), the jerk decides; if none does, the one nearest the speed. Throws
+// as fit_sigma_scale does, and for dancer_jerk <= 0 or no noise time.
 SigmaFit fit_sampling(const Model& model, double dancer_step, double dancer_jerk,
                       const SigmaFitOptions& options = {});
 

@@ -23,8 +23,8 @@
 namespace choreo {
 
 struct LiveControls {
-  // Unset: the family's default (RNN: the model's own σ scale, temperature 0.1, as `choreo generate`;
-  // VAE: σ 1). For an RNN σ scales the picked Gaussian, for a VAE it is the latent noise.
+  // Unset: the family's default (RNN: the model's own σ scale, temperature 0.1, as `choreo
+  // generate`; VAE: σ 1). For an RNN σ scales the picked Gaussian, for a VAE the latent noise.
   std::optional<float> sigma;
   std::optional<float> temperature;  // RNN only: softmax temperature of the component pick
   uint64_t seed = 0;

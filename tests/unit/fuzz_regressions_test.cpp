@@ -144,15 +144,18 @@ TEST(FuzzRegressions, JsonFpsBeyondFloat) {
 // beyond float's read as inf, and the writer's null for it did not read back. Positions too.
 TEST(FuzzRegressions, JsonOffsetAndPositionBeyondFloat) {
   const std::string take =
-      R"({"format": "choreo-motion", "version": 1, "names": ["a", "b"], "frames": [[0, 0, 0, 1, 1, 1]],
+      R"({"format": "choreo-motion", "version": 1, "names": ["a", "b"],
+          "frames": [[0, 0, 0, 1, 1, 1]],
           "skeleton": {"parents": [-1, 0], "offsets": [[0, 0, 0], [1, 0, 7e77]],
                        "channels": [{"order": "ZXY", "translation": true, "names": []},
                                     {"order": "ZXY", "translation": false, "names": []}]}})";
   EXPECT_EQ(outcome([&] { return parse_json_motion(take, "f.json"); }, "f.json"),
             "f.json: skeleton.offsets[1][2] is 7e+77, beyond a 32-bit float's range");
-  EXPECT_EQ(outcome([] { return parse_json_motion(R"({"format": "choreo-motion", "version": 1, "frames": [[0, 1e39, 0]]})", "f.json"); }, "f.json"),
+  const std::string position = R"({"format": "choreo-motion", "version": 1, "frames": [[0, 1e39, 0]]})";
+  EXPECT_EQ(outcome([&] { return parse_json_motion(position, "f.json"); }, "f.json"),
             "f.json: frames[0][1] is 1e+39, beyond a 32-bit float's range");
-  const std::string web = outcome([] { return parse_json_motion("[[[0, 0, -1e40]]]", "f.json"); }, "f.json");
+  const std::string web =
+      outcome([] { return parse_json_motion("[[[0, 0, -1e40]]]", "f.json"); }, "f.json");
   EXPECT_NE(web.find("is -1e+40, beyond a 32-bit float's range"), std::string::npos) << web;
 }
 
