@@ -4,56 +4,46 @@
 
 #include <cmath>
 #include <optional>
+#include <utility>
 
 #include "generate/rnn_generate.h"
 #include "motion/error.h"
 
 namespace choreo {
 
-double mean_frame_step(const float* frames, const std::vector<int>& frames_per_take, int dims) {
-  double sum = 0;
-  long long n = 0;
-  const int points = dims / 3;
-  long long row = 0;
-  for (int frames_in_take : frames_per_take) {
-    for (int t = 1; t < frames_in_take; ++t) {
-      const float* a = frames + (row + t - 1) * dims;
-      const float* b = a + dims;
-      for (int p = 0; p < points; ++p) {
-        const double dx = b[3 * p] - a[3 * p], dy = b[3 * p + 1] - a[3 * p + 1],
-                     dz = b[3 * p + 2] - a[3 * p + 2];
-        sum += std::sqrt(dx * dx + dy * dy + dz * dz);
-      }
-      n += points;
-    }
-    row += frames_in_take;
-  }
-  return n ? sum / double(n) : 0.0;
-}
+namespace {
 
-double mean_frame_jerk(const float* frames, const std::vector<int>& frames_per_take, int dims) {
+// The mean size of a point's `order`-th difference over consecutive frames of each take.
+double mean_frame_difference(const float* frames, const std::vector<int>& frames_per_take,
+                             int dims, int order) {
+  static const double kBinomial[4][4] = {{1, 0, 0, 0}, {1, -1, 0, 0}, {1, -2, 1, 0}, {1, -3, 3, -1}};
   double sum = 0;
   long long n = 0;
   long long row = 0;
   for (int frames_in_take : frames_per_take) {
-    for (int t = 3; t < frames_in_take; ++t) {
-      const float* f0 = frames + (row + t - 3) * dims;
-      const float* f1 = f0 + dims;
-      const float* f2 = f1 + dims;
-      const float* f3 = f2 + dims;
+    for (int t = order; t < frames_in_take; ++t) {
+      const float* newest = frames + (row + t) * dims;
       for (int p = 0; p + 2 < dims; p += 3) {
-        double sq = 0;
-        for (int a = p; a < p + 3; ++a) {
-          const double j = double(f3[a]) - 3.0 * f2[a] + 3.0 * f1[a] - f0[a];
-          sq += j * j;
-        }
-        sum += std::sqrt(sq);
+        double d[3] = {0, 0, 0};
+        for (int i = 0; i <= order; ++i)
+          for (int k = 0; k < 3; ++k) d[k] += kBinomial[order][i] * newest[p + k - i * dims];
+        sum += std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         ++n;
       }
     }
     row += frames_in_take;
   }
   return n ? sum / double(n) : 0.0;
+}
+
+}  // namespace
+
+double mean_frame_step(const float* frames, const std::vector<int>& frames_per_take, int dims) {
+  return mean_frame_difference(frames, frames_per_take, dims, 1);
+}
+
+double mean_frame_jerk(const float* frames, const std::vector<int>& frames_per_take, int dims) {
+  return mean_frame_difference(frames, frames_per_take, dims, 3);
 }
 
 namespace {
@@ -133,9 +123,13 @@ SigmaFit fit_sampling(const Model& model, double dancer_step, double dancer_jerk
     throw_bad_argument(fmt::format("fitting the noise time needs the dancer's jerk, got {}", dancer_jerk));
   if (options.noise_times.empty()) throw_bad_argument("fitting the noise time: no time to try");
   const auto off = [](double ratio) { return ratio > 0 ? std::abs(std::log(ratio)) : HUGE_VAL; };
-  // A time at which no σ scale in range reaches the dancer's speed (long noise moves little)
-  // does not compete on jerk while another time reaches it.
-  const auto reached = [&](const SigmaFit& f) { return off(f.speed_ratio / options.target) < 0.1; };
+  // Lower is better: first whether the speed is reached (within 10 %), so that a time at which
+  // no σ scale in range reaches it (long noise moves little) does not compete on jerk; then how
+  // far the jerk is off, or the speed where it is not reached.
+  const auto score = [&](const SigmaFit& f) {
+    const double speed_off = off(f.speed_ratio / options.target);
+    return speed_off < 0.1 ? std::pair{0, off(f.jerk_ratio)} : std::pair{1, speed_off};
+  };
   // Every time is tried, not a bisection: the jerk need not fall with the noise time at the
   // scale fitted for each.
   std::optional<SigmaFit> best;
@@ -143,12 +137,7 @@ SigmaFit fit_sampling(const Model& model, double dancer_step, double dancer_jerk
     SigmaFitOptions o = options;
     o.noise_seconds = seconds;
     const SigmaFit fit = fit_at(model, dancer_step, dancer_jerk, o);
-    const bool better =
-        !best || (reached(fit) && !reached(*best)) ||
-        (reached(fit) == reached(*best) &&
-         (reached(fit) ? off(fit.jerk_ratio) < off(best->jerk_ratio)
-                       : off(fit.speed_ratio / o.target) < off(best->speed_ratio / o.target)));
-    if (better) best = fit;
+    if (!best || score(fit) < score(*best)) best = fit;
   }
   return *best;
 }

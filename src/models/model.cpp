@@ -320,9 +320,9 @@ std::vector<float> Model::rollout(const float* seed, int seed_rows, const Rollou
   if (o.frames < 0)
     throw_bad_argument(fmt::format("rollout: frames must be >= 0, got {}", o.frames));
   RnnRollout r = start_rollout(seed, seed_rows, o, seed_steps);
-  // It never rewinds: copying every proposal is waste.
-  r.impl_->sampler.keep_proposals(r.impl_->kept_blocks = 0);
-  r.impl_->drift_before.clear();
+  // It never rewinds: copying every proposal (and the step filters before each) is waste.
+  r.impl_->kept_blocks = 0;
+  r.impl_->sampler.keep_proposals(0);
   return r.next(o.frames, steps);
 }
 
