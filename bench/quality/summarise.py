@@ -114,6 +114,8 @@ def vae_line(gen, t_vae, line):
     joints = {s: joint_off(gen, "vary_" + s) for s in ("0", "1", "3")}
     line(model="seq-vae", train_seconds=t_vae, train_steps=steps_trained(gen + "../vae.choreo.log"),
          heldout_recon_mm=vae.get("mpjpe_mm"),
+         # The encoder's μ alone, where the model refines its latents (refine_steps).
+         heldout_recon_encoder_mm=vae.get("encoder_mpjpe_mm"),
          distance_to_source=dist, sigma3_over_sigma05=ratio and round(ratio, 3),
          monotone=monotone, vary_joint_off_fraction=joints, sample=sample)
 

@@ -34,6 +34,10 @@ void register_eval(CLI::App& app) {
     if (r.nll) fmt::print("  NLL per frame:  {:.4f}\n", *r.nll);
     fmt::print("  MPJPE:          {:.5g} {}{}\n", r.mpjpe, r.unit == "unknown" ? "units" : r.unit,
                r.mpjpe_mm ? fmt::format(" ({:.2f} mm)", *r.mpjpe_mm) : "");
+    if (r.encoder_mpjpe)
+      fmt::print("  encoder alone:  {:.5g} {}{} (before the latents are refined)\n", *r.encoder_mpjpe,
+                 r.unit == "unknown" ? "units" : r.unit,
+                 r.mpjpe_mm ? fmt::format(" ({:.2f} mm)", *r.encoder_mpjpe / r.mpjpe * *r.mpjpe_mm) : "");
   });
 }
 

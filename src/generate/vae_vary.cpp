@@ -102,13 +102,17 @@ PhraseEncoding encode_phrase(const Model& vae, const Motion& source, int start, 
   for (int s = 0; s + l < frames; s += hop) e.window_starts.push_back(s);
   e.window_starts.push_back(frames - l);  // the last window ends with the phrase
 
+  // Every window encoded in one batch: a refining model (refine_steps) refines them together.
+  std::vector<float> windows;  // (W, l, D)
   for (int s : e.window_starts) {
     Prepared p = apply_pipeline(vae.pipeline(), source.slice(start + s, start + s + l));
-    std::vector<float> mu;  // (Z)
-    vae.encode_phrase(p.data.data(), &mu, nullptr);
-    e.means.push_back(std::move(mu));
+    windows.insert(windows.end(), p.data.begin(), p.data.end());
     e.transforms.push_back(std::move(p.transforms));
   }
+  std::vector<float> mu;  // (W, Z)
+  const int W = int(e.window_starts.size()), Z = vae.latent();
+  vae.encode_phrases(windows.data(), W, &mu, nullptr);
+  for (int w = 0; w < W; ++w) e.means.emplace_back(mu.begin() + size_t(w) * Z, mu.begin() + size_t(w + 1) * Z);
   return e;
 }
 

@@ -342,11 +342,20 @@ std::vector<float> Model::decode(const float* codes, int rows) const {
 
 void Model::encode_phrase(const float* phrase, std::vector<float>* mu,
                           std::vector<float>* logvar) const {
+  encode_phrases(phrase, 1, mu, logvar);
+}
+
+void Model::encode_phrases(const float* phrases, int count, std::vector<float>* mu,
+                           std::vector<float>* logvar) const {
   const Impl& m = *impl_;
   require(m, Family::SeqVae, "encode_phrase");
+  if (count < 1)
+    throw_bad_argument(fmt::format("encode_phrases: count must be >= 1, got {}", count));
   torch::NoGradGuard no_grad;
-  torch::Tensor x = from_floats(phrase, seq_len(), m.dims, m.device).unsqueeze(0);  // (1, L, D)
-  auto [mean, lv] = m.net.seq_vae->encode(x);
+  torch::Tensor x = from_floats(phrases, int64_t(count) * seq_len(), m.dims, m.device)
+                        .view({count, seq_len(), m.dims});  // (B, L, D)
+  auto [mean, lv] =
+      m.net.seq_vae->infer(x, vae_recon_sigma_canonical(m.meta.options.seq_vae, m.meta.pipeline));
   if (mu) *mu = to_vector(mean);
   if (logvar) *logvar = to_vector(lv);
 }

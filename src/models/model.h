@@ -176,8 +176,13 @@ class Model {
 
   // --- sequence VAE (family() == SeqVae) ---
   int seq_len() const;  // l
-  // (l, D) -> mu (latent) and log σ² (latent).
+  // (l, D) -> mu (latent) and log σ² (latent); mu refined on the phrase where the model says
+  // so (SeqVaeOptions::refine_steps).
   void encode_phrase(const float* phrase, std::vector<float>* mu, std::vector<float>* logvar) const;
+  // The same for `count` phrases at once, (count, l, D) -> (count, latent) each: one refinement
+  // for all of them.
+  void encode_phrases(const float* phrases, int count, std::vector<float>* mu,
+                      std::vector<float>* logvar) const;
   // (count, latent) -> (count, l, D), decoded in one batch.
   std::vector<float> decode_phrase(const float* z, int count = 1) const;
 

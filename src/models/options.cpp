@@ -101,7 +101,10 @@ const std::vector<Setting>& table() {
       {"offset-augment", {kAe}, CHOREO_MEMBER(pose_ae.offset_augment), 0, 100, "pose-ae: random horizontal offsets in [0, this) (0 = off)"},
       {"self-feed", {kRnn}, CHOREO_MEMBER(rnn.self_feed), 0.0, 1.0, "rnn: fraction of inputs replaced by the model's own prediction (0-1)"},
       {"arch", {kVae}, CHOREO_MEMBER(seq_vae.arch), -kAny, kAny, "seq-vae: lstm (the paper), conv (1-D convolutions over time) or conv-grid (convolutions with a latent per eighth of the phrase)", "lstm conv conv-grid"},
+      {"latent-every", {kVae}, CHOREO_MEMBER(seq_vae.latent_every), 2, 8, "seq-vae conv-grid: frames between the latent grid's times (8, 4 or 2)"},
       {"vae-loss", {kVae}, CHOREO_MEMBER(seq_vae.loss), -kAny, kAny, "seq-vae: elbo (default) or mse (the paper's notebook)", "elbo mse"},
+      {"recon-loss", {kVae}, CHOREO_MEMBER(seq_vae.recon), -kAny, kAny, "seq-vae elbo: gaussian (squared error) or distance (each point's distance)", "gaussian distance"},
+      {"refine-steps", {kVae}, CHOREO_MEMBER(seq_vae.refine_steps), 0, 100000, "seq-vae: gradient steps that refine a phrase's latent after the encoder in eval, vary and the studio (0 = the encoder's mean)"},
       {"recon-mm", {kVae}, CHOREO_MEMBER(seq_vae.recon_mm), 1e-3, 1e4, "seq-vae elbo: the decoder's standard deviation in mm"},
       {"beta", {kVae}, CHOREO_MEMBER(seq_vae.beta), 0, 1e3, "seq-vae elbo: weight of the KL term after the warm-up"},
       {"kl-warmup", {kVae}, CHOREO_MEMBER(seq_vae.kl_warmup), 0.0, 1.0, "seq-vae elbo: fraction of the steps over which beta ramps up"},
@@ -283,10 +286,14 @@ void validate(const ModelOptions& o) {
   const SeqVaeOptions& v = o.seq_vae;
   if (o.family == Family::SeqVae && v.arch != "lstm" && v.seq_len % 8 != 0)
     throw_bad_argument(fmt::format("seq-len {}: the conv VAE needs a multiple of 8", v.seq_len));
-  if (o.family == Family::SeqVae && v.arch == "conv-grid" && v.latent % (v.seq_len / 8) != 0)
+  if (o.family == Family::SeqVae && v.arch == "conv-grid" && v.latent_every != 2 &&
+      v.latent_every != 4 && v.latent_every != 8)
+    throw_bad_argument(fmt::format("latent-every {}: conv-grid takes 8, 4 or 2", v.latent_every));
+  if (o.family == Family::SeqVae && v.arch == "conv-grid" &&
+      v.latent % (v.seq_len / v.latent_every) != 0)
     throw_bad_argument(fmt::format(
-        "latent {}: conv-grid splits the latent over seq-len / 8 = {} times, so it needs a multiple of {}",
-        v.latent, v.seq_len / 8, v.seq_len / 8));
+        "latent {}: conv-grid splits the latent over seq-len / {} = {} times, so it needs a multiple of {}",
+        v.latent, v.latent_every, v.seq_len / v.latent_every, v.seq_len / v.latent_every));
 }
 
 namespace {
@@ -364,6 +371,11 @@ const std::vector<PresetRow>& quick_rows() {
       // grid VAE above gains from them.
       {{kVae}, "time-warp", 1.5},
       {{kVae}, "lr", 5e-4},
+      // Each phrase's latent refined by 50 Adam steps on its ELBO after the encoder: held-out
+      // reconstruction on salsa 30.9 -> 22.2 mm at seed 2, 29.7 -> 21.5 at seed 1, the same
+      // weights (docs/benchmarks.md, "The encoder's first guess, refined"). The encoder, fitted
+      // to 14 salsa takes, places a phrase it never saw near its latent, not at it.
+      {{kVae}, "refine-steps", 50},
       // Tried on top of this and not kept (2026-12-17, docs/benchmarks.md, "Regularisers"):
       // weight-decay 0.5 (46.4 mm), dropout 0.1 (39.7), time-reverse 0.5 (40.8), lr-end 0.1
       // (41.2), stride 2 (43.1); input-noise-mm 10 gave 37.2 mm at seed 1 but 48.4 and 40.7 at
@@ -415,9 +427,11 @@ nlohmann::json to_json(const ModelOptions& o) {
                   {"stride", o.seq_vae.stride}, {"kl_weight", o.seq_vae.kl_weight},
                   {"resolution_mm", o.seq_vae.resolution_mm}, {"rotate", o.seq_vae.rotate},
                   {"loss", o.seq_vae.loss}, {"recon_mm", o.seq_vae.recon_mm},
+                  {"recon", o.seq_vae.recon}, {"refine_steps", o.seq_vae.refine_steps},
                   {"beta", o.seq_vae.beta}, {"kl_warmup", o.seq_vae.kl_warmup},
                   {"free_bits", o.seq_vae.free_bits}, {"time_input", o.seq_vae.time_input},
-                  {"arch", o.seq_vae.arch}, {"time_warp", o.seq_vae.time_warp},
+                  {"arch", o.seq_vae.arch}, {"latent_every", o.seq_vae.latent_every},
+                  {"time_warp", o.seq_vae.time_warp},
                   {"weight_decay", o.seq_vae.weight_decay}, {"dropout", o.seq_vae.dropout},
                   {"input_noise_mm", o.seq_vae.input_noise_mm},
                   {"time_reverse", o.seq_vae.time_reverse}, {"lr_end", o.seq_vae.lr_end},
@@ -478,11 +492,14 @@ ModelOptions model_options_from_json(const nlohmann::json& j) {
     o.seq_vae.rotate = v.at("rotate");
     o.seq_vae.loss = v.value("loss", "mse");
     o.seq_vae.recon_mm = v.value("recon_mm", 15.0);
+    o.seq_vae.recon = v.value("recon", "gaussian");
+    o.seq_vae.refine_steps = v.value("refine_steps", 0);
     o.seq_vae.beta = v.value("beta", 1.0);
     o.seq_vae.kl_warmup = v.value("kl_warmup", 0.25);
     o.seq_vae.free_bits = v.value("free_bits", 0.05);
     o.seq_vae.time_input = v.value("time_input", false);
     o.seq_vae.arch = v.value("arch", "lstm");
+    o.seq_vae.latent_every = v.value("latent_every", 8);
     o.seq_vae.time_warp = v.value("time_warp", 1.0);
     o.seq_vae.bf16 = v.value("bf16", false);  // files without the key were trained in fp32
     o.seq_vae.weight_decay = v.value("weight_decay", 0.0);

@@ -103,6 +103,15 @@ struct SeqVaeOptions {
   // point and σ moves nothing.
   std::string loss = "elbo";
   double recon_mm = 15.0;
+  // "elbo"'s reconstruction term: "gaussian" (squared error per coordinate over 2 recon_mm²)
+  // or "distance" (each point's distance from its target over recon_mm: a Laplace-like decoder
+  // whose loss is the held-out measure itself, the mean point error, not its square).
+  std::string recon = "gaussian";
+  // Phrases read by eval, vary and the studio: the encoder's μ, then this many Adam steps on
+  // μ alone against the phrase's ELBO (reconstruction + β KL, the encoder's σ kept): the
+  // latent that best explains a phrase the encoder never saw, not the encoder's first guess.
+  // 0 = the encoder's μ (choreo before 2026-12-22, the paper).
+  int refine_steps = 0;
   double beta = 1.0;
   double kl_warmup = 0.25;
   double free_bits = 0.05;
@@ -121,6 +130,9 @@ struct SeqVaeOptions {
   // models/seq_vae.h; seq_len a multiple of 8) or "conv-grid" (the same convolutions, the
   // latent a grid of latent / (seq_len / 8) channels at each of the seq_len / 8 times).
   std::string arch = "lstm";
+  // arch "conv-grid": frames between the latent grid's times, 8 (three halvings, L/8 times), 4
+  // or 2 (the encoder halves fewer times and keeps its depth with unstrided convolutions).
+  int latent_every = 8;
   // Training phrases are replayed at a random speed in [1/time_warp, time_warp] (log-uniform,
   // one per phrase, linear interpolation between frames): other dancers move the same figures
   // faster or slower. 1 = off.

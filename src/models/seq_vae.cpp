@@ -1,12 +1,17 @@
 #include "models/seq_vae.h"
 
 #include "models/lstm_bptt.h"
+#include "motion/motion.h"  // millimetres_per_unit
 
 namespace choreo {
 
 namespace {
 constexpr int64_t kTimeChannels = 3;
-constexpr int64_t kConvShrink = 8;  // three halvings
+constexpr int64_t kConvShrink = 8;  // arch conv: three halvings
+constexpr int kConvLayers = 3;      // encoder layers after the first, decoder layers before the last
+// Adam's step for the latent refinement (infer): on held-out salsa and Bandai-Namco phrases 0.02
+// and 0.1 reach the same error, 0.05 in ~40 steps.
+constexpr double kRefineLr = 0.05;
 }  // namespace
 
 namespace F = torch::nn::functional;
@@ -17,12 +22,15 @@ SeqVaeImpl::SeqVaeImpl(int64_t dims_, const SeqVaeOptions& o) : dims(dims_), opt
     const int64_t H = o.hidden, cells = H * (o.seq_len / kConvShrink);
     enc_conv = register_module("enc_conv", torch::nn::ModuleList());
     enc_conv->push_back(torch::nn::Conv1d(Conv1dOptions(dims, H, 5).padding(2)));
-    for (int i = 0; i < 3; ++i)
-      enc_conv->push_back(torch::nn::Conv1d(Conv1dOptions(H, H, 4).stride(2).padding(1)));
+    // A finer latent grid halves fewer times; the unstrided layers keep the encoder as deep.
+    for (int i = 0; i < kConvLayers; ++i)
+      enc_conv->push_back(i < halvings()
+                              ? torch::nn::Conv1d(Conv1dOptions(H, H, 4).stride(2).padding(1))
+                              : torch::nn::Conv1d(Conv1dOptions(H, H, 5).padding(2)));
     if (grid()) {
-      // Each of the L/8 times keeps its own latent channels: a width-3 convolution reads them
+      // Each of the grid's times keeps its own latent channels: a width-3 convolution reads them
       // off the encoder's grid and back into the decoder's, so no layer sees the whole phrase.
-      const int64_t C = o.latent / (o.seq_len / kConvShrink);
+      const int64_t C = o.latent / (o.seq_len / o.latent_every);
       mu_grid = register_module("mu_grid", torch::nn::Conv1d(Conv1dOptions(H, C, 3).padding(1)));
       logvar_grid =
           register_module("logvar_grid", torch::nn::Conv1d(Conv1dOptions(H, C, 3).padding(1)));
@@ -35,7 +43,8 @@ SeqVaeImpl::SeqVaeImpl(int64_t dims_, const SeqVaeOptions& o) : dims(dims_), opt
       dec_grid = register_module("dec_grid", torch::nn::Linear(o.dense, cells));
     }
     dec_conv = register_module("dec_conv", torch::nn::ModuleList());
-    for (int i = 0; i < 3; ++i) dec_conv->push_back(torch::nn::Conv1d(Conv1dOptions(H, H, 5).padding(2)));
+    for (int i = 0; i < kConvLayers; ++i)
+      dec_conv->push_back(torch::nn::Conv1d(Conv1dOptions(H, H, 5).padding(2)));
     dec_out = register_module("dec_out", torch::nn::Conv1d(Conv1dOptions(H, dims, 5).padding(2)));
     return;
   }
@@ -80,17 +89,20 @@ torch::Tensor SeqVaeImpl::decode(const torch::Tensor& z, int64_t length) {
                 " frames, not ", length);
     torch::Tensor h;
     if (grid()) {
-      const int64_t T = options.seq_len / kConvShrink;
-      h = torch::leaky_relu(dec_in->forward(z.view({z.size(0), -1, T})), 0.2);  // (B, H, L/8)
+      const int64_t T = options.seq_len / options.latent_every;
+      h = torch::leaky_relu(dec_in->forward(z.view({z.size(0), -1, T})), 0.2);  // (B, H, T)
     } else {
       torch::Tensor e = torch::relu(dec_dense->forward(z));           // (B, E)
       h = dec_grid->forward(e).view({z.size(0), options.hidden, -1});  // (B, H, L/8)
     }
-    for (const auto& layer : *dec_conv) {
-      h = F::interpolate(h, F::InterpolateFuncOptions()
-                                .scale_factor(std::vector<double>{2.0})
-                                .mode(torch::kLinear)
-                                .align_corners(false));                           // (B, H, 2x)
+    // The last halvings() layers each double the length first (all three for an L/8 grid).
+    for (int i = 0; i < kConvLayers; ++i) {
+      const auto& layer = (*dec_conv)[size_t(i)];
+      if (i >= kConvLayers - halvings())
+        h = F::interpolate(h, F::InterpolateFuncOptions()
+                                  .scale_factor(std::vector<double>{2.0})
+                                  .mode(torch::kLinear)
+                                  .align_corners(false));  // (B, H, 2x)
       h = dropped(torch::leaky_relu(layer->as<torch::nn::Conv1d>()->forward(h), 0.2));
     }
     return dec_out->forward(h).transpose(1, 2);  // (B, D, L) -> (B, L, D)
@@ -110,6 +122,51 @@ torch::Tensor SeqVaeImpl::decode(const torch::Tensor& z, int64_t length) {
   torch::Tensor h = bf16_lstm && z.is_cpu() ? lstm_bptt(dec_lstm, seq, LstmMath::Bf16)
                                             : std::get<0>(dec_lstm->forward(seq));  // (B, L, H)
   return out->forward(h);                                            // (B, L, D)
+}
+
+std::pair<torch::Tensor, torch::Tensor> SeqVaeImpl::infer(const torch::Tensor& x, double recon_sigma) {
+  auto [mu, logvar] = encode(x);
+  if (options.refine_steps <= 0) return {mu, logvar};
+  // Gradients for z alone (autograd::grad, so no weight gathers any), also under a caller's
+  // NoGradGuard; Adam by hand, per element, so the phrases of a batch stay independent.
+  torch::AutoGradMode enable(true);
+  const int64_t L = x.size(1);
+  const torch::Tensor target = x.detach(), lv = logvar.detach(), var = lv.exp();
+  torch::Tensor z = mu.detach().clone(), m1 = torch::zeros_like(z), m2 = torch::zeros_like(z);
+  const double b1 = 0.9, b2 = 0.999;
+  for (int t = 1; t <= options.refine_steps; ++t) {
+    z.requires_grad_(true);
+    torch::Tensor kl = (-0.5 * (1 + lv - z.square() - var)).sum(1);  // (B)
+    torch::Tensor loss =
+        (vae_reconstruction_nll(options, decode(z, L), target, recon_sigma) + options.beta * kl).sum();
+    torch::Tensor g = torch::autograd::grad({loss}, {z})[0];
+    m1 = b1 * m1 + (1 - b1) * g;
+    m2 = b2 * m2 + (1 - b2) * g.square();
+    const torch::Tensor step = (m1 / (1 - std::pow(b1, t))) / ((m2 / (1 - std::pow(b2, t))).sqrt() + 1e-8);
+    z = (z.detach() - kRefineLr * step).detach();
+  }
+  return {z, logvar};
+}
+
+torch::Tensor vae_reconstruction_nll(const SeqVaeOptions& o, const torch::Tensor& recon,
+                                     const torch::Tensor& x, double sx) {
+  if (o.recon == "distance") {
+    // sqrt(d² + ε²): the distance's gradient stays finite where a point is exact (static ones).
+    const double eps = 1e-3 * sx;
+    torch::Tensor d2 = (recon - x).view({x.size(0), x.size(1), -1, 3}).square().sum(3);  // (B, L, P)
+    return (d2 + eps * eps).sqrt().sum({1, 2}) / sx;
+  }
+  return (recon - x).square().sum({1, 2}) / (2.0 * sx * sx);
+}
+
+double vae_mm_canonical(double length_mm, const PipelineState& p) {
+  double mm = millimetres_per_unit(p.unit);
+  if (mm <= 0) return length_mm * 1e-3;  // unknown unit: as for the resolution
+  return length_mm / mm * p.scale;
+}
+
+double vae_recon_sigma_canonical(const SeqVaeOptions& o, const PipelineState& p) {
+  return vae_mm_canonical(o.recon_mm, p);
 }
 
 }  // namespace choreo

@@ -27,6 +27,7 @@
 #include <utility>
 
 #include "models/options.h"
+#include "preprocess/pipeline.h"
 
 namespace choreo {
 
@@ -36,6 +37,10 @@ struct SeqVaeImpl : torch::nn::Module {
   std::pair<torch::Tensor, torch::Tensor> encode(const torch::Tensor& x);
   // (B, Z) -> (B, L, D)
   torch::Tensor decode(const torch::Tensor& z, int64_t length);
+  // What a phrase's latent is (eval, vary, the studio): encode, then options.refine_steps Adam
+  // steps on mu alone against each phrase's ELBO. recon_sigma: the decoder's standard
+  // deviation in the data's units (vae_recon_sigma_canonical). (B, L, D) -> mu, logvar (B, Z).
+  std::pair<torch::Tensor, torch::Tensor> infer(const torch::Tensor& x, double recon_sigma);
 
   int64_t dims;
   SeqVaeOptions options;
@@ -55,6 +60,11 @@ struct SeqVaeImpl : torch::nn::Module {
  private:
   bool conv() const { return options.arch == "conv" || grid(); }
   bool grid() const { return options.arch == "conv-grid"; }
+  // conv arches: how many times the encoder halves the phrase (L -> L/8 for conv; conv-grid
+  // down to its grid's length, L / latent_every).
+  int halvings() const {
+    return !grid() ? 3 : options.latent_every == 2 ? 1 : options.latent_every == 4 ? 2 : 3;
+  }
   // conv arches: h with options.dropout of it zeroed while training; h itself otherwise.
   torch::Tensor dropped(const torch::Tensor& h) const;
   // options.bf16 on a CPU that multiplies bfloat16 in hardware: the LSTMs run through
@@ -62,5 +72,14 @@ struct SeqVaeImpl : torch::nn::Module {
   bool bf16_lstm = false;
 };
 TORCH_MODULE(SeqVae);
+
+// The ELBO's reconstruction term per phrase in nats (o.recon: gaussian or distance), the
+// decoder's standard deviation recon_sigma in the data's units: (B, L, D) twice -> (B).
+torch::Tensor vae_reconstruction_nll(const SeqVaeOptions& o, const torch::Tensor& recon,
+                                     const torch::Tensor& x, double recon_sigma);
+// A length in mm in canonical units (an unknown unit: mm read as 1/1000 of the cube).
+double vae_mm_canonical(double length_mm, const PipelineState& p);
+// The ELBO decoder's standard deviation (recon_mm) in canonical units.
+double vae_recon_sigma_canonical(const SeqVaeOptions& o, const PipelineState& p);
 
 }  // namespace choreo

@@ -19,13 +19,19 @@
 namespace choreo {
 
 nlohmann::json EvalResult::to_json() const {
-  return {{"family", choreo::to_string(family)},
-          {"frames", frames},
-          {"windows", windows},
-          {"mpjpe", mpjpe},
-          {"mpjpe_mm", mpjpe_mm ? nlohmann::json(*mpjpe_mm) : nlohmann::json(nullptr)},
-          {"nll", nll ? nlohmann::json(*nll) : nlohmann::json(nullptr)},
-          {"unit", unit}};
+  nlohmann::json j = {{"family", choreo::to_string(family)},
+                      {"frames", frames},
+                      {"windows", windows},
+                      {"mpjpe", mpjpe},
+                      {"mpjpe_mm", mpjpe_mm ? nlohmann::json(*mpjpe_mm) : nlohmann::json(nullptr)},
+                      {"nll", nll ? nlohmann::json(*nll) : nlohmann::json(nullptr)},
+                      {"unit", unit}};
+  if (encoder_mpjpe) {
+    j["encoder_mpjpe"] = *encoder_mpjpe;
+    j["encoder_mpjpe_mm"] = mpjpe_mm ? nlohmann::json(*encoder_mpjpe / mpjpe * *mpjpe_mm)
+                                     : nlohmann::json(nullptr);
+  }
+  return j;
 }
 
 namespace {
@@ -91,7 +97,8 @@ EvalResult evaluate_model(const EvalRequest& req) {
   r.family = o.family;
   r.windows = starts.size(0);
   r.unit = to_string(m.meta.pipeline.unit);
-  double err_sum = 0.0, nll_sum = 0.0;
+  double err_sum = 0.0, nll_sum = 0.0, encoder_err_sum = 0.0;
+  const bool refines = o.family == Family::SeqVae && o.seq_vae.refine_steps > 0;
   long long frames = 0;
   LossSetup setup{o, m.meta.pipeline, m.dims, data.size(1)};
   const int64_t kBatch = 512;
@@ -108,8 +115,13 @@ EvalResult evaluate_model(const EvalRequest& req) {
       case Family::SeqVae: {
         const int64_t L = o.seq_vae.seq_len;
         torch::Tensor x = gather_windows(canon, st, L);  // (B, L, D)
-        auto [mu, logvar] = m.net.seq_vae->encode(x);
+        // The latent vary and the studio would use, and (refined models) the encoder's alone.
+        auto [mu, logvar] =
+            m.net.seq_vae->infer(x, vae_recon_sigma_canonical(o.seq_vae, m.meta.pipeline));
         err_sum += point_error_sum(m.net.seq_vae->decode(mu, L), x).item<double>();
+        if (refines)
+          encoder_err_sum +=
+              point_error_sum(m.net.seq_vae->decode(m.net.seq_vae->encode(x).first, L), x).item<double>();
         frames += B * L;
         break;
       }
@@ -139,6 +151,7 @@ EvalResult evaluate_model(const EvalRequest& req) {
   r.frames = frames;
   // canonical = (source - shift) * scale: distances in source units are canonical / scale.
   r.mpjpe = err_sum / (double(frames) * m.points) / m.meta.pipeline.scale;
+  if (refines) r.encoder_mpjpe = encoder_err_sum / (double(frames) * m.points) / m.meta.pipeline.scale;
   double mm = millimetres_per_unit(m.meta.pipeline.unit);
   if (mm > 0) r.mpjpe_mm = r.mpjpe * mm;
   if (o.family == Family::Rnn) r.nll = nll_sum / double(r.windows);

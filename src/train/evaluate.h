@@ -31,8 +31,11 @@ struct EvalResult {
   double mpjpe = 0.0;              // data units
   std::optional<double> mpjpe_mm;  // when the unit is known
   std::optional<double> nll;       // RNN only
+  // A VAE that refines its latents (refine_steps): the MPJPE of the encoder's μ alone.
+  std::optional<double> encoder_mpjpe;
   std::string unit;
-  nlohmann::json to_json() const;  // {family, frames, windows, mpjpe, mpjpe_mm, nll, unit}
+  // {family, frames, windows, mpjpe, mpjpe_mm, nll, unit, encoder_mpjpe(_mm) where refined}
+  nlohmann::json to_json() const;
 };
 
 EvalResult evaluate_model(const EvalRequest& request);

@@ -22,16 +22,6 @@ double vae_resolution_canonical(const SeqVaeOptions& o, const PipelineState& p) 
   return o.resolution_mm / mm * p.scale;
 }
 
-double vae_mm_canonical(double length_mm, const PipelineState& p) {
-  double mm = millimetres_per_unit(p.unit);
-  if (mm <= 0) return length_mm * 1e-3;  // unknown unit: as for the resolution
-  return length_mm / mm * p.scale;
-}
-
-double vae_recon_sigma_canonical(const SeqVaeOptions& o, const PipelineState& p) {
-  return vae_mm_canonical(o.recon_mm, p);
-}
-
 double vae_beta_at(const SeqVaeOptions& o, long long step, long long total_steps) {
   const double warmup = o.kl_warmup * double(total_steps);
   if (warmup <= 0) return o.beta;
@@ -183,7 +173,8 @@ torch::Tensor rnn_window_nll(const Network& net, const LossSetup& s, const torch
   return mdn_nll(last, target) / double(n);  // (B) per predicted frame
 }
 
-// The negative ELBO per frame: Σ_{t,d} (x̂ - x)² / 2σ_x² summed over the phrase, plus
+// The negative ELBO per frame: the reconstruction term (Σ_{t,d} (x̂ - x)² / 2σ_x² over the
+// phrase for the Gaussian decoder), plus
 // beta · Σ_z max(KL_z, free_bits) with KL_z averaged over the batch, both divided by L so that
 // the number reads per frame whatever the phrase length.
 torch::Tensor vae_elbo(const torch::Tensor& recon, const torch::Tensor& x, const torch::Tensor& mu,
@@ -191,7 +182,7 @@ torch::Tensor vae_elbo(const torch::Tensor& recon, const torch::Tensor& x, const
                        double free_bits) {
   const double sx = vae_recon_sigma_canonical(s.options.seq_vae, s.pipeline);
   const double L = double(x.size(1));
-  torch::Tensor rec = (recon - x).square().sum({1, 2}).mean() / (2.0 * sx * sx);       // ()
+  torch::Tensor rec = vae_reconstruction_nll(s.options.seq_vae, recon, x, sx).mean();  // ()
   torch::Tensor kl_z = (-0.5 * (1 + logvar - mu.square() - logvar.exp())).mean(0);   // (Z)
   if (free_bits > 0) kl_z = kl_z.clamp_min(free_bits);
   return (rec + beta * kl_z.sum()) / L;

@@ -61,10 +61,6 @@ long long frames_per_step_window(const LossSetup& s, int window_length);
 
 // The VAE's divisor of the MSE: the capture resolution in canonical units, squared.
 double vae_resolution_canonical(const SeqVaeOptions& o, const PipelineState& p);
-// A length in mm in canonical units (an unknown unit: mm read as 1/1000 of the cube).
-double vae_mm_canonical(double length_mm, const PipelineState& p);
-// The ELBO decoder's standard deviation (recon_mm) in canonical units.
-double vae_recon_sigma_canonical(const SeqVaeOptions& o, const PipelineState& p);
 // β at `step` of the ELBO: ramps linearly from 0 to beta over the first kl_warmup of the run.
 double vae_beta_at(const SeqVaeOptions& o, long long step, long long total_steps);
 

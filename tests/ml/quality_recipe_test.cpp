@@ -637,6 +637,133 @@ TEST(VaeArch, TheLatentGridKeepsEachEighthOfThePhraseInItsOwnChannelsAndTheQuick
             "multiple of 4");
 }
 
+TEST(VaeArch, AFinerLatentGridPlacesEachUnitNearerItsMomentAndOldFilesKeepTheEighths) {
+  // latent_every 4: 16 times x 1 channel over 64 frames. Moving the first time's unit moves
+  // the phrase's beginning but leaves its second half exactly as it was; on the grid of eighths
+  // (the test above) the same move reaches frame 38.
+  SeqVaeOptions o = tiny_conv_vae(/*seq_len=*/64, /*latent=*/16);
+  o.arch = "conv-grid";
+  o.latent_every = 4;
+  SeqVae vae(/*dims=*/9, o);
+  torch::Tensor x = torch::randn({2, 64, 9});  // (B, L, D)
+  auto [mu, logvar] = vae->encode(x);
+  EXPECT_EQ(mu.sizes(), (std::vector<int64_t>{2, 16}));
+  const torch::Tensor y = vae->decode(mu, 64);
+  ASSERT_EQ(y.sizes(), (std::vector<int64_t>{2, 64, 9}));
+  torch::Tensor z = mu.clone();
+  z.select(1, 0).add_(3.0);
+  const torch::Tensor moved = (vae->decode(z, 64) - y).abs();
+  EXPECT_GT(moved.narrow(1, 0, 4).max().item<double>(), 1e-4);
+  EXPECT_EQ(moved.narrow(1, 32, 32).max().item<double>(), 0.0);
+  // The encoder keeps its depth: three layers after the first, one of them unstrided.
+  EXPECT_EQ(vae->enc_conv->size(), 4u);
+  EXPECT_EQ(vae->enc_conv[3]->as<torch::nn::Conv1d>()->options.stride()->front(), 1);
+
+  // A model file without the setting was trained on eighths.
+  nlohmann::json j = to_json(preset_options(Family::SeqVae, "quick"));
+  EXPECT_EQ(j["seq_vae"]["latent_every"], 8);
+  j["seq_vae"].erase("latent_every");
+  EXPECT_EQ(model_options_from_json(j).seq_vae.latent_every, 8);
+  ModelOptions bad = preset_options(Family::SeqVae, "quick");
+  bad.seq_vae.latent_every = 3;
+  EXPECT_EQ(error_of([&] { validate(bad); }), "latent-every 3: conv-grid takes 8, 4 or 2");
+  bad.seq_vae.latent_every = 4;
+  bad.seq_vae.latent = 60;
+  EXPECT_EQ(error_of([&] { validate(bad); }),
+            "latent 60: conv-grid splits the latent over seq-len / 4 = 8 times, so it needs a "
+            "multiple of 8");
+}
+
+TEST(VaeLoss, TheDistanceReconstructionIsEachPointsDistanceOverTheDecodersScale) {
+  // Validation loss = (reconstruction + KL) / L. Against the same network and phrases the two
+  // reconstruction terms are sum d² / (2 s²) and sum d / s for the points' distances d.
+  ModelOptions o = preset_options(Family::SeqVae, "quick");
+  o.seq_vae.seq_len = 16;
+  o.seq_vae.hidden = 8;
+  o.seq_vae.latent = 4;
+  torch::manual_seed(5);
+  Network net = build_network(o, /*dims=*/6);
+  net.seq_vae->eval();
+  LossSetup s;
+  s.options = o;
+  s.pipeline.unit = Unit::Millimetre;
+  s.pipeline.scale = 0.01;  // canonical = mm / 100: recon_mm 15 is 0.15
+  const torch::Tensor data = torch::randn({40, 6});
+  const torch::Tensor starts = torch::tensor({0, 9, 20}, torch::kInt64);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = gather_windows(data, starts, 16);
+  auto [mu, logvar] = net.seq_vae->encode(x);
+  const torch::Tensor d = (net.seq_vae->decode(mu, 16) - x).view({3, 16, 2, 3}).norm(2, 3);
+  const double kl = (-0.5 * (1 + logvar - mu.square() - logvar.exp())).mean(0).sum().item<double>();
+  const double sx = 0.15;
+  const double gaussian = validation_loss(net, s, data, starts).item<double>();
+  EXPECT_NEAR(gaussian, ((d.square().sum() / 3).item<double>() / (2 * sx * sx) + kl) / 16, 1e-3 * gaussian);
+  s.options.seq_vae.recon = "distance";
+  const double distance = validation_loss(net, s, data, starts).item<double>();
+  EXPECT_NEAR(distance, ((d.sum() / 3).item<double>() / sx + kl) / 16, 1e-3 * distance);
+  EXPECT_EQ(model_options_from_json(to_json(s.options)).seq_vae.recon, "distance");
+  nlohmann::json old = to_json(o);
+  old["seq_vae"].erase("recon");
+  EXPECT_EQ(model_options_from_json(old).seq_vae.recon, "gaussian");
+}
+
+TEST(VaeInfer, RefiningTheLatentLowersThePhrasesElboAndTouchesNoWeight) {
+  // A tiny conv VAE trained a few dozen steps on two phrases, asked about a third it never saw.
+  ModelOptions o = preset_options(Family::SeqVae, "quick");
+  o.seq_vae.seq_len = 16;
+  o.seq_vae.hidden = 16;
+  o.seq_vae.latent = 8;
+  torch::manual_seed(11);
+  Network net = build_network(o, /*dims=*/6);
+  const torch::Tensor t = torch::linspace(0, 1, 16).view({1, 16, 1});
+  const torch::Tensor seen = torch::cat({torch::sin(6 * t + torch::arange(6).view({1, 1, 6})),
+                                         torch::cos(4 * t * torch::arange(1, 7).view({1, 1, 6}))});
+  torch::optim::Adam adam(net.seq_vae->parameters(), torch::optim::AdamOptions(1e-2));
+  const double sx = 0.05;
+  for (int step = 0; step < 40; ++step) {
+    adam.zero_grad();
+    auto [mu, logvar] = net.seq_vae->encode(seen);
+    vae_reconstruction_nll(o.seq_vae, net.seq_vae->decode(mu, 16), seen, sx).mean().backward();
+    adam.step();
+  }
+  net.seq_vae->eval();
+  const torch::Tensor unseen = torch::sin(9 * t + 0.5 * torch::arange(6).view({1, 1, 6}));
+  auto elbo = [&](const torch::Tensor& mu, const torch::Tensor& logvar) {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor kl = (-0.5 * (1 + logvar - mu.square() - logvar.exp())).sum(1);
+    return (vae_reconstruction_nll(o.seq_vae, net.seq_vae->decode(mu, 16), unseen, sx) + kl).item<double>();
+  };
+  std::vector<torch::Tensor> before;
+  for (auto& p : net.seq_vae->parameters()) {
+    p.mutable_grad() = torch::Tensor();  // training's, so that any new one would show
+    before.push_back(p.detach().clone());
+  }
+
+  net.seq_vae->options.refine_steps = 0;  // the encoder's own guess
+  torch::NoGradGuard no_grad;              // as eval and vary call it
+  auto [mu0, lv0] = net.seq_vae->infer(unseen, sx);
+  auto [enc, enc_lv] = net.seq_vae->encode(unseen);
+  EXPECT_TRUE(torch::equal(mu0, enc));
+  net.seq_vae->options.refine_steps = 50;
+  auto [mu, logvar] = net.seq_vae->infer(unseen, sx);
+  EXPECT_TRUE(torch::equal(logvar, lv0));  // σ stays the encoder's
+  EXPECT_FALSE(mu.requires_grad());
+  EXPECT_LT(elbo(mu, logvar), 0.9 * elbo(mu0, lv0));
+  // Phrases refined in one batch (vary's windows) are refined each on its own.
+  auto [both, both_lv] = net.seq_vae->infer(torch::cat({unseen, seen}), sx);
+  EXPECT_TRUE(torch::allclose(both.narrow(0, 0, 1), mu, 1e-4, 1e-5));
+  const auto after = net.seq_vae->parameters();
+  for (size_t i = 0; i < after.size(); ++i) {
+    EXPECT_TRUE(torch::equal(after[i], before[i])) << i;
+    EXPECT_FALSE(after[i].grad().defined()) << i;
+  }
+  EXPECT_EQ(preset_options(Family::SeqVae, "quick").seq_vae.refine_steps, 50);
+  EXPECT_EQ(preset_options(Family::SeqVae, "paper").seq_vae.refine_steps, 0);
+  nlohmann::json old = to_json(o);
+  old["seq_vae"].erase("refine_steps");
+  EXPECT_EQ(model_options_from_json(old).seq_vae.refine_steps, 0);  // files before it: μ as is
+}
+
 // ---- the VAE's regularisers (weight decay, dropout, input noise): off unless asked ----
 
 TEST(VaeRegularise, DropoutDropsOnlyWhileTrainingAndZeroIsTheSameNetwork) {

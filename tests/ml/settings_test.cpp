@@ -114,7 +114,8 @@ TEST(Settings, TheQuickPresetIsAConfigFile) {
   apply_settings(vae, nlohmann::json::parse(R"({"layers": 2, "hidden": 256, "seq-len": 32,
                    "dense": 128, "latent": 64, "stride": 8, "epochs": 20, "steps": 12000,
                    "arch": "conv-grid", "mirror": true, "free-bits": 0.2, "remove-orientation": true,
-                   "rotate": false, "time-warp": 1.5, "lr": 5e-4})"),
+                   "rotate": false, "time-warp": 1.5, "lr": 5e-4,
+                   "refine-steps": 50})"),
                  "quick.json");
   EXPECT_EQ(to_json(preset_options(Family::SeqVae, "quick")), to_json(vae));
   const ModelOptions rnn = preset_options(Family::Rnn, "quick");

@@ -317,6 +317,28 @@ TEST(ModelFile, EvaluationReportsHeldOutError) {
   EXPECT_FALSE(r.mpjpe_mm.has_value());  // the mariel slice carries no unit
 }
 
+TEST(ModelFile, EvaluationOfARefiningVaeReportsTheEncodersErrorBesideIt) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  std::string dir = test::scratch_dir("eval-refine");
+  ModelOptions o = tiny(Family::SeqVae);  // the quick preset's refine_steps, 50
+  ASSERT_EQ(o.seq_vae.refine_steps, 50);
+  train(o, dir + "/vae.choreo", 20);
+  EvalRequest req;
+  req.model = dir + "/vae.choreo";
+  req.data = {test::shared_file(kMariel)};
+  req.threads = 1;
+  EvalResult r = evaluate_model(req);
+  ASSERT_TRUE(r.encoder_mpjpe.has_value());
+  EXPECT_LT(r.mpjpe, *r.encoder_mpjpe);  // the refined latents reconstruct better
+  EXPECT_TRUE(r.to_json().contains("encoder_mpjpe"));
+  o.seq_vae.refine_steps = 0;
+  train(o, dir + "/plain.choreo", 20);
+  req.model = dir + "/plain.choreo";
+  r = evaluate_model(req);
+  EXPECT_FALSE(r.encoder_mpjpe.has_value());
+  EXPECT_FALSE(r.to_json().contains("encoder_mpjpe"));
+}
+
 // --- broken files ---
 
 std::string write_bytes(const std::string& name, const std::string& bytes) {
