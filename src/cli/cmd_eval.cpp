@@ -37,7 +37,7 @@ void register_eval(CLI::App& app) {
     if (r.encoder_mpjpe)
       fmt::print("  encoder alone:  {:.5g} {}{} (before the latents are refined)\n", *r.encoder_mpjpe,
                  r.unit == "unknown" ? "units" : r.unit,
-                 r.mpjpe_mm ? fmt::format(" ({:.2f} mm)", *r.encoder_mpjpe / r.mpjpe * *r.mpjpe_mm) : "");
+                 r.encoder_mpjpe_mm ? fmt::format(" ({:.2f} mm)", *r.encoder_mpjpe_mm) : "");
   });
 }
 

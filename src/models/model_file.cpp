@@ -186,7 +186,19 @@ static std::string describe_model_fields(const ModelInfo& info) {
   }
  if (m.contains("latent_stats") && m["latent_stats"].is_object())
     s << "latent:      " << m["latent_stats"].value("active_units", 0) << " active units (std of μ "
-      << "over " << m["latent_stats"].value("phrases", 0) << " training phrases > 0.01)\n";
+      << "over " << m["latent_stats"].value("phrases", 0) << " training phrases > 0.01)"
+      << [&] {
+           const nlohmann::json* v = m.contains("options") && m["options"].contains("seq_vae")
+                                         ? &m["options"]["seq_vae"]
+                                         : nullptr;
+           const int steps = v && v->is_object() && v->contains("refine_steps") &&
+                                     v->at("refine_steps").is_number_integer()
+                                 ? v->at("refine_steps").get<int>()
+                                 : 0;
+           return steps > 0 ? fmt::format("; a phrase's μ refined {} steps on it after the encoder", steps)
+                            : std::string();
+         }()
+      << "\n";
   if (m.contains("points")) s << "points:      " << m["points"].dump() << " (dims " << str("dims") << ")\n";
   if (m.contains("fps")) s << "fps:         " << m["fps"].dump() << ", up " << str("up") << ", unit " << str("unit") << "\n";
   if (m.contains("pca") && !m["pca"].is_null())

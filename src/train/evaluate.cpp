@@ -28,8 +28,7 @@ nlohmann::json EvalResult::to_json() const {
                       {"unit", unit}};
   if (encoder_mpjpe) {
     j["encoder_mpjpe"] = *encoder_mpjpe;
-    j["encoder_mpjpe_mm"] = mpjpe_mm ? nlohmann::json(*encoder_mpjpe / mpjpe * *mpjpe_mm)
-                                     : nlohmann::json(nullptr);
+    j["encoder_mpjpe_mm"] = encoder_mpjpe_mm ? nlohmann::json(*encoder_mpjpe_mm) : nlohmann::json(nullptr);
   }
   return j;
 }
@@ -154,6 +153,7 @@ EvalResult evaluate_model(const EvalRequest& req) {
   if (refines) r.encoder_mpjpe = encoder_err_sum / (double(frames) * m.points) / m.meta.pipeline.scale;
   double mm = millimetres_per_unit(m.meta.pipeline.unit);
   if (mm > 0) r.mpjpe_mm = r.mpjpe * mm;
+  if (mm > 0 && r.encoder_mpjpe) r.encoder_mpjpe_mm = *r.encoder_mpjpe * mm;
   if (o.family == Family::Rnn) r.nll = nll_sum / double(r.windows);
   return r;
 }

@@ -32,7 +32,7 @@ struct EvalResult {
   std::optional<double> mpjpe_mm;  // when the unit is known
   std::optional<double> nll;       // RNN only
   // A VAE that refines its latents (refine_steps): the MPJPE of the encoder's μ alone.
-  std::optional<double> encoder_mpjpe;
+  std::optional<double> encoder_mpjpe, encoder_mpjpe_mm;
   std::string unit;
   // {family, frames, windows, mpjpe, mpjpe_mm, nll, unit, encoder_mpjpe(_mm) where refined}
   nlohmann::json to_json() const;
