@@ -104,7 +104,7 @@ const std::vector<Setting>& table() {
       {"latent-every", {kVae}, CHOREO_MEMBER(seq_vae.latent_every), 2, 8, "seq-vae conv-grid: frames between the latent grid's times (8, 4 or 2)"},
       {"vae-loss", {kVae}, CHOREO_MEMBER(seq_vae.loss), -kAny, kAny, "seq-vae: elbo (default) or mse (the paper's notebook)", "elbo mse"},
       {"recon-loss", {kVae}, CHOREO_MEMBER(seq_vae.recon), -kAny, kAny, "seq-vae elbo: gaussian (squared error) or distance (each point's distance)", "gaussian distance"},
-      {"refine-steps", {kVae}, CHOREO_MEMBER(seq_vae.refine_steps), 0, 100000, "seq-vae: gradient steps that refine a phrase's latent after the encoder in eval, vary and the studio (0 = the encoder's mean)"},
+      {"refine-steps", {kVae}, CHOREO_MEMBER(seq_vae.refine_steps), 0, 100000, "seq-vae: gradient steps that refine a phrase's latent after the encoder in eval, vary, the studio and live (0 = the encoder's mean)"},
       {"recon-mm", {kVae}, CHOREO_MEMBER(seq_vae.recon_mm), 1e-3, 1e4, "seq-vae elbo: the decoder's standard deviation in mm"},
       {"beta", {kVae}, CHOREO_MEMBER(seq_vae.beta), 0, 1e3, "seq-vae elbo: weight of the KL term after the warm-up"},
       {"kl-warmup", {kVae}, CHOREO_MEMBER(seq_vae.kl_warmup), 0.0, 1.0, "seq-vae elbo: fraction of the steps over which beta ramps up"},

@@ -17,6 +17,12 @@
 // where it happens, not by one vector that has to place every movement in time, and on
 // held-out takes it reconstructs far better (docs/benchmarks.md, "A latent per eighth of the
 // phrase"). z is still one flat (B, Z) vector, channel by channel, to everything outside.
+// (latent_every 4 or 2 puts the grid's times closer: the encoder halves fewer times.)
+//
+// A phrase read from a take (eval, vary, the studio, live) goes through infer: the encoder's μ
+// is its first guess, refine_steps Adam steps on that phrase's ELBO move it to the latent the
+// decoder reconstructs the phrase from best (docs/benchmarks.md, "The encoder's first guess,
+// refined").
 //
 // Legend: B batch, L phrase length, D dims, H LSTM width (conv: channels), E dense width,
 // Z latent.
@@ -52,8 +58,9 @@ struct SeqVaeImpl : torch::nn::Module {
   torch::nn::ModuleList enc_conv{nullptr}, dec_conv{nullptr};
   torch::nn::Linear dec_grid{nullptr};
   torch::nn::Conv1d dec_out{nullptr};
-  // arch "conv-grid": the latent is a grid of Z / (L/8) channels at each of the L/8 times;
-  // mu_grid and logvar_grid read it off the encoder's last grid, dec_in starts the decoder's.
+  // arch "conv-grid": the latent is a grid of Z / T channels at each of the T = L / latent_every
+  // times; mu_grid and logvar_grid read it off the encoder's last grid, dec_in starts the
+  // decoder's.
   // They replace enc_dense, mu, logvar, dec_dense and dec_grid.
   torch::nn::Conv1d mu_grid{nullptr}, logvar_grid{nullptr}, dec_in{nullptr};
 

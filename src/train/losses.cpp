@@ -173,10 +173,10 @@ torch::Tensor rnn_window_nll(const Network& net, const LossSetup& s, const torch
   return mdn_nll(last, target) / double(n);  // (B) per predicted frame
 }
 
-// The negative ELBO per frame: the reconstruction term (Σ_{t,d} (x̂ - x)² / 2σ_x² over the
-// phrase for the Gaussian decoder), plus
-// beta · Σ_z max(KL_z, free_bits) with KL_z averaged over the batch, both divided by L so that
-// the number reads per frame whatever the phrase length.
+// The negative ELBO per frame: the reconstruction term (the Gaussian decoder's Σ_{t,d}
+// (x̂ - x)² / 2σ_x² over the phrase, or vae_reconstruction_nll's distance), plus beta ·
+// Σ_z max(KL_z, free_bits) with KL_z averaged over the batch, both divided by L so that the
+// number reads per frame whatever the phrase length.
 torch::Tensor vae_elbo(const torch::Tensor& recon, const torch::Tensor& x, const torch::Tensor& mu,
                        const torch::Tensor& logvar, const LossSetup& s, double beta,
                        double free_bits) {
