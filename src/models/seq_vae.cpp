@@ -126,26 +126,35 @@ torch::Tensor SeqVaeImpl::decode(const torch::Tensor& z, int64_t length) {
 
 std::pair<torch::Tensor, torch::Tensor> SeqVaeImpl::infer(const torch::Tensor& x, double recon_sigma) {
   auto [mu, logvar] = encode(x);
-  if (options.refine_steps <= 0) return {mu, logvar};
+  return {refine(x, mu, logvar, recon_sigma), logvar};
+}
+
+torch::Tensor SeqVaeImpl::refine(const torch::Tensor& x, const torch::Tensor& mu,
+                                 const torch::Tensor& logvar, double recon_sigma) {
+  if (options.refine_steps <= 0) return mu;
   // Gradients for z alone (autograd::grad, so no weight gathers any), also under a caller's
   // NoGradGuard; Adam by hand, per element, so the phrases of a batch stay independent.
   torch::AutoGradMode enable(true);
   const int64_t L = x.size(1);
-  const torch::Tensor target = x.detach(), lv = logvar.detach(), var = lv.exp();
+  const torch::Tensor target = x.detach(), lv = logvar.detach();
   torch::Tensor z = mu.detach().clone(), m1 = torch::zeros_like(z), m2 = torch::zeros_like(z);
   const double b1 = 0.9, b2 = 0.999;
   for (int t = 1; t <= options.refine_steps; ++t) {
     z.requires_grad_(true);
-    torch::Tensor kl = (-0.5 * (1 + lv - z.square() - var)).sum(1);  // (B)
-    torch::Tensor loss =
-        (vae_reconstruction_nll(options, decode(z, L), target, recon_sigma) + options.beta * kl).sum();
+    torch::Tensor loss = (vae_reconstruction_nll(options, decode(z, L), target, recon_sigma) +
+                          options.beta * vae_kl(z, lv).sum(1))
+                             .sum();
     torch::Tensor g = torch::autograd::grad({loss}, {z})[0];
     m1 = b1 * m1 + (1 - b1) * g;
     m2 = b2 * m2 + (1 - b2) * g.square();
     const torch::Tensor step = (m1 / (1 - std::pow(b1, t))) / ((m2 / (1 - std::pow(b2, t))).sqrt() + 1e-8);
     z = (z.detach() - kRefineLr * step).detach();
   }
-  return {z, logvar};
+  return z;
+}
+
+torch::Tensor vae_kl(const torch::Tensor& mu, const torch::Tensor& logvar) {
+  return -0.5 * (1 + logvar - mu.square() - logvar.exp());
 }
 
 torch::Tensor vae_reconstruction_nll(const SeqVaeOptions& o, const torch::Tensor& recon,

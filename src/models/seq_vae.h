@@ -47,6 +47,10 @@ struct SeqVaeImpl : torch::nn::Module {
   // steps on mu alone against each phrase's ELBO. recon_sigma: the decoder's standard
   // deviation in the data's units (vae_recon_sigma_canonical). (B, L, D) -> mu, logvar (B, Z).
   std::pair<torch::Tensor, torch::Tensor> infer(const torch::Tensor& x, double recon_sigma);
+  // infer's second half: the encoder's (mu, logvar) of x -> mu after options.refine_steps steps
+  // (mu itself at 0).
+  torch::Tensor refine(const torch::Tensor& x, const torch::Tensor& mu, const torch::Tensor& logvar,
+                       double recon_sigma);
 
   int64_t dims;
   SeqVaeOptions options;
@@ -84,6 +88,8 @@ TORCH_MODULE(SeqVae);
 // decoder's standard deviation recon_sigma in the data's units: (B, L, D) twice -> (B).
 torch::Tensor vae_reconstruction_nll(const SeqVaeOptions& o, const torch::Tensor& recon,
                                      const torch::Tensor& x, double recon_sigma);
+// KL(N(mu, exp(logvar)) || N(0, 1)) per phrase and unit: (B, Z) twice -> (B, Z).
+torch::Tensor vae_kl(const torch::Tensor& mu, const torch::Tensor& logvar);
 // A length in mm in canonical units (an unknown unit: mm read as 1/1000 of the cube).
 double vae_mm_canonical(double length_mm, const PipelineState& p);
 // The ELBO decoder's standard deviation (recon_mm) in canonical units.

@@ -114,13 +114,13 @@ EvalResult evaluate_model(const EvalRequest& req) {
       case Family::SeqVae: {
         const int64_t L = o.seq_vae.seq_len;
         torch::Tensor x = gather_windows(canon, st, L);  // (B, L, D)
-        // The latent vary and the studio would use, and (refined models) the encoder's alone.
-        auto [mu, logvar] =
-            m.net.seq_vae->infer(x, vae_recon_sigma_canonical(o.seq_vae, m.meta.pipeline));
+        // The latent vary and the studio would use (infer), and for a refining model the
+        // encoder's own beside it.
+        auto [guess, logvar] = m.net.seq_vae->encode(x);
+        if (refines) encoder_err_sum += point_error_sum(m.net.seq_vae->decode(guess, L), x).item<double>();
+        torch::Tensor mu = m.net.seq_vae->refine(
+            x, guess, logvar, vae_recon_sigma_canonical(o.seq_vae, m.meta.pipeline));
         err_sum += point_error_sum(m.net.seq_vae->decode(mu, L), x).item<double>();
-        if (refines)
-          encoder_err_sum +=
-              point_error_sum(m.net.seq_vae->decode(m.net.seq_vae->encode(x).first, L), x).item<double>();
         frames += B * L;
         break;
       }

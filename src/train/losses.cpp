@@ -183,7 +183,7 @@ torch::Tensor vae_elbo(const torch::Tensor& recon, const torch::Tensor& x, const
   const double sx = vae_recon_sigma_canonical(s.options.seq_vae, s.pipeline);
   const double L = double(x.size(1));
   torch::Tensor rec = vae_reconstruction_nll(s.options.seq_vae, recon, x, sx).mean();  // ()
-  torch::Tensor kl_z = (-0.5 * (1 + logvar - mu.square() - logvar.exp())).mean(0);   // (Z)
+  torch::Tensor kl_z = vae_kl(mu, logvar).mean(0);                                    // (Z)
   if (free_bits > 0) kl_z = kl_z.clamp_min(free_bits);
   return (rec + beta * kl_z.sum()) / L;
 }
@@ -280,7 +280,7 @@ torch::Tensor training_loss(const Network& net, const LossSetup& s, const torch:
                         o.seq_vae.free_bits);
       double res = vae_resolution_canonical(o.seq_vae, s.pipeline);
       torch::Tensor mse = torch::mse_loss(recon, x) / (res * res);
-      torch::Tensor kl = (-0.5 * (1 + logvar - mu.square() - logvar.exp()).sum(1)).mean();
+      torch::Tensor kl = vae_kl(mu, logvar).sum(1).mean();
       return mse + o.seq_vae.kl_weight * kl;
     }
   }
@@ -306,7 +306,7 @@ torch::Tensor validation_loss(const Network& net, const LossSetup& s, const torc
         return vae_elbo(net.seq_vae->decode(mu, L), x, mu, logvar, s, o.seq_vae.beta, 0.0);
       double res = vae_resolution_canonical(o.seq_vae, s.pipeline);
       torch::Tensor mse = torch::mse_loss(net.seq_vae->decode(mu, L), x) / (res * res);
-      torch::Tensor kl = (-0.5 * (1 + logvar - mu.square() - logvar.exp()).sum(1)).mean();
+      torch::Tensor kl = vae_kl(mu, logvar).sum(1).mean();
       return mse + o.seq_vae.kl_weight * kl;
     }
   }

@@ -589,6 +589,15 @@ SeqVaeOptions tiny_conv_vae(int seq_len, int latent) {
   return o;
 }
 
+// The quick preset's VAE at 16 frames, small enough to build in a test.
+ModelOptions tiny_quick_vae(int hidden, int latent) {
+  ModelOptions o = preset_options(Family::SeqVae, "quick");
+  o.seq_vae.seq_len = 16;
+  o.seq_vae.hidden = hidden;
+  o.seq_vae.latent = latent;
+  return o;
+}
+
 TEST(VaeArch, TheConvVaeEncodesAndDecodesWholePhrases) {
   SeqVae vae(/*dims=*/9, tiny_conv_vae(/*seq_len=*/24, /*latent=*/5));
   torch::Tensor x = torch::randn({3, 24, 9});  // (B, L, D)
@@ -677,10 +686,7 @@ TEST(VaeArch, AFinerLatentGridPlacesEachUnitNearerItsMomentAndOldFilesKeepTheEig
 TEST(VaeLoss, TheDistanceReconstructionIsEachPointsDistanceOverTheDecodersScale) {
   // Validation loss = (reconstruction + KL) / L. Against the same network and phrases the two
   // reconstruction terms are sum d² / (2 s²) and sum d / s for the points' distances d.
-  ModelOptions o = preset_options(Family::SeqVae, "quick");
-  o.seq_vae.seq_len = 16;
-  o.seq_vae.hidden = 8;
-  o.seq_vae.latent = 4;
+  const ModelOptions o = tiny_quick_vae(/*hidden=*/8, /*latent=*/4);
   torch::manual_seed(5);
   Network net = build_network(o, /*dims=*/6);
   net.seq_vae->eval();
@@ -709,10 +715,7 @@ TEST(VaeLoss, TheDistanceReconstructionIsEachPointsDistanceOverTheDecodersScale)
 
 TEST(VaeInfer, RefiningTheLatentLowersThePhrasesElboAndTouchesNoWeight) {
   // A tiny conv VAE trained a few dozen steps on two phrases, asked about a third it never saw.
-  ModelOptions o = preset_options(Family::SeqVae, "quick");
-  o.seq_vae.seq_len = 16;
-  o.seq_vae.hidden = 16;
-  o.seq_vae.latent = 8;
+  const ModelOptions o = tiny_quick_vae(/*hidden=*/16, /*latent=*/8);
   torch::manual_seed(11);
   Network net = build_network(o, /*dims=*/6);
   const torch::Tensor t = torch::linspace(0, 1, 16).view({1, 16, 1});
