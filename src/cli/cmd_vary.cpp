@@ -11,7 +11,9 @@
 #include "motion/error.h"
 #include "cli/read_flags.h"
 #include "generate/take_output.h"
+#include "edit/stitch.h"
 #include "generate/vae_vary.h"
+#include "motion/body_regions.h"
 #include "motion/io.h"
 
 namespace choreo::cli {
@@ -20,7 +22,7 @@ void register_vary(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "vary", "Variations of a phrase with a sequence-VAE model: encode, add σ noise, decode");
   struct Args {
-    std::string model, input, out, format = "npy", device = "cpu";
+    std::string model, input, out, format = "npy", device = "cpu", joints;
     int start = 0, frames = 0;
     VaryOptions vary;
     std::vector<float> sweep;
@@ -43,6 +45,10 @@ void register_vary(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--free-body", [args](int64_t n) { args->vary.keep_body = n == 0; },
                 "Keep the decoder's raw positions (default: every frame on the dancer's bone lengths)");
+  cmd->add_option("--joints", args->joints,
+                  "Vary only this body region (groups such as arms, left-arm, legs, head, upper, or "
+                  "joint names, comma-separated; see `choreo fill --help`): every other joint keeps "
+                  "the input's motion");
   cmd->add_option("--sweep", args->sweep, "Comma-separated σ values: variations for each")->delimiter(',');
   add_take_output_flags(cmd, args->out, args->format, args->device);
   add_read_flags(cmd, args->read);
@@ -51,6 +57,8 @@ void register_vary(CLI::App& app) {
     for (float s : sigmas) validate_sigma(s);  // before the model loads
     const Model model = Model::load(args->model, args->device);
     const Motion source = read_motion(args->input, args->read);
+    std::vector<int> region;
+    if (!args->joints.empty()) region = resolve_region(source, args->joints);
     std::vector<Motion> takes;
     std::vector<nlohmann::json> settings;
     for (float s : sigmas) {
@@ -58,13 +66,14 @@ void register_vary(CLI::App& app) {
       o.sigma = s;
       auto v = vary_phrase(model, source, args->start, args->frames, o);
       for (int k = 0; k < int(v.size()); ++k) {
-        takes.push_back(std::move(v[k]));
+        takes.push_back(region.empty() ? std::move(v[k]) : attach_region(v[k], source, args->start, region));
         settings.push_back({{"kind", "vae-vary"},
                             {"model", std::filesystem::absolute(args->model).string()},
                             {"seed", o.seed + uint64_t(k)},
                             {"sigma", s},
                             {"source", std::filesystem::absolute(args->input).string()},
                             {"start", args->start}});
+        if (!args->joints.empty()) settings.back()["joints"] = args->joints;
       }
     }
     auto paths = write_takes(args->out, args->format, takes, settings);

@@ -19,6 +19,7 @@ void register_eval(CLI::App& app);
 void register_generate(CLI::App& app);
 void register_sample(CLI::App& app);
 void register_vary(CLI::App& app);
+void register_fill(CLI::App& app);
 void register_latent(CLI::App& app);
 void register_eval_motion(CLI::App& app);
 

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   register_generate(app);
   register_sample(app);
   register_vary(app);
+  register_fill(app);
   register_latent(app);
   register_eval_motion(app);
   register_export(app);

@@ -375,4 +375,52 @@ std::vector<float> Model::decode_phrase(const float* z, int count) const {
   return to_vector(m.net.seq_vae->decode(zt, seq_len()));                        // (B, l, D)
 }
 
+int Model::phrase_frames(int frames) const {
+  require(*impl_, Family::SeqVae, "phrase_frames");
+  return int(impl_->net.seq_vae->decodable_length(frames));
+}
+
+std::vector<float> Model::complete_phrase(const float* target, const float* weights, int frames,
+                                          int count, int steps, float sigma, uint64_t seed) const {
+  const Impl& m = *impl_;
+  require(m, Family::SeqVae, "complete_phrase");
+  if (count < 1) throw_bad_argument(fmt::format("complete_phrase: count must be >= 1, got {}", count));
+  if (frames != phrase_frames(frames))
+    throw_bad_argument(fmt::format("complete_phrase: this VAE completes phrases of {} frames, not {}",
+                                   phrase_frames(frames), frames));
+  torch::NoGradGuard no_grad;
+  auto& vae = m.net.seq_vae;
+  const torch::Tensor x = from_floats(target, frames, m.dims, m.device).view({1, frames, m.dims});
+  const torch::Tensor w = from_floats(weights, frames, m.dims, m.device).view({1, frames, m.dims});
+  auto [mu, lv] = vae->encode(x);  // (1, C*T) each, T = frames / latent_every for conv-grid
+  // The dancer's spread per latent unit; a grid longer than l takes each channel's mean spread.
+  const int64_t Z = mu.size(1), z_stored = latent();
+  std::vector<float> spread(size_t(Z), 1.0f);
+  if (const auto& st = m.meta.latent_stats; st && int64_t(st->std.size()) == z_stored) {
+    const int64_t T_stored = m.meta.options.seq_vae.arch == "conv-grid"
+                                 ? seq_len() / m.meta.options.seq_vae.latent_every
+                                 : 1;
+    const int64_t C = z_stored / T_stored, T = Z / C;
+    for (int64_t c = 0; c < C; ++c) {
+      double s = 0;
+      for (int64_t t = 0; t < T_stored; ++t) s += st->std[size_t(c * T_stored + t)];
+      for (int64_t t = 0; t < T; ++t) spread[size_t(c * T + t)] = float(s / T_stored);
+    }
+  }
+  torch::Tensor z0 = mu.repeat({count, 1});
+  if (sigma > 0) {
+    std::vector<float> eps(size_t(count * Z));
+    for (int k = 0; k < count; ++k) {
+      std::mt19937_64 rng(seed + uint64_t(k));
+      std::normal_distribution<float> n(0.0f, 1.0f);
+      for (int64_t i = 0; i < Z; ++i) eps[size_t(k * Z + i)] = sigma * spread[size_t(i)] * n(rng);
+    }
+    z0 = z0 + from_floats(eps.data(), count, Z, m.device);
+  }
+  const torch::Tensor xs = x.expand({count, frames, m.dims}), ws = w.expand({count, frames, m.dims});
+  const torch::Tensor z = vae->descend(xs, ws, z0, lv.repeat({count, 1}),
+                                       vae_recon_sigma_canonical(m.meta.options.seq_vae, m.meta.pipeline), steps);
+  return to_vector(vae->decode(z, frames));  // (count, frames, D)
+}
+
 }  // namespace choreo

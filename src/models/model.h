@@ -185,6 +185,17 @@ class Model {
                       std::vector<float>* logvar) const;
   // (count, latent) -> (count, l, D), decoded in one batch.
   std::vector<float> decode_phrase(const float* z, int count = 1) const;
+  // The shortest phrase length >= frames that complete_phrase takes: l, or for the conv-grid
+  // arch (convolutional in time, the quick preset) a multiple of its grid step of at least l.
+  int phrase_frames(int frames) const;
+  // Directed generation: `count` phrases of `frames` (phrase_frames) frames whose decoding
+  // matches `target` (frames, D canonical) where `weights` (frames, D; 1 known, 0 free) says so.
+  // Each starts from the encoder's reading of `target` moved by sigma times the dancer's latent
+  // spread (phrase k's noise seeded with seed + k; sigma 0: all alike), then takes `steps` Adam
+  // steps on z against the ELBO of the known part (the free part follows the decoder and the
+  // prior). Returns (count, frames, D) canonical, decoded in one batch.
+  std::vector<float> complete_phrase(const float* target, const float* weights, int frames,
+                                     int count, int steps, float sigma, uint64_t seed) const;
 
  private:
   struct Impl;  // models/model_impl.h (LibTorch)

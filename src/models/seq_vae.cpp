@@ -85,11 +85,13 @@ std::pair<torch::Tensor, torch::Tensor> SeqVaeImpl::encode(const torch::Tensor& 
 
 torch::Tensor SeqVaeImpl::decode(const torch::Tensor& z, int64_t length) {
   if (conv()) {
-    TORCH_CHECK(length == options.seq_len, "the conv VAE decodes phrases of ", options.seq_len,
-                " frames, not ", length);
+    // conv-grid is convolutional in time all through: a grid of any length decodes to
+    // latent_every frames a cell (directed generation decodes whole stretches of a take).
+    TORCH_CHECK(length == options.seq_len || (grid() && length % options.latent_every == 0),
+                "the conv VAE decodes phrases of ", options.seq_len, " frames, not ", length);
     torch::Tensor h;
     if (grid()) {
-      const int64_t T = options.seq_len / options.latent_every;
+      const int64_t T = length / options.latent_every;
       h = torch::leaky_relu(dec_in->forward(z.view({z.size(0), -1, T})), 0.2);  // (B, H, T)
     } else {
       torch::Tensor e = torch::relu(dec_dense->forward(z));           // (B, E)
@@ -131,17 +133,27 @@ std::pair<torch::Tensor, torch::Tensor> SeqVaeImpl::infer(const torch::Tensor& x
 
 torch::Tensor SeqVaeImpl::refine(const torch::Tensor& x, const torch::Tensor& mu,
                                  const torch::Tensor& logvar, double recon_sigma) {
-  if (options.refine_steps <= 0) return mu;
+  return descend(x, torch::Tensor(), mu, logvar, recon_sigma, options.refine_steps);
+}
+
+torch::Tensor SeqVaeImpl::descend(const torch::Tensor& x, const torch::Tensor& mask,
+                                  const torch::Tensor& z0, const torch::Tensor& logvar,
+                                  double recon_sigma, int steps) {
+  if (steps <= 0) return z0;
   // Gradients for z alone (autograd::grad, so no weight gathers any), also under a caller's
   // NoGradGuard; Adam by hand, per element, so the phrases of a batch stay independent.
   torch::AutoGradMode enable(true);
   const int64_t L = x.size(1);
-  const torch::Tensor target = x.detach(), lv = logvar.detach();
-  torch::Tensor z = mu.detach().clone(), m1 = torch::zeros_like(z), m2 = torch::zeros_like(z);
+  const torch::Tensor lv = logvar.detach();
+  // Masked: unknown samples count for nothing (0 in the mask on both sides of the difference).
+  const torch::Tensor target = mask.defined() ? (x * mask).detach() : x.detach();
+  torch::Tensor z = z0.detach().clone(), m1 = torch::zeros_like(z), m2 = torch::zeros_like(z);
   const double b1 = 0.9, b2 = 0.999;
-  for (int t = 1; t <= options.refine_steps; ++t) {
+  for (int t = 1; t <= steps; ++t) {
     z.requires_grad_(true);
-    torch::Tensor loss = (vae_reconstruction_nll(options, decode(z, L), target, recon_sigma) +
+    torch::Tensor recon = decode(z, L);
+    if (mask.defined()) recon = recon * mask;
+    torch::Tensor loss = (vae_reconstruction_nll(options, recon, target, recon_sigma) +
                           options.beta * vae_kl(z, lv).sum(1))
                              .sum();
     torch::Tensor g = torch::autograd::grad({loss}, {z})[0];
@@ -151,6 +163,12 @@ torch::Tensor SeqVaeImpl::refine(const torch::Tensor& x, const torch::Tensor& mu
     z = (z.detach() - kRefineLr * step).detach();
   }
   return z;
+}
+
+int64_t SeqVaeImpl::decodable_length(int64_t frames) const {
+  if (!grid()) return options.seq_len;
+  const int64_t every = options.latent_every;
+  return std::max<int64_t>(options.seq_len, (frames + every - 1) / every * every);
 }
 
 torch::Tensor vae_kl(const torch::Tensor& mu, const torch::Tensor& logvar) {

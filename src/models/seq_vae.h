@@ -51,6 +51,14 @@ struct SeqVaeImpl : torch::nn::Module {
   // (mu itself at 0).
   torch::Tensor refine(const torch::Tensor& x, const torch::Tensor& mu, const torch::Tensor& logvar,
                        double recon_sigma);
+  // `steps` Adam steps on z from z0 against the ELBO of x where `mask` is 1 (undefined: all of
+  // it): what refine does, and what directed generation does with only some frames and joints
+  // known. (B, L, D) x and mask, (B, Z) z0 and logvar -> z (B, Z).
+  torch::Tensor descend(const torch::Tensor& x, const torch::Tensor& mask, const torch::Tensor& z0,
+                        const torch::Tensor& logvar, double recon_sigma, int steps);
+  // The shortest phrase length >= frames that encode and decode take: seq_len, or for conv-grid
+  // (convolutional in time) a multiple of latent_every of at least seq_len.
+  int64_t decodable_length(int64_t frames) const;
 
   int64_t dims;
   SeqVaeOptions options;
