@@ -50,3 +50,11 @@ set_target_properties(choreo-studio-load PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${P
 add_executable(choreo-live-bench live/live_bench.cpp)
 target_link_libraries(choreo-live-bench PRIVATE choreo_live fmt::fmt)
 set_target_properties(choreo-live-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# choreo-fill-bench (fill helper): directed generation on held-out takes: gaps filled by every
+# method and scored against the real frames (issue 32). Source in bench/fill/ (kept out of the
+# glob above); bench/fill/run.sh trains the models it reads. Results: docs/benchmarks.md, "Fill".
+add_executable(choreo-fill-bench fill/fill_bench.cpp)
+target_link_libraries(choreo-fill-bench PRIVATE choreo_ml CLI11::CLI11 fmt::fmt)
+target_precompile_headers(choreo-fill-bench REUSE_FROM choreo_ml)
+set_target_properties(choreo-fill-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -85,6 +85,9 @@ void register_fill(CLI::App& app) {
                   "seq-vae: how far the choices' starting points spread, in the dancer's latent "
                   "standard deviations (0: every take the same)")
       ->capture_default_str();
+  cmd->add_option("--sigma-scale", args->fill.rnn.sigma_scale,
+                  "rnn: multiplies the chosen Gaussian's σ (default: a quarter of the model's own, "
+                  "fitted when it was trained: a fill is steered, not free)");
   cmd->add_option("--temperature", args->fill.rnn.temperature,
                   "rnn: softmax temperature of the mixture-component pick")
       ->capture_default_str();

@@ -267,7 +267,7 @@ void reach_key(Motion& out, const Gap& gap, const FillKey& key, const std::vecto
   // The bump's feet: the gap's edges, or the next key of the same point on either side.
   int lo = gap.start - 1, hi = gap.end;
   for (const FillKey& o : others)
-    if (o.point == key.point && o.frame != key.frame) {
+    if ((o.point == key.point || o.point < 0) && o.frame != key.frame) {
       if (o.frame < key.frame) lo = std::max(lo, o.frame);
       if (o.frame > key.frame) hi = std::min(hi, o.frame);
     }

@@ -58,7 +58,8 @@ void follow_path(Motion& out, const Motion& source, const Gap& gap,
 // Moves key.point to key.at at key.frame by FABRIK on the chain of its three nearest ancestors
 // (bone lengths kept within the chain's reach, the shortfall shared along it beyond; the joints
 // below it move with it), and the frames around it toward it by a
-// smooth bump that is 0 at the gap's edges (or at the next key of the same point). With a
+// smooth bump that is 0 at the gap's edges (or at the next key of the same point, or a whole-body
+// key). With a
 // `region` (empty: the whole body) only its points move and the chain ends where it meets the
 // body. A whole-body key is not handled here (the fill makes its frame a known one).
 void reach_key(Motion& out, const Gap& gap, const FillKey& key, const std::vector<int>& parents,

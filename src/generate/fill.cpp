@@ -134,6 +134,7 @@ std::vector<Motion> fill_rnn(const Model& model, const Motion& source, const Fil
           prompt = std::move(padded);
         }
         RnnGenerateOptions g = o.rnn;
+        if (!g.sigma_scale) g.sigma_scale = kFillSigmaShare * sigma_scale_for(model, o.rnn);
         g.frames = s.end - s.start + 2;  // through E + 1, for the velocity at E
         g.count = o.candidates;
         g.seed = (o.seed + uint64_t(k)) * uint64_t(o.candidates) + 7919ull * uint64_t(stretch_index++);

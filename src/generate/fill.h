@@ -48,11 +48,21 @@ struct FillOptions {
   // rnn: rollouts tried per take and stretch; the one that meets the known frames best is kept.
   int candidates = 16;
   // seq-vae: Adam steps on the latent, and how far the choices' starting points spread (in the
-  // dancer's latent standard deviations; 0 makes every choice the same).
-  int steps = 60;
-  float sigma = 1.0f;
-  RnnGenerateOptions rnn;  // the rollouts' sampling (frames and count are the fill's own)
+  // dancer's latent standard deviations; 0 makes every choice the same). More steps match the
+  // known frames closer and move more inside the gap: on held-out salsa (docs/benchmarks.md,
+  // "Fill") 0 steps moved at 0.25-0.48x the real speed, 20 at 0.8x, 40 at 1.0-1.2x, 200 at 1.4-1.8x
+  // with 1.25x linear interpolation's error.
+  int steps = 30;
+  float sigma = 0.5f;
+  // The rollouts' sampling (frames and count are the fill's own). An unset sigma_scale is
+  // kFillSigmaShare of the model's own: a fill is steered toward what comes after it, and the
+  // free rollouts' full noise carried it off (held-out salsa, 60-frame gaps: at the fitted 1.5,
+  // 1.57x linear interpolation's error and a pop 6.7x the take's 95th-percentile acceleration;
+  // at 0.4, 1.16x and 1.2x).
+  RnnGenerateOptions rnn;
 };
+
+inline constexpr float kFillSigmaShare = 0.25f;
 
 // Throws choreo::Error (BadArgument): a model whose points differ from the take's (naming both),
 // a family that cannot fill, a request validate_fill_request rejects, count or candidates < 1,
