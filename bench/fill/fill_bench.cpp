@@ -83,13 +83,15 @@ Score score(const Motion& out, const Motion& real, const Gap& g, double p95, con
     for (int t = std::max(1, edge - 3); t <= std::min(real.frames - 2, edge + 2); ++t)
       for (int p = 0; p < real.points; ++p) worst = std::max(worst, accel(out, t, p));
   s.pop = worst / p95;
+  // Bones as the fill keeps them: those rigid around the gap (edit/stitch.h, edge_lengths).
+  const std::vector<float> lengths = edge_lengths(real, parents, g);
   double bone = 0;
   for (int t = g.start; t < g.end; ++t)
     for (int p = 0; p < real.points; ++p) {
       const int q = parents[size_t(p)];
-      if (q < 0) continue;
-      const double want = norm3(real.at(g.start - 1, p), real.at(g.start - 1, q));
-      if (want > 1e-6) bone = std::max(bone, std::abs(norm3(out.at(t, p), out.at(t, q)) - want) / want);
+      if (q < 0 || lengths[size_t(p)] <= 0) continue;
+      const double want = lengths[size_t(p)];
+      bone = std::max(bone, std::abs(norm3(out.at(t, p), out.at(t, q)) - want) / want);
     }
   s.bone_pct = 100 * bone;
   return s;
@@ -123,8 +125,9 @@ int main(int argc, char** argv) {
   CLI::App app{"Directed generation on held-out takes: gaps filled by each method, scored"};
   std::string dir, strips;
   std::vector<int> gaps{15, 30, 60};
-  int threads = 1, per_take = 6, candidates = 16, steps = 60;
-  float sigma = 0.0f;
+  // The fill's own defaults unless told otherwise: the benchmark measures what users get.
+  int threads = 1, per_take = 6, candidates = FillOptions{}.candidates, steps = FillOptions{}.steps;
+  float sigma = FillOptions{}.sigma, straight = FillOptions{}.straight;
   uint64_t seed = 1;
   bool rnn_mean = false;
   float temperature = -1, sigma_scale = -1;
@@ -136,6 +139,7 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps, "VAE Adam steps")->capture_default_str();
   app.add_option("--sigma", sigma, "VAE starting spread (0: the encoder's reading)")->capture_default_str();
   app.add_option("--seed", seed, "Fill seed")->capture_default_str();
+  app.add_option("--straight", straight, "Weight of the gap's straight line (FillOptions::straight)")->capture_default_str();
   app.add_flag("--rnn-mean", rnn_mean, "RNN rollouts of the most likely component's mean");
   app.add_option("--temperature", temperature, "RNN component-pick temperature (-1: the default)");
   app.add_option("--sigma-scale", sigma_scale, "RNN σ scale (-1: the fill's default)");
@@ -192,6 +196,7 @@ int main(int argc, char** argv) {
         o.candidates = candidates;
         o.steps = steps;
         o.sigma = sigma;
+        o.straight = straight;
         o.rnn.mean = rnn_mean;
         if (temperature >= 0) o.rnn.temperature = temperature;
         if (sigma_scale >= 0) o.rnn.sigma_scale = sigma_scale;

@@ -85,6 +85,11 @@ void register_fill(CLI::App& app) {
                   "seq-vae: how far the choices' starting points spread, in the dancer's latent "
                   "standard deviations (0: every take the same)")
       ->capture_default_str();
+  cmd->add_option("--straight", args->fill.straight,
+                  "How much the gap's straight line counts beside what is known (0: the model "
+                  "alone; 1: as much as a known frame)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--sigma-scale", args->fill.rnn.sigma_scale,
                   "rnn: multiplies the chosen Gaussian's σ (default: a quarter of the model's own, "
                   "fitted when it was trained: a fill is steered, not free)");

@@ -11,6 +11,12 @@ namespace choreo {
 
 namespace {
 
+// A bone is one whose length stays within kRigidSpread of itself over kRigidWindow frames either
+// side of a gap: a rig's bones and markers on one limb segment, not Bandai-Namco's joint_Root
+// (fixed at the origin while the hips travel away from it) or markers across a bending joint.
+constexpr int kRigidWindow = 30;
+constexpr float kRigidSpread = 0.05f;
+
 double smoothstep(double u) {
   u = std::clamp(u, 0.0, 1.0);
   return u * u * (3 - 2 * u);
@@ -113,14 +119,27 @@ std::vector<float> bone_lengths(const Motion& take, const std::vector<int>& pare
 }
 
 std::vector<float> edge_lengths(const Motion& take, const std::vector<int>& parents, const Gap& gap) {
+  // The frames either side of the gap (up to kRigidWindow each) say which bones are bones.
   std::vector<int> frames;
-  if (gap.start > 0) frames.push_back(gap.start - 1);
-  if (gap.end < take.frames) frames.push_back(gap.end);
+  for (int t = std::max(0, gap.start - kRigidWindow); t < gap.start; ++t) frames.push_back(t);
+  for (int t = gap.end; t < std::min(take.frames, gap.end + kRigidWindow); ++t) frames.push_back(t);
   std::vector<float> out(size_t(take.points), 0.0f);
+  if (frames.empty()) return out;
+  std::vector<float> low(size_t(take.points), 1e30f), high(size_t(take.points), 0.0f);
   for (int f : frames) {
     const std::vector<float> l = bone_lengths(take, parents, f);
-    for (size_t i = 0; i < l.size(); ++i) out[i] += l[i] / float(frames.size());
+    for (size_t i = 0; i < l.size(); ++i) low[i] = std::min(low[i], l[i]), high[i] = std::max(high[i], l[i]);
   }
+  // The length at the edges themselves (their mean), for a bone that keeps it around the gap.
+  std::vector<int> edges;
+  if (gap.start > 0) edges.push_back(gap.start - 1);
+  if (gap.end < take.frames) edges.push_back(gap.end);
+  for (int f : edges) {
+    const std::vector<float> l = bone_lengths(take, parents, f);
+    for (size_t i = 0; i < l.size(); ++i) out[i] += l[i] / float(edges.size());
+  }
+  for (size_t i = 0; i < out.size(); ++i)
+    if (high[i] - low[i] > kRigidSpread * out[i]) out[i] = 0.0f;
   return out;
 }
 
@@ -131,7 +150,7 @@ void stitch_edges(Motion& out, const Motion& proposal, const Motion& source, con
   // Proposal frame i stands for take frame S - 2 + i: the edges are frames 1 (S - 1) and n + 2
   // (E), and each edge's velocity is measured the same way on both sides, away from the gap.
   const int first = 1, last = n + 2;
-  const double span = n + 1, tau = std::min(12.0, std::max(1.0, span / 2));
+  const double span = n + 1, tau = std::max(1.0, span / 2);
   for (int p : all_points(out, points))
     for (int c = 0; c < 3; ++c) {
       double r0 = 0, v0 = 0, r1 = 0, v1 = 0;

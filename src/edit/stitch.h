@@ -10,7 +10,7 @@
 //
 // The edge stitch adds to the proposal an offset that is the residual at each edge, carried
 // across the gap by a smoothstep, plus the velocity residual at each edge fading out over a few
-// frames (t (1 - t/τ)², τ = min(12, gap/2) frames): position and velocity are continuous at both
+// frames (t (1 - t/τ)², τ = half the gap): position and velocity are continuous at both
 // edges, and far from them the proposal moves as the model made it.
 #pragma once
 
@@ -27,7 +27,10 @@ std::vector<int> bone_parents(const Motion& take);
 
 // Each bone's length (the point to its parent, 0 for roots) as `take` has it at `frame`.
 std::vector<float> bone_lengths(const Motion& take, const std::vector<int>& parents, int frame);
-// ... as the mean of the frames just outside the gap (S - 1 and E, those that exist).
+// ... as the mean of the frames just outside the gap (S - 1 and E, those that exist), for the
+// bones that are rigid around the gap (within 5 % over 30 frames either side); 0 for the others
+// (a static point's "bone" to a travelling one, markers across a bending joint), which
+// keep_lengths leaves alone.
 std::vector<float> edge_lengths(const Motion& take, const std::vector<int>& parents, const Gap& gap);
 
 // A proposal for a gap [S, E) covers frames S - 2 .. E + 1 (E - S + 4 frames; frames outside the

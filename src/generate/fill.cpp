@@ -71,7 +71,8 @@ struct Finish {
 
 // How far a proposal for stretch `s` is from what it must meet: the next known frame (position,
 // and velocity over a few frames), the joints outside the region, the joint keys inside it.
-double miss(const Motion& p, const Motion& source, const Gap& s, const FillRequest& r) {
+double miss(const Motion& p, const Motion& source, const Gap& s, const FillRequest& r,
+            const Motion& straight, float straight_weight) {
   const int n = s.end - s.start;
   double total = 0;
   const auto dist = [](const float* a, const float* b) {
@@ -104,6 +105,12 @@ double miss(const Motion& p, const Motion& source, const Gap& s, const FillReque
   for (const FillKey& k : r.keys)
     if (k.point >= 0 && k.at && k.frame >= s.start && k.frame < s.end)
       total += dist(at(k.frame, k.point), k.at->data());
+  if (straight_weight > 0) {
+    double away = 0;
+    for (int t = s.start; t < s.end; ++t)
+      for (int q = 0; q < source.points; ++q) away += dist(at(t, q), straight.at(t, q));
+    total += straight_weight * away / (double(n) * source.points);
+  }
   return total;
 }
 
@@ -139,6 +146,8 @@ std::vector<Motion> fill_rnn(const Model& model, const Motion& source, const Fil
         g.count = o.candidates;
         g.seed = (o.seed + uint64_t(k)) * uint64_t(o.candidates) + 7919ull * uint64_t(stretch_index++);
         const RnnGenerated made = generate_rnn(model, &prompt, 0, g);
+        Motion straight = out;
+        if (o.straight > 0) interpolate_gap(straight, s, Interpolation::Linear);
         double best_miss = 0;
         std::optional<Motion> best;
         for (const Motion& take : made.takes) {
@@ -151,7 +160,7 @@ std::vector<Motion> fill_rnn(const Model& model, const Motion& source, const Fil
             p.at(1, 0)[i] = f0 - step;
             p.at(0, 0)[i] = f0 - 2 * step;
           }
-          const double d = miss(p, source, s, r);
+          const double d = miss(p, source, s, r, straight, o.straight);
           if (!best || d < best_miss) best_miss = d, best = std::move(p);
         }
         finish.stretch(out, *best, s);
@@ -228,8 +237,8 @@ std::vector<Motion> fill_vae(const Model& model, const Motion& source, const Fil
       std::copy_n(prepared.data.begin() + size_t(from) * D, D, target.begin() + size_t(i) * D);
       if (i >= have) continue;
       for (int q = 0; q < P; ++q)
-        if (known[size_t(first + i) * P + q])
-          std::fill_n(weights.begin() + size_t(i) * D + size_t(q) * 3, 3, 1.0f);
+        std::fill_n(weights.begin() + size_t(i) * D + size_t(q) * 3, 3,
+                    known[size_t(first + i) * P + q] ? 1.0f : o.straight);
     }
     // One phrase when it decodes that long (conv-grid); else windows of l frames, left to right,
     // each reading what the one before it made as known.
@@ -253,7 +262,7 @@ std::vector<Motion> fill_vae(const Model& model, const Motion& source, const Fil
                                   o.sigma, o.seed + uint64_t(k) + 1000003ull * w);
         std::copy(dec.begin(), dec.end(), made.begin() + long(at));
         for (size_t i = 0; i < dec.size(); ++i)
-          if (reading_w[at + i] == 0) reading[at + i] = dec[i], reading_w[at + i] = 1.0f;
+          if (reading_w[at + i] < 1.0f) reading[at + i] = dec[i], reading_w[at + i] = 1.0f;
       }
       Motion room = invert_pipeline(model.pipeline(), made.data(), have, &prepared.transforms, model.like());
       for (const Gap& s : stretches_of(gap, r.keys)) finish.stretch(takes[size_t(k)], proposal_of(room, first, s), s);

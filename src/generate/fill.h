@@ -54,6 +54,13 @@ struct FillOptions {
   // with 1.25x linear interpolation's error.
   int steps = 30;
   float sigma = 0.5f;
+  // How much the gap's straight line (each point from the frame before the gap to the frame
+  // after it) counts beside what is known: the VAE is asked to match it with this weight (1 =
+  // as much as a known frame), the RNN's rollouts are ranked by their distance from it times
+  // this. 0 leaves the gap to the model alone. At 0.25, on held-out takes (docs/benchmarks.md,
+  // "Fill"), the VAE's error is 0.97-1.12x the straight line's, where at 0 a Bandai-Namco style
+  // the model never saw (standing) had it kick through the gap (1.78x, 4.8x the real speed).
+  float straight = 0.25f;
   // The rollouts' sampling (frames and count are the fill's own). An unset sigma_scale is
   // kFillSigmaShare of the model's own: a fill is steered toward what comes after it, and the
   // free rollouts' full noise carried it off (held-out salsa, 60-frame gaps: at the fitted 1.5,
