@@ -50,6 +50,7 @@ TakeRecord require_take(Context& ctx, int64_t id);  // ApiError(404) when unknow
 void add_take_routes(httplib::Server& server, Context& ctx);
 void add_train_routes(httplib::Server& server, Context& ctx);     // api_train.cpp
 void add_generate_routes(httplib::Server& server, Context& ctx);  // api_generate.cpp
+void add_fill_routes(httplib::Server& server, Context& ctx);      // api_fill.cpp
 void add_latent_routes(httplib::Server& server, Context& ctx);    // api_latent.cpp
 void add_piece_routes(httplib::Server& server, Context& ctx);     // api_pieces.cpp
 void add_recording_routes(httplib::Server& server, Context& ctx); // api_recordings.cpp

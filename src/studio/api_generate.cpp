@@ -1,12 +1,15 @@
 // /api/generate (RNN continuation, or a dance from scratch without a take), /api/vary and
-// /api/vary/keep (sequence-VAE variations of a phrase), /api/sample (phrases from the VAE's
+// /api/vary/keep (sequence-VAE variations of a phrase; with "joints", of one body region only,
+// the rest the source's, as `choreo vary --joints`), /api/sample (phrases from the VAE's
 // prior) and /api/variations/:vid/frames: each handler calls the library entry point the CLI
 // uses (generate_rnn, vary_encoded, sample_phrases) on a cached model.
 #include <algorithm>
 #include <cstdio>
 
 #include "generate/rnn_generate.h"
+#include "edit/stitch.h"
 #include "generate/vae_vary.h"
+#include "motion/body_regions.h"
 #include "studio/ml_state.h"
 #include "studio/take_io.h"
 
@@ -78,6 +81,9 @@ void add_generate_routes(httplib::Server& http, Context& ctx) {
     const int start =
         int(std::clamp<int64_t>(json_integer(body, "start", 0), 0, source->frames - l));
     const int frames = bounded(body, "frames", l, l, source->frames - start);
+    const std::string joints = json_string(body, "joints", "");
+    const std::vector<int> region =
+        joints.empty() ? std::vector<int>{} : resolve_region(*source, joints);
     std::vector<Motion> out;
     {
       std::lock_guard<std::mutex> lock(m->mutex);
@@ -87,8 +93,10 @@ void add_generate_routes(httplib::Server& http, Context& ctx) {
     for (size_t k = 0; k < out.size(); ++k) {
       char sigma[16];
       std::snprintf(sigma, sizeof sigma, "%.2f", o.sigma);
-      const nlohmann::json settings = {
+      nlohmann::json settings = {
           {"kind", "vary"}, {"sigma", o.sigma}, {"start", start}, {"frames", frames}};
+      if (!joints.empty()) settings["joints"] = joints;
+      if (!region.empty()) out[k] = attach_region(out[k], *source, start, region);
       list.push_back(loose_reply(ctx, std::move(out[k]),
                                  generated_info(m->record, take_id, settings, o.seed + k),
                                  t.name + "-vary-s" + sigma));

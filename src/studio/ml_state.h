@@ -1,5 +1,5 @@
-// What the studio's ML routes share (api_train.cpp, api_generate.cpp, api_latent.cpp): the
-// loaded models, each behind its own mutex; variations shown but not yet kept; latent maps;
+// What the studio's ML routes share (api_train, api_generate, api_fill, api_latent, api_pieces):
+// the loaded models, each behind its own mutex; variations shown but not yet kept; latent maps;
 // training jobs; and the helpers those routes parse requests with.
 #pragma once
 

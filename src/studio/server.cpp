@@ -206,6 +206,7 @@ StudioServer::StudioServer(Workspace& workspace, StudioOptions options)
   studio::add_take_routes(http, s.ctx);
   studio::add_train_routes(http, s.ctx);
   studio::add_generate_routes(http, s.ctx);
+  studio::add_fill_routes(http, s.ctx);
   studio::add_latent_routes(http, s.ctx);
   studio::add_piece_routes(http, s.ctx);
   studio::add_recording_routes(http, s.ctx);

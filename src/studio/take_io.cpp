@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "export/bvh_export.h"
+#include "motion/body_regions.h"
 #include "motion/error.h"
 #include "motion/presets.h"
 
@@ -51,6 +52,8 @@ nlohmann::json take_metadata(const Motion& m) {
       {"bounds", {{"min", {lo[0], lo[1], lo[2]}}, {"max", {hi[0], hi[1], hi[2]}}}},
   };
   j["parents"] = m.skeleton ? nlohmann::json(m.skeleton->parents) : nlohmann::json(nullptr);
+  // The body regions the Vary and Direct panels offer for this take.
+  j["regions"] = regions_of(m);
   return j;
 }
 

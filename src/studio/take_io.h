@@ -16,7 +16,8 @@ namespace choreo::studio {
 Motion decode_motion(const std::string& bytes, const std::string& name, const ReadOptions& options);
 
 // names, edges ({"from":[..],"to":[..]}; from the skeleton when the take has no edge groups),
-// parents, fps, up, unit, frames, points, has_mask and bounds {"min":[x,y,z],"max":[x,y,z]}.
+// parents, fps, up, unit, frames, points, has_mask, bounds {"min":[x,y,z],"max":[x,y,z]} and
+// regions (the body-region groups the take has, motion/body_regions.h regions_of).
 nlohmann::json take_metadata(const Motion& motion);
 
 // frames × points × 3 float32, little endian, frame-major; masked samples are NaN.

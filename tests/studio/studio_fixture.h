@@ -1,12 +1,14 @@
-// A real studio server on an ephemeral port over a fresh workspace, with a client pointed at it:
-// the base of every studio API test.
+// A real studio server on an ephemeral port over a fresh workspace, with a client pointed at it,
+// and the JSON and training helpers the API tests share: the base of every studio API test.
 #pragma once
 
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "studio/http.h"
 #include "studio/server.h"
@@ -38,6 +40,44 @@ class StudioServerTest : public ::testing::Test {
     client_ = std::make_unique<httplib::Client>("127.0.0.1", port_);
     client_->set_read_timeout(read_timeout_s);
   }
+  // POSTs a JSON body and expects `expect_status`; the reply's JSON.
+  nlohmann::json post(const std::string& path, const nlohmann::json& body, int expect_status) {
+    auto res = client_->Post(path.c_str(), body.dump(), "application/json");
+    EXPECT_TRUE(res) << path;
+    if (!res) return {};
+    EXPECT_EQ(res->status, expect_status) << path << ": " << res->body;
+    return nlohmann::json::parse(res->body);
+  }
+
+  // Starts training and follows the job's event stream to its end; returns the final job and
+  // the losses reported on the way.
+  nlohmann::json train(const nlohmann::json& request, std::vector<double>* losses) {
+    const nlohmann::json started = post("/api/train", request, 202);
+    const int64_t job = started["job"]["id"];
+    std::string stream;
+    httplib::Client events("127.0.0.1", port_);
+    events.set_read_timeout(600);
+    auto res = events.Get(("/api/jobs/" + std::to_string(job) + "/events").c_str(),
+                          [&](const char* data, size_t n) {
+                            stream.append(data, n);
+                            return true;
+                          });
+    EXPECT_TRUE(res);
+    nlohmann::json end;
+    size_t pos = 0;
+    while ((pos = stream.find("event: ", pos)) != std::string::npos) {
+      const size_t nl = stream.find('\n', pos);
+      const std::string kind = stream.substr(pos + 7, nl - pos - 7);
+      const size_t data = stream.find("data: ", nl);
+      const size_t stop = stream.find("\n\n", data);
+      const nlohmann::json payload = nlohmann::json::parse(stream.substr(data + 6, stop - data - 6));
+      if (kind == "progress") losses->push_back(payload["loss"]);
+      if (kind == "end") end = payload;
+      pos = stop;
+    }
+    return end;
+  }
+
   void TearDown() override {
     if (server_) server_->stop();
     if (thread_.joinable()) thread_.join();

@@ -116,6 +116,11 @@ export const generate = (body) => sendJson('POST', '/api/generate', body).then((
 export const vary = (body) => sendJson('POST', '/api/vary', body)
   .then((j) => ({ start: j.start, variations: j.variations.map(loose) }));
 export const sample = (body) => sendJson('POST', '/api/sample', body).then((j) => j.variations.map(loose));
+// Directed generation: K choices for the gaps of a take (the rest of it exactly the take's),
+// each a variation kept with keepVariation. Body: {model_id, take_id, gaps: [[S, E]], joints?,
+// keys?: [{frame, joint?, at?}], path?: [[seconds, x, z]], count?, seed?}.
+export const fill = (body) => sendJson('POST', '/api/fill', body)
+  .then((j) => ({ gaps: j.gaps, choices: j.choices.map(loose) }));
 export const keepVariation = (vid) => sendJson('POST', '/api/vary/keep', { vid }).then((j) => j.take);
 
 // --- the pose-AE latent map ---

@@ -8,7 +8,7 @@ import * as api from '../api.js';
 export const TAKE_DRAG = 'application/x-choreo-take';
 const $ = (id) => document.getElementById(id);
 const EXPORT_FORMATS = ['npy', 'json', 'c3d', 'csv', 'bvh'];
-const KEPT_KINDS = new Set(['vary', 'sample', 'latent-path', 'perturb']);  // variations kept by hand
+const KEPT_KINDS = new Set(['vary', 'sample', 'latent-path', 'perturb', 'fill']);  // variations kept by hand
 
 // imported | generated | kept: what the choreographer filters by.
 export function libraryKind(t) {

@@ -1,9 +1,11 @@
 // The Vary panel: sequence-VAE variations of the phrase on stage, a new one each time the σ
-// slider is let go; "Grid of K" lays K out side by side and Keep stores them as takes.
+// slider is let go; "Grid of K" lays K out side by side and Keep stores them as takes. A body
+// region varies only those joints; the rest stays the take's own.
 import * as api from '../api.js';
 import { addTab, say } from '../tabs.js';
 import { bindModelSelect } from './models.js';
 import { looseTake } from './stage.js';
+import { bindRegionSelect } from '../regions.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -11,11 +13,13 @@ export function setupVary(ctx) {
   addTab('vary', 'Vary', `
     <p class="hint">Variations of the take on stage; a new one each time the slider is let go.</p>
     <label>model <select id="vary-model"></select></label>
+    <label>body <select id="vary-joints" aria-label="Body region"></select></label>
     <label>σ <input id="vary-sigma" type="range" min="0" max="4" step="0.05" value="1"><output id="vary-sigma-out">1.00</output></label>
     <label>grid K <input id="vary-count" type="number" min="1" max="16" value="4"></label>
     <div class="row"><button id="vary-grid">Grid of K</button><button id="vary-keep" disabled>Keep</button></div>
     <p id="vary-msg" class="msg"></p>`);
   bindModelSelect(ctx.store, $('vary-model'), ['seq-vae']);
+  bindRegionSelect(ctx.store, $('vary-joints'));
   const { store } = ctx;
   let lastVariations = [];
 
@@ -34,6 +38,7 @@ export function setupVary(ctx) {
         sigma: Number($('vary-sigma').value),
         start,
         count,
+        joints: $('vary-joints').value || undefined,
       });
       const received = performance.now();
       lastVariations = reply.variations.map((v) => looseTake(v, take));
@@ -48,7 +53,8 @@ export function setupVary(ctx) {
       const staged = performance.now();
       await ctx.viewer.nextFrameDrawn();  // drawn, not just received
       const ms = performance.now() - started;
-      say($('vary-msg'), `${lastVariations.length} variation(s) at σ = ${Number($('vary-sigma').value).toFixed(2)} in ${ms.toFixed(0)} ms`);
+      const region = $('vary-joints').value;
+      say($('vary-msg'), `${lastVariations.length} variation(s) at σ = ${Number($('vary-sigma').value).toFixed(2)}${region ? ` of the ${region}` : ''} in ${ms.toFixed(0)} ms`);
       window.dispatchEvent(new CustomEvent('choreo:varied', {
         detail: { ms, requestMs: received - started, stageMs: staged - received, drawMs: performance.now() - staged },
       }));
