@@ -19,6 +19,7 @@
 #include "live/live_control.h"
 #include "live/live_input.h"
 #include "live/live_stream.h"
+#include "motion/body_regions.h"
 #include "motion/error.h"
 #include "motion/io.h"
 
@@ -78,6 +79,7 @@ void register_live(CLI::App& app) {
     int start = 0;
     double fps = 0, seconds = 0;
     std::optional<float> sigma, temperature;
+    std::string joints;
     uint64_t seed = 0;
   };
   auto args = std::make_shared<Args>();
@@ -114,6 +116,10 @@ void register_live(CLI::App& app) {
                   "latent noise, default 1)");
   cmd->add_option("--temperature", args->temperature,
                   "Starting temperature of the RNN's component pick (default 0.1)");
+  cmd->add_option("--joints", args->joints,
+                  "σ for this body region only (arms, left-arm, legs, head, upper ... or joint "
+                  "names; see `choreo fill --help`); the rest moves at the default σ. "
+                  "/choreo/joints s changes it while streaming");
   cmd->add_option("--seed", args->seed, "Seed of the generated dance")->capture_default_str();
   cmd->add_option("--actor", args->actor, "The performer's name in ram's /ram/skeleton")
       ->capture_default_str();
@@ -155,6 +161,10 @@ void register_live(CLI::App& app) {
     StopSignals signals;  // before the model loads: every thread started after inherits it
     set_generation_threads(1);
     auto model = std::make_shared<const Model>(Model::load(args->model, "cpu"));
+    if (!args->joints.empty() && args->joints != "all") {
+      resolve_region(model->like(), args->joints);  // an unknown region is an error here
+      o.controls.joints = args->joints;
+    }
     std::optional<Motion> prompt;
     if (!args->prompt.empty()) {
       ReadOptions read;

@@ -112,6 +112,8 @@ RolloutOptions rollout_options(const Model& model, const RnnGenerateOptions& o, 
   r.count = o.count;
   r.temperature = o.temperature;
   r.sigma_scale = sigma_scale_for(model, o);
+  r.sigma_points = o.sigma_points;
+  r.rest_sigma_scale = model.fitted_sigma_scale().value_or(kDefaultSigmaScale);
   r.mean = o.mean;
   const double fps = model.like().fps > 0 ? model.like().fps : 30.0;
   const float noise = noise_seconds_for(model, o);

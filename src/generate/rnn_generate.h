@@ -49,6 +49,9 @@ struct RnnGenerateOptions {
   // training seeds 1 / 2 / 3 moved at 0.55 / 0.80 / 1.05x real speed on Bandai-Namco, and seeds
   // 2 and 3 trembled (jerk 3.1x / 3.8x real).
   std::optional<float> sigma_scale;
+  // sigma_scale for these points only (a body region: motion/body_regions.h); every other point
+  // moves at the model's own σ scale (as with sigma_scale unset). Empty: every point.
+  std::vector<int> sigma_points;
   bool mean = false;            // --mode mean: the most likely component's mean, no noise
   // How long the sampling noise takes to forget itself, in seconds: its frame-to-frame
   // correlation is exp(-1 / (noise_seconds · fps)) (MdnSampling::smoothness). 0 draws every

@@ -43,6 +43,10 @@ bool apply_control(LiveStream& stream, const OscMessage& m) {
       return stream.set_seed(uint64_t(std::get<int32_t>(m.args[0]))), true;
     return ignore("one int >= 0");
   }
+  if (m.address == "/choreo/joints")
+    return m.args.size() == 1 && std::holds_alternative<std::string>(m.args[0])
+               ? (stream.set_joints(std::get<std::string>(m.args[0])), true)
+               : ignore("one string (a body region: arms, legs, left-arm ..., or all)");
   if (m.address == "/choreo/model")
     return string_arg(m, text) ? (stream.set_model(text), true) : ignore("one string (a model file)");
   if (m.address == "/choreo/prompt")
@@ -61,8 +65,8 @@ bool apply_control(LiveStream& stream, const OscMessage& m) {
     return true;
   }
   return ignore(
-      "one of /choreo/sigma f, /choreo/temperature f, /choreo/seed i, /choreo/model s, "
-      "/choreo/prompt s, /choreo/respond, /choreo/pause, /choreo/resume");
+      "one of /choreo/sigma f, /choreo/temperature f, /choreo/seed i, /choreo/joints s, "
+      "/choreo/model s, /choreo/prompt s, /choreo/respond, /choreo/pause, /choreo/resume");
 }
 
 LiveControlServer::LiveControlServer(const OscEndpoint& at, const std::string& flag,

@@ -1,6 +1,7 @@
 // The control messages `choreo live --osc-in` understands, applied to a running stream:
 //   /choreo/sigma f   /choreo/temperature f   /choreo/seed i   /choreo/model s
 //   /choreo/prompt s  /choreo/respond         /choreo/pause           /choreo/resume
+//   /choreo/joints s  (σ for one body region only: "arms", "left-leg" ..., "all" or "")
 // Numbers may come as i or f (Max and TouchOSC differ). Anything else, or the wrong arguments,
 // is reported through the stream (logged, counted in stats().ignored_controls) and ignored.
 #pragma once

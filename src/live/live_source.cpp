@@ -6,8 +6,10 @@
 #include <cmath>
 #include <utility>
 
+#include "edit/stitch.h"
 #include "generate/rnn_generate.h"
 #include "generate/vae_vary.h"
+#include "motion/body_regions.h"
 #include "motion/error.h"
 #include "preprocess/canonical.h"
 #include "preprocess/pipeline.h"
@@ -25,6 +27,27 @@ void require_prompt_length(const Motion& prompt, int start, int needed, const ch
         "the prompt is too short: the model needs {} frames ({}) from frame {}, it has {}", needed,
         what, start, prompt.frames));
 }
+
+// The points of a region spec for this model (cached: a spec is resolved once per source). The
+// stream checked the spec against the model of the moment; a model switched in since that lacks
+// the region plays σ on the whole body.
+class RegionOf {
+ public:
+  const std::vector<int>& operator()(const Model& model, const std::string& spec) {
+    if (spec == spec_) return points_;
+    spec_ = spec;
+    points_.clear();
+    try {
+      if (!spec.empty()) points_ = resolve_region(model.like(), spec);
+    } catch (const Error&) {
+    }
+    return points_;
+  }
+
+ private:
+  std::string spec_;
+  std::vector<int> points_;
+};
 
 // One RnnStream for the source's life: a chunk costs only its frames, and the controls of the
 // moment apply to the next frame made. After a cut the stream takes back the frames that were
@@ -62,6 +85,7 @@ class RnnSource : public LiveSource {
                     int dropped) override {
     RnnGenerateOptions o;
     if (c.sigma) o.sigma_scale = *c.sigma;
+    if (c.sigma) o.sigma_points = region_(*model_, c.joints);
     if (c.temperature) o.temperature = *c.temperature;
     o.seed = c.seed;
     // The stream's frames, unless another dancer's model made them (a model switch).
@@ -89,6 +113,7 @@ class RnnSource : public LiveSource {
   std::shared_ptr<const Model> model_;
   std::optional<Motion> prompt_;
   std::optional<RnnStream> stream_;
+  RegionOf region_;
 };
 
 // Moves `phrase` about the vertical so that its first frame stands where `target` (one frame)
@@ -139,17 +164,19 @@ class VaeSource : public LiveSource {
   Motion next_chunk(const Motion& stream_recent, const LiveControls& c, int, bool cut,
                     int) override {
     if (c.seed != seed_) seed_ = c.seed, phrase_ = 0;
-    const float sigma = c.sigma.value_or(1.0f);
+    const float sigma = c.sigma.value_or(kDefaultSigma);
     const uint64_t seed = chunk_seed(seed_, phrase_++);
-    Motion phrase;
-    if (theme_) {
+    const auto make = [&](float s) {
+      if (!theme_) return std::move(sample_phrases(*model_, 1, s, seed).front());
       VaryOptions o;
-      o.sigma = sigma;
+      o.sigma = s;
       o.seed = seed;
-      phrase = std::move(vary_encoded(*model_, *theme_, o).front());
-    } else {
-      phrase = std::move(sample_phrases(*model_, 1, sigma, seed).front());
-    }
+      return std::move(vary_encoded(*model_, *theme_, o).front());
+    };
+    Motion phrase = make(sigma);
+    // σ on a region: the same noise at the default σ for the rest of the body, the region at σ.
+    if (const std::vector<int>& region = region_(*model_, c.joints); !region.empty() && sigma != kDefaultSigma)
+      phrase = attach_region(phrase, make(kDefaultSigma), 0, region);
     const int l = phrase.frames, floats = phrase.points * 3;
     // A response starts from the performer's last pose, as after a cut.
     const bool responding = respond_from_.has_value();
@@ -179,6 +206,8 @@ class VaeSource : public LiveSource {
   std::optional<Motion> held_;  // the last phrase's final overlap frames, not yet played
   std::optional<Motion> respond_from_;  // the performer's last pose, for the next phrase
   uint64_t seed_ = 0, phrase_ = 0;
+  RegionOf region_;
+  static constexpr float kDefaultSigma = 1.0f;
 };
 
 }  // namespace

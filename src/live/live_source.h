@@ -16,6 +16,8 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "models/model.h"
 #include "motion/motion.h"
@@ -29,6 +31,9 @@ struct LiveControls {
   std::optional<float> temperature;  // RNN only: softmax temperature of the component pick
   uint64_t seed = 0;
   bool paused = false;
+  // σ applies to this body region only (motion/body_regions.h: "arms", "left-leg", joint
+  // names); the rest of the body moves at the family's default σ. Empty: the whole body.
+  std::string joints;
 };
 
 class LiveSource {

@@ -9,6 +9,7 @@
 
 #include "live/frame_clock.h"
 #include "live/osc_wire.h"
+#include "motion/body_regions.h"
 #include "motion/error.h"
 #include "motion/io.h"
 
@@ -86,6 +87,24 @@ void LiveStream::set_sigma(float sigma) {
   }
   std::lock_guard<std::mutex> lock(mutex_);
   controls_.sigma = sigma;
+  controls_changed();
+}
+
+void LiveStream::set_joints(const std::string& region) {
+  std::string spec = region == "all" ? "" : region;
+  try {
+    std::shared_ptr<const Model> model;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      model = model_;
+    }
+    if (!spec.empty()) resolve_region(model->like(), spec);  // throws for a region it lacks
+  } catch (const Error& e) {
+    report_error(fmt::format("/choreo/joints '{}': {}, ignored", printable(region), e.what()), true);
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  controls_.joints = std::move(spec);
   controls_changed();
 }
 

@@ -86,6 +86,9 @@ class LiveStream {
   void set_sigma(float sigma);              // >= 0, else ignored with an error
   void set_temperature(float temperature);  // >= 0, else ignored with an error
   void set_seed(uint64_t seed);
+  // σ for one body region only (LiveControls::joints; "" or "all": the whole body). A region
+  // the model's body lacks is ignored with an error that lists the groups it has.
+  void set_joints(const std::string& region);
   void set_paused(bool paused);
   // Loaded by the generating thread; while it loads the old model keeps playing, and a file
   // that does not load is reported (stats().last_error) and changes nothing.

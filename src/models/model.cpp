@@ -157,6 +157,16 @@ struct RnnRollout::Impl {
   void set_sampling(const RolloutOptions& o) {
     sampling.temperature = o.temperature;
     sampling.sigma_scale = o.sigma_scale;
+    sampling.dim_scale.clear();
+    if (!o.sigma_points.empty()) {
+      if (model.meta.pca)
+        throw_bad_argument("a σ for one body region needs an RNN trained without --pca: a PCA "
+                           "model's dimensions are not joints");
+      sampling.dim_scale.assign(size_t(sampler.dims()), o.rest_sigma_scale);
+      for (int p : o.sigma_points)
+        if (p >= 0 && 3 * p + 2 < sampler.dims())
+          for (int c = 0; c < 3; ++c) sampling.dim_scale[size_t(3 * p + c)] = o.sigma_scale;
+    }
     sampling.smoothness = o.smoothness;
     sampling.mean = o.mean;
     keep_body = o.keep_body;

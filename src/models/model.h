@@ -52,6 +52,11 @@ struct RolloutOptions {
   // 1 = the model's own mixture weights.
   float temperature = 1.0f;
   float sigma_scale = 1.0f;  // multiplies the picked Gaussian's σ; 0 = its mean
+  // sigma_scale for these points only (a body region, `choreo live`'s /choreo/joints); every
+  // other point, and a travelling RNN's steps, at rest_sigma_scale. Empty: every point. A PCA
+  // model's dimensions are not points: it refuses a region.
+  std::vector<int> sigma_points;
+  float rest_sigma_scale = 1.0f;
   bool mean = false;         // the most likely component's mean, no randomness at all
   // Correlation in [0, 1) of the sampling noise from one frame to the next (MdnSampling in
   // models/rnn_sampler.h); 0 draws every frame afresh.

@@ -110,13 +110,15 @@ void RnnSampler::sample(const MdnSampling& s, std::vector<std::mt19937_64>& rngs
       const float* xb = &last_x_[size_t(b) * dims_];
       for (int o = 0; o < O; ++o) ob[o] += xb[o % dims_];
     }
-    if (s.mean || s.sigma_scale == 0.0f) continue;
+    if (s.mean || (s.sigma_scale == 0.0f && s.dim_scale.empty())) continue;
     auto sigma_of = [&](int o) {
       const float ls = per_dim_sigma_ ? log_sigma[size_t(k) * O + o] : log_sigma[k];
       return std::exp(std::clamp(ls, float(kMinLogSigma), float(kMaxLogSigma)));
     };
+    const bool per_dim = s.dim_scale.size() == size_t(dims_);
     for (int o = 0; o < O; ++o) {
-      ob[o] += s.sigma_scale * sigma_of(o) * draw(b, o);
+      const float scale = per_dim ? s.dim_scale[size_t(o % dims_)] : s.sigma_scale;
+      ob[o] += scale * sigma_of(o) * draw(b, o);
     }
   }
 }

@@ -23,6 +23,9 @@ struct MdnSampling {
   // likely component; τ = 1 samples the model's own mixture weights.
   float temperature = 1.0f;
   float sigma_scale = 1.0f;  // the chosen Gaussian's σ is multiplied by this
+  // Per model dimension (Dm floats), replacing sigma_scale where given: a σ for one body region
+  // (RolloutOptions::sigma_points). Empty: sigma_scale everywhere.
+  std::vector<float> dim_scale;
   bool mean = false;         // take the most likely component's mean (no randomness)
   // Correlation ρ in [0, 1) of the sampling noise from one frame to the next: every frame's
   // noise is still N(0, 1) (each frame a fair draw from the mixture), but it drifts instead of

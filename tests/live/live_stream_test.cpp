@@ -142,6 +142,48 @@ TEST(LiveSource, SigmaChangesTheFramesOfBothFamilies) {
   }
 }
 
+// /choreo/joints: σ on a region. The VAE's other joints are exactly the default σ's phrase (the
+// same noise, scaled for the region alone).
+TEST(LiveSource, SigmaOnARegionMovesOnlyThatRegion) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::vector<int> arms = {3, 5, 9, 11}, legs = {6, 7, 12, 13};  // the paper's 15 points
+  const auto spread = [](const Motion& a, const Motion& b, const std::vector<int>& points) {
+    double d = 0;
+    for (int t = 0; t < a.frames; ++t)
+      for (int p : points)
+        for (int c = 0; c < 3; ++c) d += std::abs(a.at(t, p)[c] - b.at(t, p)[c]);
+    return d / (a.frames * double(points.size()));
+  };
+  {
+    const auto vae = load(test::live_tiny_model("seq-vae", test::live_mariel()));
+    LiveControls plain, region;
+    region.sigma = 4.0f;
+    region.joints = "arms";
+    const Motion a = make_live_source(vae, nullptr, 0)->next_chunk(Motion(), plain, 0, false);
+    const Motion b = make_live_source(vae, nullptr, 0)->next_chunk(Motion(), region, 0, false);
+    EXPECT_EQ(spread(a, b, legs), 0.0);
+    EXPECT_GT(spread(a, b, arms), 0.0);
+  }
+  // The RNN's per-joint σ is tested in tests/ml (GenerateRnn.SigmaOnARegion...): through a live
+  // source the dancer's body model couples the joints (a star of bones turns as one).
+}
+
+TEST(LiveStream, JointsControlTakesARegionAndIgnoresOneTheBodyLacks) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  RunningRnnStream running;
+  LiveStream& stream = running.stream;
+  EXPECT_TRUE(apply_control(stream, {"/choreo/joints", {std::string("legs")}}));
+  EXPECT_EQ(stream.stats().controls.joints, "legs");
+  EXPECT_TRUE(apply_control(stream, {"/choreo/joints", {std::string("left-arm")}}));  // no sides here
+  LiveStats s = stream.stats();
+  EXPECT_EQ(s.controls.joints, "legs");
+  EXPECT_NE(s.last_error.find("/choreo/joints 'left-arm': unknown body region"), std::string::npos) << s.last_error;
+  EXPECT_FALSE(apply_control(stream, {"/choreo/joints", {1.0f}}));
+  EXPECT_TRUE(apply_control(stream, {"/choreo/joints", {std::string("all")}}));
+  EXPECT_EQ(stream.stats().controls.joints, "");
+  expect_still_streaming(running.receiver, 5);
+}
+
 TEST(LiveSource, RnnContinuesThePromptAndRejectsAShortOne) {
   CHOREO_REQUIRE_SHARED_DATA();
   const auto model = load(test::live_tiny_model("rnn", test::live_mariel()));

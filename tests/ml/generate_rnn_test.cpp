@@ -1,5 +1,7 @@
 // The fast LSTM step against LibTorch's LSTM, and RNN generation from a tiny trained model.
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <torch/torch.h>
 
 #include "generate/rnn_generate.h"
@@ -116,6 +118,32 @@ TEST_F(RnnGenerate, ShapesNamesFpsAndSeeds) {
   double dist = 0;
   for (int k = 0; k < 3; ++k) dist += std::abs(a.takes[0].at(0, 0)[k] - last[k]);
   EXPECT_LT(dist, 1.5);
+}
+
+// σ on a region (RnnGenerateOptions::sigma_points, `choreo live`'s /choreo/joints): the first
+// frame, drawn from one mixture with one noise, differs from the model's own σ only in the
+// region's joints (the body left free, so that no bone ties the others to them).
+TEST_F(RnnGenerate, SigmaOnARegionScalesOnlyThoseJoints) {
+  const Model model = Model::load(model_path, "cpu");
+  const Motion prompt = read_motion(test::mariel_file());
+  RnnGenerateOptions o;
+  o.frames = 1;
+  o.seed = 5;
+  o.temperature = 0.0f;
+  o.keep_body = o.keep_joints = false;
+  const Motion plain = generate_rnn(model, &prompt, 100, o).takes[0];
+  o.sigma_scale = 8.0f;
+  o.sigma_points = {3, 5, 9, 11};  // the paper's 15 points: the arms
+  const Motion arms = generate_rnn(model, &prompt, 100, o).takes[0];
+  double moved = 0;
+  for (int p = 0; p < prompt.points; ++p) {
+    const bool in = std::find(o.sigma_points.begin(), o.sigma_points.end(), p) != o.sigma_points.end();
+    for (int c = 0; c < 3; ++c) {
+      if (!in) EXPECT_FLOAT_EQ(arms.at(0, p)[c], plain.at(0, p)[c]) << "point " << p;
+      if (in) moved += std::abs(arms.at(0, p)[c] - plain.at(0, p)[c]);
+    }
+  }
+  EXPECT_GT(moved, 0.0);
 }
 
 TEST_F(RnnGenerate, MeanModeIsDeterministicAndUnconditionalWorks) {
