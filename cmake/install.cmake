@@ -8,10 +8,12 @@ include(CMakePackageConfigHelpers)
 # A public header that starts including another one must add it here: the installed example
 # then fails to compile until it does.
 set(CHOREO_PUBLIC_HEADERS
+  edit/fill_request.h edit/stitch.h
   export/bvh_export.h export/bvh_writer.h
-  generate/latent_paths.h generate/rnn_generate.h generate/sigma_fit.h generate/vae_vary.h
+  generate/fill.h generate/latent_paths.h generate/rnn_generate.h generate/sigma_fit.h
+  generate/vae_vary.h
   models/model.h models/model_file.h models/options.h
-  motion/error.h motion/io.h motion/motion.h
+  motion/body_regions.h motion/error.h motion/io.h motion/motion.h
   preprocess/body.h preprocess/canonical.h preprocess/pca.h preprocess/pipeline.h
   preprocess/placement.h
   train/distributed_options.h train/evaluate.h train/trainer.h)

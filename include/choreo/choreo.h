@@ -36,6 +36,13 @@
 //   LatentTrajectory path = encode_trajectory(ae, take);
 //   Motion back = decode_trajectory(ae, path.codes, path.frames, &path.transforms);
 //
+//   //    ... and every family fills a gap of a take: in-betweening, a segment redone, keys, a
+//   //    body region ("arms"), a floor path; outside the gaps the take is kept exactly.
+//   FillRequest redo;
+//   redo.gaps = {parse_gap("4s:6s", take.fps)};
+//   redo.joints = resolve_region(take, "arms");
+//   std::vector<Motion> choices = fill_motion(vae, take, redo, FillOptions{});
+//
 //   // 5. Write positions in any format but BVH; BVH with joint rotations fitted to them.
 //   write_motion("continued.npy", more.takes[0]);
 //   export_bvh("continued.bvh", more.takes[0], "continued", /*skeleton_path=*/"", {});
@@ -47,11 +54,13 @@
 #pragma once
 
 #include "export/bvh_export.h"
+#include "generate/fill.h"
 #include "generate/latent_paths.h"
 #include "generate/rnn_generate.h"
 #include "generate/vae_vary.h"
 #include "models/model.h"
 #include "models/options.h"
+#include "motion/body_regions.h"
 #include "motion/error.h"
 #include "motion/io.h"
 #include "motion/motion.h"
