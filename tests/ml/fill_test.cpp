@@ -141,6 +141,11 @@ TEST(FillErrors, ModelAndRequestMismatches) {
   r.gaps = {{40, 60}};
   EXPECT_EQ(test::error_of([&] { fill_motion(rnn, other, r, FillOptions{}); }),
             "the input has 43 points, the model has 15");
+  Motion faster = take;
+  faster.fps = 140;
+  EXPECT_EQ(test::error_of([&] { fill_motion(rnn, faster, r, FillOptions{}); }),
+            "the input is at 140 fps, the model dances at 35 fps: resample the input first "
+            "(choreo convert IN OUT --fps 35)");
   // A seq-vae fills a gap at the very start from what follows it.
   const Model vae = Model::load(test::tiny_model(Family::SeqVae), "cpu");
   r.gaps = {{0, 20}};
