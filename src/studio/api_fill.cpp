@@ -1,10 +1,10 @@
 // /api/fill: directed generation for the Direct panel, a thin layer over fill_motion
 // (generate/fill.h), as `choreo fill` is. The stretches to make anew, an optional body region,
-// keys and a floor path come as JSON; the K choices come back as unsaved variations, kept with
-// /api/vary/keep as a new take whose parent is the source. The source take is never changed, so
-// going back to it is the undo.
-#include <fmt/format.h>
-
+// keys and a floor path come as JSON; the K choices come back as unsaved variations (each sends
+// only the frames around the gaps, `shown`), kept with /api/vary/keep as a new take whose parent
+// is the source. The source take is never changed, so going back to it is the undo.
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "generate/fill.h"
@@ -109,6 +109,10 @@ void add_fill_routes(httplib::Server& http, Context& ctx) {
     validate_fill_request(request, *source);
     FillOptions o;
     o.count = bounded(body, "count", 1, 1, kMaxCount);
+    // The frames each choice sends: the gaps and `context` frames either side (the rest is the
+    // source's own, which the page has); the whole take is kept.
+    const int context =
+        bounded(body, "context", int(std::lround(source->fps * 0.5f)), 0, source->frames);
     o.seed = seed_of(body);
     auto m = cached_model(ctx, body);
     std::vector<Motion> out;
@@ -118,6 +122,8 @@ void add_fill_routes(httplib::Server& http, Context& ctx) {
     }
     nlohmann::json gaps = nlohmann::json::array();
     for (const Gap& g : request.gaps) gaps.push_back({g.start, g.end});
+    const int first = std::max(0, request.gaps.front().start - context);
+    const int last = std::min(source->frames, request.gaps.back().end + context);
     nlohmann::json choices = nlohmann::json::array();
     for (size_t k = 0; k < out.size(); ++k) {
       nlohmann::json settings = {{"kind", "fill"}, {"gaps", gaps}, {"start", 0}};
@@ -126,9 +132,9 @@ void add_fill_routes(httplib::Server& http, Context& ctx) {
       if (!request.path.empty()) settings["path"] = body["path"];
       choices.push_back(loose_reply(ctx, std::move(out[k]),
                                     generated_info(m->record, take_id, settings, o.seed + k),
-                                    t.name + "-fill"));
+                                    t.name + "-fill", first, last - first));
     }
-    send_json(res, {{"choices", choices}, {"gaps", gaps}});
+    send_json(res, {{"choices", choices}, {"gaps", gaps}, {"shown", {first, last}}});
   });
 }
 

@@ -1,6 +1,7 @@
 // The ML routes' shared state and request helpers (see ml_state.h).
 #include "studio/ml_state.h"
 
+#include <algorithm>
 #include <random>
 
 #include "motion/error.h"
@@ -78,16 +79,23 @@ int bounded(const nlohmann::json& body, const char* key, int fallback, int lo, i
 
 // Remembers the motion for a later "keep" and returns what the browser draws: metadata and the
 // frames as a flat float array (NaN never occurs in generated motion).
-nlohmann::json loose_reply(Context& ctx, Motion motion, NewTake info, const std::string& name) {
+nlohmann::json loose_reply(Context& ctx, Motion motion, NewTake info, const std::string& name,
+                           int first, int count) {
   nlohmann::json v = {{"name", name},
                       {"frames", motion.frames},
                       {"points", motion.points},
                       {"seed", info.seed ? nlohmann::json(*info.seed) : nlohmann::json(nullptr)},
                       {"settings", info.settings}};
   v["meta"] = take_metadata(motion);
-  v["data"] =
-      std::vector<float>(motion.positions.begin(),
-                         motion.positions.begin() + size_t(motion.frames) * motion.points * 3);
+  first = std::clamp(first, 0, motion.frames);
+  count = count < 0 ? motion.frames - first : std::min(count, motion.frames - first);
+  const size_t frame = size_t(motion.points) * 3;
+  v["data"] = std::vector<float>(motion.positions.begin() + long(first * frame),
+                                 motion.positions.begin() + long((first + count) * frame));
+  if (first > 0 || count < motion.frames) {
+    v["data_start"] = first;
+    v["data_frames"] = count;
+  }
   std::lock_guard<std::mutex> lock(ctx.ml->mutex);
   const std::string vid = "v" + std::to_string(ctx.ml->next_loose++);
   info.name = name;

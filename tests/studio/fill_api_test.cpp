@@ -106,10 +106,14 @@ TEST_F(StudioFill, TheVaeFillsAGapWithKChoicesKeepsTheRestExactlyAndRefusesBadRe
   const std::vector<float> source = take_frames(take);
   ASSERT_EQ(source.size(), at(kCmuFrames, 0));
 
-  const json reply = post(
-      "/api/fill",
-      {{"model_id", vae}, {"take_id", take}, {"gaps", {{100, 140}}}, {"count", 3}, {"seed", 1}},
-      200);
+  const json reply = post("/api/fill",
+                          {{"model_id", vae},
+                           {"take_id", take},
+                           {"gaps", {{100, 140}}},
+                           {"count", 3},
+                           {"seed", 1},
+                           {"context", kCmuFrames}},  // every frame sent, to check them all
+                          200);
   ASSERT_EQ(reply["choices"].size(), 3u);
   EXPECT_EQ(reply["gaps"], json({{100, 140}}));
   std::vector<std::vector<float>> made;
@@ -125,6 +129,17 @@ TEST_F(StudioFill, TheVaeFillsAGapWithKChoicesKeepsTheRestExactlyAndRefusesBadRe
             std::vector<float>(source.begin() + at(110, 0), source.begin() + at(130, 0)))
       << "the gap was not made anew";
   EXPECT_NE(made[0], made[1]) << "choices with different seeds are equal";
+  // By default a choice sends the gap and half a second either side (60 frames at 120 fps).
+  const json window =
+      post("/api/fill", {{"model_id", vae}, {"take_id", take}, {"gaps", {{100, 140}}}, {"seed", 1}},
+           200);
+  EXPECT_EQ(window["shown"], json({40, 200}));
+  const json& w = window["choices"][0];
+  EXPECT_EQ(w["frames"], kCmuFrames);
+  EXPECT_EQ(w["data_start"], 40);
+  EXPECT_EQ(w["data_frames"], 160);
+  EXPECT_EQ(data_of(w),
+            std::vector<float>(made[0].begin() + at(40, 0), made[0].begin() + at(200, 0)));
 
   // Keeping a choice makes a new take whose parent is the source; the source is unchanged.
   const json kept = post("/api/vary/keep", {{"vid", reply["choices"][1]["vid"]}}, 201)["take"];
@@ -141,7 +156,8 @@ TEST_F(StudioFill, TheVaeFillsAGapWithKChoicesKeepsTheRestExactlyAndRefusesBadRe
                             {"take_id", take},
                             {"gaps", {{100, 140}}},
                             {"keys", {{{"frame", 120}}}},
-                            {"seed", 4}},
+                            {"seed", 4},
+                            {"context", kCmuFrames}},
                            200);
   expect_same(data_of(pinned["choices"][0]), source, 120, 121, all_points(), "the pinned frame");
   // A floor path inside the gap is accepted (the page draws one on the floor canvas).
@@ -151,7 +167,8 @@ TEST_F(StudioFill, TheVaeFillsAGapWithKChoicesKeepsTheRestExactlyAndRefusesBadRe
                            {"take_id", take},
                            {"gaps", {{100, 140}}},
                            {"path", {{100 / fps, 0.0, 0.0}, {139 / fps, 0.2, 0.1}}},
-                           {"seed", 4}},
+                           {"seed", 4},
+                           {"context", kCmuFrames}},
                           200);
   expect_same(data_of(along["choices"][0]), source, 140, kCmuFrames, all_points(), "after a path");
 
@@ -235,7 +252,8 @@ TEST_F(StudioFill, TheRnnFillsOneRegionAndGeneratesATimelineSeam) {
                            {"gaps", {{300, 330}}},
                            {"joints", "arms"},
                            {"count", 2},
-                           {"seed", 9}},
+                           {"seed", 9},
+                           {"context", kCmuFrames}},
                           200);
   ASSERT_EQ(reply["choices"].size(), 2u);
   const std::vector<int> rest = outside(region_points("arms"));

@@ -107,9 +107,12 @@ export const jobEvents = (id) => new EventSource(withToken(`/api/jobs/${id}/even
 // --- generation ---
 // A variation the server keeps in memory until it is kept: {vid, name, meta, frames} with
 // frames as takeFrames() gives them. The reply's `data` is a plain array of numbers.
+// A fill choice sends only the frames around its gaps: `start` is the take frame its first
+// frame stands for, `total` the length of the take it is a stretch of.
 function loose(v) {
   return { vid: v.vid, name: v.name, meta: v.meta, seed: v.seed, settings: v.settings,
-    frames: { frames: v.frames, points: v.points, data: Float32Array.from(v.data) } };
+    start: v.data_start ?? 0, total: v.frames,
+    frames: { frames: v.data_frames ?? v.frames, points: v.points, data: Float32Array.from(v.data) } };
 }
 // RNN: continue `take_id`, or dance from the model's own seed frames when take_id is null.
 export const generate = (body) => sendJson('POST', '/api/generate', body).then((j) => j.takes);
@@ -117,10 +120,11 @@ export const vary = (body) => sendJson('POST', '/api/vary', body)
   .then((j) => ({ start: j.start, variations: j.variations.map(loose) }));
 export const sample = (body) => sendJson('POST', '/api/sample', body).then((j) => j.variations.map(loose));
 // Directed generation: K choices for the gaps of a take (the rest of it exactly the take's),
-// each a variation kept with keepVariation. Body: {model_id, take_id, gaps: [[S, E]], joints?,
-// keys?: [{frame, joint?, at?}], path?: [[seconds, x, z]], count?, seed?}.
+// each a variation kept with keepVariation, sent as the frames `shown` ([first, last)) around
+// the gaps. Body: {model_id, take_id, gaps: [[S, E]], joints?, keys?: [{frame, joint?, at?}],
+// path?: [[seconds, x, z]], count?, seed?, context? (frames shown either side)}.
 export const fill = (body) => sendJson('POST', '/api/fill', body)
-  .then((j) => ({ gaps: j.gaps, choices: j.choices.map(loose) }));
+  .then((j) => ({ gaps: j.gaps, shown: j.shown, choices: j.choices.map(loose) }));
 export const keepVariation = (vid) => sendJson('POST', '/api/vary/keep', { vid }).then((j) => j.take);
 
 // --- the pose-AE latent map ---

@@ -163,11 +163,12 @@ export function setupDirect(ctx) {
   // --- regenerate, keep, back ---
   const sliceOf = (frames, lo, hi) => ({ frames: hi - lo, points: frames.points, data: frames.data.slice(lo * frames.points * 3, hi * frames.points * 3) });
 
+  // The source's frames [lo, hi) beside the choices, which the server sent as those frames.
   function showChoices(lo, hi, s) {
     const ref = { meta: { ...source.meta, offset: lo, name: `${source.meta.name} [${lo}…${hi}]` }, frames: sliceOf(source.frames, lo, hi) };
     const shown = choices.map((c, k) => {
       const t = looseTake({ ...c, name: `choice ${k + 1}` }, source.meta);
-      return { ...t, meta: { ...t.meta, offset: lo }, frames: sliceOf(c.frames, lo, hi) };
+      return { ...t, meta: { ...t.meta, offset: c.start } };
     });
     $('layout').value = 'side';
     viewer.layout = 'side';
@@ -199,11 +200,10 @@ export function setupDirect(ctx) {
         keys: keys.length ? keys : undefined,
         path: pathRows(source, s, e),
         count: Math.max(1, Math.min(16, Number($('direct-count').value) || 1)),
+        context: Math.round((source.meta.fps || 30) * CONTEXT_SECONDS),
       }));
       choices = reply.choices;
-      const pad = Math.round((source.meta.fps || 30) * CONTEXT_SECONDS);
-      const lo = Math.max(0, s - pad), hi = Math.min(source.frames.frames, e + pad);
-      showChoices(lo, hi, s);
+      showChoices(reply.shown[0], reply.shown[1], s);
       $('direct-back').disabled = false;
       say(msg, `${choices.length} choice(s) for frames ${s}–${e}${joints ? ` (${joints})` : ''}: pick one to keep, or Back`);
       window.dispatchEvent(new CustomEvent('choreo:directed', { detail: { choices: choices.length } }));
