@@ -222,6 +222,24 @@ async function main() {
       await page.waitForFunction(() => /kept/.test(document.querySelector('#vary-msg').textContent), null, { timeout: 30000 });
       const n = await page.evaluate(() => window.choreoStudio.state.takes.length);
       expect(n === 6, `expected 2 imported + 4 kept takes, got ${n}`);
+      // The body picker: a variation of the left arm only; every other point is the phrase's own.
+      await page.selectOption('#vary-joints', 'left-arm');
+      await page.locator('#vary-sigma').fill('2.5');
+      await page.locator('#vary-sigma').dispatchEvent('change');
+      await page.waitForFunction(() => /of the left-arm/.test(document.querySelector('#vary-msg').textContent), null, { timeout: 30000 });
+      const moved = await page.evaluate(() => {
+        const [ref, v] = window.choreoStudio.state.stage;
+        const P = ref.frames.points, n = Math.min(ref.frames.frames, v.frames.frames);
+        let changed = 0;
+        for (let p = 0; p < P; p++) {
+          let same = true;
+          for (let f = 0; f < n && same; f++) for (let c = 0; c < 3; c++) same = same && ref.frames.data[(f * P + p) * 3 + c] === v.frames.data[(f * P + p) * 3 + c];
+          if (!same) changed++;
+        }
+        return { changed, P };
+      });
+      expect(moved.changed > 0 && moved.changed < moved.P / 2, `a left-arm variation moved ${moved.changed} of ${moved.P} points`);
+      await page.selectOption('#vary-joints', '');
     });
 
     const visibleRows = () => page.evaluate(() => [...document.querySelectorAll('#takes li')].filter((li) => !li.hidden).length);
