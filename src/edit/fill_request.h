@@ -1,7 +1,7 @@
 // What a choreographer asks of a directed generation (generate/fill.h): which frames to make anew
 // (gaps), which joints (a body region), where the body must be at given moments (keys) and
 // where it travels (a floor path). Parsing and checking of the CLI's and the studio's spellings
-// live here, torso-free; every error names the flag or file, the place and what was expected.
+// live here, torch-free; every error names the flag or file, the place and what was expected.
 //
 //   FillRequest r;
 //   r.gaps = {parse_gap("120:180", take.fps)};               // frames [120, 180)

@@ -1,7 +1,7 @@
 // The geometry that makes a model's proposal for a gap meet what is known: the frames on either
 // side (in position and velocity, so nothing pops), the body's own bone lengths, the rest of the
 // body where only a region is made anew, a floor path, and keys. generate/fill.h runs these after
-// each model's own method; they work in the room, on any take, and are torso-free.
+// each model's own method; they work in the room, on any take, and are torch-free.
 //
 //   Motion out = source;                                // the frames around the gap stay
 //   stitch_edges(out, proposal, source, gap);           // the model's frames [S-2, E+1] -> [S, E),

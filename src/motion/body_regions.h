@@ -1,7 +1,7 @@
 // Body regions: named groups of a take's points ("arms", "left-leg", "head" ...), resolved from
 // its point names and, where it has one, its skeleton, so that a choreographer can say "vary only
 // the arms" of any take: a BVH rig (Bandai-Namco's UpperArm_L, CMU's lShldr, Mixamo's LeftArm), a
-// Vicon marker set (LELB, LWRA ...) or the paper's 15 unnamed points. Torso-free.
+// Vicon marker set (LELB, LWRA ...) or the paper's 15 unnamed points. Torch-free.
 //
 //   std::vector<int> arms = resolve_region(take, "arms");           // point indices, ascending
 //   std::vector<int> mix = resolve_region(take, "left-arm,Head");   // groups and joint names
