@@ -1,8 +1,5 @@
 #include "motion/body_regions.h"
 
-#include <fmt/format.h>
-#include <fmt/ranges.h>
-
 #include <algorithm>
 #include <cctype>
 #include <set>
@@ -234,13 +231,14 @@ std::vector<int> resolve_region(const Motion& take, const std::string& spec) {
         }
       continue;
     }
-    std::string examples;
+    // The data layer stays free of fmt (the fuzz targets link it alone): plain strings.
+    std::string examples, groups;
     for (int i = 0; i < std::min(take.points, 3); ++i)
-      examples += fmt::format("{}'{}'", i ? ", " : "", printable(take.names[size_t(i)]));
-    throw_bad_argument(fmt::format(
-        "unknown body region or joint '{}': this take has the groups {} or any of its {} joint "
-        "names (e.g. {})",
-        printable(entry), fmt::join(regions_of(take), ", "), take.points, examples));
+      examples += (i ? ", '" : "'") + printable(take.names[size_t(i)]) + "'";
+    for (const std::string& g : regions_of(take)) groups += (groups.empty() ? "" : ", ") + g;
+    throw_bad_argument("unknown body region or joint '" + printable(entry) + "': this take has the groups " +
+                       groups + " or any of its " + std::to_string(take.points) +
+                       " joint names (e.g. " + examples + ")");
   }
   if (!any) throw_bad_argument("empty body region: name a group (e.g. arms, legs, head) or a joint");
   return {chosen.begin(), chosen.end()};
