@@ -186,7 +186,15 @@ StudioServer::StudioServer(Workspace& workspace, StudioOptions options)
         message = "no such route: " + req.method + " " + req.path;
         break;
       case 413:
-        message = "upload larger than the limit of " + std::to_string(limit >> 20) + " MiB";
+        // curl's --data-binary sends a form content type unless told otherwise, and the HTTP
+        // library reads a form body only up to a few KiB: say how to send a file instead.
+        if (req.get_header_value("Content-Type").rfind("application/x-www-form-urlencoded", 0) == 0)
+          message = "a form-encoded body (curl's default for --data-binary) is read only up to "
+                    "a few KiB: send the file as the raw body with its own content type, e.g. "
+                    "curl --data-binary @take.bvh -H 'Content-Type: application/octet-stream' "
+                    "'http://HOST:PORT" + req.path + "?name=take.bvh'";
+        else
+          message = "upload larger than the limit of " + std::to_string(limit >> 20) + " MiB";
         break;
       default:
         message = "request failed with HTTP status " + std::to_string(res.status);

@@ -304,6 +304,23 @@ TEST_F(StudioApi, UploadsOverTheLimitGet413) {
   EXPECT_EQ(health->status, 200);
 }
 
+// curl --data-binary @take.bvh without -H sends application/x-www-form-urlencoded, which the
+// HTTP library refuses past a few KiB: the answer says how to send the file, not that 0.8 MB is
+// more than 256 MiB.
+TEST_F(StudioApi, AFormEncodedUploadIsRefusedWithHowToSendIt) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  start();
+  const std::string bytes = read_file(test::shared_file("cmu/60_10_scaled.bvh"));
+  auto res = client_->Post("/api/import?name=60_10_scaled.bvh", bytes, "application/x-www-form-urlencoded");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 413);
+  EXPECT_NE(res->body.find("-H 'Content-Type: application/octet-stream'"), std::string::npos) << res->body;
+  EXPECT_EQ(res->body.find("256 MiB"), std::string::npos) << res->body;
+  auto raw = client_->Post("/api/import?name=60_10_scaled.bvh", bytes, "application/octet-stream");
+  ASSERT_TRUE(raw);
+  EXPECT_EQ(raw->status, 201) << raw->body;
+}
+
 TEST_F(StudioApi, ATokenIsRequiredWhenOneIsSet) {
   StudioOptions options;
   options.token = "s3cret";
