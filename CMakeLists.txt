@@ -1,5 +1,10 @@
 cmake_minimum_required(VERSION 3.25)
-project(choreo VERSION 0.2.1 LANGUAGES CXX)
+# The version has one home, kChoreoVersion in src/models/model_file.h (the model files and
+# `choreo --version` print it); the CMake package and pkg-config file read it from there.
+file(STRINGS src/models/model_file.h CHOREO_VERSION_LINE REGEX "kChoreoVersion = \"[0-9.]+\"")
+string(REGEX MATCH "[0-9]+\\.[0-9]+\\.[0-9]+" CHOREO_VERSION "${CHOREO_VERSION_LINE}")
+project(choreo VERSION ${CHOREO_VERSION} LANGUAGES CXX)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/models/model_file.h)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

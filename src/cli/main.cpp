@@ -1,9 +1,11 @@
 // The `choreo` executable: builds the subcommand tree, runs it, and maps errors to exit codes.
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
+#include "models/model_file.h"  // kChoreoVersion, the one version
 #include "motion/error.h"
 
 int main(int argc, char** argv) {
@@ -11,7 +13,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "choreo: learn a dancer's movement from motion capture and generate new choreography.\n"
       "Run `choreo SUBCOMMAND --help` for the flags of each subcommand."};
-  app.set_version_flag("--version", "choreo 0.1.0");
+  app.set_version_flag("--version", std::string("choreo ") + choreo::kChoreoVersion);
   app.require_subcommand(1);
   app.get_formatter()->column_width(36);
 

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "models/model_file.h"  // kChoreoVersion
 #include "motion/io.h"
 #include "test_support.h"
 #include "unit/c3d_bytes.h"
@@ -46,6 +47,13 @@ TEST(CliHelp, EverySubcommandExplainsItsFlags) {
   auto convert = run_choreo("convert --help");
   EXPECT_NE(convert.output.find("--fill-gaps"), std::string::npos);
   EXPECT_NE(convert.output.find("none"), std::string::npos) << "defaults are shown";
+}
+
+// One version: what `choreo --version` says is what model files record.
+TEST(CliHelp, VersionIsTheModelFilesVersion) {
+  auto r = run_choreo("--version");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_EQ(r.output, std::string("choreo ") + choreo::kChoreoVersion + "\n");
 }
 
 TEST(CliHelp, UnknownFlagIsAnArgumentError) {
