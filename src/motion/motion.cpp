@@ -11,13 +11,6 @@
 
 namespace choreo {
 
-std::vector<int> Skeleton::children_of(int joint) const {
-  std::vector<int> out;
-  for (int i = 0; i < int(parents.size()); ++i)
-    if (parents[i] == joint) out.push_back(i);
-  return out;
-}
-
 Motion::Motion(int frames_, int points_, float fps_)
     : frames(frames_), points(points_), fps(fps_),
       positions(size_t(frames_) * points_ * 3, 0.0f) {

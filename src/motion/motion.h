@@ -33,7 +33,6 @@ struct Skeleton {
   std::vector<int> parents;
   std::vector<Vec3> offsets;               // rest offset of each point from its parent
   std::vector<JointChannels> channels;     // per point; empty when not from a BVH
-  std::vector<int> children_of(int joint) const;
 };
 
 // A stick-figure line between the *average* positions of two groups of points, as the paper's

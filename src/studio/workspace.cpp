@@ -600,35 +600,6 @@ ModelRecord Workspace::add_model(const ModelRecord& record) {
   return m;
 }
 
-void Workspace::update_model_metrics(int64_t id, const nlohmann::json& metrics) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  Transaction tx(db_);
-  Statement u(db_, "UPDATE models SET metrics = ? WHERE id = ?");
-  u.bind(1, metrics.dump()).bind(2, id).run();
-  tx.commit();
-}
-
-bool Workspace::delete_model(int64_t id) {
-  std::string file;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    Transaction tx(db_);
-    Statement q(db_, "SELECT file FROM models WHERE id = ?");
-    q.bind(1, id);
-    if (!q.step()) return false;
-    file = q.text(0);
-    Statement del(db_, "DELETE FROM models WHERE id = ?");
-    del.bind(1, id).run();
-    tx.commit();
-  }
-  std::error_code ec;
-  try {
-    fs::remove(resolve(file), ec);
-  } catch (const Error&) {
-  }
-  return true;
-}
-
 // --- jobs ------------------------------------------------------------------------------------
 
 JobRecord Workspace::add_job(const JobRecord& record) {

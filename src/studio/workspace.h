@@ -180,8 +180,6 @@ class Workspace {
   std::string reserve_model_file(const std::string& name);
   std::string unique_model_name(const std::string& name);
   ModelRecord add_model(const ModelRecord& record);  // record.id and .created are filled in
-  void update_model_metrics(int64_t id, const nlohmann::json& metrics);
-  bool delete_model(int64_t id);
 
   // --- jobs ---
   JobRecord add_job(const JobRecord& record);
