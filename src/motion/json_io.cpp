@@ -298,7 +298,7 @@ Motion motion_from_json(const json& j, const std::string& name) {
   for (size_t f = 0; f < frames.size(); ++f) {
     const std::string path = index_path("frames", f);
     const json& row = checked_row(f);
-    float* out = &m.positions[f * per_frame];
+    float* out = m.positions.data() + f * per_frame;  // rows of no points: no element to index
     for (size_t i = 0; i < per_frame; ++i) {
       out[i] = r.number_or_nan(row[i], index_path(path, i));
       if (std::isnan(out[i])) gaps.push_back(f * m.points + i / 3);

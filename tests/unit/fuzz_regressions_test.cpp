@@ -140,6 +140,13 @@ TEST(FuzzRegressions, JsonFpsBeyondFloat) {
             "f.json: fps must be positive and below 3.4e38, got 6.7e+79");
 }
 
+// fuzz_json, 2026-12-25 (15 s of the fuzz stage): frames of no points indexed an empty
+// positions vector (UBSan: operator[] past the end).
+TEST(FuzzRegressions, JsonFramesOfNoPoints) {
+  const std::string take = R"({"format":"choreo-motion","version":1,"frames":[[]]})";
+  EXPECT_EQ(outcome([&] { return parse_json_motion(take, "f.json"); }, "f.json"), "ok 1x0");
+}
+
 // fuzz_json, 2026-12-22 (15 s of CI's fuzz stage): a skeleton offset within double's range but
 // beyond float's read as inf, and the writer's null for it did not read back. Positions too.
 TEST(FuzzRegressions, JsonOffsetAndPositionBeyondFloat) {
