@@ -165,22 +165,22 @@ std::vector<PathPoint> parse_path(const std::string& text, const std::string& na
 std::vector<PathPoint> read_path(const std::string& path) { return parse_path(read_file(path), path); }
 
 void validate_fill_request(FillRequest& r, const Motion& take) {
-  if (r.gaps.empty()) throw_bad_argument("nothing to fill: give at least one --gap S:E");
+  if (r.gaps.empty()) throw_bad_argument("nothing to fill: give at least one gap S:E");
   for (const Gap& g : r.gaps) {
     if (g.end <= g.start)
-      throw_bad_argument(fmt::format("--gap {}:{} is empty: the end must come after the start", g.start, g.end));
+      throw_bad_argument(fmt::format("gap {}:{} is empty: the end must come after the start", g.start, g.end));
     if (g.end > take.frames)
-      throw_bad_argument(fmt::format("--gap {}:{} is outside the take, which has {} frames", g.start,
+      throw_bad_argument(fmt::format("gap {}:{} is outside the take, which has {} frames", g.start,
                                      g.end, take.frames));
     if (g.end - g.start >= take.frames)
-      throw_bad_argument(fmt::format("--gap {}:{} covers the whole take: keep some frames to fill from",
+      throw_bad_argument(fmt::format("gap {}:{} covers the whole take: keep some frames to fill from",
                                      g.start, g.end));
   }
   std::sort(r.gaps.begin(), r.gaps.end(), [](const Gap& a, const Gap& b) { return a.start < b.start; });
   for (size_t i = 1; i < r.gaps.size(); ++i)
     if (r.gaps[i].start <= r.gaps[i - 1].end)
       throw_bad_argument(fmt::format(
-          "--gap {}:{} and --gap {}:{} overlap or touch: ask for one gap {}:{}", r.gaps[i - 1].start,
+          "gaps {}:{} and {}:{} overlap or touch: ask for one gap {}:{}", r.gaps[i - 1].start,
           r.gaps[i - 1].end, r.gaps[i].start, r.gaps[i].end, r.gaps[i - 1].start,
           std::max(r.gaps[i - 1].end, r.gaps[i].end)));
   const auto in_gap = [&](int frame) {

@@ -73,8 +73,8 @@ std::vector<PathPoint> read_path(const std::string& path);
 std::vector<PathPoint> parse_path(const std::string& text, const std::string& name);
 
 // Checks a request against its take and sorts its gaps; throws choreo::Error (BadArgument):
-// no gap; a gap empty or outside the take; two gaps that overlap or touch ("--gap 100:150 and
-// --gap 140:200 overlap: ask for one gap 100:200"); a key outside every gap; a whole-body key
+// no gap; a gap empty or outside the take; two gaps that overlap or touch ("gaps 100:150 and
+// 140:200 overlap or touch: ask for one gap 100:200"); a key outside every gap; a whole-body key
 // together with a body region; a key on a joint outside the region; a path with no row inside
 // a gap, or a path together with a body region.
 void validate_fill_request(FillRequest& request, const Motion& take);

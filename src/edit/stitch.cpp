@@ -84,6 +84,17 @@ bool is_descendant(const std::vector<int>& parents, int point, int of) {
   return false;
 }
 
+// Every point after its parent: a skeleton's own order, but a tree walked through a marker
+// figure's edges (bone_parents) may give a point a parent with a higher index.
+std::vector<int> root_first(const std::vector<int>& parents) {
+  std::vector<int> depth(parents.size(), 0), order(parents.size());
+  for (size_t p = 0; p < parents.size(); ++p)
+    for (int a = parents[p]; a >= 0; a = parents[size_t(a)]) ++depth[p];
+  for (size_t p = 0; p < order.size(); ++p) order[p] = int(p);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return depth[size_t(a)] < depth[size_t(b)]; });
+  return order;
+}
+
 }  // namespace
 
 std::vector<int> bone_parents(const Motion& take) {
@@ -180,15 +191,16 @@ void stitch_edges(Motion& out, const Motion& proposal, const Motion& source, con
 void keep_lengths(Motion& out, const Gap& gap, const std::vector<int>& parents,
                   const std::vector<float>& lengths, const std::vector<int>& points) {
   const std::vector<bool> chosen = as_mask(out.points, points);
+  const std::vector<int> order = root_first(parents);
   for (int t = gap.start; t < gap.end; ++t)
-    for (int p = 0; p < out.points; ++p) {  // parents before children (a skeleton's order)
+    for (int p : order) {
       const int q = parents[size_t(p)];
       if (q < 0 || !chosen[size_t(p)] || lengths[size_t(p)] <= 0) continue;
       const Vec3 move = set_length(out.at(t, q), out.at(t, p), lengths[size_t(p)]);
       // The subtree below p moves with it, so that bones further out keep their directions
       // (only points being made: the others are kept as they are).
-      for (int d = p + 1; d < out.points; ++d)
-        if (chosen[size_t(d)] && is_descendant(parents, d, p))
+      for (int d = 0; d < out.points; ++d)
+        if (d != p && chosen[size_t(d)] && is_descendant(parents, d, p))
           for (int c = 0; c < 3; ++c) out.at(t, d)[c] += move[size_t(c)];
     }
 }
@@ -217,7 +229,7 @@ Motion attach_region(const Motion& made, const Motion& source, int first, const 
       // about the vertical through the made body's parent point and hung from the source's.
       const float* anchor_made = q >= 0 ? made.at(m, q) : made.at(m, p);
       const float* anchor_source = q >= 0 ? source.at(t, q) : source.at(t, p);
-      for (int d = p; d < out.points; ++d) {
+      for (int d = 0; d < out.points; ++d) {
         if (!in[size_t(d)] || !is_descendant(parents, d, p)) continue;
         float rel[3] = {made.at(m, d)[0] - anchor_made[0], made.at(m, d)[1] - anchor_made[1],
                         made.at(m, d)[2] - anchor_made[2]};
@@ -231,11 +243,7 @@ Motion attach_region(const Motion& made, const Motion& source, int first, const 
   // The region's bones, from where it meets the body outward, as long as the source's.
   for (int m = 0; m < made.frames; ++m) {
     const int t = std::clamp(first + m, 0, source.frames - 1);
-    const std::vector<float> lengths = bone_lengths(source, parents, t);
-    std::vector<int> chosen;
-    for (int p = 0; p < out.points; ++p)
-      if (in[size_t(p)]) chosen.push_back(p);
-    keep_lengths(out, Gap{m, m + 1}, parents, lengths, chosen);
+    keep_lengths(out, Gap{m, m + 1}, parents, bone_lengths(source, parents, t), region);
   }
   return out;
 }
@@ -347,13 +355,13 @@ void reach_key(Motion& out, const Gap& gap, const FillKey& key, const std::vecto
   }
 }
 
-void interpolate_gap(Motion& out, const Gap& gap, Interpolation kind) {
+void interpolate_gap(Motion& out, const Gap& gap, Interpolation kind, const std::vector<int>& points) {
   const int S = gap.start, E = gap.end;
   const int from = S > 0 ? S - 1 : E, to = E < out.frames ? E : S - 1;
   for (int t = S; t < E; ++t) {
     double u = double(t - (S - 1)) / double(E - (S - 1));
     if (kind == Interpolation::Smooth) u = smoothstep(u);
-    for (int p = 0; p < out.points; ++p)
+    for (int p : all_points(out, points))
       for (int c = 0; c < 3; ++c)
         out.at(t, p)[c] = float(out.at(from, p)[c] + (out.at(to, p)[c] - out.at(from, p)[c]) * u);
   }

@@ -70,8 +70,8 @@ void reach_key(Motion& out, const Gap& gap, const FillKey& key, const std::vecto
 
 // The baselines a fill is measured against: each point's straight line from frame S - 1 to E
 // (linear), or the same with smoothstep weights (a cross-fade of the two held poses); a gap at
-// either end of the take holds the edge frame it has.
+// either end of the take holds the edge frame it has. Only `points` (empty: every point).
 enum class Interpolation { Linear, Smooth };
-void interpolate_gap(Motion& out, const Gap& gap, Interpolation kind);
+void interpolate_gap(Motion& out, const Gap& gap, Interpolation kind, const std::vector<int>& points = {});
 
 }  // namespace choreo

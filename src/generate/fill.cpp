@@ -69,6 +69,20 @@ struct Finish {
   }
 };
 
+// The source with every stretch drawn without a model (only the region's points, for a region
+// fill) and, for the whole body, the centre along the path. A stretch's edges are always the
+// source's own frames (gaps are apart, stretches end at whole-body keys), so this is drawn once.
+Motion drawn(const Motion& source, const FillRequest& r, Interpolation kind) {
+  Motion out = source;
+  out.valid.clear();
+  for (const Gap& gap : r.gaps)
+    for (const Gap& s : stretches_of(gap, r.keys)) {
+      interpolate_gap(out, s, kind, r.joints);
+      if (r.joints.empty() && !r.path.empty()) follow_path(out, source, s, r.path);
+    }
+  return out;
+}
+
 // How far a proposal for stretch `s` is from what it must meet: the next known frame (position,
 // and velocity over a few frames), the joints outside the region, the joint keys inside it.
 double miss(const Motion& p, const Motion& source, const Gap& s, const FillRequest& r,
@@ -117,6 +131,7 @@ double miss(const Motion& p, const Motion& source, const Gap& s, const FillReque
 std::vector<Motion> fill_rnn(const Model& model, const Motion& source, const FillRequest& r,
                              const FillOptions& o, const Finish& finish) {
   const int m = model.lookback();
+  const Motion straight = drawn(source, r, Interpolation::Linear);  // what rollouts are ranked against
   std::vector<Motion> takes;
   for (int k = 0; k < o.count; ++k) {
     Motion out = source;
@@ -146,8 +161,6 @@ std::vector<Motion> fill_rnn(const Model& model, const Motion& source, const Fil
         g.count = o.candidates;
         g.seed = (o.seed + uint64_t(k)) * uint64_t(o.candidates) + 7919ull * uint64_t(stretch_index++);
         const RnnGenerated made = generate_rnn(model, &prompt, 0, g);
-        Motion straight = out;
-        if (o.straight > 0) interpolate_gap(straight, s, Interpolation::Linear);
         double best_miss = 0;
         std::optional<Motion> best;
         for (const Motion& take : made.takes) {
@@ -172,23 +185,10 @@ std::vector<Motion> fill_rnn(const Model& model, const Motion& source, const Fil
   return takes;
 }
 
-// The source with what the VAE reads in the gaps: each stretch drawn straight (only the region's
-// points, for a region fill), the centre along the path, the joint keys where they must be.
+// What the VAE (and the pose AE) read in the gaps: the straight lines, with the joint keys
+// where they must be.
 Motion vae_reading(const Motion& source, const FillRequest& r) {
-  Motion base = source;
-  base.valid.clear();
-  for (const Gap& gap : r.gaps)
-    for (const Gap& s : stretches_of(gap, r.keys)) {
-      Motion straight = base;
-      interpolate_gap(straight, s, Interpolation::Linear);
-      if (r.joints.empty()) {
-        base = std::move(straight);
-        if (!r.path.empty()) follow_path(base, source, s, r.path);
-      } else {
-        for (int t = s.start; t < s.end; ++t)
-          for (int q : r.joints) std::copy_n(straight.at(t, q), 3, base.at(t, q));
-      }
-    }
+  Motion base = drawn(source, r, Interpolation::Linear);
   for (const FillKey& k : r.keys)
     if (k.point >= 0 && k.at) std::copy_n(k.at->data(), 3, base.at(k.frame, k.point));
   return base;
@@ -284,13 +284,16 @@ std::vector<Motion> fill_pose_ae(const Model& model, const Motion& source, const
       const int first = std::max(0, s.start - 2), last = std::min(source.frames, s.end + 2);
       const Prepared p = apply_pipeline(model.pipeline(), base.slice(first, last));
       const int rows = last - first;
-      const std::vector<float> ends_z = model.encode(p.data.data(), rows);  // (rows, Z)
-      const int a = 0, b = rows - 1;
+      // The two ends' codes, (2, Z), and the straight walk between them.
+      const size_t D = size_t(model.dims());
+      std::vector<float> ends(p.data.begin(), p.data.begin() + long(D));
+      ends.insert(ends.end(), p.data.end() - long(D), p.data.end());
+      const std::vector<float> ends_z = model.encode(ends.data(), 2);
       std::vector<float> walk(size_t(rows) * Z);
       for (int i = 0; i < rows; ++i) {
         const double u = rows > 1 ? double(i) / (rows - 1) : 0.0;
         for (int z = 0; z < Z; ++z)
-          walk[size_t(i) * Z + z] = float(ends_z[size_t(a) * Z + z] * (1 - u) + ends_z[size_t(b) * Z + z] * u);
+          walk[size_t(i) * Z + z] = float(ends_z[size_t(z)] * (1 - u) + ends_z[size_t(Z + z)] * u);
       }
       std::vector<float> dec = model.decode(walk.data(), rows);
       const Motion room = invert_pipeline(model.pipeline(), dec.data(), rows, &p.transforms, model.like());
@@ -340,22 +343,11 @@ Motion interpolate_motion(const Motion& source, FillRequest request, Interpolati
   validate_fill_request(request, source);
   resolve_keys(request, source);
   const std::vector<int> parents = bone_parents(source);
-  Motion out = source;
-  out.valid.clear();
-  for (const Gap& gap : request.gaps) {
-    for (const Gap& s : stretches_of(gap, request.keys)) {
-      Motion straight = out;
-      interpolate_gap(straight, s, kind);
-      for (int t = s.start; t < s.end; ++t)
-        for (int q = 0; q < source.points; ++q)
-          if (request.joints.empty() || std::binary_search(request.joints.begin(), request.joints.end(), q))
-            std::copy_n(straight.at(t, q), 3, out.at(t, q));
-      if (!request.path.empty()) follow_path(out, source, s, request.path);
-    }
+  Motion out = drawn(source, request, kind);
+  for (const Gap& gap : request.gaps)
     for (const FillKey& k : request.keys)
       if (k.point >= 0 && k.frame >= gap.start && k.frame < gap.end)
         reach_key(out, gap, k, parents, request.keys, request.joints);
-  }
   return out;
 }
 

@@ -49,23 +49,23 @@ struct FillOptions {
   int candidates = 16;
   // seq-vae: Adam steps on the latent, and how far the choices' starting points spread (in the
   // dancer's latent standard deviations; 0 makes every choice the same). More steps match the
-  // known frames closer and move more inside the gap: on held-out salsa (docs/benchmarks.md,
-  // "Fill") 0 steps moved at 0.25-0.48x the real speed, 20 at 0.8x, 40 at 1.0-1.2x, 200 at 1.4-1.8x
-  // with 1.25x linear interpolation's error.
+  // known frames closer and move more inside the gap: on held-out salsa's 30- and 60-frame gaps
+  // (choreo-fill-bench at σ 0 without the straight line) 0 steps moved at 0.25-0.48x the real
+  // speed, 20 at 0.8x, 200 at 1.35-1.78x with 1.25x linear interpolation's error.
   int steps = 30;
   float sigma = 0.5f;
   // How much the gap's straight line (each point from the frame before the gap to the frame
   // after it) counts beside what is known: the VAE is asked to match it with this weight (1 =
   // as much as a known frame), the RNN's rollouts are ranked by their distance from it times
   // this. 0 leaves the gap to the model alone. At 0.25, on held-out takes (docs/benchmarks.md,
-  // "Fill"), the VAE's error is 0.97-1.12x the straight line's, where at 0 a Bandai-Namco style
-  // the model never saw (standing) had it kick through the gap (1.78x, 4.8x the real speed).
+  // "Fill"), the VAE's error is 0.95-1.11x the straight line's, where at 0 a Bandai-Namco style
+  // the model never saw (standing) had it kick through 30-frame gaps (1.76x, 4.7x the real speed).
   float straight = 0.25f;
   // The rollouts' sampling (frames and count are the fill's own). An unset sigma_scale is
   // kFillSigmaShare of the model's own: a fill is steered toward what comes after it, and the
   // free rollouts' full noise carried it off (held-out salsa, 60-frame gaps: at the fitted 1.5,
-  // 1.57x linear interpolation's error and a pop 6.7x the take's 95th-percentile acceleration;
-  // at 0.4, 1.16x and 1.2x).
+  // 1.57x linear interpolation's error, speed 1.2x; at 0.4, 1.16x, speed 0.8x, and the largest
+  // acceleration near an edge 1.19x the take's 95th percentile).
   RnnGenerateOptions rnn;
 };
 

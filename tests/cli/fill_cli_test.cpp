@@ -102,8 +102,8 @@ TEST(FillCli, BadRequestsAreClearErrorsThatWriteNothing) {
     EXPECT_FALSE(fs::exists(out)) << args;
   };
   const std::string base = "fill --input '" + cmu() + "' --method linear";
-  fails(base + " --gap 1100:1300", "--gap 1100:1300 is outside the take, which has 1197 frames");
-  fails(base + " --gap 50:50", "--gap 50:50 is empty");
+  fails(base + " --gap 1100:1300", "gap 1100:1300 is outside the take, which has 1197 frames");
+  fails(base + " --gap 50:50", "gap 50:50 is empty");
   fails(base + " --gap 100:200 --gap 150:250", "overlap or touch: ask for one gap 100:250");
   fails(base + " --gap 10", "expected S:E");
   fails(base + " --gap 100:200 --joints wings",

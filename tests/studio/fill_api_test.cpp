@@ -202,9 +202,9 @@ TEST_F(StudioFill, TheVaeFillsAGapWithKChoicesKeepsTheRestExactlyAndRefusesBadRe
     return post("/api/fill", b, 400)["error"].get<std::string>();
   };
   EXPECT_EQ(fill({{"gaps", {{1190, 1300}}}}),
-            "--gap 1190:1300 is outside the take, which has 1197 frames");
+            "gap 1190:1300 is outside the take, which has 1197 frames");
   EXPECT_EQ(fill({{"gaps", {{140, 100}}}}),
-            "--gap 140:100 is empty: the end must come after the start");
+            "gap 140:100 is empty: the end must come after the start");
   EXPECT_EQ(fill({{"gaps", json::array()}}),
             "'gaps' must be a non-empty array of [start, end] frame pairs, e.g. [[120, 180]]");
   EXPECT_EQ(fill({{"gaps", {"100:140"}}}),

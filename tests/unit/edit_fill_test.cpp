@@ -100,13 +100,13 @@ TEST(FillRequest, ValidationNamesWhatIsWrong) {
   const Motion m = chain_take(100);
   const auto check = [&](FillRequest r) { return test::error_of([&] { validate_fill_request(r, m); }); };
   FillRequest r;
-  EXPECT_EQ(check(r), "nothing to fill: give at least one --gap S:E");
+  EXPECT_EQ(check(r), "nothing to fill: give at least one gap S:E");
   r.gaps = {{40, 40}};
-  EXPECT_EQ(check(r), "--gap 40:40 is empty: the end must come after the start");
+  EXPECT_EQ(check(r), "gap 40:40 is empty: the end must come after the start");
   r.gaps = {{90, 120}};
-  EXPECT_EQ(check(r), "--gap 90:120 is outside the take, which has 100 frames");
+  EXPECT_EQ(check(r), "gap 90:120 is outside the take, which has 100 frames");
   r.gaps = {{50, 70}, {10, 55}};
-  EXPECT_EQ(check(r), "--gap 10:55 and --gap 50:70 overlap or touch: ask for one gap 10:70");
+  EXPECT_EQ(check(r), "gaps 10:55 and 50:70 overlap or touch: ask for one gap 10:70");
   r.gaps = {{10, 20}, {40, 60}};
   r.keys = {FillKey{30, 3, Vec3{0, 0, 0}, 2}};
   r.keys_file = "keys.csv";
@@ -223,6 +223,24 @@ TEST(Stitch, LengthsRegionsKeysAndStraightLines) {
   for (int c = 0; c < 3; ++c)
     EXPECT_NEAR(straight.at(30, 3)[c],
                 source.at(gap.start - 1, 3)[c] + u * (source.at(gap.end, 3)[c] - source.at(gap.start - 1, 3)[c]), 1e-5);
+}
+
+// A marker figure's tree, walked through its edges, can give a point a parent with a higher
+// index (here 0 -> 2 -> 1): lengths are still kept root first, the subtree moving along.
+TEST(Stitch, LengthsKeptOnATreeOutOfIndexOrder) {
+  Motion m(3, 3, 30);
+  m.edges = {Edge{{0}, {2}}, Edge{{2}, {1}}};
+  const std::vector<int> parents = bone_parents(m);
+  ASSERT_EQ(parents, (std::vector<int>{-1, 2, 0}));
+  for (int t = 0; t < 3; ++t) {
+    m.at(t, 2)[0] = t == 1 ? 2.0f : 1.0f;  // frame 1: the bone 0 -> 2 stretched to 2
+    m.at(t, 1)[0] = m.at(t, 2)[0];
+    m.at(t, 1)[1] = 1.0f;                  // 2 -> 1 of length 1, straight up
+  }
+  keep_lengths(m, Gap{1, 2}, parents, edge_lengths(m, parents, Gap{1, 2}));
+  EXPECT_FLOAT_EQ(m.at(1, 2)[0], 1.0f);
+  EXPECT_FLOAT_EQ(m.at(1, 1)[0], 1.0f);  // moved with its parent
+  EXPECT_FLOAT_EQ(m.at(1, 1)[1], 1.0f);
 }
 
 TEST(Stitch, FollowPathMovesTheCentre) {
