@@ -9,7 +9,7 @@ include(CMakePackageConfigHelpers)
 # then fails to compile until it does.
 set(CHOREO_PUBLIC_HEADERS
   edit/fill_request.h edit/stitch.h
-  export/bvh_export.h export/bvh_writer.h
+  export/bvh_export.h export/bvh_writer.h export/character_export.h export/rig_map.h
   generate/fill.h generate/latent_paths.h generate/rnn_generate.h generate/sigma_fit.h
   generate/vae_vary.h
   models/model.h models/model_file.h models/options.h

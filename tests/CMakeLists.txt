@@ -55,6 +55,19 @@ endif()
 # web/node_modules or /usr/bin/chromium is missing.
 include(${CMAKE_CURRENT_SOURCE_DIR}/studio/browser.cmake)
 
+# GLB export read by the clients that will open it (web/tests/gltf-clients.mjs): the Khronos glTF
+# validator and three.js's GLTFLoader, in Node and in headless Chromium.
+if(CHOREO_NODE AND EXISTS "${PROJECT_SOURCE_DIR}/web/node_modules/gltf-validator")
+  add_test(NAME gltf_clients
+           COMMAND ${CHOREO_NODE} ${PROJECT_SOURCE_DIR}/web/tests/gltf-clients.mjs $<TARGET_FILE:choreo>)
+  set_tests_properties(gltf_clients PROPERTIES
+    LABELS "export;browser"
+    TIMEOUT 300
+    ENVIRONMENT "CHOREO_SHARED_DIR=${CHOREO_SHARED_DIR};CHOREO_ARTIFACTS=${PROJECT_BINARY_DIR}/test-artifacts")
+else()
+  message(STATUS "gltf_clients test off: needs node and web/node_modules (npm ci --prefix web)")
+endif()
+
 # `choreo live` (src/live): OSC on loopback with receivers inside the tests, and the real
 # executable under SIGTERM.
 choreo_test_binary(choreo_live_tests live live/*_test.cpp)

@@ -53,7 +53,7 @@
 // from one thread at a time.
 #pragma once
 
-#include "export/bvh_export.h"
+#include "export/character_export.h"
 #include "generate/fill.h"
 #include "generate/latent_paths.h"
 #include "generate/rnn_generate.h"

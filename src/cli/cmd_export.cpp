@@ -1,12 +1,15 @@
-// `choreo export IN OUT`: a take to a file other tools open. OUT.bvh fits joint rotations to the
-// positions (export/bvh_export.h); OUT.c3d .npy .json .csv are plain writes (motion/io.h).
+// `choreo export IN OUT`: a take to a file other tools open. OUT.bvh and OUT.glb fit joint
+// rotations to the positions, on the capture's skeleton or a rig's (export/character_export.h);
+// OUT.c3d .npy .json .csv are plain writes (motion/io.h).
 #include <fmt/format.h>
 
 #include <filesystem>
 
 #include "cli/commands.h"
+#include "cli/character_flags.h"
 #include "cli/read_flags.h"
-#include "export/bvh_export.h"
+#include "export/character_export.h"
+#include "motion/atomic_file.h"
 #include "motion/error.h"
 #include "motion/io.h"
 
@@ -14,18 +17,21 @@ namespace choreo::cli {
 
 void register_export(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "export", "Write a take for Blender, Unity, Vicon: OUT.bvh fits a skeleton's joint "
-                "rotations to the positions; .c3d .npy .json .csv are written as they are");
+      "export", "Write a take for Blender, Unity, three.js, Vicon: OUT.bvh and OUT.glb (glTF) fit "
+                "a skeleton's joint rotations to the positions, on the capture's names or a rig's "
+                "(--rig); .c3d .npy .json .csv are written as they are");
   struct Args {
-    std::string input, output, skeleton, order, unit;
+    std::string input, output, skeleton, order, unit, rig = "source", rig_map;
+    bool no_mesh = false;
     ReadOptions read;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("input", args->input, "Motion file (.bvh .c3d .npy .json .csv)")->required();
-  cmd->add_option("output", args->output, "Output file (.bvh .c3d .npy .json .csv)")->required();
+  cmd->add_option("output", args->output, "Output file (.bvh .glb .c3d .npy .json .csv)")->required();
   cmd->add_option("--skeleton", args->skeleton,
-                  "BVH: hierarchy and rest offsets from this BVH (default: the take's own, or one "
-                  "built from Plug-in-Gait markers)");
+                  "BVH/GLB: hierarchy and rest offsets from this BVH (default: the take's own, or "
+                  "one built from Plug-in-Gait markers)");
+  add_rig_flags(cmd, args->rig, args->rig_map, args->no_mesh);
   cmd->add_option("--order", args->order,
                   "BVH: rotation channel order of every joint (default: the skeleton's, ZXY where "
                   "it has none)")
@@ -34,24 +40,40 @@ void register_export(CLI::App& app) {
       ->check(CLI::IsMember({"mm", "cm", "m"}));
   add_read_flags(cmd, args->read);
   cmd->callback([args] {
-    const Format out_format = format_from_path(args->output);
+    const bool character = is_character_path(args->output);
+    const bool glb = is_glb_path(args->output);
+    CharacterOptions options = character_options(args->rig, args->rig_map, args->no_mesh);
+    if (!character) format_from_path(args->output);  // an unknown extension, before reading
     // A BVH input brings its End Sites along: they give the leaf joints (head, hands, feet)
     // their rotation and their End Site offsets.
     ReadOptions read = args->read;
-    if (out_format == Format::Bvh && format_from_path(args->input) == Format::Bvh)
+    if ((character || options.rig != Rig::Source) && format_from_path(args->input) == Format::Bvh)
       read.bvh_end_sites = true;
+    options.skeleton_path = args->skeleton;
     const Motion take = read_motion(args->input, read);
-    if (out_format != Format::Bvh) {
+    if (!character) {
       if (!args->order.empty() || !args->unit.empty())
         throw_bad_argument("--order and --unit apply to BVH output only");
-      write_motion(args->output, take);
-      fmt::print("{}: {} frames, {} points\n", args->output, take.frames, take.points);
+      if (args->no_mesh) throw_bad_argument("--no-mesh applies to GLB output only");
+      // With a rig, the positions the rig's file would reproduce, under the rig's names.
+      RigMap map;
+      const Motion out = retarget_take(take, args->input, options, &map);
+      print_rig_report(map);
+      write_motion(args->output, out);
+      fmt::print("{}: {} frames, {} points\n", args->output, out.frames, out.points);
       return;
     }
-    BvhExportOptions options;
-    options.rotation_order = args->order;
-    if (!args->unit.empty()) options.unit = parse_unit(args->unit);
-    const BvhExportStats s = export_bvh(args->output, take, args->input, args->skeleton, options);
+    if (glb && (!args->order.empty() || !args->unit.empty()))
+      throw_bad_argument("--order and --unit apply to BVH output only (glTF is metres, quaternions)");
+    if (!glb && args->no_mesh) throw_bad_argument("--no-mesh applies to GLB output only");
+    options.bvh.rotation_order = args->order;
+    if (!args->unit.empty()) options.bvh.unit = parse_unit(args->unit);
+    CharacterExport report;
+    const std::string bytes = encode_character(take, args->output, options, &report, args->input);
+    write_file_atomically(args->output, bytes);
+    print_rig_report(report.map);
+    if (!report.unit_note.empty()) fmt::print(stderr, "{}\n", report.unit_note);
+    const BvhExportStats& s = report.fitted.stats;
     if (s.degenerate_frames > 0)
       fmt::print(stderr, "{} frames had degenerate joints; last good rotation held\n",
                  s.degenerate_frames);

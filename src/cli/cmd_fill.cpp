@@ -5,6 +5,7 @@
 
 #include <filesystem>
 
+#include "cli/character_flags.h"
 #include "cli/commands.h"
 #include "cli/output_flags.h"
 #include "cli/read_flags.h"
@@ -57,6 +58,7 @@ void register_fill(CLI::App& app) {
     std::vector<std::string> gaps;
     FillOptions fill;
     ReadOptions read;
+    CharacterFlags character;
   };
   auto args = std::make_shared<Args>();
   cmd->footer(kFillFooter);
@@ -97,6 +99,7 @@ void register_fill(CLI::App& app) {
                   "rnn: softmax temperature of the mixture-component pick")
       ->capture_default_str();
   add_take_output_flags(cmd, args->out, args->format, args->device);
+  add_rig_flags(cmd, args->character);
   add_read_flags(cmd, args->read);
   cmd->callback([args] {
     const Motion source = read_motion(args->input, args->read);
@@ -136,7 +139,8 @@ void register_fill(CLI::App& app) {
       if (!args->joints.empty()) s["joints"] = args->joints;
       settings.push_back(std::move(s));
     }
-    const auto paths = write_takes(args->out, args->format, takes, settings);
+    const auto paths = write_takes(args->out, args->format, takes, settings,
+                             character_options(args->character));
     std::vector<std::string> spans;
     for (const Gap& g : request.gaps) spans.push_back(fmt::format("{}:{}", g.start, g.end));
     fmt::print("{} take(s) of {} frames, gaps {} filled{}: {}\n", takes.size(), source.frames,

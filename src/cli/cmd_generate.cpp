@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "cli/character_flags.h"
 #include "cli/commands.h"
 #include "cli/output_flags.h"
 #include "motion/error.h"
@@ -24,6 +25,7 @@ void register_generate(CLI::App& app) {
     RnnGenerateOptions gen;
     bool stateful = false, windowed = false;
     ReadOptions read;
+    CharacterFlags character;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("--model", args->model, "An rnn model file")->required();
@@ -60,6 +62,7 @@ void register_generate(CLI::App& app) {
   cmd->add_flag("--stateful", args->stateful, "Carry the LSTM state: one step per frame");
   cmd->add_flag("--windowed", args->windowed, "Re-read the last m frames per proposal");
   add_take_output_flags(cmd, args->out, args->format, args->device);
+  add_rig_flags(cmd, args->character);
   add_read_flags(cmd, args->read);
   cmd->callback([args] {
     if (args->stateful && args->windowed) throw_bad_argument("--stateful and --windowed exclude each other");
@@ -87,7 +90,8 @@ void register_generate(CLI::App& app) {
                           {"prompt", prompt ? nlohmann::json(std::filesystem::absolute(args->prompt).string())
                                             : nlohmann::json(nullptr)},
                           {"prompt_start", prompt ? nlohmann::json(args->start) : nlohmann::json(nullptr)}});
-    auto paths = write_takes(args->out, args->format, g.takes, settings);
+    auto paths = write_takes(args->out, args->format, g.takes, settings,
+                             character_options(args->character));
     fmt::print("generated {} take(s) of {} frames at {:g} fps from {} ({} frames of context, {}): {}{}\n",
                g.takes.size(), args->gen.frames, model.like().fps, g.context, g.context_frames,
                g.stateful ? "stateful" : "sliding window", paths.front(),

@@ -20,6 +20,7 @@
 #include "live/live_input.h"
 #include "live/live_stream.h"
 #include "motion/body_regions.h"
+#include "motion/atomic_file.h"
 #include "motion/error.h"
 #include "motion/io.h"
 
@@ -74,7 +75,7 @@ void register_live(CLI::App& app) {
               "Blender: docs/live.md) until Ctrl-C");
   struct Args {
     std::string model, prompt, osc_out, osc_in, layout = "aitoolbox", units, up, actor = "choreo";
-    std::string input_osc, input_layout = "aitoolbox";
+    std::string input_osc, input_layout = "aitoolbox", rig = "source", rig_map;
     bool partner = false;
     int start = 0;
     double fps = 0, seconds = 0;
@@ -123,6 +124,14 @@ void register_live(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "Seed of the generated dance")->capture_default_str();
   cmd->add_option("--actor", args->actor, "The performer's name in ram's /ram/skeleton")
       ->capture_default_str();
+  cmd->add_option("--rig", args->rig,
+                  "Joint names and T-pose rest the receiver's avatar has: source (the model's), "
+                  "mixamo, vrm or ue5; with --layout vmc, vrm sends Unity's humanoid bone names")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"source", "mixamo", "vrm", "ue5"}));
+  cmd->add_option("--rig-map", args->rig_map,
+                  "With --rig: a JSON file mapping the model's joints to rig bones")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--seconds", args->seconds, "Stop after this many seconds (0 = run until Ctrl-C)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
@@ -164,6 +173,17 @@ void register_live(CLI::App& app) {
     if (!args->joints.empty() && args->joints != "all") {
       resolve_region(model->like(), args->joints);  // an unknown region is an error here
       o.controls.joints = args->joints;
+    }
+    const Rig rig = parse_rig(args->rig);
+    if (rig != Rig::Source) {
+      auto on_rig = std::make_shared<LiveRig>();
+      on_rig->map = find_rig_map(model->like(), rig,
+                                 args->rig_map.empty() ? std::string() : read_file(args->rig_map),
+                                 args->model, args->rig_map);
+      on_rig->unity_names = o.layout == OscLayout::Vmc && rig == Rig::Vrm;
+      o.rig = on_rig;
+    } else if (!args->rig_map.empty()) {
+      throw_bad_argument("--rig-map needs --rig mixamo, vrm or ue5 (the rig the map names bones of)");
     }
     std::optional<Motion> prompt;
     if (!args->prompt.empty()) {

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "cli/character_flags.h"
 #include "cli/commands.h"
 #include "cli/output_flags.h"
 #include "motion/error.h"
@@ -20,6 +21,7 @@ void register_sample(CLI::App& app) {
     float sigma = 1.0f;
     uint64_t seed = 0;
     bool free_body = false;
+    CharacterFlags character;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("--model", args->model, "A seq-vae model file")->required();
@@ -29,6 +31,7 @@ void register_sample(CLI::App& app) {
   cmd->add_flag("--free-body", args->free_body,
                 "Keep the decoder's raw positions (default: every frame on the dancer's bone lengths)");
   add_take_output_flags(cmd, args->out, args->format, args->device);
+  add_rig_flags(cmd, args->character);
   cmd->callback([args] {
     validate_sigma(args->sigma);  // before the model loads
     const Model model = Model::load(args->model, args->device);
@@ -41,7 +44,8 @@ void register_sample(CLI::App& app) {
                           {"sigma", args->sigma},
                           {"source", nullptr},
                           {"start", nullptr}});
-    auto paths = write_takes(args->out, args->format, takes, settings);
+    auto paths = write_takes(args->out, args->format, takes, settings,
+                             character_options(args->character));
     fmt::print("sampled {} phrase(s) of {} frames (sigma {:g}): {}\n", takes.size(), model.seq_len(),
                args->sigma, paths.front());
   });

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 
+#include "cli/character_flags.h"
 #include "cli/commands.h"
 #include "cli/output_flags.h"
 #include "motion/error.h"
@@ -27,6 +28,7 @@ void register_vary(CLI::App& app) {
     VaryOptions vary;
     std::vector<float> sweep;
     ReadOptions read;
+    CharacterFlags character;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("--model", args->model, "A seq-vae model file")->required();
@@ -51,6 +53,7 @@ void register_vary(CLI::App& app) {
                   "the input's motion");
   cmd->add_option("--sweep", args->sweep, "Comma-separated σ values: variations for each")->delimiter(',');
   add_take_output_flags(cmd, args->out, args->format, args->device);
+  add_rig_flags(cmd, args->character);
   add_read_flags(cmd, args->read);
   cmd->callback([args] {
     std::vector<float> sigmas = args->sweep.empty() ? std::vector<float>{args->vary.sigma} : args->sweep;
@@ -76,7 +79,8 @@ void register_vary(CLI::App& app) {
         if (!args->joints.empty()) settings.back()["joints"] = args->joints;
       }
     }
-    auto paths = write_takes(args->out, args->format, takes, settings);
+    auto paths = write_takes(args->out, args->format, takes, settings,
+                             character_options(args->character));
     fmt::print("{} variation(s) of frames [{}, {}) at sigma {}: {}\n", takes.size(), args->start,
                args->start + takes.front().frames, fmt::join(sigmas, ","), paths.front());
   });

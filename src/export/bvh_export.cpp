@@ -6,10 +6,7 @@
 #include <cmath>
 #include <unordered_map>
 
-#include "export/marker_skeleton.h"
 #include "export/rotation.h"
-#include "motion/atomic_file.h"
-#include "motion/bvh.h"
 #include "motion/error.h"
 
 namespace choreo {
@@ -310,33 +307,6 @@ BvhExport fit_bvh(const Motion& motion, const Motion& skeleton_source,
   result.stats.mean_error = error_count ? error_sum / double(error_count) : 0.0;
   result.stats.mm_per_unit = take_mm;
   return result;
-}
-
-std::string export_bvh_text(const Motion& motion, const std::string& motion_name,
-                            const std::string& skeleton_path, const BvhExportOptions& options,
-                            BvhExportStats* stats) {
-  BvhExport fitted;
-  if (!skeleton_path.empty()) {
-    ReadOptions read;
-    read.bvh_end_sites = true;
-    const Motion skeleton = read_bvh(skeleton_path, read);
-    fitted = fit_bvh(motion, skeleton, options, motion_name);
-  } else if (motion.skeleton) {
-    fitted = fit_bvh(motion, motion, options, motion_name);
-  } else {
-    const Motion joints = joints_from_markers(motion, motion_name);
-    fitted = fit_bvh(joints, joints, options, motion_name);
-  }
-  if (stats) *stats = fitted.stats;
-  return format_bvh(fitted.take);
-}
-
-BvhExportStats export_bvh(const std::string& path, const Motion& motion,
-                          const std::string& motion_name, const std::string& skeleton_path,
-                          const BvhExportOptions& options) {
-  BvhExportStats stats;
-  write_file_atomically(path, export_bvh_text(motion, motion_name, skeleton_path, options, &stats));
-  return stats;
 }
 
 }  // namespace choreo

@@ -7,6 +7,7 @@
 //   Motion skel = read_motion("training.bvh", {.bvh_end_sites = true});
 //   BvhExport out = fit_bvh(take, skel, {});            // or skel = take when it kept one
 //   write_file_atomically("generated.bvh", format_bvh(out.take));
+// (character_export.h chooses the skeleton for a take and writes the file.)
 //
 // How a joint's rotation is found (per frame, parents first, aiming each bone from where the
 // re-imported parent will actually be, so errors never accumulate down a chain):
@@ -66,15 +67,5 @@ struct BvhExport {
 // (BadInput) naming the missing joints when the take lacks some of the skeleton's joints.
 BvhExport fit_bvh(const Motion& motion, const Motion& skeleton, const BvhExportOptions& options,
                   const std::string& name = "motion");
-
-// Builds the skeleton (the take's own, the one in `skeleton_path` if not empty, or one derived
-// from Plug-in-Gait markers, see marker_skeleton.h), fits, writes `path` atomically.
-BvhExportStats export_bvh(const std::string& path, const Motion& motion,
-                          const std::string& motion_name, const std::string& skeleton_path,
-                          const BvhExportOptions& options);
-// The same, as the BVH text in memory (the studio's downloads); `stats` may be null.
-std::string export_bvh_text(const Motion& motion, const std::string& motion_name,
-                            const std::string& skeleton_path = "",
-                            const BvhExportOptions& options = {}, BvhExportStats* stats = nullptr);
 
 }  // namespace choreo

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <iostream>
 
-#include "export/bvh_export.h"
+#include "export/character_export.h"
 #include "export/marker_skeleton.h"
 #include "motion/atomic_file.h"
 #include "motion/error.h"
@@ -24,32 +24,30 @@ bool default_names(const Motion& m) {
   return true;
 }
 
-// A BVH of the take: fitted to its own skeleton (a model trained on BVH keeps the dancer's),
-// else to the Plug-in-Gait joints of its markers, as `choreo export` does without --skeleton.
-std::string encode_bvh(const Motion& take, const std::string& path) {
-  if (take.skeleton) return format_bvh(fit_bvh(take, take, {}, path).take);
-  Motion joints;
-  try {
-    joints = joints_from_markers(take, path);
-  } catch (const Error& e) {
-    throw_bad_argument(fmt::format(
-        "{}: BVH needs a skeleton, and these takes have none: the model was trained on {} points "
-        "without a hierarchy, and they are not Plug-in-Gait markers ({}); write npy or json and "
-        "fit a skeleton with `choreo export TAKE OUT.bvh --skeleton SKELETON.bvh`",
-        path, take.points, e.what()));
-  }
-  return format_bvh(fit_bvh(joints, joints, {}, path).take);
-}
-
-std::string encode_take(const Motion& take, const std::string& path) {
+// A BVH or GLB of the take: fitted to its own skeleton (a model trained on BVH keeps the
+// dancer's), else to the Plug-in-Gait joints of its markers, as `choreo export` does.
+std::string encode_take(const Motion& take, const std::string& path, const CharacterOptions& character) {
   take.validate(path);
-  const Format format = format_from_path(path);
-  return format == Format::Bvh ? encode_bvh(take, path) : encode_motion(take, format, path);
+  if (!is_character_path(path)) return encode_motion(take, format_from_path(path), path);
+  if (!take.skeleton && character.skeleton_path.empty()) {
+    try {
+      (void)joints_from_markers(take, path);
+    } catch (const Error& e) {
+      throw_bad_argument(fmt::format(
+          "{}: {} needs a skeleton, and these takes have none: the model was trained on {} points "
+          "without a hierarchy, and they are not Plug-in-Gait markers ({}); write npy or json and "
+          "fit a skeleton with `choreo export TAKE OUT.bvh --skeleton SKELETON.bvh`",
+          path, is_glb_path(path) ? "glTF" : "BVH",
+          take.points, e.what()));
+    }
+  }
+  return encode_character(take, path, character);
 }
 
 }  // namespace
 
 bool is_motion_file_path(const std::string& out) {
+  if (is_character_path(out)) return true;
   try {
     format_from_path(out);
     return true;
@@ -60,7 +58,8 @@ bool is_motion_file_path(const std::string& out) {
 
 std::vector<std::string> write_takes(const std::string& out, const std::string& format,
                                      const std::vector<Motion>& takes,
-                                     const std::vector<nlohmann::json>& settings) {
+                                     const std::vector<nlohmann::json>& settings,
+                                     const CharacterOptions& character) {
   if (takes.size() != settings.size())
     throw_bad_argument("write_takes: one settings entry per take");
   if (takes.empty()) throw_bad_argument("write_takes: no takes to write");
@@ -79,14 +78,15 @@ std::vector<std::string> write_takes(const std::string& out, const std::string& 
                                               .string());
   } else {
     const std::string ext = "." + format;
-    format_from_path("x" + ext);  // throws naming the unknown extension before anything is written
+    if (!is_character_path("x" + ext))
+      format_from_path("x" + ext);  // throws naming the unknown extension before anything is written
     for (size_t k = 0; k < takes.size(); ++k)
       paths.push_back((fs::path(out) / fmt::format("take_{:03d}{}", k, ext)).string());
   }
 
   // Everything is encoded first: a take that cannot be written leaves no file behind.
   std::vector<std::string> files;
-  for (size_t k = 0; k < takes.size(); ++k) files.push_back(encode_take(takes[k], paths[k]));
+  for (size_t k = 0; k < takes.size(); ++k) files.push_back(encode_take(takes[k], paths[k], character));
   nlohmann::json index;
   index["shape"] = motion_to_json(takes[0].slice(0, 0));
   index["takes"] = nlohmann::json::array();
@@ -104,7 +104,7 @@ std::vector<std::string> write_takes(const std::string& out, const std::string& 
   for (size_t k = 0; k < takes.size(); ++k) write_file_atomically(paths[k], files[k]);
   if (!single) {
     write_file_atomically((fs::path(out) / "takes.json").string(), index_text);
-  } else {
+  } else if (!is_character_path(out)) {
     const Format f = format_from_path(out);
     if ((f == Format::Npy || f == Format::Csv) && (takes[0].skeleton || !default_names(takes[0])))
       std::cerr << out << ": note: " << (f == Format::Npy ? "NPY" : "CSV") << " holds no skeleton"

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "export/character_export.h"
 #include "motion/motion.h"
 
 namespace choreo {
@@ -24,11 +25,13 @@ namespace choreo {
 // Writes every take (each file atomically) and returns the paths written. `settings[k]` is
 // take k's takes.json entry ("file", "frames" and "fps" are filled in); `format` is an extension
 // without the dot ("npy", "bvh", "json", "csv", "c3d") used for directories. Every file is
-// encoded before the first is written, so bad input (an unknown format, settings and takes that
-// differ in count, BVH for takes without a skeleton) throws choreo::Error with nothing written.
+// encoded before the first is written (BVH and GLB fitted with `character`'s rig and mesh), so
+// bad input (an unknown format, settings and takes that differ in count, BVH for takes without
+// a skeleton) throws choreo::Error with nothing written.
 std::vector<std::string> write_takes(const std::string& out, const std::string& format,
                                      const std::vector<Motion>& takes,
-                                     const std::vector<nlohmann::json>& settings);
+                                     const std::vector<nlohmann::json>& settings,
+                                     const CharacterOptions& character = {});
 
 // True when `out` names a file of a known motion format (by extension).
 bool is_motion_file_path(const std::string& out);

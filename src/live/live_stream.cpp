@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <utility>
@@ -29,6 +30,14 @@ double model_fps_of(const Motion& like) { return like.fps > 0 ? like.fps : 30.0;
 constexpr int kChunk = 1;
 
 }  // namespace
+
+Motion on_live_rig(const LiveRig& rig, const Motion& take) {
+  Motion m = retarget_to_rig(take, rig.map, "the model's frames");
+  if (rig.unity_names)
+    for (std::string& n : m.names)
+      if (!n.empty()) n[0] = char(std::toupper(static_cast<unsigned char>(n[0])));
+  return m;
+}
 
 LiveStream::LiveStream(std::shared_ptr<const Model> model, std::optional<Motion> prompt,
                        int prompt_start, const OscEndpoint& out, LiveStreamOptions options)
@@ -262,11 +271,12 @@ bool LiveStream::produce_one(std::unique_lock<std::mutex>& lock, bool cut, int d
   std::string error;
   try {
     const Motion chunk = source_->next_chunk(recent, controls, frames, cut, dropped);
-    auto shared = std::make_shared<Chunk>(Chunk{chunk.slice(0, 0), live_body(chunk), version});
+    const Motion shown = options_.rig ? on_live_rig(*options_.rig, chunk) : chunk;
+    auto shared = std::make_shared<Chunk>(Chunk{chunk.slice(0, 0), live_body(shown), version});
     for (int t = 0; t < chunk.frames; ++t) {
       const float* p = chunk.at(t, 0);
       made.push_back({shared, std::vector<float>(p, p + size_t(chunk.points) * 3),
-                      make_live_frame(chunk, t, options_.convention)});
+                      make_live_frame(shown, t, options_.convention)});
     }
   } catch (const std::exception& e) {
     error = fmt::format("generating: {}", e.what());

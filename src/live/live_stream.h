@@ -25,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "export/rig_map.h"
 #include "live/live_frame.h"
 #include "live/live_input.h"
 #include "live/live_source.h"
@@ -33,11 +34,23 @@
 
 namespace choreo {
 
+// A rig the stream's receivers animate (`--rig`): every generated frame is put on the rig's
+// points (rig_map.h), so rotations are relative to the rig's T-pose and joints carry its names;
+// with `unity_names`, VRM's humanoid names as Unity spells them (Hips, LeftUpperArm ...), which
+// VMC receivers look up.
+struct LiveRig {
+  RigMap map;
+  bool unity_names = false;
+};
+// The frames of `take` (the model's points) on the rig.
+Motion on_live_rig(const LiveRig& rig, const Motion& take);
+
 struct LiveStreamOptions {
   OscLayout layout = OscLayout::AiToolbox;
   ReceiverConvention convention = default_convention(OscLayout::AiToolbox);
   double fps = 0;  // bundles per second; 0 = the model's fps
   std::string actor = "choreo";  // RAM's actor name
+  std::shared_ptr<const LiveRig> rig;  // null: the model's own joints
   LiveControls controls;         // at the start
   // A performer's pose stream (live_input.h): respond() continues from it; with `partner` the
   // stream answers it every phrase (LiveSource::phrase_frames), one phrase behind the dancer,

@@ -27,6 +27,20 @@ Quat rotation(const LiveFrame& f, int j) {
   return Quat(r[0], r[1], r[2], r[3]);  // Eigen's order is w, x, y, z
 }
 
+// A joint's pose relative to its parent, in the parent's rotated frame (a Unity Transform's
+// localPosition and localRotation); a root's is its world pose.
+void local_pose(const LiveBody& body, const LiveFrame& f, int j, V3& p, Quat& q) {
+  const int parent = body.has_rotations() ? body.parents[j] : -1;
+  p = position(f, j);
+  q = rotation(f, j);
+  if (parent >= 0) {
+    const Quat parent_inverse = rotation(f, parent).conjugate();
+    p = parent_inverse * (p - position(f, parent));
+    q = parent_inverse * q;
+  }
+  q.normalize();
+}
+
 std::vector<OscMessage> aitoolbox(const LiveBody& body, const LiveFrame& f) {
   std::vector<OscMessage> out;
   OscMessage pos{"/mocap/0/joint/pos_world", {}};
@@ -36,6 +50,17 @@ std::vector<OscMessage> aitoolbox(const LiveBody& body, const LiveFrame& f) {
     OscMessage rot{"/mocap/0/joint/rot_world", {}};
     for (float v : f.rotations) rot.args.emplace_back(v);
     out.push_back(std::move(rot));
+    // AI-Toolbox's skeleton tools animate a hierarchy from the local pose.
+    OscMessage pos_local{"/mocap/0/joint/pos_local", {}}, rot_local{"/mocap/0/joint/rot_local", {}};
+    for (int j = 0; j < int(body.names.size()); ++j) {
+      V3 p;
+      Quat q;
+      local_pose(body, f, j, p, q);
+      for (float v : {p.x(), p.y(), p.z()}) pos_local.args.emplace_back(v);
+      for (float v : {q.w(), q.x(), q.y(), q.z()}) rot_local.args.emplace_back(v);
+    }
+    out.push_back(std::move(pos_local));
+    out.push_back(std::move(rot_local));
   }
   return out;
 }
@@ -54,16 +79,11 @@ std::vector<OscMessage> vmc(const LiveBody& body, const LiveFrame& f, double sec
   out.push_back(std::move(root));
   const int joints = int(body.names.size());
   for (int j = 0; j < joints; ++j) {
-    const int parent = body.has_rotations() ? body.parents[j] : -1;
-    V3 p = position(f, j);
-    Quat q = rotation(f, j);
-    if (parent >= 0) {
-      const Quat parent_inverse = rotation(f, parent).conjugate();
-      p = parent_inverse * (p - position(f, parent));
-      q = parent_inverse * q;
-    }
+    V3 p;
+    Quat q;
+    local_pose(body, f, j, p, q);
     OscMessage bone{"/VMC/Ext/Bone/Pos", {body.names[j]}};
-    add_pose(bone, p, q.normalized());
+    add_pose(bone, p, q);
     out.push_back(std::move(bone));
   }
   out.push_back({"/VMC/Ext/OK", {int32_t(1)}});
@@ -226,7 +246,8 @@ const char* to_string(OscLayout layout) {
 ReceiverConvention default_convention(OscLayout layout) {
   ReceiverConvention c;
   if (layout == OscLayout::Vmc) c.left_handed = true;
-  if (layout == OscLayout::Ram) c.unit = Unit::Centimetre;
+  // AI-Toolbox's tools and RAM's openFrameworks scenes work in centimetres.
+  if (layout == OscLayout::Ram || layout == OscLayout::AiToolbox) c.unit = Unit::Centimetre;
   return c;
 }
 

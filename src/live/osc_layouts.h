@@ -1,7 +1,9 @@
 // The OSC address layouts `choreo live` speaks, one bundle per frame (docs/live.md lists every
 // address with its argument types and a receiver for each):
 //   aitoolbox  ZHdK AI-Toolbox:  /mocap/0/joint/pos_world f×3J, /mocap/0/joint/rot_world f×4J
-//              (w, x, y, z; only for models with a skeleton)
+//              (w, x, y, z), and the same relative to each joint's parent in
+//              /mocap/0/joint/pos_local f×3J and /mocap/0/joint/rot_local f×4J (rotations only
+//              for models with a skeleton); centimetres by default, as its tools expect
 //   vmc        Virtual Motion Capture: /VMC/Ext/Root/Pos, one /VMC/Ext/Bone/Pos per joint
 //              (name, local position, local rotation x, y, z, w), /VMC/Ext/OK, /VMC/Ext/T
 //   ram        RAMDanceToolkit: one /ram/skeleton (actor, J, then name, position and
@@ -21,8 +23,8 @@ enum class OscLayout { AiToolbox, Vmc, Ram };
 OscLayout parse_osc_layout(const std::string& text);  // throws naming --layout and the choices
 const char* to_string(OscLayout layout);
 
-// What each layout's receivers expect: metres, Y up; VMC also left-handed (Unity); RAM
-// centimetres (openFrameworks scenes).
+// What each layout's receivers expect: Y up; VMC metres and left-handed (Unity); AI-Toolbox and
+// RAM centimetres.
 ReceiverConvention default_convention(OscLayout layout);
 
 // The messages of one frame. `seconds` is the stream's time (VMC's /VMC/Ext/T, RAM's

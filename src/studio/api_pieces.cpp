@@ -285,6 +285,7 @@ void add_piece_routes(httplib::Server& http, Context& ctx) {
                                                    httplib::Response& res) {
     const PieceRecord piece = require_piece(ctx, path_id(req));
     const std::string format = req.has_param("format") ? req.get_param_value("format") : "json";
+    const std::string rig = req.has_param("rig") ? req.get_param_value("rig") : "source";
     const Motion m = compose(ctx, piece);
     ExportedFile file;
     if (format == "html") {
@@ -292,9 +293,10 @@ void add_piece_routes(httplib::Server& http, Context& ctx) {
               "text/html; charset=utf-8"};
     } else {
       try {
-        file = export_motion(m, format, piece.name);
+        file = export_motion(m, format, piece.name, rig);
       } catch (const Error& e) {
-        if (format == "bvh" && e.kind() != ErrorKind::Io) throw ApiError(422, e.what());
+        if ((format == "bvh" || format == "glb") && e.kind() != ErrorKind::Io)
+            throw ApiError(422, e.what());
         if (e.kind() == ErrorKind::BadArgument)
           throw ApiError(400, std::string(e.what()) + " (or html for a piece)");
         throw;

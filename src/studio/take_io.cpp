@@ -4,7 +4,7 @@
 #include <cstring>
 #include <limits>
 
-#include "export/bvh_export.h"
+#include "export/character_export.h"
 #include "motion/body_regions.h"
 #include "motion/error.h"
 #include "motion/presets.h"
@@ -87,13 +87,19 @@ std::string frames_little_endian(const Motion& m) {
 }
 
 ExportedFile export_motion(const Motion& motion, const std::string& format,
-                           const std::string& name) {
-  if (format == "bvh") return {export_bvh_text(motion, name), "bvh", "application/octet-stream"};
+                           const std::string& name, const std::string& rig) {
+  if (format == "bvh" || format == "glb") {
+    CharacterOptions o;
+    o.rig = parse_rig(rig);
+    return {encode_character(motion, "take." + format, o, nullptr, name), format,
+            format == "glb" ? "model/gltf-binary" : "application/octet-stream"};
+  }
+  if (rig != "source") throw_bad_argument("rig: applies to bvh and glb exports only");
   Format f;
   try {
     f = parse_format(format);
   } catch (const Error&) {
-    throw_bad_argument("export format '" + format + "': expected npy, json, c3d, csv or bvh");
+    throw_bad_argument("export format '" + format + "': expected npy, json, c3d, csv, bvh or glb");
   }
   const char* type = f == Format::Json  ? "application/json"
                      : f == Format::Csv ? "text/csv"

@@ -28,9 +28,11 @@ struct ExportedFile {
   std::string extension;     // "npy"
   std::string content_type;  // "application/octet-stream"
 };
-// format: npy | json | c3d | csv | bvh. Throws choreo::Error (BadArgument) for another one.
-// BVH goes through export_bvh_text (export/bvh_export.h: the take's own skeleton, or one
-// fitted to its markers); `name` starts its error messages.
-ExportedFile export_motion(const Motion& motion, const std::string& format, const std::string& name);
+// format: npy | json | c3d | csv | bvh | glb. Throws choreo::Error (BadArgument) for another one.
+// BVH and GLB go through encode_character (export/character_export.h: the take's own skeleton,
+// or one fitted to its markers, on `rig`: source, mixamo, vrm or ue5); `name` starts its error
+// messages.
+ExportedFile export_motion(const Motion& motion, const std::string& format, const std::string& name,
+                           const std::string& rig = "source");
 
 }  // namespace choreo::studio

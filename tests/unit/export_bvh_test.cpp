@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <random>
 
-#include "export/bvh_export.h"
+#include "export/character_export.h"
 #include "export/bvh_writer.h"
 #include "export/rotation.h"
 #include "motion/atomic_file.h"

@@ -63,7 +63,8 @@ export async function importFile(file) {
   return (await check(res)).json().then((j) => j.take);
 }
 
-export const download = (id, format, filename) => saveDownload(`/api/takes/${id}/export?format=${format}`, filename);
+export const download = (id, format, filename, rig = 'source') =>
+  saveDownload(`/api/takes/${id}/export?format=${format}&rig=${rig}`, filename);
 
 async function saveDownload(url, filename) {
   const res = await check(await fetch(url, { headers: headers() }));
@@ -152,7 +153,8 @@ export async function pieceForStage(id) {
   const [meta, frames] = await Promise.all([getJson(`/api/pieces/${id}/meta`), binaryFrames(`/api/pieces/${id}/frames`)]);
   return { meta, frames };
 }
-export const downloadPiece = (id, format, filename) => saveDownload(`/api/pieces/${id}/export?format=${format}`, filename);
+export const downloadPiece = (id, format, filename, rig = 'source') =>
+  saveDownload(`/api/pieces/${id}/export?format=${format}&rig=${rig}`, filename);
 
 // --- recordings (WebM videos of the stage) ---
 export async function saveRecording(blob, name) {

@@ -7,7 +7,9 @@ import * as api from '../api.js';
 // The drag data type of a take dragged from the library.
 export const TAKE_DRAG = 'application/x-choreo-take';
 const $ = (id) => document.getElementById(id);
-const EXPORT_FORMATS = ['npy', 'json', 'c3d', 'csv', 'bvh'];
+const EXPORT_FORMATS = ['npy', 'json', 'c3d', 'csv', 'bvh', 'glb'];
+// A GLB for a character rigged in another tool: joint names and T-pose of that rig.
+const EXPORT_RIGS = [['mixamo', 'Mixamo'], ['vrm', 'VRM'], ['ue5', 'UE5 Manny']];
 const KEPT_KINDS = new Set(['vary', 'sample', 'latent-path', 'perturb', 'fill']);  // variations kept by hand
 
 // imported | generated | kept: what the choreographer filters by.
@@ -127,6 +129,8 @@ export function setupLibrary(ctx) {
       ['Notes…', () => { const n = prompt('Notes', t.notes); if (n !== null) return patch(t.id, { notes: n }); }],
       ...EXPORT_FORMATS.map((f) => [`Export ${f.toUpperCase()}`,
         () => api.withLoading(status, 'exporting…', api.download(t.id, f, `${t.name}.${f}`))]),
+      ...EXPORT_RIGS.map(([rig, label]) => [`Export GLB for ${label}`,
+        () => api.withLoading(status, 'exporting…', api.download(t.id, 'glb', `${t.name}-${rig}.glb`, rig))]),
       ['Delete…', async () => {
         if (!confirm(`Delete take "${t.name}"? Its file is removed from the workspace.`)) return;
         await api.deleteTake(t.id);

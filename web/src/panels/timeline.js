@@ -10,7 +10,7 @@ import { TAKE_DRAG } from './library.js';
 
 const $ = (id) => document.getElementById(id);
 const DEFAULT_SEAM = 15;
-const EXPORT_FORMATS = ['bvh', 'npy', 'json', 'c3d', 'csv', 'html'];
+const EXPORT_FORMATS = ['bvh', 'glb', 'npy', 'json', 'c3d', 'csv', 'html'];
 const CLIP_DRAG = 'application/x-choreo-clip';  // a clip's index, dragged along the track
 
 export function setupTimeline(ctx) {
