@@ -16,6 +16,7 @@ DEBIAN_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   liblo-dev liblo-tools                      # `choreo live`: OSC (src/live); oscdump/oscsend (docs/live.md)
   chromium                                   # the studio's browser tests (headless)
+  blender python3-numpy                      # tests/blender: Blender imports the BVH and GLB exports
   clang-14 libclang-rt-14-dev                # the libFuzzer targets (fuzz/build.sh)
 )
 

@@ -68,6 +68,16 @@ else()
   message(STATUS "gltf_clients test off: needs node and web/node_modules (npm ci --prefix web)")
 endif()
 
+# The same exports imported by Blender (Debian's blender, headless; tests/blender/).
+find_program(CHOREO_BLENDER blender)
+if(CHOREO_BLENDER)
+  add_test(NAME blender_clients
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender/blender_check.sh $<TARGET_FILE:choreo> ${CHOREO_SHARED_DIR})
+  set_tests_properties(blender_clients PROPERTIES LABELS export TIMEOUT 600)
+else()
+  message(STATUS "blender_clients test off: needs Debian's blender (scripts/setup.sh installs it)")
+endif()
+
 # `choreo live` (src/live): OSC on loopback with receivers inside the tests, and the real
 # executable under SIGTERM.
 choreo_test_binary(choreo_live_tests live live/*_test.cpp)

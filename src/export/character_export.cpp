@@ -66,11 +66,11 @@ void choose_skeleton(Motion& motion, Motion& skeleton, const std::string& name,
     try {
       motion = joints_from_markers(motion, name);
     } catch (const Error& e) {
-      throw_bad_argument(fmt::format(
-          "{}: {} needs a skeleton, and this take has none: its {} points have no hierarchy, and "
+      throw_bad_input(name, fmt::format(
+          "{} needs a skeleton, and this take has none: its {} points have no hierarchy, and "
           "they are not Plug-in-Gait markers ({}); fit one with `choreo export TAKE OUT --skeleton "
           "SKELETON.bvh`",
-          name, is_glb_path(path) ? "glTF" : "BVH", motion.points, e.what()));
+          is_glb_path(path) ? "glTF" : "BVH", motion.points, e.what()));
     }
     skeleton = motion;
   }

@@ -77,6 +77,47 @@ TEST(ExportCli, MissingJointsListed) {
       << r.output;
 }
 
+TEST(ExportCli, GlbOnARigListsWhatItLeftOut) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string dir = choreo::test::scratch_dir("export-glb");
+  const std::string bandai = choreo::test::shared_file("bandai-namco-1/dataset-1_bow_active_001.bvh");
+  auto r = run_choreo("export " + quote(bandai) + " " + quote(dir + "/bow.glb") + " --rig mixamo");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("mixamo rig: 1 source joint not mapped (not written): joint_Root"),
+            std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("mixamo rig: 1 bone without a source joint (not written): mixamorig:Spine1"),
+            std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bow.glb: 128 frames, 21 joints"), std::string::npos) << r.output;
+  const std::string glb = read_file(dir + "/bow.glb");
+  EXPECT_EQ(glb.substr(0, 4), "glTF");
+  EXPECT_NE(glb.find("\"mixamorig:LeftForeArm\""), std::string::npos);
+  // The same rig's positions as JSON: what the GLB reproduces, under the rig's names.
+  r = run_choreo("export " + quote(bandai) + " " + quote(dir + "/bow.json") + " --rig vrm");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_motion(dir + "/bow.json").names[0], "hips");
+}
+
+TEST(ExportCli, GlbFlagErrorsWriteNothing) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string dir = choreo::test::scratch_dir("export-glb-errors");
+  const std::string bandai = choreo::test::shared_file("bandai-namco-1/dataset-1_bow_active_001.bvh");
+  write_file_atomically(dir + "/map.json", R"({"LeftElbow": "mixamorig:LeftForeArm"})");
+  auto r = run_choreo("export " + quote(bandai) + " " + quote(dir + "/a.glb") + " --rig mixamo --rig-map " +
+                      quote(dir + "/map.json"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("map.json: \"LeftElbow\": " + bandai + " has no joint of that name"),
+            std::string::npos) << r.output;
+  r = run_choreo("export " + quote(bandai) + " " + quote(dir + "/b.glb") + " --rig maya");
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("--rig"), std::string::npos) << r.output;
+  r = run_choreo("export " + quote(bandai) + " " + quote(dir + "/c.bvh") + " --no-mesh");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("--no-mesh applies to GLB output only"), std::string::npos) << r.output;
+  r = run_choreo("export " + quote(bandai) + " " + quote(dir + "/d.glb") + " --unit mm");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  for (const char* f : {"a.glb", "b.glb", "c.bvh", "d.glb"}) EXPECT_FALSE(fs::exists(dir + "/" + f)) << f;
+}
+
 TEST(RenderCli, PlayerAdvancesInHeadlessChromium) {
   CHOREO_REQUIRE_SHARED_DATA();
   const std::string dir = choreo::test::scratch_dir("render");

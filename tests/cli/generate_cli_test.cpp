@@ -8,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "motion/atomic_file.h"
 #include "test_support.h"
 
 namespace choreo {
@@ -191,6 +192,14 @@ TEST(GenerateCli, TakesKeepTheDancersNamesAndSkeletonInEveryFormat) {
   }
   r = test::run_choreo("generate --model '" + model + "' --frames 12 --out '" + dir + "/one.bvh'");
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  // GLB, for three.js, Blender, Unity: the same fit in glTF's binary container.
+  r = test::run_choreo("generate --model '" + model + "' --frames 12 --out '" + dir + "/one.glb'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_file(dir + "/one.glb").substr(0, 4), "glTF");
+  r = test::run_choreo("generate --model '" + model + "' --frames 12 --format glb --no-mesh --out '" +
+                       dir + "/glb'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_file(dir + "/glb/take_000.glb").substr(0, 4), "glTF");
 
   for (const std::string file :
        {"npy/take_001.npy", "json/take_000.json", "bvh/take_000.bvh", "one.bvh"}) {

@@ -82,10 +82,13 @@ TEST(LiveStream, AiToolboxSendsRotationsForASkeletonModel) {
   const int joints = load(model)->points();
   const auto got = stream_and_collect(model, OscLayout::AiToolbox, 10);
   for (const auto& bundle : got) {
-    ASSERT_EQ(bundle.size(), 2u);
+    ASSERT_EQ(bundle.size(), 4u);
     EXPECT_EQ(bundle[0].types(), std::string(size_t(joints) * 3, 'f'));
     EXPECT_EQ(bundle[1].address, "/mocap/0/joint/rot_world");
     EXPECT_EQ(bundle[1].types(), std::string(size_t(joints) * 4, 'f'));
+    EXPECT_EQ(bundle[2].address, "/mocap/0/joint/pos_local");
+    EXPECT_EQ(bundle[3].address, "/mocap/0/joint/rot_local");
+    EXPECT_EQ(bundle[3].types(), std::string(size_t(joints) * 4, 'f'));
   }
 }
 

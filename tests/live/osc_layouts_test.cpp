@@ -44,19 +44,19 @@ TEST(OscLayouts, ParsesTheThreeNamesAndRejectsOthers) {
   }
 }
 
-TEST(OscLayouts, AiToolboxSendsAllPositionsAndRotationsOnlyWithASkeleton) {
+TEST(OscLayouts, AiToolboxSendsCentimetresAndWorldAndLocalRotationsOnlyWithASkeleton) {
   const Motion markers = three_points(false);
   auto m = layout_messages(OscLayout::AiToolbox, live_body(markers),
                            make_live_frame(markers, 0, default_convention(OscLayout::AiToolbox)), 0.0);
   ASSERT_EQ(m.size(), 1u);
   EXPECT_EQ(m[0].address, "/mocap/0/joint/pos_world");
   EXPECT_EQ(m[0].types(), std::string(9, 'f'));
-  EXPECT_FLOAT_EQ(std::get<float>(m[0].args[7]), 1.5f);  // Hand y
+  EXPECT_FLOAT_EQ(std::get<float>(m[0].args[7]), 150.0f);  // Hand y, cm (AI-Toolbox's unit)
 
   const Motion skeleton = three_points(true);
   m = layout_messages(OscLayout::AiToolbox, live_body(skeleton),
                       make_live_frame(skeleton, 0, default_convention(OscLayout::AiToolbox)), 0.0);
-  ASSERT_EQ(m.size(), 2u);
+  ASSERT_EQ(m.size(), 4u);
   EXPECT_EQ(m[1].address, "/mocap/0/joint/rot_world");
   EXPECT_EQ(m[1].types(), std::string(12, 'f'));
   // The spine joint (index 1): 90° about -z, w = cos 45°, z = -sin 45°.
@@ -64,6 +64,17 @@ TEST(OscLayouts, AiToolboxSendsAllPositionsAndRotationsOnlyWithASkeleton) {
   EXPECT_NEAR(std::get<float>(m[1].args[7]), -std::sqrt(0.5f), 1e-5);
   // The hips (one child, straight up as at rest): no rotation.
   EXPECT_NEAR(std::get<float>(m[1].args[0]), 1.0f, 1e-5);
+  // Local: the hand 50 cm along the turned spine's +y; the hips at their world place; the
+  // spine's rotation relative to the unturned hips is its world one.
+  EXPECT_EQ(m[2].address, "/mocap/0/joint/pos_local");
+  EXPECT_EQ(m[2].types(), std::string(9, 'f'));
+  EXPECT_NEAR(std::get<float>(m[2].args[6]), 0.0f, 1e-4);
+  EXPECT_NEAR(std::get<float>(m[2].args[7]), 50.0f, 1e-4);
+  EXPECT_NEAR(std::get<float>(m[2].args[1]), 100.0f, 1e-4);
+  EXPECT_EQ(m[3].address, "/mocap/0/joint/rot_local");
+  EXPECT_EQ(m[3].types(), std::string(12, 'f'));
+  EXPECT_NEAR(std::get<float>(m[3].args[4]), std::sqrt(0.5f), 1e-5);
+  EXPECT_NEAR(std::get<float>(m[3].args[7]), -std::sqrt(0.5f), 1e-5);
 }
 
 TEST(OscLayouts, VmcSendsRootOneBonePerJointThenOkAndTime) {
