@@ -530,14 +530,15 @@ Motion retarget_to_rig(const Motion& take, const RigMap& map, const std::string&
 }
 
 Motion retarget_to_rig(const Motion& skeleton_take, const Motion& positions, const RigMap& map,
-                       const std::string& name) {
+                       const std::string& name, const Motion* reference) {
   if (!skeleton_take.skeleton)
     throw_bad_input(name, "has no skeleton to map onto a rig");
   if (map.rig == Rig::Source) return positions;
   const RigSpec& r = spec(map.rig);
   const int bones = int(r.bones.size());
   if (int(map.source.size()) != bones) throw_bad_argument("retarget_to_rig: the map is for another rig");
-  const Tree t(skeleton_take, skeleton_take.frames > 0 ? skeleton_take : positions);
+  const Tree t(skeleton_take,
+               reference ? *reference : skeleton_take.frames > 0 ? skeleton_take : positions);
 
   auto point_of = [&](int s) { return point_in(positions, skeleton_take, s); };
 

@@ -61,9 +61,12 @@ RigMap find_rig_map(const Motion& take, Rig rig, const std::string& mapping_json
 // and a Skeleton in the rig's T-pose (offsets with the capture's rest bone lengths; the hips
 // keep their rest height). `positions` supplies the frames: `take` itself, or a take of the
 // same points (a generated take of a model trained on it; matched by name, or by index where
-// its names are p0, p1 ...).
+// its names are p0, p1 ...). The T-pose is read from the pose in which the body stands tallest
+// among the frames of `reference` (default: `skeleton_take`'s, or `positions`' when it has
+// none); a stream that retargets frame by frame passes the same reference every time, so that
+// its rig keeps one rest.
 Motion retarget_to_rig(const Motion& take, const RigMap& map, const std::string& name = "motion");
 Motion retarget_to_rig(const Motion& skeleton_take, const Motion& positions, const RigMap& map,
-                       const std::string& name = "motion");
+                       const std::string& name = "motion", const Motion* reference = nullptr);
 
 }  // namespace choreo

@@ -31,8 +31,8 @@ constexpr int kChunk = 1;
 
 }  // namespace
 
-Motion on_live_rig(const LiveRig& rig, const Motion& take) {
-  Motion m = retarget_to_rig(take, rig.map, "the model's frames");
+Motion on_live_rig(const LiveRig& rig, const Motion& take, const Motion& reference) {
+  Motion m = retarget_to_rig(take, take, rig.map, "the model's frames", &reference);
   if (rig.unity_names)
     for (std::string& n : m.names)
       if (!n.empty()) n[0] = char(std::toupper(static_cast<unsigned char>(n[0])));
@@ -271,7 +271,10 @@ bool LiveStream::produce_one(std::unique_lock<std::mutex>& lock, bool cut, int d
   std::string error;
   try {
     const Motion chunk = source_->next_chunk(recent, controls, frames, cut, dropped);
-    const Motion shown = options_.rig ? on_live_rig(*options_.rig, chunk) : chunk;
+    // The rig's T-pose is read once, from the first frames made (a model of another body, put
+    // in later, starts a new one).
+    if (options_.rig && (!rig_reference_ || rig_reference_->names != chunk.names)) rig_reference_ = chunk;
+    const Motion shown = options_.rig ? on_live_rig(*options_.rig, chunk, *rig_reference_) : chunk;
     auto shared = std::make_shared<Chunk>(Chunk{chunk.slice(0, 0), live_body(shown), version});
     for (int t = 0; t < chunk.frames; ++t) {
       const float* p = chunk.at(t, 0);

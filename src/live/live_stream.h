@@ -42,8 +42,9 @@ struct LiveRig {
   RigMap map;
   bool unity_names = false;
 };
-// The frames of `take` (the model's points) on the rig.
-Motion on_live_rig(const LiveRig& rig, const Motion& take);
+// The frames of `take` (the model's points) on the rig, in the T-pose read from `reference`
+// (the stream's first frames: one rest for the whole stream).
+Motion on_live_rig(const LiveRig& rig, const Motion& take, const Motion& reference);
 
 struct LiveStreamOptions {
   OscLayout layout = OscLayout::AiToolbox;
@@ -144,6 +145,8 @@ class LiveStream {
   std::optional<Motion> prompt_;
   int prompt_start_ = 0;
   std::unique_ptr<LiveSource> source_;  // only the generating thread calls it
+  // The first frames made: their pose gives the rig its T-pose (generating thread only).
+  std::optional<Motion> rig_reference_;
   int context_frames_ = 1;              // source_'s, for the sender (under mutex_)
 
   mutable std::mutex mutex_;

@@ -21,7 +21,7 @@ TEST(LiveRig, AVmcReceiverPosingAVrmTPoseReproducesThePositions) {
   LiveRig rig;
   rig.map = find_rig_map(take, Rig::Vrm, "");
   rig.unity_names = true;
-  const Motion shown = on_live_rig(rig, take);
+  const Motion shown = on_live_rig(rig, take, take.slice(0, 1));
   const LiveBody body = live_body(shown);
   ASSERT_EQ(body.names[0], "Hips");  // Unity's HumanBodyBones spelling, as VMC sends it
   EXPECT_NE(std::find(body.names.begin(), body.names.end(), "LeftUpperArm"), body.names.end());
