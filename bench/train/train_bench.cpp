@@ -2,12 +2,14 @@
 //   throughput   frames/s per family at the paper's sizes (a few steps each)
 //   rnn-modes    seconds for the RNN to reach a held-out NLL in both training modes
 //   memory       peak RSS when training on every Bandai-Namco take twice (~60k frames)
+//   fit          the RNN's σ fit after training against the training's time: the quick preset
+//                (its own 1200 steps) and the paper preset (--fit-steps N, default 50)
 //   peer         PirouNet's LSTM-VAE (../shared/peers/pirounet, PyTorch: Debian's python3-torch)
 //                and choreo's paper-size seq-vae (--no-bf16, then the default bf16), back to back at the same
 //                sizes and threads (OpenBLAS's own pool pinned to the same count on both
 //                sides); prints each and the ratios (not part of "all": it needs the peer)
-// Usage: choreo-train-bench [throughput|rnn-modes|memory|peer|all] [--data DIR] [--threads N]
-//        [--seconds S] [--steps N] [--rounds R] [--peer FILE] [--python EXE]
+// Usage: choreo-train-bench [throughput|rnn-modes|memory|fit|peer|all] [--data DIR] [--threads N]
+//        [--seconds S] [--steps N] [--rounds R] [--fit-steps N] [--peer FILE] [--python EXE]
 //        S: time budget of the slower RNN mode, default 120. peer: N timed steps after 2
 //        warm-up steps (default 4), R alternating rounds (default 2).
 #include <fmt/format.h>
@@ -32,6 +34,7 @@ int g_threads = 2;
 double g_seconds = 120;
 int g_steps = 4;
 int g_rounds = 2;
+int g_fit_steps = 50;
 std::string g_peer = "../shared/peers/pirounet/vae_train_step.py";
 std::string g_python = "/usr/bin/python3";  // Debian's, where python3-torch installs
 
@@ -188,6 +191,22 @@ void rnn_modes() {
                                                       [](auto& a, auto& b) { return a.second < b.second; })->second);
 }
 
+void fit_share() {
+  fmt::print("# the σ fit after RNN training ({} threads, {})\n", g_threads, g_data);
+  for (const char* preset : {"quick", "paper"}) {
+    ModelOptions o = preset_options(Family::Rnn, preset);
+    if (std::string(preset) == "paper") o.common.steps = g_fit_steps;
+    const TrainResult r = run(o, {g_data}, nullptr);
+    const double trained = r.seconds - r.sampling_fit_seconds;
+    fmt::print("rnn {:6} {:5} steps: training {:7.1f} s, σ fit {:6.1f} s ({:.1f} % of the training)\n",
+               preset, r.steps, trained, r.sampling_fit_seconds,
+               100 * r.sampling_fit_seconds / std::max(1e-9, trained));
+    for (const std::string& line : g_log)
+      if (line.rfind("sampling: ", 0) == 0 && line.rfind("sampling: fitting", 0) != 0)
+        fmt::print("  {}\n", line);
+  }
+}
+
 void memory() {
   ModelOptions o = preset_options(Family::PoseAe, "paper");
   o.common.steps = 200;
@@ -217,6 +236,7 @@ int main(int argc, char** argv) {
     else if (a == "--seconds" && i + 1 < argc) g_seconds = std::atof(argv[++i]);
     else if (a == "--steps" && i + 1 < argc) g_steps = std::max(1, std::atoi(argv[++i]));
     else if (a == "--rounds" && i + 1 < argc) g_rounds = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--fit-steps" && i + 1 < argc) g_fit_steps = std::max(1, std::atoi(argv[++i]));
     else if (a == "--peer" && i + 1 < argc) g_peer = argv[++i];
     else if (a == "--python" && i + 1 < argc) g_python = argv[++i];
     else what = a;
@@ -225,6 +245,7 @@ int main(int argc, char** argv) {
     if (what == "throughput" || what == "all") throughput();
     if (what == "rnn-modes" || what == "all") rnn_modes();
     if (what == "memory" || what == "all") memory();
+    if (what == "fit" || what == "all") fit_share();
     if (what == "peer") peer();
   } catch (const std::exception& e) {
     fmt::print(stderr, "choreo-train-bench: {}\n", e.what());

@@ -1,6 +1,7 @@
 // `choreo train rnn|pose-ae|seq-vae --data ... --out MODEL`: parses flags, layers them
-// (preset < --config FILE < explicit flags), and calls train_model(). Ctrl-C saves a checkpoint
-// and exits with kExitInterrupted.
+// (preset < --config FILE < explicit flags), and calls train_model(). Ctrl-C or SIGTERM stops
+// it within a second in every phase, keeping the last complete model file, and exits with
+// kExitInterrupted.
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -26,7 +27,9 @@
 namespace choreo::cli {
 namespace {
 
-std::atomic<bool> g_stop{false};  // set by SIGINT; the trainer checks it after every step
+// Set by SIGINT and SIGTERM; the trainer reads it while preparing the data, after every step
+// and during the σ fit.
+std::atomic<bool> g_stop{false};
 extern "C" void on_sigint(int) { g_stop.store(true); }
 
 struct TrainFlags {
@@ -41,6 +44,7 @@ struct TrainFlags {
   std::string device;
   int threads = 0;
   double minutes = 0;
+  double fit_share = SigmaFitOptions{}.training_share;
   ReadOptions read;
   std::map<std::string, std::string> values;  // by key: the value flags' text
   std::map<std::string, bool> switches;       // by flag: whether the switch was given
@@ -103,6 +107,7 @@ void run(TrainFlags& f, CLI::App* cmd) {
   req.device = f.device;
   req.threads = f.threads;
   req.max_seconds = f.minutes * 60;
+  req.sampling_fit.training_share = f.fit_share;
   req.distributed = naming_flags({{"world_size", "--world-size"}, {"master", "--master"}},
                                  [&] { return resolve_distributed_options(f.dist); });
 
@@ -149,7 +154,10 @@ void run(TrainFlags& f, CLI::App* cmd) {
                  r.best_path);
       return;
     case TrainStatus::Interrupted:
-      fmt::print(stderr, "choreo: {}: choreo train ... --resume {}\n", r.message, req.out);
+      if (r.steps > 0)
+        fmt::print(stderr, "choreo: {}: choreo train ... --resume {}\n", r.message, req.out);
+      else
+        fmt::print(stderr, "choreo: {}\n", r.message);
       std::fflush(nullptr);
       std::exit(kExitInterrupted);  // the checkpoint is written; nothing is left half-done
     case TrainStatus::Diverged:
@@ -182,6 +190,12 @@ void register_train(CLI::App& app) {
                   "Time budget: stop with a checkpoint after this many minutes of training (a "
                   "usable model; --resume continues)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--fit-share", f->fit_share,
+                  "rnn: the time the σ scale and noise time fit after training may take, as a "
+                  "share of the training's (0 = no limit; a run too short for one trial "
+                  "generates at the defaults)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
   // Every setting of the table (models/options.h) that takes a value is a flag of its own name;
   // the boolean ones are switches that spell their direction (--no-rotate, --residual).
   for (const SettingInfo& s : setting_keys())

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "motion/error.h"
@@ -130,6 +131,39 @@ bool stateful_of(const Model& model, const RnnGenerateOptions& o) {
   return o.stateful.value_or(model.options().rnn.mode == RnnMode::TeacherForced);
 }
 
+// Model::rollout in blocks, looking at `stop` between them (a rollout's frames are the same
+// however they are asked for): (count, frames made, D) into *made and a travelling RNN's steps
+// (count, frames made, 2) into *steps. Returns the frames made, r.frames unless stopped.
+int stoppable_rollout(const Model& model, const Context& ctx, const RolloutOptions& r,
+                      const std::atomic<bool>& stop, std::vector<float>* made,
+                      std::vector<float>* steps) {
+  // A block's cost: 32 frames of a 3 x 512 sliding-window rollout of 4 takes are a few tenths
+  // of a second on one core.
+  constexpr int kBlock = 32;
+  const size_t D = size_t(model.dims());
+  RnnRollout rollout = model.start_rollout(ctx.frames.data(), model.lookback(), r, ctx.steps_or_null());
+  std::vector<std::vector<float>> poses, walks;  // per block: (count, block, D), (count, block, 2)
+  std::vector<int> sizes;
+  int have = 0;
+  while (have < r.frames && !stop.load()) {
+    const int n = std::min(kBlock, r.frames - have);
+    walks.emplace_back();
+    poses.push_back(rollout.next(n, &walks.back()));
+    sizes.push_back(n);
+    have += n;
+  }
+  made->assign(size_t(r.count) * have * D, 0.0f);
+  const bool travels = !walks.empty() && !walks.front().empty();
+  steps->assign(travels ? size_t(r.count) * have * 2 : 0, 0.0f);
+  for (int b = 0, at = 0; b < r.count; ++b, at = 0)
+    for (size_t k = 0; k < sizes.size(); at += sizes[k], ++k) {
+      const size_t n = size_t(sizes[k]);
+      std::copy_n(&poses[k][b * n * D], n * D, &(*made)[(size_t(b) * have + at) * D]);
+      if (travels) std::copy_n(&walks[k][b * n * 2], n * 2, &(*steps)[(size_t(b) * have + at) * 2]);
+    }
+  return have;
+}
+
 }  // namespace
 
 float sigma_scale_for(const Model& model, const RnnGenerateOptions& o) {
@@ -157,17 +191,24 @@ RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_s
   out.sigma_scale = sigma_scale_for(model, o);
   out.noise_seconds = noise_seconds_for(model, o);
   std::vector<float> steps;  // (count, frames, 2) for a travelling RNN
-  const std::vector<float> made = model.rollout(ctx.frames.data(), m,
-                                                rollout_options(model, o, out.stateful),
-                                                ctx.steps_or_null(), &steps);  // (count, frames, D)
+  const RolloutOptions r = rollout_options(model, o, out.stateful);
+  int frames = o.frames;
+  std::vector<float> made;  // (count, frames, D)
+  if (!o.stop) {
+    made = model.rollout(ctx.frames.data(), m, r, ctx.steps_or_null(), &steps);
+  } else {
+    frames = stoppable_rollout(model, ctx, r, *o.stop, &made, &steps);
+    out.interrupted = frames < o.frames;
+    if (frames == 0) return out;  // no takes: stopped before the first block
+  }
 
   for (int b = 0; b < o.count; ++b) {
     // A travelling take walks by its own steps; any other holds the context's place.
-    const float* take = made.data() + size_t(b) * o.frames * D;
+    const float* take = made.data() + size_t(b) * frames * D;
     const std::vector<FrameTransform> where =
         steps.empty() ? ctx.transforms
-                      : walk_of(model, ctx).walk(take, steps.data() + size_t(b) * o.frames * 2, o.frames);
-    out.takes.push_back(invert_pipeline(model.pipeline(), take, o.frames,
+                      : walk_of(model, ctx).walk(take, steps.data() + size_t(b) * frames * 2, frames);
+    out.takes.push_back(invert_pipeline(model.pipeline(), take, frames,
                                         where.empty() ? nullptr : &where, model.like()));
   }
   return out;

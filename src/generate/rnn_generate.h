@@ -20,6 +20,7 @@
 // come from Model::rollout, the one RNN rollout.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -78,6 +79,9 @@ struct RnnGenerateOptions {
   // state per proposal (as sliding-window training saw them). Unset: the model's training mode
   // decides (teacher-forced -> stateful, windows -> sliding window).
   std::optional<bool> stateful;
+  // Set from another thread (the σ fit's stop): the rollout ends within a block of frames and
+  // the takes end where it did (RnnGenerated::interrupted). Null: never looked at.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 // With the joints kept (below), the quick RNN of training seed 1: 0.75 (with 0.2 s) threw the
@@ -100,6 +104,7 @@ struct RnnGenerated {
   bool stateful = false;
   float sigma_scale = 0.0f;    // the σ scale used (sigma_scale_for)
   float noise_seconds = 0.0f;  // the noise time used (noise_seconds_for)
+  bool interrupted = false;    // options.stop was set: the takes are shorter than asked
 };
 
 // Throws choreo::Error: a model that is not an RNN (BadArgument, "...needs a rnn model..."),

@@ -20,7 +20,9 @@ uint64_t fnv1a(uint64_t h, const void* p, size_t n) {
 }  // namespace
 
 Corpus load_corpus(const std::vector<std::string>& paths, const ReadOptions& read,
-                   const PipelineOptions& pipeline, const PipelineState* fitted) {
+                   const PipelineOptions& pipeline, const PipelineState* fitted,
+                   const std::atomic<bool>* stop) {
+  const auto stopped = [&] { return stop && stop->load(); };
   Corpus c;
   c.files = expand_motion_paths(paths);
   std::vector<Motion> takes;
@@ -28,6 +30,7 @@ Corpus load_corpus(const std::vector<std::string>& paths, const ReadOptions& rea
   uint64_t h = 14695981039346656037ull;
   nlohmann::json files = nlohmann::json::array();
   for (const std::string& f : c.files) {
+    if (stopped()) return c;
     takes.push_back(read_motion(f, read));
     const Motion& m = takes.back();
     if (m.points != takes.front().points)
@@ -51,6 +54,7 @@ Corpus load_corpus(const std::vector<std::string>& paths, const ReadOptions& rea
   for (const Motion& m : takes) total += m.frames;
   c.data.reserve(size_t(total) * c.dims);
   for (const Motion& m : takes) {
+    if (stopped()) return c;
     Prepared p = apply_pipeline(c.pipeline, m);
     c.offsets.push_back(c.rows);
     c.frames_per_take.push_back(p.frames);

@@ -3,6 +3,7 @@
 // of the files. Torch-free; the trainer turns `data` into one tensor and batches by index.
 #pragma once
 
+#include <atomic>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -30,8 +31,11 @@ struct Corpus {
 
 // Reads every motion file under `paths`; fits the pipeline on them unless `fitted` is given (a
 // resumed or evaluated model keeps its own). Throws choreo::Error naming the offending file.
+// `stop` (Ctrl-C while a large corpus is read) is looked at after every take: once set, the
+// corpus comes back at once, incomplete (the caller checks the flag).
 Corpus load_corpus(const std::vector<std::string>& paths, const ReadOptions& read,
-                   const PipelineOptions& pipeline, const PipelineState* fitted = nullptr);
+                   const PipelineOptions& pipeline, const PipelineState* fitted = nullptr,
+                   const std::atomic<bool>* stop = nullptr);
 
 // travel_steps (preprocess/pipeline.h) of every take, one after another: (rows, 2).
 std::vector<float> corpus_travel_steps(const Corpus& corpus, int point);

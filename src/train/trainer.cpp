@@ -142,6 +142,54 @@ double scheduled_lr(const ModelOptions& o, long long step, long long total_steps
   return lr * (o.seq_vae.lr_end + (1.0 - o.seq_vae.lr_end) * 0.5 * (1.0 + std::cos(M_PI * t)));
 }
 
+namespace {
+
+// The σ fit of the RNN just written to req.out (after `trained` seconds of training), stored
+// into the file; a stop during it leaves the file as it was and the run interrupted.
+void fit_sampling_of(const TrainRequest& req, const TrainCallbacks& cb, double dancer_step,
+                     double dancer_jerk, double trained, long long step, TrainResult* result) {
+  auto log = [&](const std::string& s) { if (cb.on_log) cb.on_log(s); };
+  SigmaFitOptions o = req.sampling_fit;
+  o.stop = cb.stop;
+  if (o.max_seconds <= 0 && o.training_share > 0) o.max_seconds = o.training_share * trained;
+  log(o.max_seconds > 0
+          ? fmt::format("sampling: fitting the σ scale and noise time (at most {:.1f} s, {:.0f} % "
+                        "of the training's {:.1f} s)", o.max_seconds, 100 * o.training_share, trained)
+          : std::string("sampling: fitting the σ scale and noise time"));
+  const SigmaFit fit = fit_sampling(Model::load(req.out, "cpu"), dancer_step, dancer_jerk, o);
+  switch (fit.status) {
+    case FitStatus::Fitted: {
+      ModelFile f = read_model_file(req.out);
+      f.meta["sampling"] = {{"sigma_scale", fit.sigma_scale}, {"speed_ratio", fit.speed_ratio},
+                            {"noise_seconds", fit.noise_seconds}, {"jerk_ratio", fit.jerk_ratio}};
+      write_model_file(req.out, f);
+      const int times = int(o.noise_times.size());
+      log(fmt::format("sampling: σ scale {:.3f} and noise {:.3f} s, at which unprompted takes move "
+                      "at {:.2f}x the dancer's speed (aimed at {:.2f}x) and {:.2f}x its jerk "
+                      "(fitted in {:.1f} s: {} trials at {} of {} noise times{})",
+                      fit.sigma_scale, fit.noise_seconds, fit.speed_ratio, o.target,
+                      fit.jerk_ratio, fit.seconds, fit.trials, fit.noise_times_tried, times,
+                      fit.noise_times_tried < times ? ", as many as the time allowed" : ""));
+      return;
+    }
+    case FitStatus::OutOfTime:
+      log(fmt::format("sampling: not fitted: one trial ({} takes of {:.0f} s) takes about {:.1f} s "
+                      "and the fit may take {:.1f} s; generation uses σ scale {:.2f} and noise "
+                      "{:.2f} s (a longer run fits them; --fit-share 0 fits without a limit)",
+                      o.count, o.seconds, fit.trial_seconds, o.max_seconds, kDefaultSigmaScale,
+                      kDefaultNoiseSeconds));
+      return;
+    case FitStatus::Interrupted:
+      result->status = TrainStatus::Interrupted;
+      result->message = fmt::format("interrupted while fitting the σ scale at step {}; the model "
+                                    "is saved in {} without it (resume from it to fit it)",
+                                    step, req.out);
+      return;
+  }
+}
+
+}  // namespace
+
 TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   auto log = [&](const std::string& s) { if (cb.on_log) cb.on_log(s); };
   if (req.out.empty()) throw_bad_argument("train: out (the model file to write) is required");
@@ -198,7 +246,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   popt.remove_orientation = common.remove_orientation;
   Corpus corpus;
   try {
-    corpus = load_corpus(req.data, req.read, popt, fitted ? &*fitted : nullptr);
+    corpus = load_corpus(req.data, req.read, popt, fitted ? &*fitted : nullptr, cb.stop);
   } catch (const Error& e) {
     // The quick VAE turns every phrase to face forward by default; a figure whose hips and
     // shoulders have no recognisable names (a bare NPY) learns every facing instead.
@@ -210,8 +258,18 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
         "and every batch is turned at random instead (the setting rotate = false turns that off)");
     options.common.remove_orientation = popt.remove_orientation = false;
     options.seq_vae.rotate = true;
-    corpus = load_corpus(req.data, req.read, popt, nullptr);
+    corpus = load_corpus(req.data, req.read, popt, nullptr, cb.stop);
   }
+  // Reading and preparing the takes can take seconds: a stop meanwhile ends the run before
+  // anything is written.
+  const auto stop_requested = [&] { return cb.stop && cb.stop->load(); };
+  const auto interrupted_before_training = [&] {
+    TrainResult r;
+    r.status = TrainStatus::Interrupted;
+    r.message = "interrupted while preparing the data, before training began (nothing written)";
+    return r;
+  };
+  if (stop_requested()) return interrupted_before_training();
   if (resuming) {
     const std::string before = was.data.value("fingerprint", "");
     if (before != corpus.fingerprint["fingerprint"].get<std::string>())
@@ -407,6 +465,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     averager = std::make_unique<GradientAverager>(*group, params);
   }
   const bool writes_files = dist.is_main();
+  if (stop_requested()) return interrupted_before_training();
 
   long long step = 0;
   double best_val = -1.0, last_val = -1.0, seconds_before = 0.0;
@@ -686,19 +745,13 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
   }
   if (step == total_steps && last_checkpoint_step != step) save(req.out, step);
   // The RNN's own σ scale and noise time (generate/sigma_fit.h), from rollouts of the model
-  // just written; a resumed run fits them again when it ends.
-  if (rnn && writes_files && step > 0 && dancer_step > 0 && dancer_jerk > 0) {
-    const double started = elapsed();
-    ModelFile f = read_model_file(req.out);
-    const SigmaFit fit =
-        fit_sampling(Model::load(req.out, "cpu"), dancer_step, dancer_jerk, req.sampling_fit);
-    f.meta["sampling"] = {{"sigma_scale", fit.sigma_scale}, {"speed_ratio", fit.speed_ratio},
-                          {"noise_seconds", fit.noise_seconds}, {"jerk_ratio", fit.jerk_ratio}};
-    write_model_file(req.out, f);
-    log(fmt::format("sampling: σ scale {:.3f} and noise {:.3f} s, at which unprompted takes move "
-                    "at {:.2f}x the dancer's speed (aimed at {:.2f}x) and {:.2f}x its jerk "
-                    "(fitted in {:.1f} s)", fit.sigma_scale, fit.noise_seconds, fit.speed_ratio,
-                    kSigmaFitSpeed, fit.jerk_ratio, elapsed() - started));
+  // just written, in a share of the training's time; a resumed run fits them again when it
+  // ends. A run that did not finish is not fitted.
+  if (rnn && writes_files && step > 0 && dancer_step > 0 && dancer_jerk > 0 &&
+      result.status == TrainStatus::Finished) {
+    const double trained = elapsed();
+    fit_sampling_of(req, cb, dancer_step, dancer_jerk, seconds_before + trained, step, &result);
+    result.sampling_fit_seconds = elapsed() - trained;
   }
   if (options.family == Family::SeqVae && writes_files && step > 0) {
     const nlohmann::json& ls = vae_latent_stats(step);

@@ -75,6 +75,7 @@ struct TrainResult {
   double best_val_loss = -1.0;
   double seconds = 0.0;
   double frames_per_second = 0.0;
+  double sampling_fit_seconds = 0.0;  // of `seconds`, the RNN's σ fit after training
   long long train_frames = 0;  // frames in the training split
   std::string message;         // why it stopped when not Finished
   std::string best_path;       // the checkpoint at the best validation loss

@@ -135,5 +135,30 @@ TEST(CrashSafety, SigtermStopsTrainAtACheckpoint) {
   EXPECT_GT(nlohmann::json::parse(info.output)["training"]["step"].get<long long>(), 0);
 }
 
+TEST(CrashSafety, SigtermDuringTheSamplingFitKeepsTheTrainedModel) {
+  const std::string dir = test::scratch_dir("sigterm-fit");
+  const std::string data = dir + "/phrase.npy", model = dir + "/m.choreo";
+  write_motion(data, test::swinging_phrase(240, 15, 60.0f));
+  // A sliding-window RNN of 2 x 256 trains its 3 steps in a moment and takes tens of seconds
+  // to fit without a limit: the signal comes during the fit.
+  test::ChoreoProcess train({"train", "rnn", "--preset", "quick", "--data", data, "--out", model,
+                             "--threads", "1", "--steps", "3", "--hidden", "256", "--layers", "2",
+                             "--mode", "windows", "--lookback", "8", "--batch", "8",
+                             "--fit-share", "0"},
+                            dir + "/train.log");
+  ASSERT_NE(train.wait_for_line("sampling: fitting", 120), "") << train.log();
+  train.signal(SIGTERM);
+  EXPECT_EQ(train.wait(), 130) << train.log();
+  EXPECT_NE(train.log().find("interrupted while fitting the σ scale at step 3"), std::string::npos)
+      << train.log();
+  EXPECT_EQ(train.log().find("sampling: σ scale"), std::string::npos) << train.log();
+  const auto info = test::run_choreo("info --json '" + model + "'");
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  const auto meta = nlohmann::json::parse(info.output);
+  EXPECT_EQ(meta["training"]["step"].get<long long>(), 3);
+  EXPECT_FALSE(meta.contains("sampling")) << info.output;
+  EXPECT_EQ(temporaries_beside(model), 0);
+}
+
 }  // namespace
 }  // namespace choreo

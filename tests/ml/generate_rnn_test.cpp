@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <torch/torch.h>
 
 #include "generate/rnn_generate.h"
@@ -286,6 +287,25 @@ TEST_F(RnnGenerate, ARolloutAskedInPiecesEqualsOneRollout) {
     joined.insert(joined.end(), second.begin() + b * 7 * D, second.begin() + (b + 1) * 7 * D);
     EXPECT_EQ(joined, std::vector<float>(whole.begin() + b * 12 * D, whole.begin() + (b + 1) * 12 * D));
   }
+}
+
+TEST_F(RnnGenerate, AStopFlagEndsTheTakesWhereTheyAreAndUnsetTheyAreTheSame) {
+  const Model model = Model::load(model_path, "cpu");
+  RnnGenerateOptions o;
+  o.frames = 100;  // more than one block: the stoppable rollout is made in pieces
+  o.count = 2;
+  o.seed = 3;
+  const RnnGenerated plain = generate_rnn(model, nullptr, 0, o);
+  std::atomic<bool> stop{false};
+  o.stop = &stop;
+  const RnnGenerated watched = generate_rnn(model, nullptr, 0, o);
+  EXPECT_FALSE(watched.interrupted);
+  ASSERT_EQ(watched.takes.size(), 2u);
+  for (size_t k = 0; k < 2; ++k) EXPECT_EQ(watched.takes[k].positions, plain.takes[k].positions);
+  stop = true;
+  const RnnGenerated stopped = generate_rnn(model, nullptr, 0, o);
+  EXPECT_TRUE(stopped.interrupted);
+  EXPECT_TRUE(stopped.takes.empty());
 }
 
 }  // namespace

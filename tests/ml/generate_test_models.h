@@ -16,12 +16,14 @@ namespace choreo::test {
 inline std::string mariel_file() { return shared_file("mariel/mariel_selected_15x2000.json"); }
 
 // A tiny RNN's σ scale and noise time fitted over 10-s takes and two noise times instead of
-// a minute and seven: the same fit, a few seconds less per test model.
+// a minute and seven: the same fit, a few seconds less per test model. Without a time limit:
+// these models train in about a second, less than the fit takes.
 inline SigmaFitOptions short_sampling_fit() {
   SigmaFitOptions o;
   o.seconds = 10;
   o.settle_seconds = 2;
   o.noise_times = {0.1f, 0.2f};
+  o.training_share = 0;
   return o;
 }
 

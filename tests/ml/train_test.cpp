@@ -5,8 +5,12 @@
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <thread>
+#include <chrono>
+#include <atomic>
 #include <fstream>
 
+#include "generate/rnn_generate.h"
 #include "models/model.h"
 #include "models/model_file.h"
 #include "models/model_impl.h"
@@ -175,6 +179,107 @@ TEST(Train, StopFlagSavesCheckpoint) {
   EXPECT_EQ(r.status, TrainStatus::Interrupted);
   EXPECT_EQ(r.steps, 5);  // the flag is read after the step that follows it
   EXPECT_EQ(read_model_info(out).meta["training"]["step"], 5);
+}
+
+int temporaries_beside(const std::string& path) {
+  namespace fs = std::filesystem;
+  int n = 0;
+  const std::string prefix = "." + fs::path(path).filename().string() + ".tmp";
+  for (const auto& e : fs::directory_iterator(fs::path(path).parent_path()))
+    n += e.path().filename().string().rfind(prefix, 0) == 0;
+  return n;
+}
+
+TrainRequest tiny_rnn_request(const std::string& out, long long steps) {
+  TrainRequest req;
+  req.options = tiny(Family::Rnn);
+  req.options.common.steps = steps;
+  req.data = {test::shared_file(kMariel)};
+  req.out = out;
+  req.device = "cpu";
+  req.threads = 1;
+  req.sampling_fit = test::short_sampling_fit();
+  return req;
+}
+
+TEST(Train, AStopDuringTheSamplingFitKeepsTheTrainedModelWithoutIt) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string out = test::scratch_dir("stop_fit") + "/m.choreo";
+  TrainRequest req = tiny_rnn_request(out, 12);
+  std::atomic<bool> stop{false};
+  std::vector<std::string> lines;
+  TrainCallbacks cb;
+  cb.stop = &stop;
+  cb.on_log = [&](const std::string& line) {
+    lines.push_back(line);
+    if (line.rfind("sampling: fitting", 0) == 0) stop = true;  // as Ctrl-C would, mid-run
+  };
+  const TrainResult r = train_model(req, cb);
+  EXPECT_EQ(r.status, TrainStatus::Interrupted);
+  EXPECT_NE(r.message.find("interrupted while fitting the σ scale at step 12"), std::string::npos)
+      << r.message;
+  for (const std::string& line : lines) EXPECT_EQ(line.rfind("sampling: σ scale", 0), std::string::npos);
+  // The model of the last step, complete and loadable, without a fit; nothing half-written.
+  const Model m = Model::load(out, "cpu");
+  EXPECT_EQ(m.meta().training.step, 12);
+  EXPECT_FALSE(m.fitted_sigma_scale().has_value());
+  EXPECT_NO_THROW(Model::load(best_checkpoint_path(out), "cpu"));
+  EXPECT_EQ(temporaries_beside(out), 0);
+  // Resuming the finished run fits it.
+  req.resume = out;
+  EXPECT_EQ(train_model(req).status, TrainStatus::Finished);
+  EXPECT_TRUE(Model::load(out, "cpu").fitted_sigma_scale().has_value());
+}
+
+TEST(Train, TheSamplingFitStopsMidTrialAndReportsIt) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const Model model = Model::load(test::tiny_model(Family::Rnn), "cpu");
+  SigmaFitOptions o;  // the full fit: many seconds of rollouts for this model
+  std::atomic<bool> stop{false};
+  o.stop = &stop;
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    stop = true;
+  });
+  const SigmaFit fit = fit_sampling(model, 0.01, 0.001, o);
+  stopper.join();
+  EXPECT_EQ(fit.status, FitStatus::Interrupted);
+  EXPECT_LT(fit.noise_times_tried, int(o.noise_times.size()));
+  stop = true;  // set before: not one trial
+  EXPECT_EQ(fit_sampling(model, 0.01, 0.001, o).trials, 0);
+}
+
+TEST(Train, AStopWhilePreparingTheDataWritesNothing) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string out = test::scratch_dir("stop_prepare") + "/m.choreo";
+  TrainRequest req = tiny_rnn_request(out, 12);
+  std::atomic<bool> stop{true};
+  TrainCallbacks cb;
+  cb.stop = &stop;
+  const TrainResult r = train_model(req, cb);
+  EXPECT_EQ(r.status, TrainStatus::Interrupted);
+  EXPECT_EQ(r.steps, 0);
+  EXPECT_NE(r.message.find("before training began"), std::string::npos) << r.message;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(Train, ARunTooShortForItsSamplingFitGeneratesAtTheDefaults) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string out = test::scratch_dir("fit_budget") + "/m.choreo";
+  TrainRequest req = tiny_rnn_request(out, 4);
+  req.sampling_fit.training_share = 1e-9;  // less than the first trial would take
+  std::string said;
+  TrainCallbacks cb;
+  cb.on_log = [&](const std::string& line) {
+    if (line.rfind("sampling: ", 0) == 0) said += line + "\n";
+  };
+  EXPECT_EQ(train_model(req, cb).status, TrainStatus::Finished);
+  EXPECT_NE(said.find("sampling: not fitted: one trial"), std::string::npos) << said;
+  const Model m = Model::load(out, "cpu");
+  EXPECT_FALSE(m.fitted_sigma_scale().has_value());
+  RnnGenerateOptions g;
+  g.frames = 5;
+  EXPECT_FLOAT_EQ(generate_rnn(m, nullptr, 0, g).sigma_scale, kDefaultSigmaScale);
 }
 
 TEST(Train, ATimeBudgetEndsTheRunEarlyWithAUsableCheckpoint) {
