@@ -3,13 +3,15 @@
 //   rnn-modes    seconds for the RNN to reach a held-out NLL in both training modes
 //   memory       peak RSS when training on every Bandai-Namco take twice (~60k frames)
 //   fit          the RNN's σ fit after training against the training's time: the quick preset
-//                (its own 1200 steps) and the paper preset (--fit-steps N, default 50)
+//                (--quick-steps N, default its own 1200) and the paper preset (--fit-steps N,
+//                default 50)
 //   peer         PirouNet's LSTM-VAE (../shared/peers/pirounet, PyTorch: Debian's python3-torch)
 //                and choreo's paper-size seq-vae (--no-bf16, then the default bf16), back to back at the same
 //                sizes and threads (OpenBLAS's own pool pinned to the same count on both
 //                sides); prints each and the ratios (not part of "all": it needs the peer)
 // Usage: choreo-train-bench [throughput|rnn-modes|memory|fit|peer|all] [--data DIR] [--threads N]
-//        [--seconds S] [--steps N] [--rounds R] [--fit-steps N] [--peer FILE] [--python EXE]
+//        [--seconds S] [--steps N] [--rounds R] [--quick-steps N] [--fit-steps N] [--peer FILE]
+//        [--python EXE]
 //        S: time budget of the slower RNN mode, default 120. peer: N timed steps after 2
 //        warm-up steps (default 4), R alternating rounds (default 2).
 #include <fmt/format.h>
@@ -34,6 +36,7 @@ int g_threads = 2;
 double g_seconds = 120;
 int g_steps = 4;
 int g_rounds = 2;
+int g_quick_steps = 0;  // 0: the quick preset's own
 int g_fit_steps = 50;
 std::string g_peer = "../shared/peers/pirounet/vae_train_step.py";
 std::string g_python = "/usr/bin/python3";  // Debian's, where python3-torch installs
@@ -196,6 +199,7 @@ void fit_share() {
   for (const char* preset : {"quick", "paper"}) {
     ModelOptions o = preset_options(Family::Rnn, preset);
     if (std::string(preset) == "paper") o.common.steps = g_fit_steps;
+    if (std::string(preset) == "quick" && g_quick_steps > 0) o.common.steps = g_quick_steps;
     const TrainResult r = run(o, {g_data}, nullptr);
     const double trained = r.seconds - r.sampling_fit_seconds;
     fmt::print("rnn {:6} {:5} steps: training {:7.1f} s, σ fit {:6.1f} s ({:.1f} % of the training)\n",
@@ -237,6 +241,7 @@ int main(int argc, char** argv) {
     else if (a == "--steps" && i + 1 < argc) g_steps = std::max(1, std::atoi(argv[++i]));
     else if (a == "--rounds" && i + 1 < argc) g_rounds = std::max(1, std::atoi(argv[++i]));
     else if (a == "--fit-steps" && i + 1 < argc) g_fit_steps = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--quick-steps" && i + 1 < argc) g_quick_steps = std::max(1, std::atoi(argv[++i]));
     else if (a == "--peer" && i + 1 < argc) g_peer = argv[++i];
     else if (a == "--python" && i + 1 < argc) g_python = argv[++i];
     else what = a;

@@ -692,7 +692,7 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
     const bool stopping = cb.stop && cb.stop->load();
     const bool out_of_time = req.max_seconds > 0 && elapsed() >= req.max_seconds && step < total_steps;
     const bool checkpoint = step % common.checkpoint_every == 0 || step == total_steps ||
-                            end_of_epoch || stopping || out_of_time;
+                            end_of_epoch || out_of_time;
     TrainProgress p;
     p.epoch = int(epoch + 1);
     p.step = step;
@@ -723,6 +723,11 @@ TrainResult train_model(const TrainRequest& req, const TrainCallbacks& cb) {
       // After the checkpoint: a kill in between leaves the log one record behind the model,
       // never ahead of it, so a resumed run never repeats a step in the log.
       if (writes_files && req.write_metrics) append_line(metrics_path, rec.dump());
+    } else if (stopping) {
+      // Saved at once, not validated first: 2048 validation windows of a paper-size RNN take
+      // seconds, and a stop is to end within one.
+      save(req.out, step);
+      last_checkpoint_step = step;
     }
     p.val_loss = last_val;
     p.best_val_loss = best_val;
