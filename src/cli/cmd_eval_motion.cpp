@@ -45,7 +45,7 @@ void register_eval_motion(CLI::App& app) {
       "eval-motion",
       "Measure generated motion against real takes: bone-length spread (warping), speed/"
       "acceleration/jerk ratios, stagnation, distance to the source phrase, diversity, FID_k, "
-      "foot skating");
+      "foot skating, physical foot contact (PFC)");
   struct Args {
     std::vector<std::string> generated, reference;
     std::string source;
@@ -139,9 +139,11 @@ void register_eval_motion(CLI::App& app) {
                  num(j["fid_k_baseline"]), num(j["fid_k_ratio"]));
       fmt::print("  speed ratio {}   acceleration ratio {}   jerk ratio {}\n", num(j["speed_ratio"]),
                  num(j["acceleration_ratio"]), num(j["jerk_ratio"]));
-      fmt::print("  distance to source {}   diversity {} (as poses {})   foot skating {} (ratio {})\n",
-                 num(j["distance_to_source"]), num(j["diversity"]), num(j["pose_diversity"]), num(j["foot_skating"]),
-                 num(j["foot_skating_ratio"]));
+      fmt::print("  distance to source {}   diversity {} (as poses {})\n", num(j["distance_to_source"]),
+                 num(j["diversity"]), num(j["pose_diversity"]));
+      fmt::print("  foot skating {} (real {}, ratio {})   physical foot contact (PFC) {} (real {}, ratio {})\n",
+                 num(j["foot_skating"]), num(j["foot_skating_reference"]), num(j["foot_skating_ratio"]),
+                 num(j["pfc"]), num(j["pfc_reference"]), num(j["pfc_ratio"]));
     }
   });
 }

@@ -57,6 +57,7 @@ void register_fill(CLI::App& app) {
     std::vector<std::string> gaps;
     FillOptions fill;
     ReadOptions read;
+    bool clean_feet = false;
   };
   auto args = std::make_shared<Args>();
   cmd->footer(kFillFooter);
@@ -97,6 +98,7 @@ void register_fill(CLI::App& app) {
                   "rnn: softmax temperature of the mixture-component pick")
       ->capture_default_str();
   add_take_output_flags(cmd, args->out, args->format, args->device);
+  add_clean_feet_flag(cmd, args->clean_feet);
   add_read_flags(cmd, args->read);
   cmd->callback([args] {
     const Motion source = read_motion(args->input, args->read);
@@ -112,6 +114,7 @@ void register_fill(CLI::App& app) {
       request.path_file = args->path;
     }
     validate_fill_request(request, source);  // before the model loads
+    if (args->clean_feet) require_feet(source, args->input);
     std::vector<Motion> takes;
     if (args->method == "model") {
       if (args->model.empty()) throw_bad_argument("--model is required (or --method linear|smooth draws the gaps without one)");
@@ -135,6 +138,12 @@ void register_fill(CLI::App& app) {
       if (!args->model.empty()) s["model"] = std::filesystem::absolute(args->model).string();
       if (!args->joints.empty()) s["joints"] = args->joints;
       settings.push_back(std::move(s));
+    }
+    if (args->clean_feet) {
+      // Only the gaps are made anew: the frames outside them stay the input's, feet and all.
+      std::vector<std::pair<int, int>> spans;
+      for (const Gap& g : request.gaps) spans.emplace_back(g.start, g.end);
+      clean_takes_feet(takes, settings, args->input, spans);
     }
     const auto paths = write_takes(args->out, args->format, takes, settings);
     std::vector<std::string> spans;

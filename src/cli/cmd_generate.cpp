@@ -22,7 +22,7 @@ void register_generate(CLI::App& app) {
     std::string model, prompt, out, format = "npy", mode = "sample", device = "cpu";
     int start = 0;
     RnnGenerateOptions gen;
-    bool stateful = false, windowed = false;
+    bool stateful = false, windowed = false, clean_feet = false;
     ReadOptions read;
   };
   auto args = std::make_shared<Args>();
@@ -60,6 +60,7 @@ void register_generate(CLI::App& app) {
   cmd->add_flag("--stateful", args->stateful, "Carry the LSTM state: one step per frame");
   cmd->add_flag("--windowed", args->windowed, "Re-read the last m frames per proposal");
   add_take_output_flags(cmd, args->out, args->format, args->device);
+  add_clean_feet_flag(cmd, args->clean_feet);
   add_read_flags(cmd, args->read);
   cmd->callback([args] {
     if (args->stateful && args->windowed) throw_bad_argument("--stateful and --windowed exclude each other");
@@ -67,6 +68,7 @@ void register_generate(CLI::App& app) {
     if (args->windowed) args->gen.stateful = false;
     args->gen.mean = args->mode == "mean";
     const Model model = Model::load(args->model, args->device);
+    if (args->clean_feet) require_feet(model.like(), args->model);
     std::optional<Motion> prompt;
     if (!args->prompt.empty()) prompt = read_motion(args->prompt, args->read);
     RnnGenerated g = generate_rnn(model, prompt ? &*prompt : nullptr, args->start, args->gen);
@@ -87,6 +89,7 @@ void register_generate(CLI::App& app) {
                           {"prompt", prompt ? nlohmann::json(std::filesystem::absolute(args->prompt).string())
                                             : nlohmann::json(nullptr)},
                           {"prompt_start", prompt ? nlohmann::json(args->start) : nlohmann::json(nullptr)}});
+    if (args->clean_feet) clean_takes_feet(g.takes, settings, args->model);
     auto paths = write_takes(args->out, args->format, g.takes, settings);
     fmt::print("generated {} take(s) of {} frames at {:g} fps from {} ({} frames of context, {}): {}{}\n",
                g.takes.size(), args->gen.frames, model.like().fps, g.context, g.context_frames,

@@ -19,7 +19,7 @@ void register_sample(CLI::App& app) {
     int count = 1;
     float sigma = 1.0f;
     uint64_t seed = 0;
-    bool free_body = false;
+    bool free_body = false, clean_feet = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("--model", args->model, "A seq-vae model file")->required();
@@ -29,9 +29,11 @@ void register_sample(CLI::App& app) {
   cmd->add_flag("--free-body", args->free_body,
                 "Keep the decoder's raw positions (default: every frame on the dancer's bone lengths)");
   add_take_output_flags(cmd, args->out, args->format, args->device);
+  add_clean_feet_flag(cmd, args->clean_feet);
   cmd->callback([args] {
     validate_sigma(args->sigma);  // before the model loads
     const Model model = Model::load(args->model, args->device);
+    if (args->clean_feet) require_feet(model.like(), args->model);
     auto takes = sample_phrases(model, args->count, args->sigma, args->seed, !args->free_body);
     std::vector<nlohmann::json> settings;
     for (int k = 0; k < args->count; ++k)
@@ -41,6 +43,7 @@ void register_sample(CLI::App& app) {
                           {"sigma", args->sigma},
                           {"source", nullptr},
                           {"start", nullptr}});
+    if (args->clean_feet) clean_takes_feet(takes, settings, args->model);
     auto paths = write_takes(args->out, args->format, takes, settings);
     fmt::print("sampled {} phrase(s) of {} frames (sigma {:g}): {}\n", takes.size(), model.seq_len(),
                args->sigma, paths.front());

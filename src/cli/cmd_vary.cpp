@@ -27,6 +27,7 @@ void register_vary(CLI::App& app) {
     VaryOptions vary;
     std::vector<float> sweep;
     ReadOptions read;
+    bool clean_feet = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("--model", args->model, "A seq-vae model file")->required();
@@ -51,11 +52,13 @@ void register_vary(CLI::App& app) {
                   "the input's motion");
   cmd->add_option("--sweep", args->sweep, "Comma-separated σ values: variations for each")->delimiter(',');
   add_take_output_flags(cmd, args->out, args->format, args->device);
+  add_clean_feet_flag(cmd, args->clean_feet);
   add_read_flags(cmd, args->read);
   cmd->callback([args] {
     std::vector<float> sigmas = args->sweep.empty() ? std::vector<float>{args->vary.sigma} : args->sweep;
     for (float s : sigmas) validate_sigma(s);  // before the model loads
     const Model model = Model::load(args->model, args->device);
+    if (args->clean_feet) require_feet(model.like(), args->model);
     const Motion source = read_motion(args->input, args->read);
     std::vector<int> region;
     if (!args->joints.empty()) region = resolve_region(source, args->joints);
@@ -76,6 +79,7 @@ void register_vary(CLI::App& app) {
         if (!args->joints.empty()) settings.back()["joints"] = args->joints;
       }
     }
+    if (args->clean_feet) clean_takes_feet(takes, settings, args->model);
     auto paths = write_takes(args->out, args->format, takes, settings);
     fmt::print("{} variation(s) of frames [{}, {}) at sigma {}: {}\n", takes.size(), args->start,
                args->start + takes.front().frames, fmt::join(sigmas, ","), paths.front());

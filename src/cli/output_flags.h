@@ -1,8 +1,12 @@
-// Flags shared by every subcommand that writes generated takes (generate, sample, vary).
+// Flags shared by every subcommand that writes generated takes (generate, sample, vary, fill).
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
+
+#include "motion/motion.h"
 
 namespace choreo::cli {
 
@@ -14,5 +18,18 @@ inline void add_take_output_flags(CLI::App* cmd, std::string& out, std::string& 
       ->check(CLI::IsMember({"npy", "bvh", "json", "csv"}));
   cmd->add_option("--device", device, "cpu or cuda")->capture_default_str();
 }
+
+// --clean-feet: each take's planted feet locked in place (edit/clean_feet.h) before it is written.
+void add_clean_feet_flag(CLI::App* cmd, bool& clean_feet);
+
+// Throws choreo::Error naming `what` (the model or the input whose shape the takes have) when
+// takes shaped like `like` have no feet to clean: called before generating, so a bad request
+// costs no model time and writes nothing.
+void require_feet(const Motion& like, const std::string& what);
+
+// Cleans every take's feet (only the frames of `spans` where given: a fill's gaps), adds what
+// was done to its takes.json settings ("clean_feet") and prints one line about it all.
+void clean_takes_feet(std::vector<Motion>& takes, std::vector<nlohmann::json>& settings,
+                      const std::string& what, const std::vector<std::pair<int, int>>& spans = {});
 
 }  // namespace choreo::cli

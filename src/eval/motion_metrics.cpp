@@ -6,6 +6,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "motion/body_regions.h"
 #include "motion/error.h"
 #include "motion/presets.h"
 #include "preprocess/axes.h"
@@ -267,6 +268,58 @@ std::vector<int> foot_points(const Motion& m) {
   return out;
 }
 
+std::optional<double> foot_skating(const Motion& m, const MotionEvalOptions& options) {
+  return foot_skating_of(m, foot_points(m), options.contact_fraction);
+}
+
+std::optional<double> physical_foot_contact(const Motion& m) {
+  const std::vector<LegChain> legs = leg_chains(m);
+  if (legs.size() < 2 || m.frames < 3) return std::nullopt;
+  const std::vector<int>& parents = m.skeleton->parents;
+  // The joint both legs hang from: the deepest common ancestor of the two hip joints.
+  std::vector<char> above_left(size_t(m.points), 0);
+  for (int j = parents[size_t(legs[0].hip)]; j >= 0; j = parents[size_t(j)]) above_left[size_t(j)] = 1;
+  int pelvis = parents[size_t(legs[1].hip)];
+  while (pelvis >= 0 && !above_left[size_t(pelvis)]) pelvis = parents[size_t(pelvis)];
+  if (pelvis < 0) return std::nullopt;
+  const double metres = millimetres_per_unit(m.unit) > 0 ? millimetres_per_unit(m.unit) / 1000.0 : 1.0;
+  const double fps = fps_of(m);
+  const int up = up_index(m.up);
+  const auto h = horizontal_axes(m.up);
+  // EDGE's foot "speeds" are displacements over one of its 30 fps frames.
+  constexpr double kEdgeFrame = 1.0 / 30.0;
+  std::vector<double> push, feet;
+  for (int t = 1; t + 1 < m.frames; ++t) {
+    if (!m.is_valid(t - 1, pelvis) || !m.is_valid(t, pelvis) || !m.is_valid(t + 1, pelvis)) continue;
+    double a[3];
+    for (int k = 0; k < 3; ++k)
+      a[k] = (double(m.at(t + 1, pelvis)[k]) - 2.0 * m.at(t, pelvis)[k] + m.at(t - 1, pelvis)[k]) * fps * fps * metres;
+    a[up] = std::max(a[up], 0.0);
+    double product = 1.0;
+    bool ok = true;
+    for (int l = 0; l < 2 && ok; ++l) {
+      double slowest = INFINITY;
+      for (int p : {legs[size_t(l)].ankle, legs[size_t(l)].toe}) {
+        if (p < 0 || !m.is_valid(t, p) || !m.is_valid(t + 1, p)) continue;
+        const double d0 = double(m.at(t + 1, p)[h[0]]) - m.at(t, p)[h[0]];
+        const double d1 = double(m.at(t + 1, p)[h[1]]) - m.at(t, p)[h[1]];
+        slowest = std::min(slowest, std::sqrt(d0 * d0 + d1 * d1) * fps * metres * kEdgeFrame);
+      }
+      ok = std::isfinite(slowest);
+      product *= ok ? slowest : 0.0;
+    }
+    if (!ok) continue;
+    push.push_back(std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]));
+    feet.push_back(product);
+  }
+  if (push.empty()) return std::nullopt;
+  const double largest = *std::max_element(push.begin(), push.end());
+  if (largest <= 0) return 0.0;  // a pelvis that never accelerates needs no foot to push it
+  double sum = 0;
+  for (size_t i = 0; i < push.size(); ++i) sum += push[i] / largest * feet[i];
+  return sum / double(push.size()) * 10000.0;
+}
+
 TakeStats take_stats(const Motion& m, const std::vector<Edge>& edges, const std::vector<int>& feet,
                      const MotionEvalOptions& options) {
   TakeStats s;
@@ -279,6 +332,7 @@ TakeStats take_stats(const Motion& m, const std::vector<Edge>& edges, const std:
   s.mean_jerk = mean_difference_norm(m, 3);
   s.median_frame_speed = median(frame_speeds(m));
   s.foot_skating = foot_skating_of(m, feet, options.contact_fraction);
+  s.pfc = physical_foot_contact(m);
   return s;
 }
 
@@ -307,8 +361,8 @@ ReferenceStats reference_stats(const std::vector<const Motion*>& takes,
   // Frame-weighted means of the per-take numbers; the median speed over all transitions.
   double w_total = 0;
   std::vector<double> speeds;
-  int skating_takes = 0;
-  double skating = 0;
+  int skating_takes = 0, pfc_takes = 0;
+  double skating = 0, pfc = 0;
   r.stats.bone_spread.assign(r.edges.size(), 0.0);
   r.stats.bone_length.assign(r.edges.size(), 0.0);
   for (const Motion* m : takes) {
@@ -326,6 +380,7 @@ ReferenceStats reference_stats(const std::vector<const Motion*>& takes,
     auto fs = frame_speeds(*m);
     speeds.insert(speeds.end(), fs.begin(), fs.end());
     if (t.foot_skating) skating += *t.foot_skating, ++skating_takes;
+    if (t.pfc) pfc += *t.pfc, ++pfc_takes;
   }
   for (double& v : r.stats.bone_spread) v /= w_total;
   for (double& v : r.stats.bone_length) v /= w_total;
@@ -336,6 +391,7 @@ ReferenceStats reference_stats(const std::vector<const Motion*>& takes,
   r.stats.mean_jerk /= w_total;
   r.stats.median_frame_speed = median(speeds);
   if (skating_takes) r.stats.foot_skating = skating / skating_takes;
+  if (pfc_takes) r.stats.pfc = pfc / pfc_takes;
   r.joints = joints_of(r.edges, r.stats.bone_length, options.joint_min_bone);
   for (JointRange& j : r.joints) {
     std::vector<double> angles;
@@ -419,6 +475,10 @@ MotionEvaluation evaluate_motion(const Motion& generated, const ReferenceStats& 
   e.foot_skating = e.stats.foot_skating;
   if (e.foot_skating && reference.stats.foot_skating)
     e.foot_skating_ratio = safe_ratio(*e.foot_skating, *reference.stats.foot_skating);
+  e.foot_skating_reference = reference.stats.foot_skating;
+  e.pfc = e.stats.pfc;
+  e.pfc_reference = reference.stats.pfc;
+  if (e.pfc && e.pfc_reference) e.pfc_ratio = safe_ratio(*e.pfc, *e.pfc_reference);
   return e;
 }
 
@@ -488,6 +548,13 @@ nlohmann::json to_json(const MotionEvaluation& e) {
                          : nlohmann::json(nullptr);
   j["foot_skating"] = opt(e.foot_skating);
   j["foot_skating_ratio"] = opt(e.foot_skating_ratio);
+  j["foot_skating_reference"] = opt(e.foot_skating_reference);
+  j["pfc"] = opt(e.pfc);
+  j["pfc_reference"] = opt(e.pfc_reference);
+  auto finite_opt = [](const std::optional<double>& v) {
+    return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
+  };
+  j["pfc_ratio"] = finite_opt(e.pfc_ratio);
   return j;
 }
 

@@ -56,6 +56,7 @@ struct TakeStats {
   double mean_jerk = 0.0;            // units/s³
   double median_frame_speed = 0.0;   // median over transitions of the mean point speed
   std::optional<double> foot_skating;  // mean horizontal foot speed in contact, units/s
+  std::optional<double> pfc;           // physical foot contact score (physical_foot_contact)
 };
 
 // The angle at b between the edges to a and to c (each a group of points, as in Edge), and the
@@ -101,6 +102,10 @@ struct MotionEvaluation {
   std::optional<double> fid_k_baseline;   // the reference's real-vs-real fid_k (see above)
   std::optional<double> foot_skating;     // generated, units/s
   std::optional<double> foot_skating_ratio;
+  std::optional<double> foot_skating_reference;  // the reference's, units/s
+  std::optional<double> pfc;              // generated (lower is better)
+  std::optional<double> pfc_reference;    // the reference's
+  std::optional<double> pfc_ratio;
   TakeStats stats;                        // the generated take's own numbers
 };
 
@@ -109,6 +114,20 @@ std::vector<Edge> integrity_edges(const Motion& m);
 // Points whose name contains foot, toe, ankle, heel (any case; LTOE/RTOE, LeftFoot, lAnkle,
 // Toes_L, LHEL ...); empty when none.
 std::vector<int> foot_points(const Motion& m);
+
+// Mean horizontal speed (units/s) of foot_points(m) over the transitions where such a point is
+// down (options.contact_fraction); null when the take has no feet. TakeStats::foot_skating.
+std::optional<double> foot_skating(const Motion& m, const MotionEvalOptions& options = {});
+
+// EDGE's physical foot contact score (Tseng et al. 2023, "EDGE: Editable Dance Generation from
+// Music", PFC): a body whose centre accelerates must have a foot that stands still. Per frame t,
+// the pelvis's acceleration (the joint both legs hang from, a stand-in for the centre of mass;
+// its upward component clipped at >= 0, as gravity gives an upward push only through a foot),
+// divided by its largest over the take, times, for each of the two feet, the slower of its ankle's
+// and toe's horizontal speeds; the mean over frames times 10,000. Speeds are in metres per 1/30 s
+// as EDGE's are (its 30 fps frame displacements), in the take's unit when the take has none.
+// Null for a take without two legs (motion/body_regions.h, leg_chains) or under 3 frames.
+std::optional<double> physical_foot_contact(const Motion& m);
 
 TakeStats take_stats(const Motion& m, const std::vector<Edge>& edges, const std::vector<int>& feet,
                      const MotionEvalOptions& options);

@@ -244,4 +244,41 @@ std::vector<int> resolve_region(const Motion& take, const std::string& spec) {
   return {chosen.begin(), chosen.end()};
 }
 
+std::vector<LegChain> leg_chains(const Motion& take) {
+  if (!take.skeleton || int(take.skeleton->parents.size()) != take.points) return {};
+  const std::vector<Label> labels = labels_of(take);
+  const std::vector<int>& parents = take.skeleton->parents;
+  auto is_leg = [&](int i) { return i >= 0 && labels[size_t(i)].part == Part::Leg; };
+  std::vector<std::vector<int>> children(size_t(take.points));
+  for (int i = 0; i < take.points; ++i)
+    if (parents[size_t(i)] >= 0) children[size_t(parents[size_t(i)])].push_back(i);
+  // Joints below each joint (itself included), leaves first (parents[i] < i).
+  std::vector<int> below(size_t(take.points), 1);
+  for (int i = take.points - 1; i >= 0; --i)
+    if (parents[size_t(i)] >= 0) below[size_t(parents[size_t(i)])] += below[size_t(i)];
+  std::vector<LegChain> out;
+  for (int top = 0; top < take.points; ++top) {
+    if (!is_leg(top) || is_leg(parents[size_t(top)])) continue;
+    std::vector<int> chain = {top};
+    while (chain.size() < 4) {
+      int next = -1;
+      for (int c : children[size_t(chain.back())])
+        if (is_leg(c) && (next < 0 || below[size_t(c)] > below[size_t(next)])) next = c;
+      if (next < 0) break;
+      chain.push_back(next);
+    }
+    if (chain.size() < 3) continue;
+    LegChain leg;
+    leg.hip = chain[0], leg.knee = chain[1], leg.ankle = chain[2];
+    leg.toe = chain.size() > 3 ? chain[3] : -1;
+    const Side side = labels[size_t(top)].side;
+    leg.side = side == Side::Left ? "left" : side == Side::Right ? "right" : "";
+    out.push_back(leg);
+  }
+  auto rank = [](const LegChain& l) { return l.side == "left" ? 0 : l.side == "right" ? 1 : 2; };
+  std::stable_sort(out.begin(), out.end(),
+                   [&](const LegChain& a, const LegChain& b) { return rank(a) < rank(b); });
+  return out;
+}
+
 }  // namespace choreo

@@ -39,4 +39,18 @@ std::vector<std::string> regions_of(const Motion& take);
 // groups arms, left-arm, ... or any of its 43 joint names (e.g. 'hip', 'abdomen')".
 std::vector<int> resolve_region(const Motion& take, const std::string& spec);
 
+// One leg of a skeleton, as joint indices: the hip joint (the top of the leg: UpperLeg_L,
+// lThigh, LeftUpLeg), the knee, the ankle and, where the rig has one, the toe (-1 otherwise).
+// What foot contacts, clean_feet's two-bone IK and the physical foot-contact score work on.
+struct LegChain {
+  int hip = -1, knee = -1, ankle = -1, toe = -1;
+  std::string side;  // "left", "right", or "" when the names do not say
+};
+
+// The legs of `take`: for every point of the legs group whose parent is not a leg point, the
+// chain down from it (at each joint the child with the most joints below it), when it is at
+// least three joints long; left first, then right, then unsided. Empty for a take without a
+// skeleton or without named legs (markers, the paper's 15 points).
+std::vector<LegChain> leg_chains(const Motion& take);
+
 }  // namespace choreo

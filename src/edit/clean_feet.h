@@ -1,0 +1,69 @@
+// Feet that stay planted: every foot contact (edit/foot_contacts.h) of a take is locked in place
+// and each leg follows by analytic two-bone IK, so that a generated dancer's feet no longer slide
+// while they stand. What `--clean-feet` does on generate, vary, sample and fill, and the one call
+// for export and live. Torch-free; works on any take with legs (leg_chains), in its own room.
+//
+//   CleanFeetReport r = clean_feet(take);        // throws naming "take" when it has no legs
+//   CleanFeetReport r = clean_feet(take, {}, "gen/take_000.npy");
+//
+// During a contact the foot's anchor (its ankle or toe, whichever is planted on more of the
+// contact's frames) stands still at its mean position over the contact, and the rest of the foot
+// moves with it, rigidly, as it turned in the take. Around each contact the foot blends from
+// where the take has it to the lock and back, by a smoothstep over a ramp outside the contact,
+// long enough that the blend's own acceleration (distance / time²) stays within
+// blend_acceleration of the take's 95th-percentile acceleration (from min_blend_seconds up to
+// max_blend_seconds): position and velocity are continuous, so nothing pops. The knee is solved
+// in the plane of the hip, the foot and the take's own knee (its bend direction kept), from the
+// frame's own thigh and shin lengths; a foot beyond the leg's reach is put at the end of it.
+// Only the knee and the foot's points (the ankle and every joint below it) change, and only on
+// frames a contact or its ramp touches; every other joint is left exactly as it was.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "edit/foot_contacts.h"
+#include "motion/motion.h"
+
+namespace choreo {
+
+struct CleanFeetOptions {
+  FootContactOptions contacts;
+  double min_blend_seconds = 0.1;
+  double max_blend_seconds = 0.5;
+  double blend_acceleration = 0.5;  // of the take's 95th-percentile acceleration
+  // A lock stays within this fraction of the leg's length of where the take has the point: a
+  // contact over which the point travels farther (a slide, a pivot) is held in stretches.
+  double hold_fraction = 0.05;
+  // Only these frames may change (empty: every frame), e.g. a fill's gaps: contacts are cut to
+  // them, ramps stay inside them, and a contact that reaches a span's edge is locked where the
+  // frame beyond the edge has the foot, so the frames outside stay exactly as they were.
+  std::vector<FootContact> spans;
+};
+
+struct CleanFeetReport {
+  std::vector<LegContacts> legs;  // the contacts that were locked
+  int contacts = 0;               // ankle and toe contacts locked, over the legs
+  int frames_changed = 0;         // frames on which some point moved
+  int out_of_reach = 0;           // leg-frames whose lock lay beyond the leg's reach
+  // Foot skating (eval/motion_metrics.h, foot_skating) before and after: mean horizontal speed
+  // of the feet while they are down, units per second; null when the take has no named feet.
+  std::optional<double> skating_before, skating_after;
+  // Accelerations in units/s², of the knee's and the foot's points over the frames around each
+  // contact's edges (its ramps and two frames either side): the largest after cleaning, the
+  // largest before (a real foot's strike is often several times the take's 95th percentile by
+  // itself), and the pop check: the most cleaning raised any of them on any of those frames
+  // (after - before, 0 when it raised none; a lock that takes out a capture glitch lowers it).
+  // The take's 95th percentile over every point and frame, as it came, to read them against.
+  double acceleration_p95 = 0.0;
+  double edge_acceleration_added = 0.0;
+  double edge_acceleration = 0.0;
+  double edge_acceleration_before = 0.0;
+};
+
+// Throws choreo::Error naming `what` when the take has no legs (legs_of), or for bad options.
+CleanFeetReport clean_feet(Motion& take, const CleanFeetOptions& options = {},
+                           const std::string& what = "take");
+
+}  // namespace choreo
