@@ -8,7 +8,7 @@ include(CMakePackageConfigHelpers)
 # A public header that starts including another one must add it here: the installed example
 # then fails to compile until it does.
 set(CHOREO_PUBLIC_HEADERS
-  edit/fill_request.h edit/stitch.h
+  edit/clean_feet.h edit/fill_request.h edit/foot_contacts.h edit/stitch.h
   export/bvh_export.h export/bvh_writer.h
   generate/fill.h generate/latent_paths.h generate/rnn_generate.h generate/sigma_fit.h
   generate/vae_vary.h

@@ -43,7 +43,9 @@
 //   redo.joints = resolve_region(take, "arms");
 //   std::vector<Motion> choices = fill_motion(vae, take, redo, FillOptions{});
 //
-//   // 5. Write positions in any format but BVH; BVH with joint rotations fitted to them.
+//   // 5. Feet that stay planted (each foot contact locked, the legs by two-bone IK), then write
+//   //    positions in any format but BVH; BVH with joint rotations fitted to them.
+//   CleanFeetReport feet = clean_feet(more.takes[0]);
 //   write_motion("continued.npy", more.takes[0]);
 //   export_bvh("continued.bvh", more.takes[0], "continued", /*skeleton_path=*/"", {});
 //
@@ -53,6 +55,7 @@
 // from one thread at a time.
 #pragma once
 
+#include "edit/clean_feet.h"
 #include "export/bvh_export.h"
 #include "generate/fill.h"
 #include "generate/latent_paths.h"

@@ -64,20 +64,15 @@ std::vector<char> subtree(const std::vector<int>& parents, int joint) {
   return in;
 }
 
-// The ramp (frames) that carries a foot `distance` to or from its lock with a smoothstep whose
-// peak acceleration, 6 distance / T², stays within `limit` (T = ramp + 1 frames).
-int ramp_frames(double distance, double limit, double fps, int min_frames, int max_frames) {
-  if (limit <= 0 || distance <= 0) return min_frames;
-  const int frames = int(std::ceil(std::sqrt(6.0 * distance / limit) * fps)) - 1;
-  return std::clamp(frames, min_frames, max_frames);
-}
-
-// One locked contact of a foot point: frames [begin, end), pulled toward `at` over its first
-// ramp_in frames, held there, and let go over its last ramp_out frames.
+// One locked contact of a foot point: frames [begin, end) at `at`, reached over ramp_in frames
+// before and left over ramp_out frames after (in the air, where the foot moves anyway: a ramp
+// inside the contact would only gather its slide into fewer, faster frames). A contact cut by a
+// span's edge has no ramp there.
 struct Plant {
   int begin = 0, end = 0;
   V3 at;
   int ramp_in = 0, ramp_out = 0;
+  bool cut_in = false, cut_out = false;
 };
 
 double median(std::vector<double> v) {
@@ -90,62 +85,50 @@ struct Ramps {
   double limit = 0;  // units/s²
   double fps = 30;
   int min_frames = 0, max_frames = 0;
-  double hold = 0;  // the farthest a lock may be from where the take has the point (units)
 };
 
-// [begin, end) cut into stretches over each of which the point stays within a box of diagonal
-// 2 * hold, so that no lock is far from where the take has the foot: a long slide or a pivot
-// becomes a few plants in a row, not one lock that drags the leg across the floor.
-std::vector<FootContact> stretches(const Motion& m, int point, int begin, int end, double hold) {
-  std::vector<FootContact> out;
-  int from = begin;
-  double lo[3], hi[3];
-  for (int f = begin; f < end; ++f) {
-    if (!m.is_valid(f, point)) continue;
-    const float* x = m.at(f, point);
-    if (f == from) {
-      for (int k = 0; k < 3; ++k) lo[k] = hi[k] = x[k];
-      continue;
-    }
-    double n[3], diagonal = 0;
-    for (int k = 0; k < 3; ++k) {
-      const double a = std::min(lo[k], double(x[k])), b = std::max(hi[k], double(x[k]));
-      n[k] = b - a;
-      diagonal += n[k] * n[k];
-    }
-    if (std::sqrt(diagonal) > 2 * hold) {
-      out.push_back({from, f});
-      from = f;
-      for (int k = 0; k < 3; ++k) lo[k] = hi[k] = x[k];
-      continue;
-    }
-    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], double(x[k])), hi[k] = std::max(hi[k], double(x[k]));
-  }
-  out.push_back({from, end});
-  return out;
+// The ramp (frames) over which a cubic Hermite carries a foot from `offset` off where the take
+// has it, moving at `speed` relative to it (units/s), to no offset and no relative speed, with
+// its peak acceleration, 6 offset / T² + 4 speed / T, within the limit (T = ramp frames / fps).
+int ramp_frames(double offset, double speed, const Ramps& r) {
+  if (r.limit <= 0) return r.min_frames;
+  const double seconds = (4 * speed + std::sqrt(16 * speed * speed + 24 * r.limit * offset)) / (2 * r.limit);
+  return std::clamp(int(std::ceil(seconds * r.fps)), r.min_frames, r.max_frames);
+}
+
+// The ramps a plant's edges need: the lock's offset there and the take's own speed it stops.
+int ramp_in_needed(const Motion& m, int point, const Plant& p, const Ramps& r) {
+  const double v = norm(get(m, p.begin, point) - get(m, std::max(0, p.begin - 1), point)) * r.fps;
+  return ramp_frames(norm(p.at - get(m, p.begin, point)), v, r);
+}
+int ramp_out_needed(const Motion& m, int point, const Plant& p, const Ramps& r) {
+  const double v = norm(get(m, std::min(m.frames - 1, p.end), point) - get(m, p.end - 1, point)) * r.fps;
+  return ramp_frames(norm(p.at - get(m, p.end - 1, point)), v, r);
 }
 
 // A foot point's contacts as plants, cut to `spans` (each [begin, end); one span of the whole
-// take when there are none). The lock is the point's median position over the contact (where a
-// real foot rests, whatever it does as it lands and lifts; the middle of a slide).
+// take when there are none). The lock is the point's median position over the contact: where a
+// real foot rests, whatever it does as it lands and lifts; the middle of a slide. Each ramp is as
+// long as its edge needs; where two ramps (or a ramp and a span's edge) do not fit between their
+// contacts, the contacts give up frames at that edge (the foot is let go sooner, nearer its
+// lock, so that it needs less) until they do, and share what there is once a contact is down to
+// one frame.
 std::vector<Plant> plants_of(const Motion& m, int point, const std::vector<FootContact>& contacts,
                              const std::vector<FootContact>& spans, const Ramps& r) {
   std::vector<Plant> out;
-  for (const FootContact& span : spans)
+  for (const FootContact& span : spans) {
+    std::vector<Plant> in_span;
     for (const FootContact& c : contacts) {
-      if (std::max(c.begin, span.begin) >= std::min(c.end, span.end)) continue;
-      for (const FootContact& piece :
-           stretches(m, point, std::max(c.begin, span.begin), std::min(c.end, span.end), r.hold)) {
       Plant p;
-      p.begin = piece.begin, p.end = piece.end;
+      p.begin = std::max(c.begin, span.begin), p.end = std::min(c.end, span.end);
+      if (p.begin >= p.end) continue;
       // A contact cut by the span's edge is locked where the unchanged frame beyond it has the
-      // foot, with no ramp there; one cut at both edges is left alone (the two frames need not
-      // agree).
-      const bool cut_in = p.begin == span.begin && span.begin > 0;
-      const bool cut_out = p.end == span.end && span.end < m.frames;
-      if (cut_in && cut_out) continue;
-      if (cut_in || cut_out) {
-        const int f = cut_in ? span.begin - 1 : span.end;
+      // foot; one cut at both edges is left alone (the two frames need not agree).
+      p.cut_in = p.begin == span.begin && span.begin > 0;
+      p.cut_out = p.end == span.end && span.end < m.frames;
+      if (p.cut_in && p.cut_out) continue;
+      if (p.cut_in || p.cut_out) {
+        const int f = p.cut_in ? span.begin - 1 : span.end;
         if (!m.is_valid(f, point)) continue;
         p.at = get(m, f, point);
       } else {
@@ -156,44 +139,87 @@ std::vector<Plant> plants_of(const Motion& m, int point, const std::vector<FootC
         if (xs[0].empty()) continue;
         p.at = {median(xs[0]), median(xs[1]), median(xs[2])};
       }
-      // The other point of the foot may be held up to `hold` away from where the take has it,
-      // which this one meets as it is let go: the ramp allows for both.
-      const double d_in = (m.is_valid(p.begin, point) ? norm(p.at - get(m, p.begin, point)) : 0.0) + r.hold;
-      const double d_out = (m.is_valid(p.end - 1, point) ? norm(p.at - get(m, p.end - 1, point)) : 0.0) + r.hold;
-      p.ramp_in = cut_in ? 0 : ramp_frames(d_in, r.limit, r.fps, r.min_frames, r.max_frames);
-      p.ramp_out = cut_out ? 0 : ramp_frames(d_out, r.limit, r.fps, r.min_frames, r.max_frames);
-      // Both ramps inside the contact: a short one shares its frames out between them.
-      const int length = p.end - p.begin, want = p.ramp_in + p.ramp_out;
-      if (want > length) {
-        p.ramp_in = int(int64_t(length) * p.ramp_in / want);
-        p.ramp_out = length - p.ramp_in;
-      }
-      out.push_back(p);
+      in_span.push_back(p);
+    }
+    auto needs = [&](Plant& p) {
+      p.ramp_in = p.cut_in ? 0 : ramp_in_needed(m, point, p, r);
+      p.ramp_out = p.cut_out ? 0 : ramp_out_needed(m, point, p, r);
+    };
+    for (Plant& p : in_span) needs(p);
+    // Between each pair of neighbours, and between a span's edge inside the take and its first
+    // or last contact.
+    for (size_t k = 0; k <= in_span.size(); ++k) {
+      Plant* left = k > 0 ? &in_span[k - 1] : nullptr;
+      Plant* right = k < in_span.size() ? &in_span[k] : nullptr;
+      if ((!left && span.begin == 0) || (!right && span.end == m.frames) || (!left && !right)) continue;
+      for (;;) {
+        const int from = left ? left->end : span.begin, to = right ? right->begin : span.end;
+        const int want = (left ? left->ramp_out : 0) + (right ? right->ramp_in : 0);
+        if (want <= to - from) break;
+        const bool left_gives = left && left->end - left->begin > 1 &&
+                                (!right || right->end - right->begin <= 1 || left->ramp_out >= right->ramp_in);
+        const bool right_gives = !left_gives && right && right->end - right->begin > 1;
+        if (left_gives) --left->end, needs(*left);
+        else if (right_gives) ++right->begin, needs(*right);
+        if (!left_gives && !right_gives) {  // share what there is
+          const int gap = to - from;
+          if (left && right) {
+            left->ramp_out = int(int64_t(gap) * left->ramp_out / std::max(1, want));
+            right->ramp_in = gap - left->ramp_out;
+          } else if (left) {
+            left->ramp_out = gap;
+          } else {
+            right->ramp_in = gap;
+          }
+          break;
+        }
       }
     }
+    out.insert(out.end(), in_span.begin(), in_span.end());
+  }
   return out;
 }
 
-// How far a point is pulled toward one of its plants on each frame (0: as the take has it, 1:
-// locked) and where that plant is.
+// A point's correction on every frame (what is added to where the take has it) and how much it
+// is held (1 over a contact, falling to 0 over its ramps; how far the other point of the foot
+// goes along with it). Over a contact the correction puts the point at its lock; over a ramp a
+// cubic Hermite takes it from the lock's offset and the stopped velocity at the contact's edge
+// to nothing: position and velocity are continuous everywhere.
 struct Pull {
   std::vector<double> weight;
-  std::vector<V3> at;
+  std::vector<V3> correction;
 };
 
-Pull pull_of(const std::vector<Plant>& plants, int frames) {
-  Pull pull{std::vector<double>(size_t(frames), 0.0), std::vector<V3>(size_t(frames))};
-  auto set = [&](int f, double w, const Plant& p) {
-    if (f < 0 || f >= frames) return;
-    pull.weight[size_t(f)] = w, pull.at[size_t(f)] = p.at;
+Pull pull_of(const Motion& m, int point, const std::vector<Plant>& plants) {
+  Pull pull{std::vector<double>(size_t(m.frames), 0.0), std::vector<V3>(size_t(m.frames))};
+  auto set = [&](int f, double w, V3 c) {
+    if (f < 0 || f >= m.frames) return;
+    pull.weight[size_t(f)] = w, pull.correction[size_t(f)] = c;
   };
-  for (const Plant& p : plants)
-    for (int f = p.begin; f < p.end; ++f) {
-      double w = 1.0;
-      if (f < p.begin + p.ramp_in) w = smoothstep(double(f - p.begin + 1) / (p.ramp_in + 1));
-      if (f >= p.end - p.ramp_out) w = std::min(w, smoothstep(double(p.end - f) / (p.ramp_out + 1)));
-      set(f, w, p);
+  for (const Plant& p : plants) {
+    for (int f = p.begin; f < p.end; ++f) set(f, 1.0, p.at - get(m, f, point));
+    if (p.ramp_in > 0) {
+      // Ending at frame b with the lock's offset and the slope that cancels the take's step into b.
+      const int b = p.begin, r = p.ramp_in;
+      const V3 c = p.at - get(m, b, point);
+      const V3 slope = b > 0 ? get(m, b - 1, point) - get(m, b, point) : V3{};  // per frame
+      for (int f = b - r; f < b; ++f) {
+        const double u = double(f - (b - r)) / r;
+        const double h01 = u * u * (3 - 2 * u), h11 = u * u * (u - 1);
+        set(f, smoothstep(u), h01 * c + (h11 * r) * slope);
+      }
     }
+    if (p.ramp_out > 0) {
+      const int e = p.end - 1, r = p.ramp_out;
+      const V3 c = p.at - get(m, e, point);
+      const V3 slope = e + 1 < m.frames ? get(m, e, point) - get(m, e + 1, point) : V3{};
+      for (int f = e + 1; f <= e + r; ++f) {
+        const double u = double(f - e) / r;
+        const double h00 = 1 - u * u * (3 - 2 * u), h10 = u * (1 - u) * (1 - u);
+        set(f, 1 - smoothstep(u), h00 * c + (h10 * r) * slope);
+      }
+    }
+  }
   return pull;
 }
 
@@ -206,12 +232,42 @@ V3 turn(V3 a, V3 b, V3 v) {
   return c * v + cross(axis, v) + (dot(axis, v) / (1 + c)) * axis;
 }
 
+// How far each frame's leg may change its reach, 0 (held straight: its reach stays) to 1 (bent):
+// the knee would jump 6 cm to take 1 cm off a straight 80 cm leg, so a leg whose knee is within a
+// fifth of the shorter bone of its hip-foot line moves its foot about the hip instead.
+std::vector<double> bent_of(const Motion& m, const LegChain& c) {
+  std::vector<double> raw(size_t(m.frames), 1.0);
+  for (int f = 0; f < m.frames; ++f) {
+    if (!all_valid(m, f, {c.hip, c.knee, c.ankle})) continue;
+    const V3 hip = get(m, f, c.hip), knee = get(m, f, c.knee), ankle = get(m, f, c.ankle);
+    const double own = norm(ankle - hip), shorter = std::min(norm(knee - hip), norm(ankle - knee));
+    if (own <= 0 || shorter <= 0) continue;
+    const V3 u = (1.0 / own) * (ankle - hip);
+    raw[size_t(f)] = std::min(1.0, norm((knee - hip) - dot(knee - hip, u) * u) / (0.2 * shorter));
+  }
+  // The least over 0.1 s either side, then its mean over the same: never above a frame's own,
+  // and free of the frame-to-frame wander of a capture's nearly straight knee.
+  const int half = std::max(1, int(std::lround(0.2 * (m.fps > 0 ? m.fps : 30.0))));
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<double> next(raw.size());
+    for (int f = 0; f < m.frames; ++f) {
+      double least = 1.0, sum = 0;
+      int n = 0;
+      for (int g = std::max(0, f - half); g <= std::min(m.frames - 1, f + half); ++g)
+        least = std::min(least, raw[size_t(g)]), sum += raw[size_t(g)], ++n;
+      next[size_t(f)] = pass == 0 ? least : sum / n;
+    }
+    raw.swap(next);
+  }
+  return raw;
+}
+
 // Puts the leg's ankle at `ankle_to` and points the foot at `toe_to` (the toe's target; ignored
 // without a toe) on frame f by two-bone IK, from `original`'s pose of that frame; false when the
 // pose has no solution (a zero-length bone). `bend` is the knee's bend direction, carried from
-// frame to frame for a straight leg.
+// frame to frame for a straight leg (the normal of its plane).
 bool place_foot(Motion& take, const Motion& original, int f, const LegChain& c, V3 ankle_to, V3 toe_to,
-                bool turn_foot, const std::vector<char>& foot, const std::vector<char>& with_knee, V3& bend,
+                double bent, bool turn_foot, const std::vector<char>& foot, const std::vector<char>& with_knee, V3& bend,
                 int& out_of_reach) {
   const V3 hip = get(original, f, c.hip), knee = get(original, f, c.knee), ankle = get(original, f, c.ankle);
   const double thigh = norm(knee - hip), shin = norm(ankle - knee);
@@ -221,26 +277,33 @@ bool place_foot(Motion& take, const Motion& original, int f, const LegChain& c, 
   const double lo = std::abs(thigh - shin), hi = thigh + shin;
   if (reach > hi * (1 + 1e-9)) ++out_of_reach;
   // Soft reach: a nearly straight leg stretched further would snap its knee (the knee moves as
-  // 1 / its distance from the hip-foot line), so beyond 90 % of the leg's length the stretch
+  // 1 / its distance from the hip-foot line), so beyond 95 % of the leg's length the stretch
   // past the take's own reach is eased toward full extension (the foot falls a little short of
   // its lock instead), and the take's own pose is kept as it is.
-  const double own = norm(ankle - hip), base = 0.9 * hi;
+  const double own = norm(ankle - hip), base = 0.95 * hi;
   auto soft = [&](double r) { return r <= base ? r : base + (hi - base) * (1 - std::exp(-(r - base) / (hi - base))); };
   if (reach > own) reach = own + soft(reach) - soft(own);
+  // And a leg the take holds straight keeps its reach (see bent_of).
+  reach = own + (reach - own) * bent;
   reach = std::clamp(reach, lo, hi);
   // The knee on the circle of points a thigh from the hip and a shin from the foot, on the side
   // the take bends it to.
   const double along = (thigh * thigh - shin * shin + reach * reach) / (2 * reach);
   const double out = std::sqrt(std::max(0.0, thigh * thigh - along * along));
-  V3 side = (knee - hip) - dot(knee - hip, u) * u;
-  if (norm(side) < 1e-6 * thigh) side = bend - dot(bend, u) * u;
-  if (norm(side) < 1e-6 * thigh) {  // a straight leg with no history: any side will do
+  // The leg's plane is the take's (its normal from hip, knee and foot), turned with the foot:
+  // the knee keeps its side however far the foot moves, where projecting the take's knee onto
+  // the new hip-foot line would flip it once the foot passes under it.
+  V3 normal = cross(ankle - hip, knee - hip);
+  if (norm(normal) < 1e-6 * thigh * shin) normal = bend;  // a straight leg: the last frame's plane
+  V3 side = cross(normal, u);
+  if (norm(side) < 1e-9) {  // a straight leg with no history: any side will do
     side = cross(u, V3{1, 0, 0});
     if (norm(side) < 1e-3) side = cross(u, V3{0, 1, 0});
   }
-  bend = (1.0 / norm(side)) * side;
+  if (norm(normal) >= 1e-6 * thigh * shin) bend = (1.0 / norm(normal)) * normal;
+  side = (1.0 / norm(side)) * side;
   const V3 new_ankle = hip + reach * u;
-  const V3 knee_move = (hip + along * u + out * bend) - knee;
+  const V3 knee_move = (hip + along * u + out * side) - knee;
   // The foot turns about the ankle so that the toe points at its target.
   V3 from, to;
   if (turn_foot && c.toe >= 0) {
@@ -292,9 +355,7 @@ CleanFeetReport clean_feet(Motion& take, const CleanFeetOptions& options, const 
       throw_bad_argument("clean feet: span " + std::to_string(sp.begin) + ":" + std::to_string(sp.end) +
                          " is not a range of frames inside " + what + "'s " + std::to_string(take.frames));
   if (spans.empty()) spans.push_back({0, take.frames});
-  double leg_length = 0;
-  for (const LegContacts& l : report.legs) leg_length = std::max(leg_length, l.leg_length);
-  const Ramps ramps{limit, fps, min_ramp, max_ramp, options.hold_fraction * leg_length};
+  const Ramps ramps{limit, fps, min_ramp, max_ramp};
 
   std::vector<char> changed(size_t(take.frames), 0);
   for (const LegContacts& leg : report.legs) {
@@ -303,7 +364,7 @@ CleanFeetReport clean_feet(Motion& take, const CleanFeetOptions& options, const 
     std::vector<Pull> pulls;
     for (size_t k = 0; k < leg.foot.size(); ++k) {
       plants.push_back(plants_of(original, leg.foot[k], leg.planted[k], spans, ramps));
-      pulls.push_back(pull_of(plants.back(), take.frames));
+      pulls.push_back(pull_of(original, leg.foot[k], plants.back()));
       report.contacts += int(plants.back().size());
     }
     const std::vector<char> foot = subtree(parents, c.ankle);
@@ -312,29 +373,30 @@ CleanFeetReport clean_feet(Motion& take, const CleanFeetOptions& options, const 
       if (foot[i]) with_knee[i] = 0;
 
     V3 bend;
+    const std::vector<double> bent = bent_of(original, c);
     const bool has_toe = leg.foot.size() > 1;
     for (int f = 0; f < take.frames; ++f) {
       const double wa = pulls[0].weight[size_t(f)], wt = has_toe ? pulls[1].weight[size_t(f)] : 0.0;
-      if (wa <= 0 && wt <= 0) continue;
+      if (wa <= 0 && wt <= 0) continue;  // no correction either (a ramp ends at none)
       if (!all_valid(original, f, {c.hip, c.knee, c.ankle}) || (has_toe && !original.is_valid(f, c.toe))) continue;
       const V3 ankle = get(original, f, c.ankle);
       const V3 toe = has_toe ? get(original, f, c.toe) : ankle;
       // Each point toward its own lock, and as far as it is not locked, along with the other's.
-      const V3 own_a = wa > 0 ? wa * (pulls[0].at[size_t(f)] - ankle) : V3{};
-      const V3 own_t = wt > 0 ? wt * (pulls.back().at[size_t(f)] - toe) : V3{};
+      const V3 own_a = pulls[0].correction[size_t(f)];
+      const V3 own_t = has_toe ? pulls[1].correction[size_t(f)] : V3{};
       const V3 ankle_to = ankle + own_a + (1 - wa) * own_t;
       const V3 toe_to = toe + own_t + (1 - wt) * own_a;
-      if (place_foot(take, original, f, c, ankle_to, toe_to, has_toe, foot, with_knee, bend, report.out_of_reach))
+      if (place_foot(take, original, f, c, ankle_to, toe_to, bent[size_t(f)], has_toe, foot, with_knee, bend, report.out_of_reach))
         changed[size_t(f)] = 1;
     }
 
-    // The pop check's frames: each ramp and two frames either side of it.
+    // The pop check's frames: each ramp and two frames either side of it and of the edge.
     std::vector<char> edge(size_t(take.frames), 0);
     for (const std::vector<Plant>& point_plants : plants)
       for (const Plant& p : point_plants) {
-        for (int f = p.begin - 2; f <= p.begin + p.ramp_in + 1; ++f)
+        for (int f = p.begin - p.ramp_in - 2; f <= p.begin + 2; ++f)
           if (f >= 0 && f < take.frames) edge[size_t(f)] = 1;
-        for (int f = p.end - p.ramp_out - 2; f <= p.end + 1; ++f)
+        for (int f = p.end - 3; f <= p.end + p.ramp_out + 1; ++f)
           if (f >= 0 && f < take.frames) edge[size_t(f)] = 1;
       }
     for (int f = 1; f + 1 < take.frames; ++f) {

@@ -6,17 +6,22 @@
 //   CleanFeetReport r = clean_feet(take);        // throws naming "take" when it has no legs
 //   CleanFeetReport r = clean_feet(take, {}, "gen/take_000.npy");
 //
-// During a contact the foot's anchor (its ankle or toe, whichever is planted on more of the
-// contact's frames) stands still at its mean position over the contact, and the rest of the foot
-// moves with it, rigidly, as it turned in the take. Around each contact the foot blends from
-// where the take has it to the lock and back, by a smoothstep over a ramp outside the contact,
-// long enough that the blend's own acceleration (distance / time²) stays within
-// blend_acceleration of the take's 95th-percentile acceleration (from min_blend_seconds up to
-// max_blend_seconds): position and velocity are continuous, so nothing pops. The knee is solved
-// in the plane of the hip, the foot and the take's own knee (its bend direction kept), from the
-// frame's own thigh and shin lengths; a foot beyond the leg's reach is put at the end of it.
-// Only the knee and the foot's points (the ankle and every joint below it) change, and only on
-// frames a contact or its ramp touches; every other joint is left exactly as it was.
+// Each foot point (ankle, toe) is locked over each of its own contacts at its median position
+// there (where a real foot rests, whatever it does as it lands and lifts; the middle of a
+// slide); a contact over which the point travels farther than hold_fraction of a leg from any
+// one place (a slide, a pivot) is held in stretches, so that no lock drags the leg. A point that
+// is not locked goes along with the one that is, and the foot turns rigidly about the ankle so
+// that the toe points at its target. The pull toward a lock rises by a smoothstep over the first
+// frames of the contact and falls over its last ones (inside the contact, where the foot is
+// already slow), over a ramp long enough that the blend's own acceleration (distance / time²)
+// stays within blend_acceleration of the take's 95th-percentile acceleration (from
+// min_blend_seconds up to max_blend_seconds, shared out in a short contact): position and
+// velocity are continuous, so nothing pops. The knee is solved in the plane of the hip, the foot
+// and the take's own knee (its bend direction kept), from the frame's own thigh and shin lengths;
+// a foot beyond the leg's reach is eased toward full extension, and a leg the take holds straight
+// keeps its reach (its knee would jump). Only the knee and the foot's points (the ankle and every
+// joint below it) change, and only on frames of a contact; every other joint is left exactly as
+// it was.
 #pragma once
 
 #include <optional>
@@ -35,7 +40,7 @@ struct CleanFeetOptions {
   double blend_acceleration = 0.5;  // of the take's 95th-percentile acceleration
   // A lock stays within this fraction of the leg's length of where the take has the point: a
   // contact over which the point travels farther (a slide, a pivot) is held in stretches.
-  double hold_fraction = 0.05;
+  double hold_fraction = 0.1;
   // Only these frames may change (empty: every frame), e.g. a fill's gaps: contacts are cut to
   // them, ramps stay inside them, and a contact that reaches a span's edge is locked where the
   // frame beyond the edge has the foot, so the frames outside stay exactly as they were.

@@ -131,7 +131,7 @@ std::vector<LegContacts> detect_foot_contacts(const Motion& take, const FootCont
     std::vector<char> foot_on(size_t(take.frames), 0);
     for (int k = 0; k < int(l.foot.size()); ++k) {
       const int p = l.foot[size_t(k)];
-      std::vector<char> on(size_t(take.frames), 0);
+      std::vector<char> on(size_t(take.frames), 0), planted_at(size_t(take.frames), 0);
       bool in_contact = false;
       for (int f = 0; f < take.frames; ++f) {
         const double v = take.is_valid(f, p) ? point_speed(take, f, p) : -1.0;
@@ -144,7 +144,12 @@ std::vector<LegContacts> detect_foot_contacts(const Motion& take, const FootCont
         const bool held = h <= options.release_factor * height_limit && v <= options.release_factor * speed_limit;
         in_contact = planted || (in_contact && held);
         on[size_t(f)] = in_contact;
+        planted_at[size_t(f)] = planted;
       }
+      // Hysteresis bridges a wobble, it does not stretch a contact: each ends on a planted frame
+      // (the lock then lets go of a foot that is still slow).
+      for (int f = take.frames - 1; f >= 0; --f)
+        if (on[size_t(f)] && !planted_at[size_t(f)] && (f + 1 == take.frames || !on[size_t(f + 1)])) on[size_t(f)] = 0;
       l.planted.push_back(runs_of(on, min_gap, min_length));
       for (const FootContact& c : l.planted.back())
         for (int f = c.begin; f < c.end; ++f) foot_on[size_t(f)] = 1;

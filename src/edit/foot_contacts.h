@@ -10,7 +10,8 @@
 // leg above its ground (the 5th percentile of the heights that kind of point takes, both legs
 // pooled), and still, slower than speed_fraction legs per second. Its contact begins on a frame
 // where it is planted and lasts while it stays within release_factor times both thresholds
-// (hysteresis: a foot wobbling at a threshold is one contact, not a flicker); gaps shorter than
+// (hysteresis: a foot wobbling at a threshold is one contact, not a flicker), up to its last
+// planted frame (a lifting foot is let go while it is still slow); gaps shorter than
 // min_gap_seconds are closed, then contacts shorter than min_contact_seconds dropped. Each point
 // has its own contacts (a heel strikes before the toe comes down and lifts before it), and the
 // foot is on the ground while either is.
@@ -26,7 +27,10 @@ namespace choreo {
 
 struct FootContactOptions {
   double height_fraction = 0.1;  // of the leg's length (hip to knee to ankle)
-  double speed_fraction = 1.0;   // legs per second: 0.85 m/s for a 0.85 m leg
+  // Legs per second: 0.8 m/s for a 0.8 m leg. A real planted foot moves under 1 cm/s and a real
+  // swing that skims the floor at 2-4 m/s; a generated foot that is down glides at 0.4-1 m/s
+  // (Bandai-Namco RNN takes: median 0.65 m/s), and it is such feet that this is for.
+  double speed_fraction = 1.0;
   double release_factor = 1.5;
   double min_contact_seconds = 0.1;
   double min_gap_seconds = 0.1;
