@@ -35,13 +35,6 @@ double smoothstep(double u) {
   return u * u * (3 - 2 * u);
 }
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  const size_t k = std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
-  return v[k];
-}
-
 // |x(f+1) - 2 x(f) + x(f-1)| fps² of point p, for 1 <= f <= frames - 2; 0 where a sample is missing.
 double acceleration(const Motion& m, int f, int p) {
   if (!m.is_valid(f - 1, p) || !m.is_valid(f, p) || !m.is_valid(f + 1, p)) return 0.0;

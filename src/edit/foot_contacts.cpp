@@ -16,13 +16,6 @@ double distance(const float* a, const float* b) {
   return std::sqrt(dx * dx + dy * dy + dz * dz);
 }
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  const size_t k = std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
-  return v[k];
-}
-
 // Speed of point p at frame f in units per second: central differences inside the take, one
 // side at its ends; -1 where a sample it needs is missing.
 double point_speed(const Motion& m, int f, int p) {
@@ -80,6 +73,13 @@ std::vector<FootContact> runs_of(const std::vector<char>& on, int min_gap, int m
 
 }  // namespace
 
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  const size_t k = std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+  return v[k];
+}
+
 std::vector<LegChain> legs_of(const Motion& take, const std::string& what) {
   std::vector<LegChain> legs = leg_chains(take);
   if (!legs.empty()) return legs;
@@ -112,7 +112,6 @@ std::vector<LegContacts> detect_foot_contacts(const Motion& take, const FootCont
   }
   // One scale for both legs, so that a dancer's two feet are judged alike.
   const double height_limit = options.height_fraction * leg_length;
-  const double speed_limit = options.speed_fraction * leg_length;
 
   // Each kind of foot point (ankle, toe) has its own ground: an ankle stands higher than a toe.
   double ground[2] = {0, 0};
@@ -125,6 +124,19 @@ std::vector<LegContacts> detect_foot_contacts(const Motion& take, const FootCont
     ground[k] = quantile(heights, 0.05);
   }
 
+  // A take whose feet glide while down (a generator's) is judged by its own glide: the limit is
+  // at least the median speed of its low foot points.
+  std::vector<double> low_speeds;
+  for (const LegContacts& l : legs)
+    for (int k = 0; k < int(l.foot.size()); ++k)
+      for (int f = 0; f < take.frames; ++f) {
+        const int p = l.foot[size_t(k)];
+        if (!take.is_valid(f, p) || take.at(f, p)[up] - ground[k] > height_limit) continue;
+        const double v = point_speed(take, f, p);
+        if (v >= 0) low_speeds.push_back(v);
+      }
+  const double speed_limit = std::max(options.speed_fraction * leg_length,
+                                      options.glide_factor * quantile(low_speeds, 0.5));
   const int min_gap = int(std::lround(options.min_gap_seconds * fps));
   const int min_length = std::max(1, int(std::lround(options.min_contact_seconds * fps)));
   for (LegContacts& l : legs) {

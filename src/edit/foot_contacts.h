@@ -8,7 +8,8 @@
 //
 // A foot point (ankle or toe) is planted on a frame when it is low, within height_fraction of a
 // leg above its ground (the 5th percentile of the heights that kind of point takes, both legs
-// pooled), and still, slower than speed_fraction legs per second. Its contact begins on a frame
+// pooled), and still, slower than speed_fraction legs per second (or glide_factor times the
+// median speed of the take's low foot points, if more). Its contact begins on a frame
 // where it is planted and lasts while it stays within release_factor times both thresholds
 // (hysteresis: a foot wobbling at a threshold is one contact, not a flicker), up to its last
 // planted frame (a lifting foot is let go while it is still slow); gaps shorter than
@@ -31,6 +32,10 @@ struct FootContactOptions {
   // swing that skims the floor at 2-4 m/s; a generated foot that is down glides at 0.4-1 m/s
   // (Bandai-Namco RNN takes: median 0.65 m/s), and it is such feet that this is for.
   double speed_fraction = 1.0;
+  // ... or this times the median speed of the take's foot points while they are low, if that is
+  // more: real feet that are down stand still (median under 1 cm/s), a generator's glide (CMU
+  // salsa RNN takes: 1.9 legs/s), and a glide is what cleaning is for.
+  double glide_factor = 1.0;
   double release_factor = 1.5;
   double min_contact_seconds = 0.1;
   double min_gap_seconds = 0.1;
@@ -49,6 +54,10 @@ struct LegContacts {
   std::vector<FootContact> contacts;  // the foot's: frames where some point of it is planted
   double leg_length = 0.0;            // mean hip-knee plus knee-ankle, in the take's unit
 };
+
+// The q-quantile of `values` (nearest rank; 0 for none): the feet's grounds here, the take's
+// acceleration scale in clean_feet.
+double quantile(std::vector<double> values, double q);
 
 // The take's legs (motion/body_regions.h, leg_chains), at least one. Throws choreo::Error
 // (BadInput) naming `what` when it has none: "gen/take_000.npy: no feet found: ..." with what the
