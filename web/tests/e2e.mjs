@@ -41,6 +41,31 @@ async function takeMenu(page, n, label) {
   await page.click(`#takes li:nth-child(${n}) button.more`);
   await page.click(`#take-menu button:text-is("${label}")`);
 }
+// What the stage's canvas shows, read back from its pixels (the renderer keeps its drawing
+// buffer): pixels of the first figure's colour (hue of #f2c14e) and their darkest and lightest
+// brightness, which differ when the figure is shaded, and pixels darker than the background
+// (#1b1d21) by a margin, which only a shadow makes.
+async function canvasPixels(page) {
+  await page.evaluate(() => window.choreoStudio.viewer.nextFrameDrawn());
+  return page.evaluate(() => {
+    const src = document.getElementById('canvas');
+    const c = document.createElement('canvas');
+    c.width = src.width; c.height = src.height;
+    const g = c.getContext('2d');
+    g.drawImage(src, 0, 0);
+    const px = g.getImageData(0, 0, c.width, c.height).data;
+    let figure = 0, shadow = 0, lo = 255, hi = 0;
+    for (let i = 0; i < px.length; i += 4) {
+      const r = px[i], gr = px[i + 1], b = px[i + 2];
+      if (r > 40 && r >= gr && gr > b && r - b > 0.45 * r) {
+        figure++;
+        const l = 0.3 * r + 0.59 * gr + 0.11 * b;
+        lo = Math.min(lo, l); hi = Math.max(hi, l);
+      } else if (r + gr + b < 27 + 29 + 33 - 24) shadow++;
+    }
+    return { figure, shadow, range: hi - lo };
+  });
+}
 const quantile = (sorted, p) => sorted[Math.min(sorted.length - 1, Math.floor(p * sorted.length))];
 
 function freePort() {
@@ -109,6 +134,27 @@ async function main() {
       await page.screenshot({ path: path.join(artifacts, 'studio-imported.png') });
     });
 
+    await test('a skeleton take is a shaded body of capsules with a shadow; "lines" gives the stick figure', async () => {
+      const viewer = () => page.evaluate(() => window.choreoStudio.viewer.stats());
+      let s = await viewer();
+      expect(s.mode === 'body' && s.bodies === 1 && s.lineFigures === 0, `stage stats: ${JSON.stringify(s)}`);
+      expect(s.capsules >= 20 && s.heads === 1 && s.shadows, `no body drawn: ${JSON.stringify(s)}`);
+      expect(!(await page.isChecked('#draw-lines')), 'the lines box starts ticked');
+      const body = await canvasPixels(page);
+      await page.locator('#viewport').screenshot({ path: path.join(artifacts, 'studio-body.png') });
+      expect(body.figure > 400 && body.range > 60, `the body is not shaded: ${JSON.stringify(body)}`);
+      expect(body.shadow > 200, `no shadow on the floor: ${JSON.stringify(body)}`);
+      await page.click('#draw-lines');
+      s = await viewer();
+      expect(s.mode === 'lines' && s.capsules === 0 && s.lineFigures === 1 && !s.shadows, `after lines: ${JSON.stringify(s)}`);
+      const lines = await canvasPixels(page);
+      await page.locator('#viewport').screenshot({ path: path.join(artifacts, 'studio-lines.png') });
+      expect(lines.figure < body.figure / 3 && lines.shadow < body.shadow / 5, `lines look like the body: ${JSON.stringify(lines)} vs ${JSON.stringify(body)}`);
+      await page.click('#draw-lines');
+      s = await viewer();
+      expect(s.mode === 'body' && s.capsules >= 20, `back to the body: ${JSON.stringify(s)}`);
+    });
+
     await test('a broken file shows the reader\'s error in words', async () => {
       await page.setInputFiles('#file-input', { name: 'broken.bvh', mimeType: 'application/octet-stream', buffer: Buffer.from('HIERARCHY\nROOT Hips\n{\n') });
       await page.waitForFunction(() => document.querySelector('#import-error').textContent.length > 0, null, { timeout: 10000 });
@@ -150,6 +196,9 @@ async function main() {
       await page.waitForTimeout(200);
       await page.screenshot({ path: path.join(artifacts, 'studio-side-by-side.png') });
       expect(await page.evaluate(() => window.choreoStudio.viewer.figures.length) === 2, 'two figures expected');
+      // The BVH is a body, the C3D's markers (no skeleton) stay lines and points.
+      const s = await page.evaluate(() => window.choreoStudio.viewer.stats());
+      expect(s.bodies === 1 && s.lineFigures === 1, `BVH body + C3D lines expected: ${JSON.stringify(s)}`);
     });
 
     await test('export downloads an NPY file', async () => {

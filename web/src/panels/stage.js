@@ -70,6 +70,15 @@ export function setupStage({ store, viewer, status }) {
   $('loop').onchange = (ev) => { viewer.loop = ev.target.checked; };
   $('layout').onchange = (ev) => viewer.setLayout(ev.target.value);
 
+  // Bodies (capsules, shaded, with a shadow) or the stick figures of lines and points; takes
+  // without a skeleton are lines either way.
+  const lines = document.createElement('label');
+  lines.title = 'Draw stick figures (lines and points) instead of bodies';
+  lines.innerHTML = '<input id="draw-lines" type="checkbox"> lines';
+  $('layout').closest('label').after(lines);
+  $('draw-lines').checked = viewer.mode === 'lines';
+  $('draw-lines').onchange = (ev) => viewer.setMode(ev.target.checked ? 'lines' : 'body');
+
   document.addEventListener('keydown', (ev) => {
     const t = ev.target;
     if (t instanceof HTMLInputElement && t.type !== 'range' && t.type !== 'checkbox') return;
