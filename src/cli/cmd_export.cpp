@@ -7,6 +7,7 @@
 
 #include "cli/commands.h"
 #include "cli/character_flags.h"
+#include "cli/output_flags.h"
 #include "cli/read_flags.h"
 #include "export/character_export.h"
 #include "motion/atomic_file.h"
@@ -22,7 +23,7 @@ void register_export(CLI::App& app) {
                 "(--rig); .c3d .npy .json .csv are written as they are");
   struct Args {
     std::string input, output, skeleton, order, unit, rig = "source", rig_map;
-    bool no_mesh = false;
+    bool no_mesh = false, clean_feet = false;
     ReadOptions read;
   };
   auto args = std::make_shared<Args>();
@@ -38,6 +39,7 @@ void register_export(CLI::App& app) {
       ->check(CLI::IsMember({"XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"}));
   cmd->add_option("--unit", args->unit, "BVH: unit of the written file, mm, cm or m (default: the take's)")
       ->check(CLI::IsMember({"mm", "cm", "m"}));
+  add_clean_feet_flag(cmd, args->clean_feet);
   add_read_flags(cmd, args->read);
   cmd->callback([args] {
     const bool character = is_character_path(args->output);
@@ -50,7 +52,13 @@ void register_export(CLI::App& app) {
     if ((character || options.rig != Rig::Source) && format_from_path(args->input) == Format::Bvh)
       read.bvh_end_sites = true;
     options.skeleton_path = args->skeleton;
-    const Motion take = read_motion(args->input, read);
+    Motion take = read_motion(args->input, read);
+    if (args->clean_feet) {
+      std::vector<Motion> one{std::move(take)};
+      std::vector<nlohmann::json> no_settings;
+      clean_takes_feet(one, no_settings, args->input);
+      take = std::move(one.front());
+    }
     if (!character) {
       if (!args->order.empty() || !args->unit.empty())
         throw_bad_argument("--order and --unit apply to BVH output only");

@@ -14,6 +14,7 @@
 
 #include "cli/commands.h"
 #include "cli/flag_errors.h"
+#include "edit/foot_contacts.h"
 #include "generate/vae_vary.h"
 #include "live/generation_threads.h"
 #include "live/live_control.h"
@@ -76,7 +77,7 @@ void register_live(CLI::App& app) {
   struct Args {
     std::string model, prompt, osc_out, osc_in, layout = "aitoolbox", units, up, actor = "choreo";
     std::string input_osc, input_layout = "aitoolbox", rig = "source", rig_map;
-    bool partner = false;
+    bool partner = false, clean_feet = false;
     int start = 0;
     double fps = 0, seconds = 0;
     std::optional<float> sigma, temperature;
@@ -132,6 +133,10 @@ void register_live(CLI::App& app) {
   cmd->add_option("--rig-map", args->rig_map,
                   "With --rig: a JSON file mapping the model's joints to rig bones")
       ->check(CLI::ExistingFile);
+  cmd->add_flag("--clean-feet", args->clean_feet,
+                "Keep planted feet planted: a foot that stands is held where it is, the leg by "
+                "two-bone IK, and let go with a ramp when it lifts (frame by frame: see "
+                "docs/live.md); needs a model with legs");
   cmd->add_option("--seconds", args->seconds, "Stop after this many seconds (0 = run until Ctrl-C)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
@@ -185,6 +190,8 @@ void register_live(CLI::App& app) {
     } else if (!args->rig_map.empty()) {
       throw_bad_argument("--rig-map needs --rig mixamo, vrm or ue5 (the rig the map names bones of)");
     }
+    if (args->clean_feet) legs_of(model->like(), args->model);  // a clear error before streaming
+    o.clean_feet = args->clean_feet;
     std::optional<Motion> prompt;
     if (!args->prompt.empty()) {
       ReadOptions read;

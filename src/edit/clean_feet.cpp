@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "edit/leg_ik.h"
 #include "eval/motion_metrics.h"
 #include "motion/error.h"
 
@@ -11,24 +12,9 @@ namespace choreo {
 
 namespace {
 
-struct V3 {
-  double x = 0, y = 0, z = 0;
-};
-V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
-double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-double norm(V3 a) { return std::sqrt(dot(a, a)); }
-V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-
-V3 get(const Motion& m, int f, int p) {
-  const float* x = m.at(f, p);
-  return {x[0], x[1], x[2]};
-}
-void add(Motion& m, int f, int p, V3 d) {
-  float* x = m.at(f, p);
-  x[0] = float(x[0] + d.x), x[1] = float(x[1] + d.y), x[2] = float(x[2] + d.z);
-}
+using ik::V3;
+using ik::get;
+using ik::norm;
 
 double smoothstep(double u) {
   u = std::clamp(u, 0.0, 1.0);
@@ -46,15 +32,6 @@ bool all_valid(const Motion& m, int f, std::initializer_list<int> points) {
   for (int p : points)
     if (!m.is_valid(f, p)) return false;
   return true;
-}
-
-// The points at or below `joint` (parents[i] < i: a joint's descendants come after it).
-std::vector<char> subtree(const std::vector<int>& parents, int joint) {
-  std::vector<char> in(parents.size(), 0);
-  in[size_t(joint)] = 1;
-  for (size_t i = size_t(joint) + 1; i < parents.size(); ++i)
-    if (parents[i] >= 0 && in[size_t(parents[i])]) in[i] = 1;
-  return in;
 }
 
 // One locked contact of a foot point: frames [begin, end) at `at`, reached over ramp_in frames
@@ -216,109 +193,6 @@ Pull pull_of(const Motion& m, int point, const std::vector<Plant>& plants) {
   return pull;
 }
 
-// The rotation that turns unit vector a onto unit vector b by the shortest way, applied to v.
-V3 turn(V3 a, V3 b, V3 v) {
-  const V3 axis = cross(a, b);
-  const double c = dot(a, b);
-  if (c < -0.999999) return v;  // opposite: no single shortest turn (a foot never flips so)
-  // Rodrigues with sin and 1 - cos folded in: v' = v c + (k × v) + k (k · v) / (1 + c).
-  return c * v + cross(axis, v) + (dot(axis, v) / (1 + c)) * axis;
-}
-
-// How far each frame's leg may change its reach, 0 (held straight: its reach stays) to 1 (bent):
-// the knee would jump 6 cm to take 1 cm off a straight 80 cm leg, so a leg whose knee is within a
-// fifth of the shorter bone of its hip-foot line moves its foot about the hip instead.
-std::vector<double> bent_of(const Motion& m, const LegChain& c) {
-  std::vector<double> raw(size_t(m.frames), 1.0);
-  for (int f = 0; f < m.frames; ++f) {
-    if (!all_valid(m, f, {c.hip, c.knee, c.ankle})) continue;
-    const V3 hip = get(m, f, c.hip), knee = get(m, f, c.knee), ankle = get(m, f, c.ankle);
-    const double own = norm(ankle - hip), shorter = std::min(norm(knee - hip), norm(ankle - knee));
-    if (own <= 0 || shorter <= 0) continue;
-    const V3 u = (1.0 / own) * (ankle - hip);
-    raw[size_t(f)] = std::min(1.0, norm((knee - hip) - dot(knee - hip, u) * u) / (0.2 * shorter));
-  }
-  // The least over 0.1 s either side, then its mean over the same: never above a frame's own,
-  // and free of the frame-to-frame wander of a capture's nearly straight knee.
-  const int half = std::max(1, int(std::lround(0.2 * (m.fps > 0 ? m.fps : 30.0))));
-  for (int pass = 0; pass < 2; ++pass) {
-    std::vector<double> next(raw.size());
-    for (int f = 0; f < m.frames; ++f) {
-      double least = 1.0, sum = 0;
-      int n = 0;
-      for (int g = std::max(0, f - half); g <= std::min(m.frames - 1, f + half); ++g)
-        least = std::min(least, raw[size_t(g)]), sum += raw[size_t(g)], ++n;
-      next[size_t(f)] = pass == 0 ? least : sum / n;
-    }
-    raw.swap(next);
-  }
-  return raw;
-}
-
-// Puts the leg's ankle at `ankle_to` and points the foot at `toe_to` (the toe's target; ignored
-// without a toe) on frame f by two-bone IK, from `original`'s pose of that frame; false when the
-// pose has no solution (a zero-length bone). `bend` is the knee's bend direction, carried from
-// frame to frame for a straight leg (the normal of its plane).
-bool place_foot(Motion& take, const Motion& original, int f, const LegChain& c, V3 ankle_to, V3 toe_to,
-                double bent, bool turn_foot, const std::vector<char>& foot, const std::vector<char>& with_knee, V3& bend,
-                int& out_of_reach) {
-  const V3 hip = get(original, f, c.hip), knee = get(original, f, c.knee), ankle = get(original, f, c.ankle);
-  const double thigh = norm(knee - hip), shin = norm(ankle - knee);
-  double reach = norm(ankle_to - hip);
-  if (reach < 1e-12 || thigh <= 0 || shin <= 0) return false;
-  const V3 u = (1.0 / reach) * (ankle_to - hip);
-  const double lo = std::abs(thigh - shin), hi = thigh + shin;
-  if (reach > hi * (1 + 1e-9)) ++out_of_reach;
-  // Soft reach: a nearly straight leg stretched further would snap its knee (the knee moves as
-  // 1 / its distance from the hip-foot line), so beyond 95 % of the leg's length the stretch
-  // past the take's own reach is eased toward full extension (the foot falls a little short of
-  // its lock instead), and the take's own pose is kept as it is.
-  const double own = norm(ankle - hip), base = 0.95 * hi;
-  auto soft = [&](double r) { return r <= base ? r : base + (hi - base) * (1 - std::exp(-(r - base) / (hi - base))); };
-  if (reach > own) reach = own + soft(reach) - soft(own);
-  // And a leg the take holds straight keeps its reach (see bent_of).
-  reach = own + (reach - own) * bent;
-  reach = std::clamp(reach, lo, hi);
-  // The knee on the circle of points a thigh from the hip and a shin from the foot, on the side
-  // the take bends it to.
-  const double along = (thigh * thigh - shin * shin + reach * reach) / (2 * reach);
-  const double out = std::sqrt(std::max(0.0, thigh * thigh - along * along));
-  // The leg's plane is the take's (its normal from hip, knee and foot), turned with the foot:
-  // the knee keeps its side however far the foot moves, where projecting the take's knee onto
-  // the new hip-foot line would flip it once the foot passes under it.
-  V3 normal = cross(ankle - hip, knee - hip);
-  if (norm(normal) < 1e-6 * thigh * shin) normal = bend;  // a straight leg: the last frame's plane
-  V3 side = cross(normal, u);
-  if (norm(side) < 1e-9) {  // a straight leg with no history: any side will do
-    side = cross(u, V3{1, 0, 0});
-    if (norm(side) < 1e-3) side = cross(u, V3{0, 1, 0});
-  }
-  if (norm(normal) >= 1e-6 * thigh * shin) bend = (1.0 / norm(normal)) * normal;
-  side = (1.0 / norm(side)) * side;
-  const V3 new_ankle = hip + reach * u;
-  const V3 knee_move = (hip + along * u + out * side) - knee;
-  // The foot turns about the ankle so that the toe points at its target.
-  V3 from, to;
-  if (turn_foot && c.toe >= 0) {
-    from = get(original, f, c.toe) - ankle, to = toe_to - new_ankle;
-    if (norm(from) > 0 && norm(to) > 0) from = (1.0 / norm(from)) * from, to = (1.0 / norm(to)) * to;
-    else turn_foot = false;
-  } else {
-    turn_foot = false;
-  }
-  for (int p = 0; p < take.points; ++p) {
-    if (foot[size_t(p)]) {
-      const V3 q = get(original, f, p) - ankle;
-      const V3 moved = new_ankle + (turn_foot ? turn(from, to, q) : q);
-      float* x = take.at(f, p);
-      x[0] = float(moved.x), x[1] = float(moved.y), x[2] = float(moved.z);
-    } else if (with_knee[size_t(p)]) {
-      add(take, f, p, knee_move);
-    }
-  }
-  return true;
-}
-
 }  // namespace
 
 CleanFeetReport clean_feet(Motion& take, const CleanFeetOptions& options, const std::string& what) {
@@ -331,7 +205,6 @@ CleanFeetReport clean_feet(Motion& take, const CleanFeetOptions& options, const 
   report.legs = detect_foot_contacts(take, options.contacts, what);
   const Motion original = take;
   const double fps = take.fps > 0 ? take.fps : 30.0;
-  const std::vector<int>& parents = take.skeleton->parents;
 
   std::vector<double> accelerations;
   accelerations.reserve(size_t(std::max(0, take.frames - 2)) * size_t(take.points));
@@ -360,13 +233,12 @@ CleanFeetReport clean_feet(Motion& take, const CleanFeetOptions& options, const 
       pulls.push_back(pull_of(original, leg.foot[k], plants.back()));
       report.contacts += int(plants.back().size());
     }
-    const std::vector<char> foot = subtree(parents, c.ankle);
-    std::vector<char> with_knee = subtree(parents, c.knee);  // the knee, and what hangs from it alone
-    for (size_t i = 0; i < with_knee.size(); ++i)
-      if (foot[i]) with_knee[i] = 0;
+    const ik::LegIk moved = ik::leg_ik(take, c);
+    const std::vector<char>& foot = moved.foot;
+    const std::vector<char>& with_knee = moved.with_knee;
 
     V3 bend;
-    const std::vector<double> bent = bent_of(original, c);
+    const std::vector<double> bent = ik::bent_of(original, c);
     const bool has_toe = leg.foot.size() > 1;
     for (int f = 0; f < take.frames; ++f) {
       const double wa = pulls[0].weight[size_t(f)], wt = has_toe ? pulls[1].weight[size_t(f)] : 0.0;
@@ -379,7 +251,10 @@ CleanFeetReport clean_feet(Motion& take, const CleanFeetOptions& options, const 
       const V3 own_t = has_toe ? pulls[1].correction[size_t(f)] : V3{};
       const V3 ankle_to = ankle + own_a + (1 - wa) * own_t;
       const V3 toe_to = toe + own_t + (1 - wt) * own_a;
-      if (place_foot(take, original, f, c, ankle_to, toe_to, bent[size_t(f)], has_toe, foot, with_knee, bend, report.out_of_reach))
+      // The foot keeps the turn the take gives it (turning it toward the toe's lock, whose ramps
+      // run on their own schedule, swung the toe 3x the take's 95th-percentile acceleration).
+      if (ik::place_foot(take, original, f, moved, ankle_to, toe_to, bent[size_t(f)], /*turn_foot=*/false,
+                         bend, report.out_of_reach))
         changed[size_t(f)] = 1;
     }
 

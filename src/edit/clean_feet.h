@@ -1,7 +1,7 @@
 // Feet that stay planted: every foot contact (edit/foot_contacts.h) of a take is locked in place
 // and each leg follows by analytic two-bone IK, so that a generated dancer's feet no longer slide
-// while they stand. What `--clean-feet` does on generate, vary, sample and fill, and the one call
-// for export and live. Torch-free; works on any take with legs (leg_chains), in its own room.
+// while they stand. What `--clean-feet` does on export, generate, vary, sample and fill.
+// Torch-free; works on any take with legs (leg_chains), in its own room.
 //
 //   CleanFeetReport r = clean_feet(take);        // throws naming "take" when it has no legs
 //   CleanFeetReport r = clean_feet(take, {}, "gen/take_000.npy");
@@ -10,18 +10,18 @@
 // there (where a real foot rests, whatever it does as it lands and lifts; the middle of a
 // slide); a contact over which the point travels farther than hold_fraction of a leg from any
 // one place (a slide, a pivot) is held in stretches, so that no lock drags the leg. A point that
-// is not locked goes along with the one that is, and the foot turns rigidly about the ankle so
-// that the toe points at its target. The pull toward a lock rises by a smoothstep over the first
-// frames of the contact and falls over its last ones (inside the contact, where the foot is
-// already slow), over a ramp long enough that the blend's own acceleration (distance / time²)
-// stays within blend_acceleration of the take's 95th-percentile acceleration (from
-// min_blend_seconds up to max_blend_seconds, shared out in a short contact): position and
-// velocity are continuous, so nothing pops. The knee is solved in the plane of the hip, the foot
-// and the take's own knee (its bend direction kept), from the frame's own thigh and shin lengths;
-// a foot beyond the leg's reach is eased toward full extension, and a leg the take holds straight
-// keeps its reach (its knee would jump). Only the knee and the foot's points (the ankle and every
-// joint below it) change, and only on frames of a contact; every other joint is left exactly as
-// it was.
+// is not locked goes along with the one that is, and the foot keeps the turn the take gives it. The foot is carried onto its lock over a ramp of frames
+// before the contact and off it over one after (in the air, where the foot moves anyway), by a
+// cubic Hermite from where the take has it, its position and velocity continuous, so nothing
+// pops; each ramp is long enough that its peak acceleration stays within blend_acceleration of
+// the take's 95th-percentile acceleration (from min_blend_seconds up to max_blend_seconds), and
+// where two ramps do not fit between contacts, the contacts give up frames at that edge. The
+// knee is solved in the plane of the hip, the foot and the take's own knee (its bend direction
+// kept), from the frame's own thigh and shin lengths (edit/leg_ik.h); a foot beyond the leg's
+// reach is eased toward full extension, and a leg the take holds straight keeps its reach (its
+// knee would jump). Only the knee and the foot's points (the ankle and every joint below it)
+// change, and only on the frames of a contact and its ramps; every other joint is left exactly
+// as it was. A stream, which cannot look ahead, has FootLock (edit/foot_lock.h).
 #pragma once
 
 #include <optional>

@@ -259,6 +259,22 @@ bool LiveStream::switch_source(std::unique_lock<std::mutex>& lock) {
   }
 }
 
+void LiveStream::hold_feet(Motion& chunk, bool cut) {
+  if (foot_lock_names_ != chunk.names) {  // the first chunk, or a model of other points
+    foot_lock_names_ = chunk.names;
+    foot_lock_.reset();
+    try {
+      foot_lock_.emplace(chunk, FootLockOptions{}, "the model's frames");
+    } catch (const std::exception& e) {
+      if (options_.log) options_.log(fmt::format("--clean-feet: {} (its feet are sent as they are)", e.what()));
+    }
+  } else if (cut && foot_lock_) {
+    foot_lock_->reset();  // the stream jumps: no foot is held across it
+  }
+  // What the sender sends is what the model continues from: a held foot stays held.
+  if (foot_lock_) foot_lock_->apply(chunk);
+}
+
 // Makes one chunk and queues it; false when generation failed (reported; the caller waits a
 // little before trying again, so a broken model does not spin). `cut`: see LiveSource.
 bool LiveStream::produce_one(std::unique_lock<std::mutex>& lock, bool cut, int dropped) {
@@ -270,7 +286,8 @@ bool LiveStream::produce_one(std::unique_lock<std::mutex>& lock, bool cut, int d
   std::vector<Queued> made;
   std::string error;
   try {
-    const Motion chunk = source_->next_chunk(recent, controls, frames, cut, dropped);
+    Motion chunk = source_->next_chunk(recent, controls, frames, cut, dropped);
+    if (options_.clean_feet) hold_feet(chunk, cut);
     // The rig's T-pose is read once, from the first frames made (a model of another body, put
     // in later, starts a new one).
     if (options_.rig && (!rig_reference_ || rig_reference_->names != chunk.names)) rig_reference_ = chunk;

@@ -25,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "edit/foot_lock.h"
 #include "export/rig_map.h"
 #include "live/live_frame.h"
 #include "live/live_input.h"
@@ -52,6 +53,7 @@ struct LiveStreamOptions {
   double fps = 0;  // bundles per second; 0 = the model's fps
   std::string actor = "choreo";  // RAM's actor name
   std::shared_ptr<const LiveRig> rig;  // null: the model's own joints
+  bool clean_feet = false;             // planted feet held (edit/foot_lock.h)
   LiveControls controls;         // at the start
   // A performer's pose stream (live_input.h): respond() continues from it; with `partner` the
   // stream answers it every phrase (LiveSource::phrase_frames), one phrase behind the dancer,
@@ -133,6 +135,7 @@ class LiveStream {
   void produce();
   void send_loop();
   bool produce_one(std::unique_lock<std::mutex>& lock, bool cut, int dropped);
+  void hold_feet(Motion& chunk, bool cut);  // options_.clean_feet: before the chunk is queued
   bool switch_source(std::unique_lock<std::mutex>& lock);  // true when queued frames were dropped
   bool answer(std::unique_lock<std::mutex>& lock, bool in_place);  // false: reported, or nothing yet
   Motion recent_frames(int count) const;
@@ -147,6 +150,10 @@ class LiveStream {
   std::unique_ptr<LiveSource> source_;  // only the generating thread calls it
   // The first frames made: their pose gives the rig its T-pose (generating thread only).
   std::optional<Motion> rig_reference_;
+  // With clean_feet: the feet held frame by frame, for the model whose points these are (null
+  // when that model has no legs; generating thread only).
+  std::optional<FootLock> foot_lock_;
+  std::vector<std::string> foot_lock_names_;
   int context_frames_ = 1;              // source_'s, for the sender (under mutex_)
 
   mutable std::mutex mutex_;

@@ -1,4 +1,4 @@
-// `--clean-feet` on generate, vary, sample and fill, run as the real executable, and eval-motion's
+// `--clean-feet` on export, generate, vary, sample, fill and live, run as the real executable, and eval-motion's
 // foot scores (foot skating, PFC) beside the real baseline.
 #include <gtest/gtest.h>
 
@@ -88,6 +88,28 @@ TEST(CleanFeetCli, ATakeWithoutFeetIsAClearErrorAndWritesNothing) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find(mariel() + ": no feet found: "), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir + "/f"));
+}
+
+TEST(CleanFeetCli, ExportCleansARealTake) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string dir = test::scratch_dir("feet-cli-export");
+  auto r = test::run_choreo("export '" + bandai() + "' '" + dir + "/t.glb' --clean-feet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("clean feet: "), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir + "/t.glb"));
+}
+
+TEST(CleanFeetCli, ExportAndLiveWithoutFeetAreClearErrors) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string dir = test::scratch_dir("feet-cli-bad-export");
+  auto r = test::run_choreo("export '" + mariel() + "' '" + dir + "/t.json' --clean-feet");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(mariel() + ": no feet found: "), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/t.json"));
+  const std::string model = tiny_rnn(mariel(), "mariel");
+  r = test::run_choreo("live --model '" + model + "' --osc-out 127.0.0.1:9 --seconds 1 --clean-feet");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(model + ": no feet found: "), std::string::npos) << r.output;
 }
 
 }  // namespace

@@ -92,6 +92,33 @@ TEST(LiveStream, AiToolboxSendsRotationsForASkeletonModel) {
   }
 }
 
+TEST(LiveStream, CleanFeetHoldsAModelsFeetAndAModelWithoutLegsIsSaid) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  for (const std::string& data : {test::live_bvh(), test::live_mariel()}) {
+    test::OscCollector receiver;
+    LiveStreamOptions o = options_for(OscLayout::AiToolbox);
+    o.clean_feet = true;
+    std::vector<std::string> logged;
+    std::mutex m;
+    o.log = [&](const std::string& line) {
+      std::lock_guard<std::mutex> g(m);
+      logged.push_back(line);
+    };
+    LiveStream stream(load(test::live_tiny_model("rnn", data)), std::nullopt, 0,
+                      parse_osc_endpoint(receiver.address(), "--osc-out"), o);
+    stream.start();
+    EXPECT_GE(receiver.wait_for(30).size(), 30u);
+    stream.stop();
+    std::lock_guard<std::mutex> g(m);
+    if (data == test::live_bvh()) {
+      EXPECT_TRUE(logged.empty()) << logged.front();
+    } else {  // the marker model streams on, its feet as they are, and says so once
+      ASSERT_EQ(logged.size(), 1u);
+      EXPECT_NE(logged[0].find("--clean-feet: the model's frames: no feet found"), std::string::npos) << logged[0];
+    }
+  }
+}
+
 TEST(LiveStream, VmcBundlesHaveRootBonesOkAndTime) {
   CHOREO_REQUIRE_SHARED_DATA();
   const auto got = stream_and_collect(test::live_tiny_model("rnn", test::live_mariel()),

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "edit/clean_feet.h"
+#include "edit/foot_lock.h"
 #include "edit/foot_contacts.h"
 #include "eval/motion_metrics.h"
 #include "motion/body_regions.h"
@@ -279,6 +280,55 @@ TEST(CleanFeet, OnlyTheSpansChange) {
   EXPECT_LT(*foot_skating(in_after), 0.5 * *foot_skating(in_before));
   o.spans = {{40, 200}};
   EXPECT_NE(test::error_of([&] { clean_feet(cleaned, o, "x.bvh"); }).find("span 40:200 is not a range of frames inside x.bvh's 150"),
+            std::string::npos);
+}
+
+// A stream, fed a frame at a time: FootLock holds the sliding feet from the frames before alone.
+TEST(FootLock, AStreamKeepsItsFeetPlantedFrameByFrame) {
+  const Motion sliding = walk(150, /*slide=*/0.15);
+  FootLock lock(sliding.slice(0, 0));
+  Motion streamed = sliding;
+  for (int f = 0; f < sliding.frames; ++f) {
+    Motion one = sliding.slice(f, f + 1);
+    lock.apply(one);
+    std::copy(one.positions.begin(), one.positions.end(), streamed.at(f, 0));
+  }
+  EXPECT_GE(lock.contacts(), 8);
+  EXPECT_LT(*foot_skating(streamed), 0.35 * *foot_skating(sliding))
+      << *foot_skating(sliding) << " -> " << *foot_skating(streamed);
+  const std::vector<int>& parents = sliding.skeleton->parents;
+  for (int f = 0; f < sliding.frames; ++f) {
+    for (int p = 1; p < kJoints; ++p)
+      EXPECT_NEAR(bone(streamed, f, p, parents[size_t(p)]), bone(sliding, f, p, parents[size_t(p)]), 1e-5)
+          << "frame " << f << " bone " << p;
+    for (int p : {kHips, kSpine, kHead, kUpL, kUpR})
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(streamed.at(f, p)[k], sliding.at(f, p)[k]);
+  }
+  // No pop as a held foot is let go: what holding adds to a leg point's acceleration stays
+  // within 1.5 times the walk's 95th percentile.
+  std::vector<double> all;
+  for (int f = 1; f + 1 < sliding.frames; ++f)
+    for (int p = 0; p < kJoints; ++p) all.push_back(accel(sliding, f, p));
+  std::sort(all.begin(), all.end());
+  const double p95 = all[size_t(0.95 * double(all.size() - 1) + 0.5)];
+  double added = 0;
+  for (int f = 1; f + 1 < sliding.frames; ++f)
+    for (int p : {kLowL, kFootL, kToeL, kLowR, kFootR, kToeR})
+      added = std::max(added, accel(streamed, f, p) - accel(sliding, f, p));
+  EXPECT_LE(added, 1.5 * p95) << "p95 " << p95;
+  // After a reset nothing is held: a frame far away is sent as it is.
+  lock.reset();
+  Motion far = sliding.slice(0, 1);
+  for (float& v : far.positions) v += 5.0f;
+  const Motion before = far;
+  lock.apply(far);
+  EXPECT_EQ(far.positions, before.positions);
+}
+
+TEST(FootLock, AStreamWithoutLegsIsAClearError) {
+  Motion markers(1, 3, 30.0f);
+  markers.names = {"a", "b", "c"};
+  EXPECT_NE(test::error_of([&] { FootLock lock(markers, {}, "m.choreo"); }).find("m.choreo: no feet found"),
             std::string::npos);
 }
 
