@@ -54,6 +54,7 @@ void register_export(CLI::App& app) {
     options.skeleton_path = args->skeleton;
     Motion take = read_motion(args->input, read);
     if (args->clean_feet) {
+      require_feet(take, args->input);
       std::vector<Motion> one{std::move(take)};
       std::vector<nlohmann::json> no_settings;
       clean_takes_feet(one, no_settings, args->input);

@@ -295,10 +295,13 @@ void add_piece_routes(httplib::Server& http, Context& ctx) {
       try {
         file = export_motion(m, format, piece.name, rig);
       } catch (const Error& e) {
-        if ((format == "bvh" || format == "glb") && e.kind() != ErrorKind::Io)
+        if ((format == "bvh" || format == "glb") && e.kind() != ErrorKind::Io &&
+            e.kind() != ErrorKind::BadArgument)
             throw ApiError(422, e.what());
-        if (e.kind() == ErrorKind::BadArgument)
-          throw ApiError(400, std::string(e.what()) + " (or html for a piece)");
+        if (e.kind() == ErrorKind::BadArgument) {
+          const std::string what = e.what();
+          throw ApiError(400, what.rfind("export format", 0) == 0 ? what + " (or html for a piece)" : what);
+        }
         throw;
       }
     }

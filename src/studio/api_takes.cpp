@@ -142,14 +142,15 @@ void add_take_routes(httplib::Server& http, Context& ctx) {
       R"(/api/takes/([^/]+)/export)", [&ctx](const httplib::Request& req, httplib::Response& res) {
         const TakeRecord t = require_take(ctx, path_id(req));
         const std::string format = req.has_param("format") ? req.get_param_value("format") : "json";
-    const std::string rig = req.has_param("rig") ? req.get_param_value("rig") : "source";
+        const std::string rig = req.has_param("rig") ? req.get_param_value("rig") : "source";
         const auto motion = ctx.workspace->load_take(t.id);
         ExportedFile file;
         try {
           file = export_motion(*motion, format, t.name, rig);
         } catch (const Error& e) {
           // The take cannot be written as BVH (no skeleton, unknown markers): say why.
-          if ((format == "bvh" || format == "glb") && e.kind() != ErrorKind::Io)
+          if ((format == "bvh" || format == "glb") && e.kind() != ErrorKind::Io &&
+            e.kind() != ErrorKind::BadArgument)
             throw ApiError(422, e.what());
           throw;
         }

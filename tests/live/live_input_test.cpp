@@ -139,7 +139,8 @@ TEST(LiveInput, RespondContinuesFromThePosesReceived) {
   // Before: the model dances near its own seed; after respond, near the dancer (5 m away).
   const float far_x = dancer.at(111, 0)[0] + dx;
   const auto x_of = [](const std::vector<OscMessage>& bundle) {
-    return std::get<float>(bundle[0].args[0]);  // joint 0's x, metres, Y up: x unchanged
+    // Joint 0's x: AI-Toolbox's centimetres (its default), Y up: x unchanged.
+    return std::get<float>(bundle[0].args[0]) / 100.0f;
   };
   const auto before = receiver.wait_for(receiver.count() + 1);
   EXPECT_GT(std::abs(x_of(before.back()) - far_x), 2.0f);

@@ -142,6 +142,27 @@ TEST_F(StudioApi, ImportsAC3dByMultipartWithGapsAsNaN) {
   EXPECT_EQ(nans, size_t(228) * 3);  // the 228 invalid samples the data README lists
 }
 
+TEST_F(StudioApi, ExportsABvhTakeAsGlbOnItsOwnSkeletonOrARig) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  start();
+  const json take = import_file("cmu/60_10_scaled.bvh");
+  const std::string base = "/api/takes/" + std::to_string(take["id"].get<int64_t>()) + "/export?format=glb";
+  for (const std::string rig : {"", "&rig=mixamo"}) {
+    auto res = client_->Get((base + rig).c_str());
+    ASSERT_TRUE(res);
+    ASSERT_EQ(res->status, 200) << rig << ": " << res->body;
+    EXPECT_EQ(res->get_header_value("Content-Type"), "model/gltf-binary");
+    ASSERT_GE(res->body.size(), 20u);
+    EXPECT_EQ(res->body.substr(0, 4), "glTF");
+    // The JSON chunk names the rig's bones with a rig, the capture's without.
+    const bool mixamo = res->body.find("mixamorig:Hips") != std::string::npos;
+    EXPECT_EQ(mixamo, !rig.empty()) << rig;
+  }
+  auto bad = client_->Get((base + "&rig=robot").c_str());
+  ASSERT_TRUE(bad);
+  EXPECT_EQ(bad->status, 400) << bad->body;
+}
+
 TEST_F(StudioApi, ExportsEveryFormatThatReadsBack) {
   CHOREO_REQUIRE_SHARED_DATA();
   start();
@@ -168,7 +189,7 @@ TEST_F(StudioApi, ExportsEveryFormatThatReadsBack) {
   auto bad = client_->Get((base + "?format=gif").c_str());
   ASSERT_TRUE(bad);
   EXPECT_EQ(bad->status, 400);
-  EXPECT_EQ(body(bad)["error"], "export format 'gif': expected npy, json, c3d, csv or bvh");
+  EXPECT_EQ(body(bad)["error"], "export format 'gif': expected npy, json, c3d, csv, bvh or glb");
 }
 
 TEST_F(StudioApi, PatchChangesNameNotesAndFavouriteAndRejectsTheRest) {
