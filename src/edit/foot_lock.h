@@ -8,15 +8,17 @@
 //   lock.apply(chunk);                                // every new chunk, in order
 //   lock.reset();                                     // after a cut: the next frame jumps
 //
-// A foot point (ankle, toe) is planted while it is low and slow by foot_contacts' thresholds
-// (edit/foot_contacts.h), its ground the 5th percentile of the heights of the stream's last
-// history_seconds and the glide their median low speed, with the same hysteresis. Planting, the
-// point is held where the last correction shows it (so it does not jump) and the leg follows by
-// two-bone IK (edit/leg_ik.h); the hold never strays more than hold_fraction of a leg from where
-// the model puts the foot (a foot the model slides farther is dragged along, not left behind).
-// Lifting, the correction it had fades over a smoothstep ramp, as long as it takes at
-// release_speed legs per second (min_blend_seconds to max_blend_seconds): velocity continuous
-// where the ramp starts and ends. Only the knee and the foot's points change.
+// A foot is down while its ankle or toe is low and slow by foot_contacts' thresholds
+// (edit/foot_contacts.h), each kind's ground the 5th percentile of the heights of the stream's
+// last history_seconds and the glide their median low speed, with the same hysteresis. The foot
+// moves as one (it keeps the turn the model gives it). Planting, it is held where it is shown, the hold settling from the speed it was shown moving at over
+// settle_seconds (no stop in one frame), and the leg follows by two-bone IK (edit/leg_ik.h); a
+// hold the model's foot leaves farther than hold_fraction of a leg is let go (dragged along, it
+// kept the leg stretched and snapped the knee). Lifting, the correction goes to
+// none along a cubic Hermite from the hold's offset and speed, long enough that its peak
+// acceleration stays within blend_acceleration of the stream's 95th-percentile foot acceleration
+// (min_blend_seconds to max_blend_seconds): position and velocity continuous. Only the knee and
+// the foot's points change.
 #pragma once
 
 #include <deque>
@@ -33,7 +35,9 @@ struct FootLockOptions {
   FootContactOptions contacts;  // the thresholds; the minimum lengths do not apply to a stream
   double history_seconds = 10.0;
   double hold_fraction = 0.25;  // of the leg's length
-  double release_speed = 0.5;   // legs per second
+  double settle_seconds = 0.05;      // a hold's speed falls by 1/e over this
+  double max_knee_step = 0.02;       // of the leg's length per 1/30 s: how fast the knee's correction may change
+  double blend_acceleration = 0.5;   // of the stream's 95th-percentile foot acceleration
   double min_blend_seconds = 0.1;
   double max_blend_seconds = 0.5;
 };
@@ -49,27 +53,32 @@ class FootLock {
   // Forgets the frames before: the next frame need not follow them (a cut, a new prompt).
   void reset();
 
-  int contacts() const { return contacts_; }          // foot points planted so far
+  int contacts() const { return contacts_; }          // holds begun so far
   int out_of_reach() const { return out_of_reach_; }  // frames a hold lay beyond the leg
 
  private:
-  struct Point {
+  struct Point {  // a point of a foot that can stand on the ground
     int index = -1;
     int kind = 0;  // 0 ankle, 1 toe: each kind has its own ground
-    bool locked = false;
-    ik::V3 lock, offset, released_offset, last_raw;
-    bool has_last = false;
-    int since_release = 0, ramp = 0;
+    ik::V3 last_raw, before_last_raw;
   };
-  struct Leg {
+  struct Leg {  // the foot moves as one (it keeps the turn the model gives it): one hold
     ik::LegIk ik;
     std::vector<Point> points;  // ankle, then toe when it has one
+    bool locked = false;
+    ik::V3 lock, glide;  // the ankle's hold and how fast it still moves (units/s)
+    ik::V3 offset;       // the correction now: where the ankle is taken, less the model's
+    ik::V3 released_offset, released_slope;  // the ramp off a hold starts from these
+    int since_release = 0, ramp = 0;
+    ik::V3 shown, shown_velocity, last_shown_at;  // the ankle as the last frame showed it
     ik::V3 bend;
     std::deque<double> bent;  // the last frames' leg_bent
+    ik::V3 knee_correction;   // the last frame's: where the knee was shown, less the model's
+    int frames_seen = 0;
   };
 
   void clean_frame(Motion& frames, const Motion& raw, int f);
-  double weight(const Point& p) const;
+  void limit_knee(Motion& frames, const Motion& raw, int f, Leg& leg, ik::V3 target, double fps);
 
   FootLockOptions options_;
   std::vector<Leg> legs_;
@@ -77,6 +86,7 @@ class FootLock {
   double leg_length_ = 0;       // from the first frame that has both legs
   std::deque<double> heights_[2];  // per kind, the last history_seconds
   std::deque<double> low_speeds_;
+  std::deque<double> accelerations_;  // the feet's, the last history_seconds
   double ground_[2] = {0, 0};
   double speed_limit_ = 0;
   int contacts_ = 0;
