@@ -109,7 +109,7 @@ void register_live(CLI::App& app) {
   cmd->add_flag("--partner", args->partner,
                 "Answer the performer every phrase, one phrase behind (needs --input-osc)");
   cmd->add_option("--units", args->units,
-                  "The receiver's unit: m, cm or mm (default: m; cm for ram)")
+                  "The receiver's unit: m, cm or mm (default: cm for aitoolbox and ram, m for vmc)")
       ->check(CLI::IsMember({"m", "cm", "mm"}));
   cmd->add_option("--up", args->up, "The receiver's up axis: y or z (default: y)")
       ->check(CLI::IsMember({"y", "z"}));

@@ -43,7 +43,8 @@ void clean_takes_feet(std::vector<Motion>& takes, std::vector<nlohmann::json>& s
                                    {"acceleration_p95", r.acceleration_p95}};
   }
   const std::string skating =
-      skated ? fmt::format("; foot skating {:.3g} -> {:.3g} units/s (mean over takes)", before / skated, after / skated)
+      skated ? fmt::format("; foot skating {:.3g} -> {:.3g} {}/s (mean over takes)", before / skated, after / skated,
+                           takes.front().unit == Unit::Unknown ? "units" : to_string(takes.front().unit))
              : "";
   fmt::print("clean feet: {} contact(s) locked in {} take(s){}; acceleration at a contact's edge raised by "
              "at most {:.2f}x the take's 95th percentile\n",

@@ -16,7 +16,7 @@ export function setupTrain(ctx) {
     <label>preset <select id="train-preset">
       <option value="quick">quick</option><option value="paper">paper</option>
     </select></label>
-    <label>steps <input id="train-steps" type="number" min="1" value="200"></label>
+    <label>steps <input id="train-steps" type="number" min="1" placeholder="the preset's" title="Empty: the preset's own steps (quick: what trains in minutes on 2 cores)"></label>
     <div class="row"><button id="train-start">Start</button><button id="train-stop" disabled>Stop</button><button id="train-resume" disabled>Resume</button></div>
     <progress id="train-progress" max="1" value="0"></progress>
     <canvas id="loss-curve" width="280" height="120" aria-label="Loss curve"></canvas>
@@ -71,11 +71,13 @@ export function setupTrain(ctx) {
     if (!ids.length) return say(msg, 'Tick takes in the library (or put one on stage) first.', true);
     losses = [];
     try {
+      // Empty steps: the preset's own (the quick preset's are what its models were measured at).
+      const steps = $('train-steps').value.trim();
       follow(await api.withLoading(status, 'starting training…', api.train({
         take_ids: ids,
         family: $('train-family').value,
         preset: $('train-preset').value,
-        steps: Number($('train-steps').value),
+        ...(steps ? { steps: Number(steps) } : {}),
       })));
     } catch (e) { say(msg, e.message, true); }
   };
