@@ -10,15 +10,18 @@
 //
 // A foot is down while its ankle or toe is low and slow by foot_contacts' thresholds
 // (edit/foot_contacts.h), each kind's ground the 5th percentile of the heights of the stream's
-// last history_seconds and the glide their median low speed, with the same hysteresis. The foot
-// moves as one (it keeps the turn the model gives it). Planting, it is held where it is shown, the hold settling from the speed it was shown moving at over
-// settle_seconds (no stop in one frame), and the leg follows by two-bone IK (edit/leg_ik.h); a
-// hold the model's foot leaves farther than hold_fraction of a leg is let go (dragged along, it
-// kept the leg stretched and snapped the knee). Lifting, the correction goes to
-// none along a cubic Hermite from the hold's offset and speed, long enough that its peak
-// acceleration stays within blend_acceleration of the stream's 95th-percentile foot acceleration
-// (min_blend_seconds to max_blend_seconds): position and velocity continuous. Only the knee and
-// the foot's points change.
+// last history_seconds and the glide their median low speed, with the same hysteresis; the first
+// half second only reads. The foot moves as one (it keeps the turn the model gives it).
+// Planting, it is held where it is shown, the hold settling along the floor from the speed it was
+// shown moving at (at most a quarter of the planted speed) over settle_seconds, not stopping in
+// one frame; the leg follows by two-bone IK (edit/leg_ik.h), the knee's correction changing by
+// at most max_knee_step of a leg per 1/30 s (a stream cannot see a leg about to swing through
+// straight). A hold the model's foot leaves by more than hold_fraction of a leg is let go
+// (dragged along, it kept the leg stretched and snapped the knee). Letting go follows a cubic
+// Hermite from the hold's offset and speed to none, long enough that its peak acceleration stays
+// within blend_acceleration of the stream's 95th-percentile foot acceleration (min_blend_seconds
+// to max_blend_seconds): position and velocity continuous. Only the knee and the foot's points
+// change.
 #pragma once
 
 #include <deque>
@@ -34,9 +37,9 @@ namespace choreo {
 struct FootLockOptions {
   FootContactOptions contacts;  // the thresholds; the minimum lengths do not apply to a stream
   double history_seconds = 10.0;
-  double hold_fraction = 0.25;  // of the leg's length
+  double hold_fraction = 0.25;       // of the leg's length
   double settle_seconds = 0.05;      // a hold's speed falls by 1/e over this
-  double max_knee_step = 0.02;       // of the leg's length per 1/30 s: how fast the knee's correction may change
+  double max_knee_step = 0.02;       // of the leg's length per 1/30 s
   double blend_acceleration = 0.5;   // of the stream's 95th-percentile foot acceleration
   double min_blend_seconds = 0.1;
   double max_blend_seconds = 0.5;
