@@ -316,14 +316,7 @@ void resolve_keys(FillRequest& r, const Motion& source) {
 std::vector<Motion> fill_motion(const Model& model, const Motion& source, FillRequest request,
                                 const FillOptions& o) {
   require_model_points(model, source, "the input");
-  // A gap is made at the model's own pace: a take at another frame rate would be filled too
-  // fast or too slow (salsa's 120 fps BVH with a model trained at 30 fps: 4x too slow).
-  const float model_fps = model.like().fps;
-  if (model_fps > 0 && std::abs(source.fps - model_fps) > 0.01f * model_fps)
-    throw_bad_argument(fmt::format(
-        "the input is at {:g} fps, the model dances at {:g} fps: resample the input first "
-        "(choreo convert IN OUT --fps {:g})",
-        source.fps, model_fps, model_fps));
+  require_model_fps(model, source, "the input");  // a gap is made at the model's own pace
   if (o.count < 1) throw_bad_argument(fmt::format("count must be >= 1, got {}", o.count));
   if (o.candidates < 1) throw_bad_argument(fmt::format("candidates must be >= 1, got {}", o.candidates));
   if (o.steps < 0) throw_bad_argument(fmt::format("steps must be >= 0, got {}", o.steps));

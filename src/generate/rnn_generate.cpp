@@ -53,6 +53,14 @@ void require_model_points(const Model& model, const Motion& take, const std::str
   require_same_points(take, model.points(), model.like().names, what, "the model");
 }
 
+void require_model_fps(const Model& model, const Motion& take, const std::string& what) {
+  const float model_fps = model.like().fps;
+  if (model_fps > 0 && std::abs(take.fps - model_fps) > 0.01f * model_fps)
+    throw_bad_argument(fmt::format(
+        "{} is at {:g} fps, the model dances at {:g} fps: resample it first (choreo convert IN OUT "
+        "--fps {:g})", what, take.fps, model_fps, model_fps));
+}
+
 namespace {
 
 void require_rnn(const Model& model) {
@@ -97,6 +105,7 @@ Context prompt_or_seed_context(const Model& model, const Motion* prompt, int pro
   const int m = model.lookback();
   if (!prompt) return unconditional_context(model, m, seed);
   require_model_points(model, *prompt, "the prompt");
+  require_model_fps(model, *prompt, "the prompt");
   if (prompt_start < 0 || prompt_start + m > prompt->frames)
     throw_bad_argument(fmt::format(
         "the prompt is too short: the model continues {} frames of context, the prompt has {} "

@@ -155,5 +155,10 @@ class RnnStream {
 // require_same_points (motion/motion.h) against the model's points: "the prompt has 43 points,
 // the model has 15". Used by every generation entry point.
 void require_model_points(const Model& model, const Motion& take, const std::string& what);
+// The take is at the model's frame rate (within 1 %): a take at another one would be continued
+// or varied too fast or too slow (salsa's 120 fps BVH with a model trained at 30 fps: 4x too
+// slow), and its frame numbers (--start, gaps) are the take's own, so it is not resampled behind
+// the user's back: "the prompt is at 120 fps, the model dances at 30 fps: resample ... first".
+void require_model_fps(const Model& model, const Motion& take, const std::string& what);
 
 }  // namespace choreo

@@ -86,6 +86,7 @@ PhraseEncoding encode_phrase(const Model& vae, const Motion& source, int start, 
                              int overlap) {
   require_vae(vae, "vary");
   require_model_points(vae, source, "the input");
+  require_model_fps(vae, source, "the input");
   const int l = vae.seq_len();
   if (frames == 0) frames = l;
   if (frames < l)

@@ -144,7 +144,7 @@ TEST(FillErrors, ModelAndRequestMismatches) {
   Motion faster = take;
   faster.fps = 140;
   EXPECT_EQ(test::error_of([&] { fill_motion(rnn, faster, r, FillOptions{}); }),
-            "the input is at 140 fps, the model dances at 35 fps: resample the input first "
+            "the input is at 140 fps, the model dances at 35 fps: resample it first "
             "(choreo convert IN OUT --fps 35)");
   // A seq-vae fills a gap at the very start from what follows it.
   const Model vae = Model::load(test::tiny_model(Family::SeqVae), "cpu");

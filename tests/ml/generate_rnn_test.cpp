@@ -181,6 +181,12 @@ TEST_F(RnnGenerate, BadPromptsAndModelsAreClearErrors) {
   } catch (const Error& e) {
     EXPECT_STREQ(e.what(), "the prompt has 43 points, the model has 15");
   }
+  // A prompt at another frame rate would be continued at the wrong pace: said, not resampled.
+  Motion faster = prompt;
+  faster.fps = 140;
+  EXPECT_EQ(test::error_of([&] { generate_rnn(model, &faster, 0, o); }),
+            "the prompt is at 140 fps, the model dances at 35 fps: resample it first (choreo convert "
+            "IN OUT --fps 35)");
   o.sigma_scale = -1;
   EXPECT_THROW(generate_rnn(model, &prompt, 0, o), Error);
   const Model ae = Model::load(test::tiny_model(Family::PoseAe), "cpu");

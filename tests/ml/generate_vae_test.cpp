@@ -64,6 +64,15 @@ TEST_F(VaeVary, DistanceToTheSourceGrowsWithSigma) {
   }
 }
 
+TEST_F(VaeVary, AnInputAtAnotherFrameRateIsAClearError) {
+  const Model vae = Model::load(path, "cpu");
+  Motion faster = read_motion(test::mariel_file());
+  faster.fps = 140;  // the model dances at the paper's 35
+  EXPECT_EQ(test::error_of([&] { vary_phrase(vae, faster, 300, 0, VaryOptions{}); }),
+            "the input is at 140 fps, the model dances at 35 fps: resample it first (choreo convert "
+            "IN OUT --fps 35)");
+}
+
 TEST_F(VaeVary, AnEncodingVariesAgainLikeAFreshVariation) {
   // What the studio's σ slider does: encode a (multi-window) phrase once, vary it at each σ.
   const Model vae = Model::load(path, "cpu");
