@@ -393,7 +393,7 @@ async function main() {
       const download = async (format) => {
         await page.selectOption('#piece-format', format);
         const [d] = await Promise.all([page.waitForEvent('download'), page.click('#piece-export')]);
-        const out = path.join(artifacts, `piece.${format}`);
+        const out = path.join(artifacts, `piece.${format.replace(':', '-')}`);
         await d.saveAs(out);
         return out;
       };
@@ -401,6 +401,9 @@ async function main() {
       expect(fs.readFileSync(npy).subarray(0, 6).toString('latin1') === '\x93NUMPY', 'piece NPY is not an NPY file');
       const bvhOut = fs.readFileSync(await download('bvh'), 'latin1');
       expect(bvhOut.startsWith('HIERARCHY') && bvhOut.includes(`Frames: ${undone.layout.frames}`), 'piece BVH has the wrong header or length');
+      // A GLB on a rig's joint names, for a character rigged elsewhere.
+      const glb = fs.readFileSync(await download('glb:mixamo'), 'latin1');
+      expect(glb.startsWith('glTF') && glb.includes('mixamorig:Hips'), 'piece GLB for Mixamo lacks the rig names');
       const html = fs.readFileSync(await download('html'), 'utf8');
       expect(html.includes('<html') && html.length > 100000, 'piece HTML is not a player page');
       await page.setInputFiles('#file-input', npy);

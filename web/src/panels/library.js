@@ -9,7 +9,7 @@ export const TAKE_DRAG = 'application/x-choreo-take';
 const $ = (id) => document.getElementById(id);
 const EXPORT_FORMATS = ['npy', 'json', 'c3d', 'csv', 'bvh', 'glb'];
 // A GLB for a character rigged in another tool: joint names and T-pose of that rig.
-const EXPORT_RIGS = [['mixamo', 'Mixamo'], ['vrm', 'VRM'], ['ue5', 'UE5 Manny']];
+export const EXPORT_RIGS = [['mixamo', 'Mixamo'], ['vrm', 'VRM'], ['ue5', 'UE5 Manny']];
 const KEPT_KINDS = new Set(['vary', 'sample', 'latent-path', 'perturb', 'fill']);  // variations kept by hand
 
 // imported | generated | kept: what the choreographer filters by.

@@ -6,7 +6,7 @@
 // as a new version in the workspace, so Undo / Redo go through the server and survive a reload.
 import * as api from '../api.js';
 import { say } from '../tabs.js';
-import { TAKE_DRAG } from './library.js';
+import { EXPORT_RIGS, TAKE_DRAG } from './library.js';
 
 const $ = (id) => document.getElementById(id);
 const DEFAULT_SEAM = 15;
@@ -26,7 +26,8 @@ export function setupTimeline(ctx) {
       <button id="piece-undo" title="Undo the last edit (kept in the workspace)">Undo</button>
       <button id="piece-redo" title="Redo">Redo</button>
       <button id="piece-play" title="Compose the piece and play it on stage">Play piece</button>
-      <select id="piece-format" aria-label="Export format">${EXPORT_FORMATS.map((f) => `<option>${f}</option>`).join('')}</select>
+      <select id="piece-format" aria-label="Export format">${EXPORT_FORMATS.map((f) => `<option>${f}</option>`).join('')}${
+        EXPORT_RIGS.map(([rig, label]) => `<option value="glb:${rig}">glb for ${label}</option>`).join('')}</select>
       <button id="piece-export">Export</button>
       <button id="piece-take" title="Store the composed piece as a take in the library">Save as take</button>
       <span id="piece-info" class="meta"></span>
@@ -275,8 +276,10 @@ export function setupTimeline(ctx) {
     say(msg, `playing ${piece.name}: ${staged.frames.frames} frames`);
   };
   $('piece-export').onclick = () => {
-    const piece = store.state.piece, f = $('piece-format').value;
-    run(api.withLoading(ctx.status, 'exporting…', api.downloadPiece(piece.id, f, `${piece.name}.${f}`)));
+    // "glb:mixamo": a GLB on that rig's joint names and T-pose.
+    const piece = store.state.piece, [f, rig = 'source'] = $('piece-format').value.split(':');
+    const name = rig === 'source' ? `${piece.name}.${f}` : `${piece.name}-${rig}.${f}`;
+    run(api.withLoading(ctx.status, 'exporting…', api.downloadPiece(piece.id, f, name, rig)));
   };
   $('piece-take').onclick = async () => {
     const take = await run(api.pieceAsTake(store.state.piece.id));
