@@ -4,19 +4,23 @@
 # tests/install/installed_example.sh checks all of it from a fresh consumer (ctest -R Install).
 include(CMakePackageConfigHelpers)
 
-# Every header include/choreo/choreo.h reaches, by folder (g++ -MM -I src include/choreo/choreo.h).
-# A public header that starts including another one must add it here: the installed example
-# then fails to compile until it does.
-set(CHOREO_PUBLIC_HEADERS
-  edit/clean_feet.h edit/fill_request.h edit/foot_contacts.h edit/stitch.h
-  export/bvh_export.h export/bvh_writer.h export/character_export.h export/rig_map.h
-  generate/fill.h generate/latent_paths.h generate/rnn_generate.h generate/sigma_fit.h
-  generate/vae_vary.h
-  models/model.h models/model_file.h models/options.h
-  motion/body_regions.h motion/error.h motion/io.h motion/motion.h
-  preprocess/body.h preprocess/canonical.h preprocess/pca.h preprocess/pipeline.h
-  preprocess/placement.h
-  train/distributed_options.h train/evaluate.h train/trainer.h)
+# Every header include/choreo/choreo.h reaches: its "..." includes, followed through src/ at
+# configure time (re-run when any of them changes), so a public header that starts including
+# another installs it too; the installed example (ctest -R Install) checks the result compiles.
+set(CHOREO_PUBLIC_HEADERS)
+set(pending ${PROJECT_SOURCE_DIR}/include/choreo/choreo.h)
+while(pending)
+  list(POP_FRONT pending file)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${file})
+  file(STRINGS ${file} includes REGEX "^#include \"[^\"]+\"")
+  foreach(line IN LISTS includes)
+    string(REGEX REPLACE "^#include \"([^\"]+)\".*" "\\1" header "${line}")
+    if(NOT header IN_LIST CHOREO_PUBLIC_HEADERS AND EXISTS ${PROJECT_SOURCE_DIR}/src/${header})
+      list(APPEND CHOREO_PUBLIC_HEADERS ${header})
+      list(APPEND pending ${PROJECT_SOURCE_DIR}/src/${header})
+    endif()
+  endforeach()
+endwhile()
 foreach(header ${CHOREO_PUBLIC_HEADERS})
   get_filename_component(folder ${header} DIRECTORY)
   install(FILES ${PROJECT_SOURCE_DIR}/src/${header}
