@@ -8,9 +8,8 @@
 //
 // Each foot point (ankle, toe) is locked over each of its own contacts at its median position
 // there (where a real foot rests, whatever it does as it lands and lifts; the middle of a
-// slide); a contact over which the point travels farther than hold_fraction of a leg from any
-// one place (a slide, a pivot) is held in stretches, so that no lock drags the leg. A point that
-// is not locked goes along with the one that is, and the foot keeps the turn the take gives it. The foot is carried onto its lock over a ramp of frames
+// slide). A point that is not locked goes along with the one that is, and the foot keeps the
+// turn the take gives it. The foot is carried onto its lock over a ramp of frames
 // before the contact and off it over one after (in the air, where the foot moves anyway), by a
 // cubic Hermite from where the take has it, its position and velocity continuous, so nothing
 // pops; each ramp is long enough that its peak acceleration stays within blend_acceleration of
@@ -38,9 +37,6 @@ struct CleanFeetOptions {
   double min_blend_seconds = 0.1;
   double max_blend_seconds = 0.5;
   double blend_acceleration = 0.5;  // of the take's 95th-percentile acceleration
-  // A lock stays within this fraction of the leg's length of where the take has the point: a
-  // contact over which the point travels farther (a slide, a pivot) is held in stretches.
-  double hold_fraction = 0.1;
   // Only these frames may change (empty: every frame), e.g. a fill's gaps: contacts are cut to
   // them, ramps stay inside them, and a contact that reaches a span's edge is locked where the
   // frame beyond the edge has the foot, so the frames outside stay exactly as they were.

@@ -12,15 +12,6 @@ void add(Motion& m, int f, int p, V3 d) {
   x[0] = float(x[0] + d.x), x[1] = float(x[1] + d.y), x[2] = float(x[2] + d.z);
 }
 
-// The points at or below `joint` (parents[i] < i: a joint's descendants come after it).
-std::vector<char> subtree(const std::vector<int>& parents, int joint) {
-  std::vector<char> in(parents.size(), 0);
-  in[size_t(joint)] = 1;
-  for (size_t i = size_t(joint) + 1; i < parents.size(); ++i)
-    if (parents[i] >= 0 && in[size_t(parents[i])]) in[i] = 1;
-  return in;
-}
-
 // The rotation that turns unit vector a onto unit vector b by the shortest way, applied to v.
 V3 turn(V3 a, V3 b, V3 v) {
   const V3 axis = cross(a, b);
@@ -35,9 +26,8 @@ V3 turn(V3 a, V3 b, V3 v) {
 LegIk leg_ik(const Motion& take, const LegChain& chain) {
   LegIk leg;
   leg.chain = chain;
-  const std::vector<int>& parents = take.skeleton->parents;
-  leg.foot = subtree(parents, chain.ankle);
-  leg.with_knee = subtree(parents, chain.knee);
+  leg.foot = subtree_of(*take.skeleton, chain.ankle);
+  leg.with_knee = subtree_of(*take.skeleton, chain.knee);
   for (size_t i = 0; i < leg.with_knee.size(); ++i)
     if (leg.foot[i]) leg.with_knee[i] = 0;
   return leg;

@@ -407,7 +407,7 @@ Rig parse_rig(const std::string& text) {
   if (text == "mixamo") return Rig::Mixamo;
   if (text == "vrm") return Rig::Vrm;
   if (text == "ue5") return Rig::Ue5;
-  throw_bad_argument("--rig: unknown rig '" + printable(text) + "'; expected source, mixamo, vrm or ue5");
+  throw_bad_argument("unknown rig '" + printable(text) + "'; expected source, mixamo, vrm or ue5");
 }
 
 const char* to_string(Rig rig) {

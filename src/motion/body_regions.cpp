@@ -222,13 +222,11 @@ std::vector<int> resolve_region(const Motion& take, const std::string& spec) {
     if (done) continue;
     if (const int j = take.point_index(entry); j >= 0) {
       chosen.insert(j);
-      // A joint selects its subtree (parents[i] < i: its descendants all come after it).
-      if (take.skeleton)
-        for (int i = j + 1; i < take.points; ++i) {
-          int a = take.skeleton->parents[size_t(i)];
-          while (a > j) a = take.skeleton->parents[size_t(a)];
-          if (a == j) chosen.insert(i);
-        }
+      if (take.skeleton) {  // a joint selects its subtree
+        const std::vector<char> below = subtree_of(*take.skeleton, j);
+        for (int i = 0; i < int(below.size()); ++i)
+          if (below[size_t(i)]) chosen.insert(i);
+      }
       continue;
     }
     // The data layer stays free of fmt (the fuzz targets link it alone): plain strings.
@@ -242,6 +240,18 @@ std::vector<int> resolve_region(const Motion& take, const std::string& spec) {
   }
   if (!any) throw_bad_argument("empty body region: name a group (e.g. arms, legs, head) or a joint");
   return {chosen.begin(), chosen.end()};
+}
+
+std::vector<char> subtree_of(const Skeleton& skeleton, int joint) {
+  const std::vector<int>& parents = skeleton.parents;
+  std::vector<char> in(parents.size(), 0);
+  for (size_t i = 0; i < parents.size(); ++i) {
+    // Up from i until the joint or the root; a cycle (malformed) ends after every point.
+    int a = int(i);
+    for (size_t steps = 0; a >= 0 && a != joint && steps <= parents.size(); ++steps) a = parents[size_t(a)];
+    in[i] = a == joint;
+  }
+  return in;
 }
 
 std::vector<LegChain> leg_chains(const Motion& take) {

@@ -47,6 +47,9 @@ struct LegChain {
   std::string side;  // "left", "right", or "" when the names do not say
 };
 
+// Per point of `skeleton`, whether it is `joint` or hangs below it (any order of parents).
+std::vector<char> subtree_of(const Skeleton& skeleton, int joint);
+
 // The legs of `take`: for every point of the legs group whose parent is not a leg point, the
 // chain down from it (at each joint the child with the most joints below it), when it is at
 // least three joints long; left first, then right, then unsided. Empty for a take without a

@@ -88,12 +88,7 @@ std::string frames_little_endian(const Motion& m) {
 
 ExportedFile export_motion(const Motion& motion, const std::string& format,
                            const std::string& name, const std::string& rig) {
-  Rig on;
-  try {
-    on = parse_rig(rig);
-  } catch (const Error&) {  // the CLI's message names its flag; here it is a query parameter
-    throw_bad_argument("rig '" + printable(rig) + "': expected source, mixamo, vrm or ue5");
-  }
+  const Rig on = parse_rig(rig);
   if (format == "bvh" || format == "glb") {
     CharacterOptions o;
     o.rig = on;

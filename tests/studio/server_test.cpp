@@ -161,6 +161,7 @@ TEST_F(StudioApi, ExportsABvhTakeAsGlbOnItsOwnSkeletonOrARig) {
   auto bad = client_->Get((base + "&rig=robot").c_str());
   ASSERT_TRUE(bad);
   EXPECT_EQ(bad->status, 400) << bad->body;
+  EXPECT_EQ(body(bad)["error"], "unknown rig 'robot'; expected source, mixamo, vrm or ue5");
 }
 
 TEST_F(StudioApi, ExportsEveryFormatThatReadsBack) {

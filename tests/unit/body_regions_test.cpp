@@ -42,6 +42,17 @@ TEST(BodyRegions, BandaiNamcoRig) {
   EXPECT_EQ(int(resolve_region(m, "all").size()), m.points);
 }
 
+TEST(BodyRegions, SubtreesFollowParentsInAnyOrder) {
+  Skeleton s;
+  // 0 <- 3 <- 1 <- 2, and 4 on the root: a child listed before its parent (a marker figure).
+  s.parents = {-1, 3, 1, 0, 0};
+  EXPECT_EQ(subtree_of(s, 3), (std::vector<char>{0, 1, 1, 1, 0}));
+  EXPECT_EQ(subtree_of(s, 1), (std::vector<char>{0, 1, 1, 0, 0}));
+  EXPECT_EQ(subtree_of(s, 0), (std::vector<char>{1, 1, 1, 1, 1}));
+  s.parents = {-1, 2, 1};  // a cycle (malformed): ends, and names only what truly hangs below
+  EXPECT_EQ(subtree_of(s, 0), (std::vector<char>{1, 0, 0}));
+}
+
 TEST(BodyRegions, CmuRigAndJointSubtrees) {
   CHOREO_REQUIRE_SHARED_DATA();
   const Motion m = read_motion(test::shared_file("cmu-salsa/60_02_scaled.bvh"));

@@ -272,7 +272,7 @@ TEST(RigMap, MappingFilesAndRigNamesAreChecked) {
   CHOREO_REQUIRE_SHARED_DATA();
   const Motion take = read_with_end_sites(test::shared_file("bandai-namco-1/dataset-1_bow_active_001.bvh"));
   EXPECT_EQ(test::error_of([] { parse_rig("maya"); }),
-            "--rig: unknown rig 'maya'; expected source, mixamo, vrm or ue5");
+            "unknown rig 'maya'; expected source, mixamo, vrm or ue5");
   EXPECT_EQ(test::error_of([&] {
               find_rig_map(take, Rig::Mixamo, R"({"LeftElbow": "mixamorig:LeftForeArm"})", "take.bvh", "map.json");
             }),
