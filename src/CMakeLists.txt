@@ -1,5 +1,5 @@
 # Libraries by stage, so that tests of the data layer never compile LibTorch headers:
-#   choreo_core   motion/ preprocess/ eval/ export/ compose/ edit/   (no torch)
+#   choreo_core   motion/ preprocess/ eval/ export/ compose/ edit/ duet/   (no torch)
 #   choreo_ml     models/ train/ generate/            (LibTorch, precompiled headers)
 #   choreo_studio studio/                             (HTTP server, SQLite workspace)
 #   choreo_live   live/                               (OSC streaming, liblo; torch-free sources)
@@ -7,7 +7,7 @@
 # Sources are globbed per folder: a new file pair in a stage folder joins its library.
 
 file(GLOB CHOREO_CORE_SOURCES CONFIGURE_DEPENDS
-  motion/*.cpp preprocess/*.cpp eval/*.cpp export/*.cpp compose/*.cpp edit/*.cpp)
+  motion/*.cpp preprocess/*.cpp eval/*.cpp export/*.cpp compose/*.cpp edit/*.cpp duet/*.cpp)
 add_library(choreo_core STATIC ${CHOREO_CORE_SOURCES})
 # Installed, the stage folders sit under include/choreo/ (see choreo_install below), so that the
 # headers' own "motion/motion.h" includes resolve there as they do here.

@@ -69,6 +69,59 @@ Motion swinging_phrase(int frames, int points, float fps) {
   return m;
 }
 
+SyntheticCouple synthetic_couple(int frames, float fps, float distance, float phase) {
+  // Body-frame rest pose: x to the dancer's left, y up, z forward (Y-up faces +z).
+  const std::vector<std::string> names = {"Hips", "LeftUpLeg", "RightUpLeg", "Spine", "Head",
+                                          "LeftHand", "RightHand", "LeftFoot", "RightFoot"};
+  const std::vector<int> parents = {-1, 0, 0, 0, 3, 3, 3, 1, 2};
+  const float rest[9][3] = {{0, 1.0f, 0},    {0.1f, 0.95f, 0}, {-0.1f, 0.95f, 0},
+                            {0, 1.3f, 0},    {0, 1.65f, 0},    {0.35f, 1.2f, 0.1f},
+                            {-0.35f, 1.2f, 0.1f}, {0.1f, 0.05f, 0}, {-0.1f, 0.05f, 0}};
+  auto dancer = [&] {
+    Motion m(frames, 9, fps);
+    m.names = names;
+    Skeleton s;
+    s.parents = parents;
+    for (int p = 0; p < 9; ++p) {
+      const int q = parents[p];
+      s.offsets.push_back(q < 0 ? Vec3{rest[p][0], rest[p][1], rest[p][2]}
+                                : Vec3{rest[p][0] - rest[q][0], rest[p][1] - rest[q][1], rest[p][2] - rest[q][2]});
+    }
+    m.skeleton = s;
+    for (int p = 1; p < 9; ++p) m.edges.push_back({{parents[p]}, {p}});
+    m.unit = Unit::Metre;
+    return m;
+  };
+  SyntheticCouple c{dancer(), dancer()};
+  for (int f = 0; f < frames; ++f) {
+    const double t = f / double(fps);
+    // The lead walks a circle of 1.5 m, now faster, now slower (0.05 to 0.55 rad/s), facing
+    // along it, swaying a little.
+    const double around = 0.3 * t + 0.5 * std::sin(0.5 * t) + phase;
+    const double lx = 1.5 * std::sin(around), lz = 1.5 * std::cos(around);
+    const double lyaw = around + M_PI / 2 + 0.3 * std::sin(1.1 * t);
+    const double fyaw = lyaw + M_PI;  // she faces him
+    const double fx = lx + distance * std::sin(lyaw), fz = lz + distance * std::cos(lyaw);
+    for (int who = 0; who < 2; ++who) {
+      Motion& m = who == 0 ? c.lead : c.follow;
+      const double yaw = who == 0 ? lyaw : fyaw, cx = who == 0 ? lx : fx, cz = who == 0 ? lz : fz;
+      const double swing = 0.15 * std::sin((who == 0 ? 2.0 : 2.7) * t + who);
+      for (int p = 0; p < 9; ++p) {
+        double x = rest[p][0], y = rest[p][1], z = rest[p][2];
+        if (p == 5 || p == 6) z += p == 5 ? swing : -swing;
+        if (p == 7 || p == 8) z += (p == 7 ? 1 : -1) * 0.1 * std::sin(3.0 * t);
+        // Turn by yaw about +y (z toward x), then place.
+        const double c0 = std::cos(yaw), s0 = std::sin(yaw);
+        float* q = m.at(f, p);
+        q[0] = float(cx + x * c0 + z * s0);
+        q[1] = float(y);
+        q[2] = float(cz - x * s0 + z * c0);
+      }
+    }
+  }
+  return c;
+}
+
 CommandResult run_choreo(const std::string& args) {
   std::string cmd = std::string("'") + CHOREO_EXE + "' " + args + " 2>&1";
   CommandResult result;

@@ -35,6 +35,16 @@ CommandResult run_choreo(const std::string& args);
 // different rates, 0.1 apart vertically (units: metres, say).
 Motion swinging_phrase(int frames, int points, float fps);
 
+// A synthetic couple for duet tests: a lead of 9 named points (hips LeftUpLeg/RightUpLeg, a
+// spine, a head, hands and feet, with a skeleton) who walks a circle of 1.5 m at a changing pace
+// (his heading at time t: 0.3 t + 0.5 sin(0.5 t) + phase + π/2 + 0.3 sin(1.1 t)), and a
+// follower of the same points who stands `distance` in front of him, facing him, her arms
+// swinging on their own beat. Frame-synchronised; units: metres, Y up.
+struct SyntheticCouple {
+  Motion lead, follow;
+};
+SyntheticCouple synthetic_couple(int frames, float fps, float distance, float phase = 0.0f);
+
 // `choreo ARGS` running in the background, its stdout and stderr going to `log_path`: for tests
 // that kill it (crash safety) or talk to it while it runs (a studio on a port it prints).
 class ChoreoProcess {

@@ -10,6 +10,8 @@
 
 #include "cli/commands.h"
 #include "cli/read_flags.h"
+#include "duet/duet_measures.h"
+#include "duet/duet_take.h"
 #include "eval/motion_metrics.h"
 #include "motion/atomic_file.h"
 #include "motion/error.h"
@@ -38,6 +40,79 @@ nlohmann::json takes_entry(const std::string& file) {
   return nullptr;
 }
 
+std::string num(const nlohmann::json& v) {
+  return v.is_null() ? std::string("-") : fmt::format("{:.4g}", v.get<double>());
+}
+
+// --duet: every take a couple (duet/duet_measures.h).
+template <typename Args>
+void evaluate_duets(const Args& a) {
+  auto read_couple = [&](const std::string& path) {
+    const DuetPair pair = split_duet(read_motion(path, a.read), path);
+    return std::make_pair(pair, duet_frames(pair.lead, pair.follow));
+  };
+  std::vector<std::pair<std::string, DuetFrames>> refs;
+  nlohmann::json ref_measures = nlohmann::json::array();
+  for (const auto& f : expand_motion_paths(a.reference)) {
+    refs.emplace_back(f, read_couple(f).second);
+    ref_measures.push_back(to_json(duet_measures(refs.back().second)));
+  }
+  nlohmann::json mean = nlohmann::json::object();
+  for (const char* key : {"distance", "bearing_deg", "facing_deg", "hand_hold", "clash", "coupling"}) {
+    double sum = 0;
+    int n = 0;
+    for (const auto& m : ref_measures)
+      if (!m[key].is_null()) sum += m[key].get<double>(), ++n;
+    mean[key] = n ? nlohmann::json(sum / n) : nlohmann::json(nullptr);
+  }
+  std::optional<std::pair<std::string, DuetFrames>> real;
+  if (!a.source.empty()) real.emplace(a.source, read_couple(a.source).second);
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& f : expand_motion_paths(a.generated)) {
+    const DuetFrames g = read_couple(f).second;
+    nlohmann::json j = to_json(duet_measures(g));
+    j["file"] = f;
+    j["reference"] = mean;
+    if (real) {
+      j["placement_error"] = to_json(placement_error(g, real->second));
+      // The uncoordinated baseline: the followers of the other couples, each laid beside this
+      // lead as she stood beside her own.
+      PlacementError base;
+      int n = 0;
+      for (const auto& [path, r] : refs)
+        if (std::filesystem::weakly_canonical(path) != std::filesystem::weakly_canonical(real->first)) {
+          const PlacementError e = placement_error(r, real->second);
+          base.position += e.position, base.facing_deg += e.facing_deg, ++n;
+        }
+      if (n) j["uncoordinated_error"] = to_json(PlacementError{base.position / n, base.facing_deg / n});
+    }
+    out.push_back(j);
+  }
+  if (a.json) {
+    fmt::print("{}\n", out.dump(2));
+    return;
+  }
+  fmt::print("reference: {} couple(s)\n", refs.size());
+  for (const auto& j : out) {
+    const auto& r = j["reference"];
+    fmt::print("{}\n", j["file"].get<std::string>());
+    fmt::print("  partner distance {} (real {})   bearing {}° (real {}°)   facing {}° (real {}°)\n",
+               num(j["distance"]), num(r["distance"]), num(j["bearing_deg"]), num(r["bearing_deg"]),
+               num(j["facing_deg"]), num(r["facing_deg"]));
+    fmt::print("  hands within reach {} (real {})   torsos clashing {} (real {})   coupling {} (real {})\n",
+               num(j["hand_hold"]), num(r["hand_hold"]), num(j["clash"]), num(r["clash"]),
+               num(j["coupling"]), num(r["coupling"]));
+    if (j.contains("placement_error")) {
+      const auto& e = j["placement_error"];
+      const nlohmann::json u = j.value("uncoordinated_error", nlohmann::json::object());
+      fmt::print("  placement off the real couple's by {} (another take's follower: {}), facing by {}° "
+                 "(another's: {}°)\n",
+                 num(e["position"]), u.empty() ? "-" : num(u["position"]), num(e["facing_deg"]),
+                 u.empty() ? "-" : num(u["facing_deg"]));
+    }
+  }
+}
+
 }  // namespace
 
 void register_eval_motion(CLI::App& app) {
@@ -50,7 +125,7 @@ void register_eval_motion(CLI::App& app) {
     std::vector<std::string> generated, reference;
     std::string source;
     int start = 0;
-    bool json = false;
+    bool json = false, duet = false;
     ReadOptions read;
     MotionEvalOptions eval;
   };
@@ -65,12 +140,18 @@ void register_eval_motion(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", args->json, "Print a JSON array, one object per generated file");
+  cmd->add_flag("--duet", args->duet,
+                "The takes are couples (duet takes): where the follower stands in the lead's frame, "
+                "facing, hands within reach, clashes and coupling, beside the reference couples'; "
+                "with --source (the real couple of the same dancer), how far the placement is off, "
+                "beside the real followers of the other reference couples laid beside it");
   cmd->add_option("--stagnation-fraction", args->eval.stagnation_fraction,
                   "A frame is stagnant below this fraction of the reference's median speed")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
   add_read_flags(cmd, args->read);
   cmd->callback([args] {
+    if (args->duet) return evaluate_duets(*args);
     std::vector<Motion> refs;
     for (const auto& f : expand_motion_paths(args->reference)) refs.push_back(read_motion(f, args->read));
     std::vector<const Motion*> ref_ptrs;
@@ -125,9 +206,6 @@ void register_eval_motion(CLI::App& app) {
     }
     fmt::print("reference: {} take(s), {} frames, {} edges, {} feet\n", refs.size(),
                ref.stats.frames, ref.edges.size(), ref.feet.size());
-    auto num = [](const nlohmann::json& v) {
-      return v.is_null() ? std::string("-") : fmt::format("{:.4g}", v.get<double>());
-    };
     for (const auto& j : out) {
       fmt::print("{}\n", j["file"].get<std::string>());
       fmt::print("  bone spread {} (ratio {}, frames with a bone 1.5x off {})   stagnation {}\n",

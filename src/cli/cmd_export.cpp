@@ -9,6 +9,7 @@
 #include "cli/character_flags.h"
 #include "cli/output_flags.h"
 #include "cli/read_flags.h"
+#include "duet/duet_take.h"
 #include "export/character_export.h"
 #include "motion/atomic_file.h"
 #include "motion/error.h"
@@ -70,6 +71,23 @@ void register_export(CLI::App& app) {
       print_rig_report(map);
       write_motion(args->output, out);
       fmt::print("{}: {} frames, {} points\n", args->output, out.frames, out.points);
+      return;
+    }
+    if (is_duet(take)) {
+      // One figure per BVH or GLB file: a couple becomes OUT_lead.EXT and OUT_follow.EXT, both
+      // encoded before either is written.
+      const DuetPair pair = split_duet(take, args->input);
+      std::vector<std::pair<std::string, std::string>> files;
+      for (DuetRole role : {DuetRole::Lead, DuetRole::Follow}) {
+        CharacterExport report;
+        const std::string path = duet_dancer_path(args->output, role);
+        files.emplace_back(path, encode_character(pair.dancer(role), path, options, &report,
+                                                  fmt::format("{} ({})", args->input, to_string(role))));
+        print_rig_report(report.map);
+      }
+      for (const auto& [path, bytes] : files) write_file_atomically(path, bytes);
+      fmt::print("{} and {}: the lead and the follower, {} frames each\n", files[0].first, files[1].first,
+                 take.frames);
       return;
     }
     if (glb && (!args->order.empty() || !args->unit.empty()))

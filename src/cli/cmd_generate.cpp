@@ -11,9 +11,54 @@
 #include "cli/read_flags.h"
 #include "generate/rnn_generate.h"
 #include "generate/take_output.h"
+#include "duet/duet_take.h"
+#include "models/partner_model.h"
 #include "motion/io.h"
 
 namespace choreo::cli {
+
+namespace {
+
+// `generate --model DUET --partner TAKE --role follow|lead`: the other dancer of TAKE
+// (models/partner_model.h), as long as TAKE and in its room.
+template <typename Args>
+void generate_partner(const Args& a) {
+  if (a.partner.empty() || a.role.empty())
+    throw_bad_argument(a.model + " is a duet partner model: give --partner TAKE and --role follow|lead "
+                                 "(the role to make)");
+  const DuetRole role = parse_duet_role(a.role);
+  if (!is_partner_model_file(a.model))
+    throw_bad_argument(fmt::format("--partner needs a duet partner model (choreo train duet); {} is not one",
+                                   a.model));
+  if (!a.prompt.empty()) throw_bad_argument("--prompt does not apply to a duet partner; --partner is the input");
+  const PartnerModel model = PartnerModel::load(a.model);
+  Motion given = read_motion(a.partner, a.read);
+  std::string what = a.partner;
+  if (is_duet(given)) {
+    given = split_duet(given, a.partner).dancer(other_role(role));
+    what += fmt::format(" ({})", to_string(other_role(role)));
+  }
+  if (a.clean_feet) require_feet(model.meta().shape(role), a.model);
+  Motion made = model.partner(given, other_role(role), what);
+  std::vector<Motion> takes{a.as_duet ? Motion() : made};
+  std::vector<nlohmann::json> settings{{{"kind", "duet-partner"},
+                                        {"model", std::filesystem::absolute(a.model).string()},
+                                        {"partner", std::filesystem::absolute(a.partner).string()},
+                                        {"role", to_string(role)}}};
+  if (a.clean_feet) {
+    std::vector<Motion> one{made};
+    clean_takes_feet(one, settings, a.model);
+    made = one.front();
+  }
+  takes[0] = a.as_duet ? (role == DuetRole::Follow ? join_duet(given, made, what, "the partner")
+                                                   : join_duet(made, given, "the partner", what))
+                       : made;
+  const auto paths = write_takes(a.out, a.format, takes, settings, character_options(a.character));
+  fmt::print("made the {} of {}: {} frames at {:g} fps{}: {}\n", to_string(role), what, made.frames,
+             made.fps, a.as_duet ? ", written with it as one duet take" : "", paths.front());
+}
+
+}  // namespace
 
 void register_generate(CLI::App& app) {
   auto* cmd = app.add_subcommand(
@@ -21,6 +66,8 @@ void register_generate(CLI::App& app) {
                   "training data");
   struct Args {
     std::string model, prompt, out, format = "npy", mode = "sample", device = "cpu";
+    std::string partner, role;  // a duet partner model: the given dancer, and the role to make
+    bool as_duet = false;
     int start = 0;
     RnnGenerateOptions gen;
     bool stateful = false, windowed = false, clean_feet = false;
@@ -28,7 +75,13 @@ void register_generate(CLI::App& app) {
     CharacterFlags character;
   };
   auto args = std::make_shared<Args>();
-  cmd->add_option("--model", args->model, "An rnn model file")->required();
+  cmd->add_option("--model", args->model, "An rnn model file, or a duet partner (choreo train duet)")->required();
+  cmd->add_option("--partner", args->partner,
+                  "Duet model: the dancer to make a partner for (a solo take, or a duet take whose "
+                  "other dancer is replaced)");
+  cmd->add_option("--role", args->role, "Duet model: the role to make, follow or lead");
+  cmd->add_flag("--as-duet", args->as_duet,
+                "Duet model: write the given dancer and the new partner as one duet take");
   cmd->add_option("--prompt", args->prompt, "A take to continue (default: start from the training data)");
   cmd->add_option("--start", args->start, "First frame of the prompt's context window")
       ->capture_default_str()
@@ -66,6 +119,9 @@ void register_generate(CLI::App& app) {
   add_clean_feet_flag(cmd, args->clean_feet);
   add_read_flags(cmd, args->read);
   cmd->callback([args] {
+    if (!args->partner.empty() || !args->role.empty() || is_partner_model_file(args->model))
+      return generate_partner(*args);
+    if (args->as_duet) throw_bad_argument("--as-duet applies to a duet partner model only");
     if (args->stateful && args->windowed) throw_bad_argument("--stateful and --windowed exclude each other");
     if (args->stateful) args->gen.stateful = true;
     if (args->windowed) args->gen.stateful = false;

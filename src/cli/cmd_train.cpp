@@ -22,6 +22,7 @@
 #include "motion/atomic_file.h"
 #include "motion/error.h"
 #include "train/distributed_options.h"
+#include "train/train_partner.h"
 #include "train/trainer.h"
 
 namespace choreo::cli {
@@ -49,6 +50,8 @@ struct TrainFlags {
   std::map<std::string, std::string> values;  // by key: the value flags' text
   std::map<std::string, bool> switches;       // by flag: whether the switch was given
   DistributedFlags dist;  // unset fields fall back to WORLD_SIZE, RANK, ... (docs/distributed.md)
+  float duet_fps = 0.0f;        // duet: the model's frame rate (0: PartnerTrainOptions' own)
+  float window_seconds = 0.0f;  // duet: training window length (0: its own)
 };
 
 nlohmann::json parse_value(const SettingInfo& s, const std::string& text) {
@@ -76,7 +79,66 @@ std::string format_duration(double s) {
                    : fmt::format("{}m{:02}s", t / 60, t % 60);
 }
 
+// `choreo train duet`: the partner model (train/train_partner.h). It has no settings table of
+// its own; the table's flags it shares (--steps, --hidden ...) are read, and any other refused.
+void run_duet(TrainFlags& f, CLI::App* cmd) {
+  PartnerTrainOptions o;
+  const std::map<std::string, void (*)(PartnerTrainOptions&, const std::string&)> shared = {
+      {"steps", [](PartnerTrainOptions& o, const std::string& v) { o.steps = std::stoi(v); }},
+      {"hidden", [](PartnerTrainOptions& o, const std::string& v) { o.hidden = std::stoi(v); }},
+      {"layers", [](PartnerTrainOptions& o, const std::string& v) { o.layers = std::stoi(v); }},
+      {"batch", [](PartnerTrainOptions& o, const std::string& v) { o.batch = std::stoi(v); }},
+      {"lr", [](PartnerTrainOptions& o, const std::string& v) { o.lr = std::stof(v); }},
+      {"seed", [](PartnerTrainOptions& o, const std::string& v) { o.seed = std::stoull(v); }}};
+  for (const SettingInfo& s : setting_keys()) {
+    if (s.type == SettingType::Bool || !cmd->count("--" + s.key)) continue;
+    const auto it = shared.find(s.key);
+    if (it == shared.end())
+      throw_bad_argument(fmt::format("--{} does not apply to a duet model (it reads --steps, --hidden, "
+                                     "--layers, --batch, --lr, --seed, --fps, --window-seconds, --no-mirror)",
+                                     s.key));
+    const nlohmann::json v = parse_value(s, f.values[s.key]);
+    if (v.is_number() && v.get<double>() <= 0 && s.key != "seed")
+      throw_bad_argument(fmt::format("--{} {}: expected a positive number", s.key, f.values[s.key]));
+    it->second(o, f.values[s.key]);
+  }
+  for (const SettingSwitch& s : setting_switches())
+    if (f.switches[s.flag]) {
+      if (s.flag == "no-mirror") o.mirror = false;
+      else if (s.flag != "mirror")
+        throw_bad_argument(fmt::format("--{} does not apply to a duet model", s.flag));
+    }
+  for (const char* flag : {"--resume", "--config", "--world-size", "--rank", "--master"})
+    if (cmd->count(flag)) throw_bad_argument(fmt::format("{} does not apply to a duet model", flag));
+  if (f.duet_fps > 0) o.fps = f.duet_fps;
+  if (f.window_seconds > 0) o.window_seconds = f.window_seconds;
+  o.threads = f.threads;
+  o.max_seconds = f.minutes * 60;
+  o.read = f.read;
+  g_stop.store(false);
+  auto previous = std::signal(SIGINT, on_sigint);
+  auto previous_term = std::signal(SIGTERM, on_sigint);
+  const PartnerTrainResult r = train_partner(f.data, f.out, o, &g_stop,
+                                             [](const std::string& s) { fmt::print(stderr, "{}\n", s); });
+  std::signal(SIGINT, previous);
+  std::signal(SIGTERM, previous_term);
+  if (r.interrupted && r.steps == 0) {
+    fmt::print(stderr, "choreo: interrupted before the first step; nothing written\n");
+    std::fflush(nullptr);
+    std::exit(kExitInterrupted);
+  }
+  fmt::print("{}: duet partner, {} couples, {} steps in {:.1f} s on {} threads, loss {:.4g} -> {:.4g}\n",
+             f.out, r.couples, r.steps, r.seconds, r.threads, r.first_loss, r.final_loss);
+  if (r.interrupted) {
+    std::fflush(nullptr);
+    std::exit(kExitInterrupted);
+  }
+}
+
 void run(TrainFlags& f, CLI::App* cmd) {
+  if (f.family == "duet") return run_duet(f, cmd);
+  for (const char* flag : {"--fps", "--window-seconds"})
+    if (cmd->count(flag)) throw_bad_argument(fmt::format("{} applies to duet models only", flag));
   TrainRequest req;
   req.options = preset_options(parse_family(f.family), f.preset);
   if (!f.config.empty()) {
@@ -169,10 +231,11 @@ void run(TrainFlags& f, CLI::App* cmd) {
 
 void register_train(CLI::App& app) {
   auto f = std::make_shared<TrainFlags>();
-  CLI::App* cmd = app.add_subcommand("train", "Train a model (rnn, pose-ae or seq-vae) on takes");
-  cmd->add_option("family", f->family, "rnn | pose-ae | seq-vae")
+  CLI::App* cmd = app.add_subcommand(
+      "train", "Train a model (rnn, pose-ae or seq-vae on takes; duet on duet takes) ");
+  cmd->add_option("family", f->family, "rnn | pose-ae | seq-vae | duet (a partner: docs/duets.md)")
       ->required()
-      ->check(CLI::IsMember({"rnn", "pose-ae", "seq-vae"}));
+      ->check(CLI::IsMember({"rnn", "pose-ae", "seq-vae", "duet"}));
   cmd->add_option("--data", f->data, "Motion files or directories")->required();
   cmd->add_option("--out", f->out, "Model file to write (also the latest checkpoint)")->required();
   cmd->add_option("--preset", f->preset,
@@ -213,6 +276,11 @@ void register_train(CLI::App& app) {
                   "HOST:PORT of rank 0's rendezvous store (default: $MASTER_ADDR:$MASTER_PORT)");
   cmd->add_option("--dist-timeout", f->dist.timeout_s,
                   "Seconds to wait for a missing rank before failing (default 300)");
+  cmd->add_option("--fps", f->duet_fps,
+                  "duet: the frame rate it trains and generates at; takes are resampled (default 30)")
+      ->check(CLI::Range(1.0f, 1000.0f));
+  cmd->add_option("--window-seconds", f->window_seconds, "duet: length of a training window (default 4)")
+      ->check(CLI::Range(0.1f, 600.0f));
   add_read_flags(cmd, f->read);
   cmd->callback([f, cmd] { run(*f, cmd); });
 }

@@ -23,6 +23,9 @@ void register_fill(CLI::App& app);
 void register_latent(CLI::App& app);
 void register_eval_motion(CLI::App& app);
 
+// Couples: duet takes and the partner model (docs/duets.md).
+void register_duet(CLI::App& app);
+
 // Taking motion back to other tools (docs/export.md).
 void register_export(CLI::App& app);
 void register_render(CLI::App& app);

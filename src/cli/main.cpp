@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   register_fill(app);
   register_latent(app);
   register_eval_motion(app);
+  register_duet(app);
   register_export(app);
   register_render(app);
   register_studio(app);

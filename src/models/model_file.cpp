@@ -142,6 +142,21 @@ static std::string describe_model_fields(const ModelInfo& info) {
   };
   s << "family:      " << str("family") << " (format version " << info.format_version
     << ", choreo " << str("choreo_version") << ")\n";
+  if (m.contains("kind") && m["kind"] == "duet-partner" && m.contains("duet") && m["duet"].is_object()) {
+    // A duet partner (models/partner_model.h) keeps its own block.
+    const auto& d = m["duet"];
+    const auto& shapes = d.value("shapes", nlohmann::json::object());
+    const auto& t = d.value("training", nlohmann::json::object());
+    s << "kind:        duet partner: makes the follower of a lead or the lead of a follower\n"
+      << "network:     dense + LSTM, " << d.value("layers", 0) << " layers of " << d.value("hidden", 0)
+      << " units\n"
+      << "points:      " << shapes.value("lead", nlohmann::json::object()).value("points", 0)
+      << " per dancer, " << d.value("fps", 0.0) << " fps\n"
+      << "training:    " << t.value("steps", 0) << " steps on " << t.value("couples", 0)
+      << " couples, loss " << t.value("loss", 0.0) << ", " << t.value("seconds", 0.0) << " s\n"
+      << "weights:     " << info.weight_bytes << " bytes\n";
+    return s.str();
+  }
   if (m.contains("options")) {
     const auto& o = m["options"];
     std::string fam = str("family");
@@ -502,6 +517,9 @@ void read_fields(const nlohmann::json& j, const std::string& path, ModelMeta& m)
 }  // namespace
 
 ModelMeta model_meta_from_json(const nlohmann::json& j, const std::string& path) {
+  if (j.is_object() && j.contains("kind") && j["kind"] == "duet-partner")
+    throw_bad_input(path, "a duet partner model (choreo train duet): it makes a partner, with "
+                          "choreo generate --model M --partner TAKE --role lead|follow");
   ModelMeta m;
   try {
     read_fields(j, path, m);

@@ -1,0 +1,127 @@
+// The duet partner (train/train_partner.h, models/partner_model.h): a tiny model trained a few
+// dozen steps on synthetic couples that keep a fixed distance, against one that took a single
+// step.
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "duet/duet_measures.h"
+#include "duet/duet_take.h"
+#include "models/model.h"
+#include "models/partner_model.h"
+#include "motion/error.h"
+#include "motion/io.h"
+#include "preprocess/resample.h"
+#include "test_support.h"
+#include "train/train_partner.h"
+
+namespace choreo {
+namespace {
+
+using test::error_of;
+
+constexpr float kDistance = 1.0f;
+
+PartnerTrainOptions tiny(int steps) {
+  PartnerTrainOptions o;
+  o.hidden = 32;
+  o.layers = 1;
+  o.batch = 8;
+  o.window_seconds = 2.0f;
+  o.steps = steps;
+  o.lr = 1e-2f;
+  o.seed = 1;
+  o.threads = 1;
+  return o;
+}
+
+class PartnerModelTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = test::scratch_dir("partner_model");
+    std::filesystem::create_directories(dir_ + "/couples");
+    for (int k = 0; k < 3; ++k) {
+      const test::SyntheticCouple c = test::synthetic_couple(300, 30, kDistance, 0.7f * k);
+      write_motion(fmt::format("{}/couples/c{}.json", dir_, k), join_duet(c.lead, c.follow, "lead", "follow"));
+    }
+    trained_ = train_partner({dir_ + "/couples"}, dir_ + "/trained.choreo", tiny(150));
+    train_partner({dir_ + "/couples"}, dir_ + "/untrained.choreo", tiny(1));
+  }
+  static std::string dir_;
+  static PartnerTrainResult trained_;
+};
+std::string PartnerModelTest::dir_;
+PartnerTrainResult PartnerModelTest::trained_;
+
+double mean_distance(const Motion& lead, const Motion& follow) {
+  return duet_measures(duet_frames(lead, follow)).distance;
+}
+
+TEST_F(PartnerModelTest, LearnsTheDistanceACoupleKeeps) {
+  EXPECT_EQ(trained_.couples, 3);
+  EXPECT_LT(trained_.final_loss, 0.5 * trained_.first_loss);
+  // A lead the model never saw (another phase of the circle).
+  const test::SyntheticCouple held = test::synthetic_couple(240, 30, kDistance, 2.9f);
+  const PartnerModel trained = PartnerModel::load(dir_ + "/trained.choreo");
+  const PartnerModel untrained = PartnerModel::load(dir_ + "/untrained.choreo");
+  const double d_trained = mean_distance(held.lead, trained.partner(held.lead, DuetRole::Lead));
+  const double d_untrained = mean_distance(held.lead, untrained.partner(held.lead, DuetRole::Lead));
+  EXPECT_LT(std::abs(d_trained - kDistance), 0.15) << "trained " << d_trained;
+  EXPECT_LT(std::abs(d_trained - kDistance), 0.5 * std::abs(d_untrained - kDistance))
+      << "trained " << d_trained << ", untrained " << d_untrained;
+  // ... and she faces him.
+  const Motion her = trained.partner(held.lead, DuetRole::Lead);
+  EXPECT_GT(duet_measures(duet_frames(held.lead, her)).facing_deg, 150.0);
+}
+
+TEST_F(PartnerModelTest, MakesEitherRoleAsLongAsTheGivenTakeAtItsRate) {
+  const PartnerModel m = PartnerModel::load(dir_ + "/trained.choreo");
+  const test::SyntheticCouple held = test::synthetic_couple(200, 60, kDistance, 1.3f);
+  const Motion her = m.partner(held.lead, DuetRole::Lead);
+  EXPECT_EQ(her.frames, 200);
+  EXPECT_EQ(her.fps, 60.0f);
+  EXPECT_EQ(her.names, m.meta().follow_shape.names);
+  ASSERT_TRUE(her.skeleton);
+  const Motion him = m.partner(held.follow, DuetRole::Follow);
+  EXPECT_EQ(him.frames, 200);
+  EXPECT_EQ(him.names, m.meta().lead_shape.names);
+  // Bones as the dancer's: the hand hangs from the spine at its stored length.
+  const BodyModel& body = m.meta().follow_body;
+  ASSERT_FALSE(body.empty());
+}
+
+TEST_F(PartnerModelTest, AStreamMakesTheSameFramesAsTheWholeTake) {
+  const PartnerModel m = PartnerModel::load(dir_ + "/trained.choreo");
+  const test::SyntheticCouple held = test::synthetic_couple(60, 30, kDistance, 0.4f);
+  const Motion whole = m.partner(held.lead, DuetRole::Lead);
+  PartnerStream live = m.stream(DuetRole::Lead);
+  double worst = 0;
+  for (int f = 0; f < held.lead.frames; ++f) {
+    const std::vector<float> frame = live.push(held.lead.at(f, 0));
+    for (size_t i = 0; i < frame.size(); ++i) worst = std::max(worst, double(std::abs(frame[i] - whole.at(f, 0)[i])));
+  }
+  EXPECT_LT(worst, 1e-3);
+}
+
+TEST_F(PartnerModelTest, RefusesWhatItCannotUseNamingIt) {
+  const PartnerModel m = PartnerModel::load(dir_ + "/trained.choreo");
+  const Motion other = test::swinging_phrase(50, 5, 30);
+  EXPECT_EQ(error_of([&] { m.partner(other, DuetRole::Lead, "solo.json"); }),
+            "solo.json has 5 points, the model's lead has 9");
+  const std::string solo = dir_ + "/solo.json";
+  write_motion(solo, test::synthetic_couple(100, 30, 1.0f).lead);
+  EXPECT_EQ(error_of([&] { train_partner({solo}, dir_ + "/never.choreo", tiny(2)); }),
+            solo + ": a solo take: choreo train duet needs duet takes, each point named lead:… or "
+                   "follow:… (choreo duet join LEAD FOLLOW OUT makes one)");
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/never.choreo"));
+  // A partner model is not a solo model, and says what to do with it.
+  EXPECT_NE(error_of([&] { Model::load(dir_ + "/trained.choreo"); }).find("choreo generate --model M --partner TAKE"),
+            std::string::npos);
+  EXPECT_TRUE(is_partner_model_file(dir_ + "/trained.choreo"));
+}
+
+}  // namespace
+}  // namespace choreo
