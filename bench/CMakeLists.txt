@@ -51,6 +51,13 @@ add_executable(choreo-live-bench live/live_bench.cpp)
 target_link_libraries(choreo-live-bench PRIVATE choreo_live fmt::fmt)
 set_target_properties(choreo-live-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
+# choreo-partner-live-bench (duet helper): a duet partner answering a held-out lead replayed
+# over OSC, on loopback: drops, time per partner frame, placement of the received follower.
+# Source in bench/duet/. Results: docs/benchmarks.md, "Duets".
+add_executable(choreo-partner-live-bench duet/partner_live_bench.cpp)
+target_link_libraries(choreo-partner-live-bench PRIVATE choreo_live fmt::fmt)
+set_target_properties(choreo-partner-live-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
 # choreo-fill-bench (fill helper): directed generation on held-out takes: gaps filled by every
 # method and scored against the real frames (issue 32). Source in bench/fill/ (kept out of the
 # glob above); bench/fill/run.sh trains the models it reads. Results: docs/benchmarks.md, "Fill".

@@ -69,7 +69,7 @@ Motion swinging_phrase(int frames, int points, float fps) {
   return m;
 }
 
-SyntheticCouple synthetic_couple(int frames, float fps, float distance, float phase) {
+SyntheticCouple synthetic_couple(int frames, float fps, float distance, float phase, float swing) {
   // Body-frame rest pose: x to the dancer's left, y up, z forward (Y-up faces +z).
   const std::vector<std::string> names = {"Hips", "LeftUpLeg", "RightUpLeg", "Spine", "Head",
                                           "LeftHand", "RightHand", "LeftFoot", "RightFoot"};
@@ -101,7 +101,8 @@ SyntheticCouple synthetic_couple(int frames, float fps, float distance, float ph
     const double lx = 1.5 * std::sin(around), lz = 1.5 * std::cos(around);
     const double lyaw = around + M_PI / 2 + 0.3 * std::sin(1.1 * t);
     const double fyaw = lyaw + M_PI;  // she faces him
-    const double fx = lx + distance * std::sin(lyaw), fz = lz + distance * std::cos(lyaw);
+    const double apart = distance + swing * std::cos(0.5 * t);
+    const double fx = lx + apart * std::sin(lyaw), fz = lz + apart * std::cos(lyaw);
     for (int who = 0; who < 2; ++who) {
       Motion& m = who == 0 ? c.lead : c.follow;
       const double yaw = who == 0 ? lyaw : fyaw, cx = who == 0 ? lx : fx, cz = who == 0 ? lz : fz;

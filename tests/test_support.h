@@ -43,7 +43,8 @@ Motion swinging_phrase(int frames, int points, float fps);
 struct SyntheticCouple {
   Motion lead, follow;
 };
-SyntheticCouple synthetic_couple(int frames, float fps, float distance, float phase = 0.0f);
+// With `swing`, her distance follows his pace: distance + swing · cos(0.5 t) (closer as he slows).
+SyntheticCouple synthetic_couple(int frames, float fps, float distance, float phase = 0.0f, float swing = 0.0f);
 
 // `choreo ARGS` running in the background, its stdout and stderr going to `log_path`: for tests
 // that kill it (crash safety) or talk to it while it runs (a studio on a port it prints).

@@ -5,7 +5,8 @@
 # model makes the follower of the real lead and the lead of the real follower; each generated
 # couple is scored against the real one (placement and facing frame by frame, beside the real
 # followers of the other held-out takes laid beside the same lead), and the generated dancer's
-# own dance against the real held-out dancers of that role. Run on purpose, never in CI.
+# own dance against the real held-out dancers of that role; then each held-out lead is replayed
+# live over OSC (choreo-partner-live-bench, one core). Run on purpose, never in CI.
 #
 #   bench/duet/run.sh                        # OUT=build/duet, 2 threads, seed 0
 #   OUT=/work/q/duet THREADS=2 SEED=1 bench/duet/run.sh
@@ -59,4 +60,12 @@ done
 for role in follow lead; do
   "$CHOREO" eval-motion "$OUT/gen/${role}_solo" --reference "$OUT/solo/$role" --json >"$OUT/eval/solo_$role.json"
 done
+# Live: each held-out lead replayed over OSC at 60 fps to the partner on one core.
+LIVE_BENCH="${LIVE_BENCH:-$ROOT/build/choreo-partner-live-bench}"
+if [[ -x "$LIVE_BENCH" ]]; then
+  for couple in "$OUT"/held/*.json; do
+    others=$(ls "$OUT"/held/*.json | grep -v "$(basename "$couple")" | paste -sd,)
+    taskset -c 0 "$LIVE_BENCH" --model "$OUT/partner.choreo" --couple "$couple" --others "$others" --fps 60
+  done >"$OUT/eval/live.jsonl"
+fi
 python3 "$ROOT/bench/duet/summarise.py" "$OUT" "$THREADS"

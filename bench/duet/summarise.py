@@ -55,4 +55,12 @@ for role_index, role in enumerate(["follow", "lead"]):
     }
     summary["roles"][role] = {"mean": agg, "own_dance": own, "met": met}
     summary["couples"][role] = rows
+live = os.path.join(out, "eval", "live.jsonl")
+if os.path.exists(live):
+    rows = [json.loads(line) for line in open(live) if line.strip()]
+    keys = ["placement_ratio", "facing_ratio", "step_ms_mean", "step_ms_max", "dropped", "coupling", "coupling_real",
+            "clash", "hand_hold", "hand_hold_real"]
+    summary["live"] = {k: sum(r[k] for r in rows) / len(rows) for k in keys}
+    summary["live"]["step_ms_max"] = max(r["step_ms_max"] for r in rows)
+    summary["live"]["distance_ratio"] = sum(r["distance"] / r["distance_real"] for r in rows) / len(rows)
 print(json.dumps(summary, indent=1))

@@ -20,6 +20,7 @@
 #include "live/live_control.h"
 #include "live/live_input.h"
 #include "live/live_stream.h"
+#include "live/partner_live.h"
 #include "motion/body_regions.h"
 #include "motion/atomic_file.h"
 #include "motion/error.h"
@@ -68,6 +69,57 @@ class StopSignals {
   struct sigaction previous_int_ {}, previous_term_ {};
 };
 
+// A duet partner model live: frame by frame against the performer (live/partner_live.h).
+template <typename Args>
+void run_partner_live(const Args& a, const LiveStreamOptions& o, const OscEndpoint& out,
+                      const std::optional<OscEndpoint>& input_at, OscLayout input_layout,
+                      StopSignals& signals) {
+  if (!input_at || !a.partner)
+    throw_bad_argument(a.model + " is a duet partner model: it answers a performer, with --input-osc PORT "
+                                 "--partner");
+  for (const auto& [given, flag] : {std::pair{!a.prompt.empty(), "--prompt"}, {!a.joints.empty(), "--joints"},
+                                    {a.clean_feet, "--clean-feet"}, {a.rig != "source", "--rig"},
+                                    {bool(a.sigma), "--sigma"}, {bool(a.temperature), "--temperature"},
+                                    {!a.osc_in.empty(), "--osc-in"}})
+    if (given) throw_bad_argument(fmt::format("{} does not apply to a duet partner model", flag));
+  const DuetRole made = a.role.empty() ? DuetRole::Follow : parse_duet_role(a.role);
+  const PartnerModel model = PartnerModel::load(a.model);
+  PartnerLiveOptions p;
+  p.layout = o.layout;
+  p.convention = o.convention;
+  p.fps = o.fps;
+  p.performer = other_role(made);
+  p.actor = o.actor;
+  p.log = o.log;
+  auto input = std::make_shared<LiveInput>(*input_at, "--input-osc", input_layout, default_convention(input_layout),
+                                           model.meta().shape(p.performer), o.log);
+  PartnerLive live(model, input, out, p);
+  live.start();
+  fmt::print("streaming the {} of the performer from {}:{} ({} layout) to {} ({} layout, {:g} fps); the "
+             "duet partner '{}'; Ctrl-C to stop\n",
+             to_string(made), input_at->host, input->port(), to_string(input_layout), out.text(),
+             to_string(p.layout), live.fps(), a.model);
+  std::fflush(stdout);
+  const auto began = std::chrono::steady_clock::now();
+  int sig = 0;
+  while (!sig) {
+    double wait = 0.2;
+    if (a.seconds > 0) {
+      const double left = a.seconds - std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
+      if (left <= 0) break;
+      wait = std::min(wait, left);
+    }
+    sig = signals.wait(wait);
+  }
+  live.stop();
+  const PartnerLiveStats s = live.stats();
+  fmt::print("stopped{}: {} bundles sent, {} dropped, {} send errors; {} partner frames, {:.3f} ms each "
+             "(max {:.3f}); {} poses received, {} ignored, {} ticks waiting for the first\n",
+             sig ? fmt::format(" by {}", sig == SIGINT ? "SIGINT" : "SIGTERM") : "", s.frames_sent, s.dropped,
+             s.send_errors, s.partner_frames, s.mean_step_ms, s.max_step_ms, input->stats().frames,
+             input->stats().ignored, s.waiting);
+}
+
 }  // namespace
 
 void register_live(CLI::App& app) {
@@ -78,6 +130,7 @@ void register_live(CLI::App& app) {
     std::string model, prompt, osc_out, osc_in, layout = "aitoolbox", units, up, actor = "choreo";
     std::string input_osc, input_layout = "aitoolbox", rig = "source", rig_map;
     bool partner = false, clean_feet = false;
+    std::string role;  // a duet partner model: the role it makes
     int start = 0;
     double fps = 0, seconds = 0;
     std::optional<float> sigma, temperature;
@@ -85,7 +138,7 @@ void register_live(CLI::App& app) {
     uint64_t seed = 0;
   };
   auto args = std::make_shared<Args>();
-  cmd->add_option("--model", args->model, "A rnn or seq-vae model file")->required();
+  cmd->add_option("--model", args->model, "A rnn or seq-vae model file, or a duet partner (with --partner)")->required();
   cmd->add_option("--osc-out", args->osc_out, "Where to send: HOST:PORT, e.g. 127.0.0.1:9000")
       ->required();
   cmd->add_option("--layout", args->layout, "OSC addresses: aitoolbox, vmc or ram")
@@ -107,7 +160,11 @@ void register_live(CLI::App& app) {
                   "The pose stream's OSC addresses: aitoolbox or vmc")
       ->capture_default_str();
   cmd->add_flag("--partner", args->partner,
-                "Answer the performer every phrase, one phrase behind (needs --input-osc)");
+                "Answer the performer (needs --input-osc): a duet partner model (choreo train duet) "
+                "dances the other role frame by frame; a solo model answers every phrase, one "
+                "phrase behind");
+  cmd->add_option("--role", args->role,
+                  "Duet partner model: the role it dances, follow (default: the performer leads) or lead");
   cmd->add_option("--units", args->units,
                   "The receiver's unit: m, cm or mm (default: cm for aitoolbox and ram, m for vmc)")
       ->check(CLI::IsMember({"m", "cm", "mm"}));
@@ -174,6 +231,8 @@ void register_live(CLI::App& app) {
 
     StopSignals signals;  // before the model loads: every thread started after inherits it
     set_generation_threads(1);
+    if (is_partner_model_file(args->model)) return run_partner_live(*args, o, out, input_at, input_layout, signals);
+    if (!args->role.empty()) throw_bad_argument("--role applies to a duet partner model only");
     auto model = std::make_shared<const Model>(Model::load(args->model, "cpu"));
     if (!args->joints.empty() && args->joints != "all") {
       resolve_region(model->like(), args->joints);  // an unknown region is an error here

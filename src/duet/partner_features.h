@@ -33,16 +33,46 @@ DancerFrames dancer_frames(const Motion& take, const std::string& what);
 int condition_dims(int points);
 std::vector<float> condition_features(const DancerFrames& given, float role);
 
-// Per frame of the partner: her pose in her own frame (points × 3), then her centre in the given
-// dancer's frame (forward, left) and her facing relative to his as (cos, sin).
+// Per frame of the partner: her pose in her own frame (points × 3), then where she stands in the
+// given dancer's frame (forward, left), her facing relative to his as (cos, sin), and her own
+// travel and turn as condition_features gives his (forward, left, turn: units/s, rad/s).
 int partner_dims(int points);
 std::vector<float> partner_targets(const DancerFrames& given, const DancerFrames& partner);
 
-// The partner in the room: `outputs` (given.frames × partner_dims) placed by the given dancer's
-// frames, shaped like `like` (names, skeleton, edges, up, unit; fps from `given`). Each frame's
-// pose is put onto `body` first when it is not empty (bone lengths and joint ranges).
+// How the partner's outputs become her place on the floor, frame after frame. Her centre and
+// facing go by her own steps and turns (smooth, as a dancer travels), and are drawn towards the
+// place the model says she stands in his frame (anchored: she never drifts off) with time
+// constant `settle_seconds`: a place given in his frame alone would swing her round him at
+// every quick turn of his hips, twice as fast as real followers travel. Her torso is then kept
+// at least `min_torso` from his (horizontally; 0: not kept), as bodies do not pass through
+// each other.
+struct PlacementOptions {
+  float settle_seconds = 0.1f;
+  float min_torso = 0.0f;
+  std::vector<int> given_torso, partner_torso;  // points averaged for each torso's centre
+};
+
+class PartnerPlacer {
+ public:
+  // `like`: the partner's shape; `body`: put each pose on it first (empty: as it comes).
+  PartnerPlacer(const Motion& like, const BodyModel& body, PlacementOptions options);
+  // Frame f of the given dancer and the partner's output row for it -> her points × 3 in the
+  // room, into `out`. Frames must come in order (the placer carries her place forward).
+  void place(const DancerFrames& given, int f, const float* row, float* out);
+
+ private:
+  Motion like_;
+  BodyModel body_;
+  PlacementOptions options_;
+  bool started_ = false;
+  double ca_ = 0, cb_ = 0, yaw_ = 0;
+  std::vector<float> frame_;
+};
+
+// The partner in the room: `outputs` (given.frames × partner_dims) through one PartnerPlacer,
+// shaped like `like` (names, skeleton, edges, up, unit; fps from `given`).
 Motion place_partner(const DancerFrames& given, const float* outputs, const Motion& like,
-                     const BodyModel& body);
+                     const BodyModel& body, const PlacementOptions& options = {});
 
 // The left-right mirror image of a take (the first horizontal axis negated, each point trading
 // places with its mirror partner by name; preprocess/facing.h): an augmentation that doubles 12

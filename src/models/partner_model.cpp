@@ -3,8 +3,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <optional>
 
+#include "duet/duet_measures.h"
 #include "duet/partner_features.h"
+#include "motion/body_regions.h"
 #include "models/model_file.h"
 #include "models/network.h"
 #include "models/partner_net.h"
@@ -38,6 +41,8 @@ nlohmann::json to_json(const PartnerMeta& m) {
     bodies[to_string(role)] = {{"bones", b.to_json()}, {"joints", b.joints_to_json()}};
   }
   return {{"fps", m.fps},
+          {"height", m.height},
+          {"settle_seconds", m.settle_seconds},
           {"hidden", m.hidden},
           {"layers", m.layers},
           {"shapes", {{"lead", motion_shape_to_json(m.lead_shape)}, {"follow", motion_shape_to_json(m.follow_shape)}}},
@@ -75,10 +80,28 @@ PartnerMeta partner_meta_from_json(const nlohmann::json& j, const std::string& p
     m.output_mean = floats(j, "output_mean", out, path);
     m.output_std = floats(j, "output_std", out, path);
     if (j.contains("training")) m.training = j["training"];
+    m.height = j.value("height", 0.0f);
+    m.settle_seconds = j.value("settle_seconds", 0.1f);
+    if (!(m.height >= 0) || !(m.settle_seconds >= 0))
+      throw_bad_input(path, "duet metadata: height and settle_seconds must be >= 0");
   } catch (const nlohmann::json::exception& e) {
     throw_bad_input(path, fmt::format("bad duet metadata: {}", e.what()));
   }
   return m;
+}
+
+PlacementOptions PartnerMeta::placement(DuetRole given_role) const {
+  PlacementOptions o;
+  o.settle_seconds = settle_seconds;
+  o.min_torso = float(1.25 * kClashFraction * height);
+  const auto torso = [](const Motion& shape) {
+    for (const std::string& region : regions_of(shape))
+      if (region == "torso") return resolve_region(shape, "torso");
+    return std::vector<int>{};
+  };
+  o.given_torso = torso(shape(given_role));
+  o.partner_torso = torso(shape(other_role(given_role)));
+  return o;
 }
 
 struct PartnerModel::Impl {
@@ -144,7 +167,7 @@ Motion PartnerModel::partner(const Motion& given, DuetRole given_role, const std
   const DancerFrames g = dancer_frames(at_model, what);
   const std::vector<float> outputs =
       impl_->run(condition_features(g, given_role == DuetRole::Lead ? 1.0f : -1.0f), g.frames, nullptr);
-  Motion placed = place_partner(g, outputs.data(), m.shape(role), m.body(role));
+  Motion placed = place_partner(g, outputs.data(), m.shape(role), m.body(role), m.placement(given_role));
   placed.up = given.up;
   placed.unit = given.unit;
   if (given.fps == m.fps) return placed;
@@ -164,6 +187,7 @@ struct PartnerStream::Impl {
   const PartnerModel::Impl* model = nullptr;
   DuetRole given_role = DuetRole::Lead;
   PartnerNetImpl::State state;
+  std::optional<PartnerPlacer> placer;
   std::vector<float> previous;  // the last frame pushed; empty before the first
 };
 
@@ -176,6 +200,8 @@ PartnerStream PartnerModel::stream(DuetRole given_role) const {
   auto impl = std::make_unique<PartnerStream::Impl>();
   impl->model = impl_.get();
   impl->given_role = given_role;
+  const DuetRole role = other_role(given_role);
+  impl->placer.emplace(impl_->meta.shape(role), impl_->meta.body(role), impl_->meta.placement(given_role));
   return PartnerStream(std::move(impl));
 }
 
@@ -195,14 +221,9 @@ std::vector<float> PartnerStream::push(const float* frame) {
   const int in = condition_dims(shape.points);
   std::vector<float> last(condition.end() - in, condition.end());
   const std::vector<float> outputs = impl_->model->run(last, 1, &impl_->state);
-  DancerFrames now = g;
-  const int f = g.frames - 1;
-  now.frames = 1;
-  now.pose.assign(g.pose.begin() + size_t(f) * values, g.pose.end());
-  now.ca = {g.ca[f]}, now.cb = {g.cb[f]}, now.yaw = {g.yaw[f]};
-  const DuetRole role = other_role(impl_->given_role);
-  Motion placed = place_partner(now, outputs.data(), m.shape(role), m.body(role));
-  return placed.positions;
+  std::vector<float> partner(size_t(m.shape(other_role(impl_->given_role)).points) * 3);
+  impl_->placer->place(g, g.frames - 1, outputs.data(), partner.data());
+  return partner;
 }
 
 }  // namespace choreo

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "duet/duet_take.h"
+#include "duet/partner_features.h"
 #include "motion/motion.h"
 #include "preprocess/body.h"
 
@@ -29,15 +30,22 @@ bool is_partner_model_file(const std::string& path);
 // Everything a partner model's metadata holds, typed (meta["duet"]).
 struct PartnerMeta {
   float fps = 30.0f;        // the frame rate it was trained at; takes are resampled to it
-  int hidden = 256, layers = 2;
+  int hidden = 128, layers = 2;
   Motion lead_shape, follow_shape;  // zero frames: names, skeleton, edges, up, unit
   BodyModel lead_body, follow_body; // each dancer's bones and joints, fitted on the training takes
   std::vector<float> input_mean, input_std, output_mean, output_std;
+  // The dancers' mean height (duet/duet_measures.h, DancerTrack) and how the partner's place is
+  // settled (duet/partner_features.h, PlacementOptions): her torso is kept 1.25 × the clash
+  // distance from his. Files without them: 0 (no keeping apart) and 0.1 s.
+  float height = 0.0f;
+  float settle_seconds = 0.1f;
   nlohmann::json training = nlohmann::json::object();  // steps, loss, seconds, data, threads
 
   int points() const { return lead_shape.points; }
   const Motion& shape(DuetRole role) const { return role == DuetRole::Lead ? lead_shape : follow_shape; }
   const BodyModel& body(DuetRole role) const { return role == DuetRole::Lead ? lead_body : follow_body; }
+  // How the partner of `given_role` is placed (torso points from the shapes' "torso" region).
+  PlacementOptions placement(DuetRole given_role) const;
 };
 nlohmann::json to_json(const PartnerMeta& meta);
 // Throws choreo::Error (BadInput) naming `path` for a malformed block.

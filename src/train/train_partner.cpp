@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <random>
 
+#include "duet/duet_measures.h"
 #include "duet/duet_take.h"
 #include "duet/partner_features.h"
 #include "models/model_file.h"
@@ -114,6 +115,7 @@ PartnerTrainResult train_partner(const std::vector<std::string>& data, const std
   // Every couple both ways, and mirrored; bodies from each role's own canonical frames.
   std::vector<std::vector<float>> inputs, targets;
   std::vector<float> lead_poses, follow_poses;
+  double heights = 0;
   for (const DuetPair& pair : couples)
     for (int mirrored = 0; mirrored < (o.mirror ? 2 : 1); ++mirrored) {
       const Motion lead = mirrored ? mirror_take(pair.lead) : pair.lead;
@@ -124,10 +126,12 @@ PartnerTrainResult train_partner(const std::vector<std::string>& data, const std
       inputs.push_back(condition_features(f, -1.0f));
       targets.push_back(partner_targets(f, l));
       if (!mirrored) {
+        heights += dancer_track(lead, "the lead").height + dancer_track(follow, "the follower").height;
         lead_poses.insert(lead_poses.end(), l.pose.begin(), l.pose.end());
         follow_poses.insert(follow_poses.end(), f.pose.begin(), f.pose.end());
       }
     }
+  meta.height = float(heights / (2.0 * couples.size()));
   const int up = up_index(meta.lead_shape.up);
   meta.lead_body = fit_body(lead_poses.data(), (long long)(lead_poses.size() / pose), meta.lead_shape, {}, up);
   meta.follow_body = fit_body(follow_poses.data(), (long long)(follow_poses.size() / pose), meta.follow_shape, {}, up);

@@ -17,7 +17,7 @@ namespace choreo {
 
 struct PartnerTrainOptions {
   float fps = 30.0f;     // takes are resampled to it; the model generates at it
-  int hidden = 256, layers = 2;
+  int hidden = 128, layers = 2;
   int steps = 1500, batch = 32;
   float window_seconds = 4.0f;  // the length of a training window
   float lr = 1e-3f;

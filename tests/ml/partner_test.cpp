@@ -24,6 +24,7 @@ namespace {
 using test::error_of;
 
 constexpr float kDistance = 1.0f;
+constexpr float kSwing = 0.3f;  // her distance follows his pace (test_support.h)
 
 PartnerTrainOptions tiny(int steps) {
   PartnerTrainOptions o;
@@ -44,10 +45,10 @@ class PartnerModelTest : public ::testing::Test {
     dir_ = test::scratch_dir("partner_model");
     std::filesystem::create_directories(dir_ + "/couples");
     for (int k = 0; k < 3; ++k) {
-      const test::SyntheticCouple c = test::synthetic_couple(300, 30, kDistance, 0.7f * k);
+      const test::SyntheticCouple c = test::synthetic_couple(300, 30, kDistance, 0.7f * k, kSwing);
       write_motion(fmt::format("{}/couples/c{}.json", dir_, k), join_duet(c.lead, c.follow, "lead", "follow"));
     }
-    trained_ = train_partner({dir_ + "/couples"}, dir_ + "/trained.choreo", tiny(150));
+    trained_ = train_partner({dir_ + "/couples"}, dir_ + "/trained.choreo", tiny(300));
     train_partner({dir_ + "/couples"}, dir_ + "/untrained.choreo", tiny(1));
   }
   static std::string dir_;
@@ -56,24 +57,22 @@ class PartnerModelTest : public ::testing::Test {
 std::string PartnerModelTest::dir_;
 PartnerTrainResult PartnerModelTest::trained_;
 
-double mean_distance(const Motion& lead, const Motion& follow) {
-  return duet_measures(duet_frames(lead, follow)).distance;
-}
-
-TEST_F(PartnerModelTest, LearnsTheDistanceACoupleKeeps) {
+TEST_F(PartnerModelTest, LearnsWhereSheStands) {
   EXPECT_EQ(trained_.couples, 3);
   EXPECT_LT(trained_.final_loss, 0.5 * trained_.first_loss);
-  // A lead the model never saw (another phase of the circle).
-  const test::SyntheticCouple held = test::synthetic_couple(240, 30, kDistance, 2.9f);
+  // A lead the model never saw (another phase of the circle). An untrained model stands her at
+  // the training couples' mean place; the trained one follows her distance as his pace changes.
+  const test::SyntheticCouple held = test::synthetic_couple(240, 30, kDistance, 2.9f, kSwing);
   const PartnerModel trained = PartnerModel::load(dir_ + "/trained.choreo");
   const PartnerModel untrained = PartnerModel::load(dir_ + "/untrained.choreo");
-  const double d_trained = mean_distance(held.lead, trained.partner(held.lead, DuetRole::Lead));
-  const double d_untrained = mean_distance(held.lead, untrained.partner(held.lead, DuetRole::Lead));
-  EXPECT_LT(std::abs(d_trained - kDistance), 0.15) << "trained " << d_trained;
-  EXPECT_LT(std::abs(d_trained - kDistance), 0.5 * std::abs(d_untrained - kDistance))
-      << "trained " << d_trained << ", untrained " << d_untrained;
-  // ... and she faces him.
+  const DuetFrames real = duet_frames(held.lead, held.follow);
   const Motion her = trained.partner(held.lead, DuetRole::Lead);
+  const double e_trained = placement_error(duet_frames(held.lead, her), real).position;
+  const double e_untrained =
+      placement_error(duet_frames(held.lead, untrained.partner(held.lead, DuetRole::Lead)), real).position;
+  EXPECT_LT(e_trained, 0.5 * e_untrained) << "trained " << e_trained << ", untrained " << e_untrained;
+  EXPECT_NEAR(duet_measures(duet_frames(held.lead, her)).distance, duet_measures(real).distance, 0.1);
+  // ... and she faces him.
   EXPECT_GT(duet_measures(duet_frames(held.lead, her)).facing_deg, 150.0);
 }
 

@@ -109,12 +109,20 @@ TEST(PartnerFeatures, PlacingTheTargetsGivesThePartnerBack) {
   const DancerFrames l = dancer_frames(c.lead, "lead"), f = dancer_frames(c.follow, "follow");
   const std::vector<float> targets = partner_targets(l, f);
   ASSERT_EQ(targets.size(), size_t(120) * partner_dims(9));
-  const Motion placed = place_partner(l, targets.data(), c.follow.slice(0, 0), BodyModel{});
+  PlacementOptions exact;
+  exact.settle_seconds = 0;  // placed by the anchor alone: the targets' inverse, exactly
+  const Motion placed = place_partner(l, targets.data(), c.follow.slice(0, 0), BodyModel{}, exact);
   ASSERT_EQ(placed.frames, 120);
   double worst = 0;
   for (size_t i = 0; i < placed.positions.size(); ++i)
     worst = std::max(worst, double(std::abs(placed.positions[i] - c.follow.positions[i])));
   EXPECT_LT(worst, 1e-4);
+  // Going by her own steps and turns, drawn towards the anchor, she ends up where she was.
+  const Motion settled = place_partner(l, targets.data(), c.follow.slice(0, 0), BodyModel{});
+  double drift = 0;
+  for (size_t i = 0; i < settled.positions.size(); ++i)
+    drift = std::max(drift, double(std::abs(settled.positions[i] - c.follow.positions[i])));
+  EXPECT_LT(drift, 0.02);
   // The lead's features: his turning rate adds up to the heading he turned through (see
   // synthetic_couple), and the role is there.
   const std::vector<float> cond = condition_features(l, 1.0f);

@@ -55,6 +55,15 @@ function findHead(names, parents, heightOf) {
   return best >= 0 ? { joint: best, leaf: true } : null;
 }
 
+// A duet take (choreo duet join) names every point lead:NAME or follow:NAME: each dancer is
+// drawn in a colour of its own, with a head of its own. Per point, 0 (lead, or a solo take) or
+// 1 (follow); null for a solo take.
+function dancersOf(names) {
+  if (!names.length || !names.every((n) => /^(lead|follow):/.test(n || ''))) return null;
+  if (!names.some((n) => n.startsWith('follow:')) || !names.some((n) => n.startsWith('lead:'))) return null;
+  return names.map((n) => (n.startsWith('follow:') ? 1 : 0));
+}
+
 // Shared geometry for every body: unit cylinders along y (open: the joint spheres close them)
 // and unit spheres, which each instance scales. Few facets where a part is small on screen: in
 // software WebGL (headless Chromium) a frame's cost grows with the triangles drawn. Never
@@ -104,6 +113,10 @@ class Figure {
     this.floor = lo[up];
 
     const colour = COLOURS[index % COLOURS.length];
+    this.dancers = dancersOf(take.names || []);
+    this.heads = [];
+    // A duet's follower in the next colour along: yellow and blue for the first take.
+    this.colours = this.dancers ? [colour, COLOURS[(index + 1) % COLOURS.length]] : [colour];
     this.group = new THREE.Group();
     const lineGeom = new THREE.BufferGeometry();
     this.linePositions = new Float32Array(Math.max(this.edges.length, 1) * 6);
@@ -120,14 +133,16 @@ class Figure {
     this.bones = [];
     this.body = null;
     const parents = take.parents;
-    if (Array.isArray(parents) && parents.length === this.points && this.frames > 0) this.buildBody(parents, colour, ghost);
+    if (Array.isArray(parents) && parents.length === this.points && this.frames > 0) this.buildBody(parents, ghost);
     this.setMode(mode);
   }
 
   // Bones worth drawing: not zero length, and not to a free joint (a root at the origin while
   // the body dances metres away, or one whose distance to its child changes over the take).
-  buildBody(parents, colour, ghost) {
-    const names = this.take.names || [];
+  buildBody(parents, ghost) {
+    // A duet's names lose their lead:/follow: prefix for sizing and finding the heads.
+    const names = (this.take.names || []).map((n) => (this.dancers ? n.replace(/^(lead|follow):/, '') : n));
+    const dancer = (j) => (this.dancers ? this.dancers[j] : 0);
     const H = FIGURE_HEIGHT;
     const samples = [];
     const step = Math.max(1, Math.floor(this.frames / 48));
@@ -141,13 +156,20 @@ class Figure {
       for (const f of samples) if (this.point(f, i, a)) return a[1];
       return null;
     };
-    const head = findHead(names, parents, firstWithData);
-    this.head = head;
+    // One head per dancer: found among that dancer's points alone.
+    this.heads = [];
+    for (let d = 0; d < this.colours.length; d++) {
+      const own = names.map((n, i) => (dancer(i) === d ? n : ''));
+      const ownParents = parents.map((p, i) => (dancer(i) === d ? p : -1));
+      const head = findHead(own, ownParents, (i) => (dancer(i) === d ? firstWithData(i) : null));
+      if (head) this.heads.push({ ...head, dancer: d });
+    }
+    const isHeadJoint = (p) => this.heads.some((h) => !h.leaf && h.joint === p);
     const isRoot = (j) => parents[j] < 0;
     for (let i = 0; i < parents.length; i++) {
       const p = parents[i];
       if (p < 0) continue;
-      if (head && !head.leaf && p === head.joint) continue;  // eyes, head end: inside the head
+      if (isHeadJoint(p)) continue;  // eyes, head end: inside the head
       let lo = Infinity, hi = 0, n = 0;
       for (const f of samples) {
         const l = length(f, i);
@@ -156,31 +178,34 @@ class Figure {
       }
       if (!n || hi < 0.004 * H) continue;            // zero length (an end site on its joint)
       if (hi > 0.5 * H || hi - lo > 0.25 * H) continue;  // a free joint, not a bone
-      this.bones.push({ from: p, to: i, radius: boneRadius(names[p] || '', isRoot(p)) * H });
+      this.bones.push({ from: p, to: i, radius: boneRadius(names[p] || '', isRoot(p)) * H, dancer: dancer(i) });
     }
     if (!this.bones.length) return;
     // One sphere per joint a bone touches, as wide as the widest bone there.
     const jointRadius = new Map();
     for (const bone of this.bones)
       for (const j of [bone.from, bone.to]) jointRadius.set(j, Math.max(jointRadius.get(j) || 0, bone.radius));
-    this.bodyJoints = [...jointRadius.entries()].map(([joint, radius]) => ({ joint, radius }));
+    this.bodyJoints = [...jointRadius.entries()].map(([joint, radius]) => ({ joint, radius, dancer: dancer(joint) }));
     // Instanced meshes of tubes and spheres in three sizes: the trunk and head smooth, the
     // limbs with fewer facets, the fine bones (fingers, toes: half of a CMU skeleton's bones)
     // with fewest and no shadow.
     const size = (radius) => (radius <= RADIUS.small * H * 1.001 ? 'fine' : radius > RADIUS.thigh * H * 1.001 ? 'big' : 'limb');
     const parts = [];
-    for (const kind of ['big', 'limb', 'fine']) {
-      const shadow = kind !== 'fine' && !ghost;  // a ghost is not there: no shadow
-      parts.push({ geometry: GEOMETRY[kind].tube, items: this.bones.filter((b) => size(b.radius) === kind), shadow });
-      parts.push({ geometry: GEOMETRY[kind].ball, items: this.bodyJoints.filter((j) => size(j.radius) === kind), shadow });
+    for (let d = 0; d < this.colours.length; d++) {
+      const mine = (item) => item.dancer === d;
+      for (const kind of ['big', 'limb', 'fine']) {
+        const shadow = kind !== 'fine' && !ghost;  // a ghost is not there: no shadow
+        parts.push({ geometry: GEOMETRY[kind].tube, items: this.bones.filter((b) => mine(b) && size(b.radius) === kind), shadow, d });
+        parts.push({ geometry: GEOMETRY[kind].ball, items: this.bodyJoints.filter((j) => mine(j) && size(j.radius) === kind), shadow, d });
+      }
+      const heads = this.heads.filter(mine);
+      if (heads.length) parts.push({ geometry: GEOMETRY.big.ball, items: heads, shadow: !ghost, d });
     }
-    if (head) parts.push({ geometry: GEOMETRY.big.ball, items: [this.headItem = { head: true }], shadow: !ghost });
-    const mat = material('body', colour, ghost);
     this.body = new THREE.Group();
     this.meshes = [];
     for (const part of parts) {
       if (!part.items.length) continue;
-      const mesh = new THREE.InstancedMesh(part.geometry, mat, part.items.length);
+      const mesh = new THREE.InstancedMesh(part.geometry, material('body', this.colours[part.d], ghost), part.items.length);
       mesh.castShadow = part.shadow;
       mesh.frustumCulled = false;  // the instances move every frame; the bounds would not
       mesh.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
@@ -289,21 +314,19 @@ class Figure {
       s.setScalar(r * 1.015);  // a little proud of the tubes, whose ends would z-fight with it
       mesh.setMatrixAt(slot, m.compose(pos, q, s));
     }
-    if (this.headItem) {
-      const { mesh, slot } = this.headItem, h = this.head.joint, p = this.take.parents[h];
+    for (const head of this.heads) {
+      const { mesh, slot } = head, h = head.joint, p = this.take.parents[h];
       const r = RADIUS.head * FIGURE_HEIGHT;
-      if (!this.valid[h] || !this.valid[p]) mesh.setMatrixAt(slot, HIDDEN);
-      else {
-        // Up the neck from the head joint (a named head sits at the skull's base), or back
-        // down from the top when the head is the highest leaf.
-        dir.set(J[h * 3] - J[p * 3], J[h * 3 + 1] - J[p * 3 + 1], J[h * 3 + 2] - J[p * 3 + 2]);
-        if (dir.lengthSq() < 1e-12) dir.set(0, 1, 0);
-        dir.normalize().multiplyScalar(this.head.leaf ? -0.85 * r : 0.8 * r);
-        pos.set(J[h * 3] + dir.x, J[h * 3 + 1] + dir.y, J[h * 3 + 2] + dir.z);
-        s.set(r, r * 1.1, r);
-        q.setFromUnitVectors(Y_AXIS, dir.normalize());
-        mesh.setMatrixAt(slot, m.compose(pos, q, s));
-      }
+      if (!this.valid[h] || !this.valid[p]) { mesh.setMatrixAt(slot, HIDDEN); continue; }
+      // Up the neck from the head joint (a named head sits at the skull's base), or back down
+      // from the top when the head is the highest leaf.
+      dir.set(J[h * 3] - J[p * 3], J[h * 3 + 1] - J[p * 3 + 1], J[h * 3 + 2] - J[p * 3 + 2]);
+      if (dir.lengthSq() < 1e-12) dir.set(0, 1, 0);
+      dir.normalize().multiplyScalar(head.leaf ? -0.85 * r : 0.8 * r);
+      pos.set(J[h * 3] + dir.x, J[h * 3 + 1] + dir.y, J[h * 3 + 2] + dir.z);
+      s.set(r, r * 1.1, r);
+      q.setFromUnitVectors(Y_AXIS, dir.normalize());
+      mesh.setMatrixAt(slot, m.compose(pos, q, s));
     }
     this.visibleBones = shown;
     for (const mesh of this.meshes) mesh.instanceMatrix.needsUpdate = true;
@@ -421,7 +444,8 @@ export class Viewer {
       bodies: bodies.length,
       lineFigures: this.figures.length - bodies.length,
       capsules: bodies.reduce((n, f) => n + f.visibleBones, 0),
-      heads: bodies.filter((f) => f.headItem).length,
+      heads: bodies.reduce((n, f) => n + f.heads.length, 0),
+      dancers: this.figures.reduce((n, f) => n + f.colours.length, 0),
       shadows: this.renderer.shadowMap.enabled && this.sun.castShadow && this.shadowFloor.visible,
     };
   }

@@ -4,7 +4,7 @@
 //
 //   node web/tests/e2e.mjs [path/to/choreo]      (default: $CHOREO_EXE, then build/choreo)
 import { chromium } from 'playwright-core';
-import { spawn } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import net from 'node:net';
 import os from 'node:os';
@@ -54,16 +54,17 @@ async function canvasPixels(page) {
     const g = c.getContext('2d');
     g.drawImage(src, 0, 0);
     const px = g.getImageData(0, 0, c.width, c.height).data;
-    let figure = 0, shadow = 0, lo = 255, hi = 0;
+    let figure = 0, blue = 0, shadow = 0, lo = 255, hi = 0;  // yellow: the first figure; blue: a duet's follower
     for (let i = 0; i < px.length; i += 4) {
       const r = px[i], gr = px[i + 1], b = px[i + 2];
       if (r > 40 && r >= gr && gr > b && r - b > 0.45 * r) {
         figure++;
         const l = 0.3 * r + 0.59 * gr + 0.11 * b;
         lo = Math.min(lo, l); hi = Math.max(hi, l);
-      } else if (r + gr + b < 27 + 29 + 33 - 24) shadow++;
+      } else if (b > 60 && b > gr && gr > r && b - r > 0.45 * b) blue++;
+      else if (r + gr + b < 27 + 29 + 33 - 24) shadow++;
     }
-    return { figure, shadow, range: hi - lo };
+    return { figure, blue, shadow, range: hi - lo };
   });
 }
 const quantile = (sorted, p) => sorted[Math.min(sorted.length - 1, Math.floor(p * sorted.length))];
@@ -793,6 +794,22 @@ async function main() {
       await page.waitForFunction(() => /undone/.test(document.querySelector('#direct-msg').textContent), null, { timeout: 30000 });
       expect(await page.evaluate(() => window.choreoStudio.state.takes.length) === before, 'Undo keep left the kept take');
       expect(await page.evaluate(() => window.choreoStudio.state.stage[0].meta.id) === source.id, 'Undo keep did not return to the source');
+    });
+
+    // Last but one: the couple joins the library, which the tests above count.
+    await test('a duet take plays both dancers, each in its own colour with its own head', async () => {
+      // A CMU salsa couple joined by the CLI, as a user would (choreo duet join).
+      const couple = path.join(tmp, 'couple_02.json');
+      const join = spawnSync(exe, ['duet', 'join', path.join(shared, 'data', 'cmu-salsa', '60_02_scaled.bvh'),
+        path.join(shared, 'data', 'cmu-salsa', '61_02_scaled.bvh'), couple, '--fps', '30'], { encoding: 'utf8' });
+      expect(join.status === 0, `duet join failed: ${join.stdout}${join.stderr}`);
+      await page.setInputFiles('#file-input', couple);
+      await page.waitForFunction(() => document.querySelector('#frame-counter').textContent.includes('/ 526'), null, { timeout: 30000 });
+      const s = await page.evaluate(() => window.choreoStudio.viewer.stats());
+      expect(s.bodies === 1 && s.dancers === 2 && s.heads === 2 && s.capsules >= 40, `duet stats: ${JSON.stringify(s)}`);
+      await page.locator('#viewport').screenshot({ path: path.join(artifacts, 'studio-duet.png') });
+      const px = await canvasPixels(page);
+      expect(px.figure > 400 && px.blue > 400, `the two dancers are not drawn in two colours: ${JSON.stringify(px)}`);
     });
 
     await test('no uncaught errors in the page', async () => {
