@@ -140,6 +140,14 @@ for dataset in $DATASETS; do
   if ((${#joint_dirs[@]})); then
     "$CHOREO" eval-motion "${joint_dirs[@]}" --reference "$dir/train" --json >"$dir/gen/joints.json"
   fi
+  # The classifier two-sample test (eval/discriminate.h) of each kind of generated take against
+  # the training takes, with its real-vs-real floor: summarise.py reads discriminate_NAME.json.
+  for name in rnn_free rnn_prompted sample; do
+    if [[ -d "$dir/gen/$name" ]]; then
+      "$CHOREO" eval-motion "$dir/gen/$name" --reference "$dir/train" --discriminate --json \
+        >"$dir/gen/discriminate_$name.json"
+    fi
+  done
 
   # One picture: real, RNN (free), VAE at σ 0 / 1 / 3, a sample; an RNN-only run draws real and
   # two of its unprompted takes and one prompted one.

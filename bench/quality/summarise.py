@@ -54,6 +54,18 @@ def joint_off(gen, name):
     return mean_of(rows).get("joint_off_fraction")
 
 
+def discrimination(gen, name):
+    """The classifier test's accuracy, floor and first giveaway (discriminate_NAME.json); None
+    when the run did not make it."""
+    path = gen + "discriminate_" + name + ".json"
+    if not os.path.exists(path):
+        return None
+    d = load(path)
+    return {"accuracy": round(d["accuracy"], 3),
+            "real_vs_real": d["real_vs_real"] and round(d["real_vs_real"], 3),
+            "gives_away": [k["name"] for k in d["kinds"][:2]] + [p["name"] for p in d["points"][:2]]}
+
+
 def with_joints(m, gen, name):
     """m with its joint_off_fraction replaced by the one against the training takes."""
     joints = joint_off(gen, name)
@@ -99,6 +111,8 @@ def rnn_line(gen, t_rnn, real, line):
         for key in ("diversity", "pose_diversity"):
             if real.get(key) and m.get(key) is not None:
                 m[key + "_over_real"] = round(m[key] / real[key], 3)
+    free["discriminate"] = discrimination(gen, "rnn_free")
+    prompted["discriminate"] = discrimination(gen, "rnn_prompted")
     line(model="rnn", train_seconds=t_rnn, train_steps=steps_trained(gen + "../rnn.choreo.log"),
          unprompted=free, prompted=prompted)
 
@@ -111,6 +125,7 @@ def vae_line(gen, t_vae, line):
                    for a, b in zip(sigmas, sigmas[1:]))
     ratio = dist["3"] / dist["0.5"] if dist["0.5"] else None
     sample = with_joints(mean_of(load(gen + "sample.json")), gen, "sample")
+    sample["discriminate"] = discrimination(gen, "sample")
     joints = {s: joint_off(gen, "vary_" + s) for s in ("0", "1", "3")}
     line(model="seq-vae", train_seconds=t_vae, train_steps=steps_trained(gen + "../vae.choreo.log"),
          heldout_recon_mm=vae.get("mpjpe_mm"),

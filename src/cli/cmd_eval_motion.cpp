@@ -12,6 +12,7 @@
 #include "cli/read_flags.h"
 #include "duet/duet_measures.h"
 #include "duet/duet_take.h"
+#include "eval/discriminate.h"
 #include "eval/motion_metrics.h"
 #include "motion/atomic_file.h"
 #include "motion/error.h"
@@ -42,6 +43,43 @@ nlohmann::json takes_entry(const std::string& file) {
 
 std::string num(const nlohmann::json& v) {
   return v.is_null() ? std::string("-") : fmt::format("{:.4g}", v.get<double>());
+}
+
+// --discriminate: the classifier two-sample test (eval/discriminate.h).
+template <typename Args>
+void discriminate_takes(const Args& a) {
+  std::vector<Motion> gen, ref;
+  for (const auto& f : expand_motion_paths(a.generated)) gen.push_back(read_motion(f, a.read));
+  for (const auto& f : expand_motion_paths(a.reference)) ref.push_back(read_motion(f, a.read));
+  std::vector<const Motion*> g, r;
+  for (const Motion& m : gen) g.push_back(&m);
+  for (const Motion& m : ref) r.push_back(&m);
+  const Discrimination d = discriminate(g, r);
+  nlohmann::json kinds = nlohmann::json::array(), points = nlohmann::json::array();
+  for (const auto& k : d.kinds) kinds.push_back({{"name", k.name}, {"drop", k.drop}});
+  for (const auto& p : d.points) points.push_back({{"name", p.name}, {"drop", p.drop}});
+  const nlohmann::json j = {{"accuracy", d.accuracy},
+                            {"real_vs_real", d.real_vs_real ? nlohmann::json(*d.real_vs_real) : nlohmann::json(nullptr)},
+                            {"generated_takes", gen.size()},
+                            {"real_takes", ref.size()},
+                            {"generated_windows", d.generated_windows},
+                            {"real_windows", d.real_windows},
+                            {"kinds", kinds},
+                            {"points", points}};
+  if (a.json) {
+    fmt::print("{}\n", j.dump(2));
+    return;
+  }
+  fmt::print("classifier two-sample test, 1-s windows held out by take ({} generated from {} takes, {} real from {}):\n",
+             d.generated_windows, gen.size(), d.real_windows, ref.size());
+  fmt::print("  accuracy {:.3f} (0.5: it cannot tell them apart; two halves of the real takes: {})\n", d.accuracy,
+             num(j["real_vs_real"]));
+  std::string give;
+  for (const auto& k : d.kinds) give += fmt::format("{}{} {:+.3f}", give.empty() ? "" : ", ", k.name, -k.drop);
+  fmt::print("  shuffling each kind of feature changes it by: {}\n", give);
+  give.clear();
+  for (const auto& p : d.points) give += fmt::format("{}{} {:+.3f}", give.empty() ? "" : ", ", p.name, -p.drop);
+  fmt::print("  the points that give most away: {}\n", give);
 }
 
 // --duet: every take a couple (duet/duet_measures.h).
@@ -125,7 +163,7 @@ void register_eval_motion(CLI::App& app) {
     std::vector<std::string> generated, reference;
     std::string source;
     int start = 0;
-    bool json = false, duet = false;
+    bool json = false, duet = false, discriminate = false;
     ReadOptions read;
     MotionEvalOptions eval;
   };
@@ -140,6 +178,10 @@ void register_eval_motion(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", args->json, "Print a JSON array, one object per generated file");
+  cmd->add_flag("--discriminate", args->discriminate,
+                "A classifier two-sample test: how often a small classifier, trained on other takes, "
+                "tells 1-s windows of the generated takes from the reference's (0.5: chance), beside "
+                "the same test between two halves of the reference, and what gives the fakes away");
   cmd->add_flag("--duet", args->duet,
                 "The takes are couples (duet takes): where the follower stands in the lead's frame, "
                 "facing, hands within reach, clashes and coupling, beside the reference couples'; "
@@ -152,6 +194,7 @@ void register_eval_motion(CLI::App& app) {
   add_read_flags(cmd, args->read);
   cmd->callback([args] {
     if (args->duet) return evaluate_duets(*args);
+    if (args->discriminate) return discriminate_takes(*args);
     std::vector<Motion> refs;
     for (const auto& f : expand_motion_paths(args->reference)) refs.push_back(read_motion(f, args->read));
     std::vector<const Motion*> ref_ptrs;

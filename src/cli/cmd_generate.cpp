@@ -9,9 +9,9 @@
 #include "cli/output_flags.h"
 #include "motion/error.h"
 #include "cli/read_flags.h"
+#include "duet/duet_take.h"
 #include "generate/rnn_generate.h"
 #include "generate/take_output.h"
-#include "duet/duet_take.h"
 #include "models/partner_model.h"
 #include "motion/io.h"
 
@@ -40,22 +40,20 @@ void generate_partner(const Args& a) {
   }
   if (a.clean_feet) require_feet(model.meta().shape(role), a.model);
   Motion made = model.partner(given, other_role(role), what);
-  std::vector<Motion> takes{a.as_duet ? Motion() : made};
   std::vector<nlohmann::json> settings{{{"kind", "duet-partner"},
                                         {"model", std::filesystem::absolute(a.model).string()},
                                         {"partner", std::filesystem::absolute(a.partner).string()},
                                         {"role", to_string(role)}}};
-  if (a.clean_feet) {
-    std::vector<Motion> one{made};
-    clean_takes_feet(one, settings, a.model);
-    made = one.front();
-  }
-  takes[0] = a.as_duet ? (role == DuetRole::Follow ? join_duet(given, made, what, "the partner")
-                                                   : join_duet(made, given, "the partner", what))
-                       : made;
+  std::vector<Motion> takes{std::move(made)};
+  if (a.clean_feet) clean_takes_feet(takes, settings, a.model);
+  const int frames = takes[0].frames;
+  const float fps = takes[0].fps;
+  if (a.as_duet)
+    takes[0] = role == DuetRole::Follow ? join_duet(given, takes[0], what, "the partner")
+                                        : join_duet(takes[0], given, "the partner", what);
   const auto paths = write_takes(a.out, a.format, takes, settings, character_options(a.character));
-  fmt::print("made the {} of {}: {} frames at {:g} fps{}: {}\n", to_string(role), what, made.frames,
-             made.fps, a.as_duet ? ", written with it as one duet take" : "", paths.front());
+  fmt::print("made the {} of {}: {} frames at {:g} fps{}: {}\n", to_string(role), what, frames, fps,
+             a.as_duet ? ", written with it as one duet take" : "", paths.front());
 }
 
 }  // namespace

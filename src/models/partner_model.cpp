@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <optional>
 
 #include "duet/duet_measures.h"
@@ -79,6 +80,12 @@ PartnerMeta partner_meta_from_json(const nlohmann::json& j, const std::string& p
     m.input_std = floats(j, "input_std", in, path);
     m.output_mean = floats(j, "output_mean", out, path);
     m.output_std = floats(j, "output_std", out, path);
+    for (const auto* v : {&m.input_mean, &m.input_std, &m.output_mean, &m.output_std})
+      for (float x : *v)
+        if (!std::isfinite(x)) throw_bad_input(path, "duet metadata: a feature's mean or spread is not finite");
+    for (const auto* v : {&m.input_std, &m.output_std})
+      for (float x : *v)
+        if (!(x > 0)) throw_bad_input(path, "duet metadata: a feature's spread is not positive");
     if (j.contains("training")) m.training = j["training"];
     m.height = j.value("height", 0.0f);
     m.settle_seconds = j.value("settle_seconds", 0.1f);
@@ -130,8 +137,18 @@ struct PartnerModel::Impl {
   }
 
   void check_given(const Motion& given, DuetRole role, const std::string& what) const {
-    require_same_points(given, meta.points(), meta.shape(role).names, what,
-                        fmt::format("the model's {}", to_string(role)));
+    const Motion& shape = meta.shape(role);
+    require_same_points(given, meta.points(), shape.names, what, fmt::format("the model's {}", to_string(role)));
+    // The features are read in the model's room: a take on another up axis or in another unit
+    // would put her on the wall or a thousand times too far.
+    if (given.up != shape.up)
+      throw_bad_argument(fmt::format("{} is {}-up, the model's {} {}-up: convert it first (choreo convert --up {})",
+                                     what, to_string(given.up), to_string(role), to_string(shape.up),
+                                     to_string(shape.up)));
+    if (given.unit != shape.unit && given.unit != Unit::Unknown && shape.unit != Unit::Unknown)
+      throw_bad_argument(fmt::format("{} is in {}, the model's {} in {}: convert it first (choreo convert --unit {})",
+                                     what, to_string(given.unit), to_string(role), to_string(shape.unit),
+                                     to_string(shape.unit)));
   }
 };
 

@@ -272,3 +272,30 @@ TEST(GenerateCli, LatentEncodeThenDecodeTheTwoDimensionalPath) {
 
 }  // namespace
 }  // namespace choreo
+
+namespace choreo {
+namespace {
+
+// `eval-motion --discriminate`: the classifier test on real takes against themselves (chance),
+// and its refusal of too few takes.
+TEST(EvalMotionCli, DiscriminatePrintsTheAccuracyBesideTheRealFloor) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string dir = test::scratch_dir("discriminate-cli");
+  std::filesystem::create_directories(dir + "/real");
+  for (const char* content : {"walk", "run", "kick", "bow", "punch", "slash"})
+    std::filesystem::copy_file(
+        test::shared_file(std::string("bandai-namco-1/dataset-1_") + content + "_normal_001.bvh"),
+        dir + "/real/" + content + ".bvh");
+  auto r = test::run_choreo("eval-motion '" + dir + "/real' --reference '" + dir + "/real' --discriminate --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output);
+  EXPECT_NEAR(j["accuracy"].get<double>(), 0.5, 0.1);
+  EXPECT_TRUE(j["real_vs_real"].is_number());
+  EXPECT_EQ(j["kinds"].size(), 4u);
+  r = test::run_choreo("eval-motion '" + dir + "/real/walk.bvh' --reference '" + dir + "/real' --discriminate");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("the classifier test needs at least 2 generated takes"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace choreo

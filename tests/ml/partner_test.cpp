@@ -110,6 +110,10 @@ TEST_F(PartnerModelTest, RefusesWhatItCannotUseNamingIt) {
   const Motion other = test::swinging_phrase(50, 5, 30);
   EXPECT_EQ(error_of([&] { m.partner(other, DuetRole::Lead, "solo.json"); }),
             "solo.json has 5 points, the model's lead has 9");
+  Motion zup = test::synthetic_couple(40, 30, 1.0f).lead;
+  zup.up = UpAxis::Z;
+  EXPECT_EQ(error_of([&] { m.partner(zup, DuetRole::Lead, "z.json"); }),
+            "z.json is z-up, the model's lead y-up: convert it first (choreo convert --up y)");
   const std::string solo = dir_ + "/solo.json";
   write_motion(solo, test::synthetic_couple(100, 30, 1.0f).lead);
   EXPECT_EQ(error_of([&] { train_partner({solo}, dir_ + "/never.choreo", tiny(2)); }),
