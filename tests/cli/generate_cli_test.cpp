@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "motion/atomic_file.h"
+#include "motion/io.h"
 #include "test_support.h"
 
 namespace choreo {
@@ -234,6 +235,17 @@ TEST(GenerateCli, TakesKeepTheDancersNamesAndSkeletonInEveryFormat) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(nlohmann::json::parse(r.output)[0]["points"].get<std::vector<std::string>>(),
             kDancerJoints);
+  // 4 s by default, chained from the model's 16-frame phrases; --frames N that many.
+  EXPECT_EQ(nlohmann::json::parse(r.output)[0]["frames"].get<int>(), 120);
+  r = test::run_choreo("sample --model '" + vae + "' --frames 70 --format json --out '" + dir + "/seventy.json'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_motion(dir + "/seventy.json").frames, 70);
+  r = test::run_choreo("sample --model '" + vae + "' --frames 0 --out '" + dir + "/none.json'");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("--frames must be >= 1, got 0"), std::string::npos) << r.output;
+  r = test::run_choreo("sample --model '" + vae + "' --frames 99999999 --out '" + dir + "/none.json'");
+  EXPECT_NE(r.output.find("--frames must be 1 to 108000 (an hour at the model's 30 fps)"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/none.json"));
 }
 
 TEST(GenerateCli, BvhOfAModelWithoutASkeletonIsAClearErrorAndWritesNothing) {

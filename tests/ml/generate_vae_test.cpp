@@ -7,6 +7,7 @@
 
 #include "eval/motion_metrics.h"
 #include "generate/latent_paths.h"
+#include "generate/phrase_chain.h"
 #include "generate/vae_vary.h"
 #include "generate_test_models.h"
 #include "models/model.h"
@@ -133,6 +134,44 @@ TEST_F(VaeVary, SamplesAndErrors) {
   } catch (const Error& e) {
     EXPECT_STREQ(e.what(), "the input is too short: frames [1990, 2006) are asked for, it has 2000 frames");
   }
+}
+
+TEST_F(VaeVary, ChainedSamplesAreAsLongAsAskedAndKeepTheBody) {
+  const Model vae = Model::load(path, "cpu");
+  ChainOptions o;
+  o.frames = 100;  // the tiny model's phrases are 16 frames: 7 phrases, 6 generated seams
+  o.count = 2;
+  o.seed = 3;
+  const std::vector<Motion> takes = sample_chained(vae, o);
+  ASSERT_EQ(takes.size(), 2u);
+  for (const Motion& t : takes) {
+    EXPECT_EQ(t.frames, 100);
+    EXPECT_EQ(t.names, vae.like().names);
+    EXPECT_EQ(t.edges.size(), vae.like().edges.size());
+  }
+  EXPECT_NE(takes[0].positions, takes[1].positions);
+  // The seams flow: no frame-to-frame step at a seam's edges is far beyond the phrases' own.
+  const Motion& t = takes[0];
+  auto step = [&](int f) {
+    double s = 0;
+    for (int p = 0; p < t.points; ++p) {
+      double d = 0;
+      for (int k = 0; k < 3; ++k) d += std::pow(t.at(f + 1, p)[k] - t.at(f, p)[k], 2);
+      s += std::sqrt(d) / t.points;
+    }
+    return s;
+  };
+  std::vector<double> steps;
+  for (int f = 0; f + 1 < t.frames; ++f) steps.push_back(step(f));
+  std::vector<double> sorted = steps;
+  std::sort(sorted.begin(), sorted.end());
+  const double p95 = sorted[size_t(0.95 * (sorted.size() - 1))];
+  EXPECT_LE(*std::max_element(steps.begin(), steps.end()), 3.0 * p95);
+  // One phrase or less: a phrase, cut.
+  o.frames = 10;
+  EXPECT_EQ(sample_chained(vae, o)[0].frames, 10);
+  o.frames = 0;
+  EXPECT_EQ(test::error_of([&] { sample_chained(vae, o); }), "--frames must be 1 to 126000 (an hour at the model's 35 fps), got 0");
 }
 
 class PoseLatent : public ::testing::Test {
