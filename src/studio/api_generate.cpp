@@ -1,15 +1,20 @@
 // /api/generate (RNN continuation, or a dance from scratch without a take), /api/vary and
 // /api/vary/keep (sequence-VAE variations of a phrase; with "joints", of one body region only,
 // the rest the source's, as `choreo vary --joints`), /api/sample (phrases from the VAE's
-// prior) and /api/variations/:vid/frames: each handler calls the library entry point the CLI
-// uses (generate_rnn, vary_encoded, sample_phrases) on a cached model.
+// prior, as long as asked) and /api/variations/:vid/frames: each handler calls the library entry point the CLI
+// uses (generate_rnn, vary_encoded, sample_chained) on a cached model.
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "generate/rnn_generate.h"
 #include "edit/stitch.h"
+#include "generate/phrase_chain.h"
 #include "generate/vae_vary.h"
 #include "motion/body_regions.h"
+#include "motion/error.h"
 #include "studio/ml_state.h"
 #include "studio/take_io.h"
 
@@ -127,10 +132,28 @@ void add_generate_routes(httplib::Server& http, Context& ctx) {
     const float sigma = float(json_number(body, "sigma", 1.0));
     validate_sigma(sigma);
     const uint64_t seed = seed_of(body);
+    // As long as asked ("frames", or "seconds"; 4 s by default): the model's phrases chained
+    // with seams it generates, as `choreo sample --frames`.
+    const float fps = m->model.like().fps;
+    int frames = 0;
+    if (body.contains("frames")) {
+      frames = bounded(body, "frames", 1, 1, kMaxGenerateFrames);
+    } else {
+      const double asked = std::round(json_number(body, "seconds", kDefaultChainSeconds) * fps);
+      if (!(asked >= 1 && asked <= kMaxGenerateFrames))
+        throw_bad_argument(fmt::format("'seconds' gives {:g} frames at the model's {:g} fps; expected 1 to {}",
+                                       asked, fps, kMaxGenerateFrames));
+      frames = int(asked);
+    }
+    ChainOptions chain;
+    chain.frames = frames;
+    chain.count = count;
+    chain.sigma = sigma;
+    chain.seed = seed;
     std::vector<Motion> out;
     {
       std::lock_guard<std::mutex> lock(m->mutex);
-      out = sample_phrases(m->model, count, sigma, seed);
+      out = sample_chained(m->model, chain);
     }
     nlohmann::json list = nlohmann::json::array();
     for (size_t k = 0; k < out.size(); ++k)

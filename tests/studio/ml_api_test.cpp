@@ -230,6 +230,11 @@ TEST_F(StudioMl, SequenceVaeVariesAPhraseAndSamples) {
       << "variations with different seeds are equal";
   const json s = post("/api/sample", {{"model_id", model}, {"count", 2}, {"seed", 5}}, 200);
   EXPECT_EQ(s["variations"].size(), 2u);
+  EXPECT_EQ(s["variations"][0]["frames"], 140);  // 4 s at the paper's 35 fps: chained phrases
+  const json longer = post("/api/sample", {{"model_id", model}, {"count", 1}, {"seed", 5}, {"seconds", 2}}, 200);
+  EXPECT_EQ(longer["variations"][0]["frames"], 70);
+  const json none = post("/api/sample", {{"model_id", model}, {"seconds", 0}}, 400);
+  EXPECT_NE(none["error"].get<std::string>().find("'seconds' gives 0 frames"), std::string::npos) << none.dump();
   const json bad = post("/api/vary", {{"model_id", model}, {"take_id", take}, {"sigma", -1}}, 400);
   EXPECT_EQ(bad["error"], "sigma must be a finite number >= 0, got -1");
 

@@ -14,7 +14,9 @@ export function setupSample(ctx) {
     <label>model <select id="sample-model"></select></label>
     <label>K <input id="sample-count" type="number" min="1" max="16" value="4"></label>
     <label>σ <input id="sample-sigma" type="number" min="0" max="10" step="0.1" value="1"></label>
+    <label>seconds <input id="sample-seconds" type="number" min="0.1" max="300" step="0.5" value="4"></label>
     <button id="sample-run">Sample K phrases</button>
+    <p class="hint">Longer than the model's phrase, phrases are chained with seams the model makes.</p>
     <p class="hint">A dance from an LSTM + MDN, started from its own seed frames.</p>
     <label>model <select id="scratch-model"></select></label>
     <label>length <input id="scratch-length" type="number" min="1" max="10000" value="300"></label>
@@ -45,6 +47,7 @@ export function setupSample(ctx) {
         model_id: Number($('sample-model').value) || null,
         count,
         sigma: Number($('sample-sigma').value),
+        seconds: Number($('sample-seconds').value) || 4,
       }));
       const kept = [];
       for (const p of phrases) kept.push(await api.keepVariation(p.vid));
