@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <optional>
 
 #include "cli/character_flags.h"
 #include "cli/commands.h"
@@ -65,6 +66,7 @@ void register_generate(CLI::App& app) {
   struct Args {
     std::string model, prompt, out, format = "npy", mode = "sample", device = "cpu";
     std::string partner, role;  // a duet partner model: the given dancer, and the role to make
+    std::string with_partner;   // an rnn model: a duet partner answering each take
     bool as_duet = false;
     int start = 0;
     RnnGenerateOptions gen;
@@ -80,6 +82,9 @@ void register_generate(CLI::App& app) {
   cmd->add_option("--role", args->role, "Duet model: the role to make, follow or lead");
   cmd->add_flag("--as-duet", args->as_duet,
                 "Duet model: write the given dancer and the new partner as one duet take");
+  cmd->add_option("--with-partner", args->with_partner,
+                  "An rnn model: a duet partner model (choreo train duet) answers every generated "
+                  "take, which is written as a duet take (--role: the partner's role, default follow)");
   cmd->add_option("--prompt", args->prompt, "A take to continue (default: start from the training data)");
   cmd->add_option("--start", args->start, "First frame of the prompt's context window")
       ->capture_default_str()
@@ -117,8 +122,19 @@ void register_generate(CLI::App& app) {
   add_clean_feet_flag(cmd, args->clean_feet);
   add_read_flags(cmd, args->read);
   cmd->callback([args] {
-    if (!args->partner.empty() || !args->role.empty() || is_partner_model_file(args->model))
+    if (!args->partner.empty() || (args->with_partner.empty() && !args->role.empty()) ||
+        is_partner_model_file(args->model))
       return generate_partner(*args);
+    // The partner that answers each take loads (and fails) before the RNN generates.
+    std::optional<PartnerModel> partner;
+    DuetRole partner_role = DuetRole::Follow;
+    if (!args->with_partner.empty()) {
+      if (!is_partner_model_file(args->with_partner))
+        throw_bad_argument(fmt::format("--with-partner needs a duet partner model (choreo train duet); {} is not one",
+                                       args->with_partner));
+      if (!args->role.empty()) partner_role = parse_duet_role(args->role);
+      partner.emplace(PartnerModel::load(args->with_partner));
+    }
     if (args->as_duet) throw_bad_argument("--as-duet applies to a duet partner model only");
     if (args->stateful && args->windowed) throw_bad_argument("--stateful and --windowed exclude each other");
     if (args->stateful) args->gen.stateful = true;
@@ -128,6 +144,8 @@ void register_generate(CLI::App& app) {
     if (args->clean_feet) require_feet(model.like(), args->model);
     std::optional<Motion> prompt;
     if (!args->prompt.empty()) prompt = read_motion(args->prompt, args->read);
+    // Continuing a duet: the RNN continues the dancer of the other role, the partner answers.
+    if (prompt && partner && is_duet(*prompt)) prompt = split_duet(*prompt, args->prompt).dancer(other_role(partner_role));
     RnnGenerated g = generate_rnn(model, prompt ? &*prompt : nullptr, args->start, args->gen);
     std::vector<nlohmann::json> settings;
     for (int k = 0; k < args->gen.count; ++k)
@@ -147,6 +165,14 @@ void register_generate(CLI::App& app) {
                                             : nlohmann::json(nullptr)},
                           {"prompt_start", prompt ? nlohmann::json(args->start) : nlohmann::json(nullptr)}});
     if (args->clean_feet) clean_takes_feet(g.takes, settings, args->model);
+    if (partner) {
+      for (size_t k = 0; k < g.takes.size(); ++k) {
+        g.takes[k] = duet_with_partner(*partner, g.takes[k], partner_role, fmt::format("generated take {}", k));
+        settings[k]["partner_model"] = std::filesystem::absolute(args->with_partner).string();
+        settings[k]["partner_role"] = to_string(partner_role);
+      }
+      fmt::print("the {} of every take made by {}\n", to_string(partner_role), args->with_partner);
+    }
     auto paths = write_takes(args->out, args->format, g.takes, settings,
                              character_options(args->character));
     fmt::print("generated {} take(s) of {} frames at {:g} fps from {} ({} frames of context, {}): {}{}\n",

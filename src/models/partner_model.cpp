@@ -243,4 +243,10 @@ std::vector<float> PartnerStream::push(const float* frame) {
   return partner;
 }
 
+Motion duet_with_partner(const PartnerModel& model, const Motion& dancer, DuetRole made, const std::string& what) {
+  const Motion partner = model.partner(dancer, other_role(made), what);
+  return made == DuetRole::Follow ? join_duet(dancer, partner, what, "the partner")
+                                  : join_duet(partner, dancer, "the partner", what);
+}
+
 }  // namespace choreo

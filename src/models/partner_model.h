@@ -97,4 +97,10 @@ class PartnerModel {
   friend class PartnerStream;
 };
 
+// A couple from one dancer: `dancer` (a solo take of the other role's points: a solo model's
+// generated dance, a variation, a real take) and the partner `model` makes for it in role
+// `made`, joined as one duet take (duet/duet_take.h). Throws as PartnerModel::partner.
+Motion duet_with_partner(const PartnerModel& model, const Motion& dancer, DuetRole made,
+                         const std::string& what = "the take");
+
 }  // namespace choreo

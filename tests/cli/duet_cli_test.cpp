@@ -117,7 +117,20 @@ TEST(DuetCli, TrainsGeneratesAndMeasuresAPartner) {
   EXPECT_NE(r.output.find("is a duet partner model: give --partner TAKE and --role follow|lead"),
             std::string::npos)
       << r.output;
-  for (const char* f : {"/no1.json", "/no2.json", "/no3.choreo", "/no4.choreo", "/no5.json"})
+  // Both dancers unprompted: a solo RNN's dance, answered by the partner.
+  r = run_choreo("train rnn --data " + quote(dir + "/lead.json") + " --out " + quote(dir + "/rnn.choreo") +
+                 " --preset quick --layers 1 --hidden 16 --steps 8 --threads 1 --device cpu");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_choreo("generate --model " + quote(dir + "/rnn.choreo") + " --frames 40 --with-partner " + quote(model) +
+                 " --format json --out " + quote(dir + "/both.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Motion both = read_motion(dir + "/both.json");
+  EXPECT_TRUE(is_duet(both));
+  EXPECT_EQ(split_duet(both, "both").follow.names, held.follow.names);
+  r = run_choreo("generate --model " + quote(dir + "/rnn.choreo") + " --frames 40 --with-partner " +
+                 quote(dir + "/lead.json") + " --out " + quote(dir + "/no6.json"));
+  EXPECT_NE(r.output.find("--with-partner needs a duet partner model"), std::string::npos) << r.output;
+  for (const char* f : {"/no1.json", "/no2.json", "/no3.choreo", "/no4.choreo", "/no5.json", "/no6.json"})
     EXPECT_FALSE(fs::exists(dir + f)) << f;
 }
 
