@@ -34,8 +34,6 @@ DuetRole parse_duet_role(const std::string& text, const std::string& what) {
 
 DuetRole other_role(DuetRole role) { return role == DuetRole::Lead ? DuetRole::Follow : DuetRole::Lead; }
 
-std::string duet_prefix(DuetRole role) { return std::string(to_string(role)) + ":"; }
-
 bool is_duet(const Motion& take) {
   bool lead = false, follow = false;
   for (const std::string& name : take.names) {

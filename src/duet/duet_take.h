@@ -20,8 +20,6 @@ const char* to_string(DuetRole role);  // "lead" | "follow"
 // "lead" | "follow"; throws choreo::Error (BadArgument) naming `what` and the two words.
 DuetRole parse_duet_role(const std::string& text, const std::string& what = "--role");
 DuetRole other_role(DuetRole role);
-// "lead:" | "follow:"
-std::string duet_prefix(DuetRole role);
 
 struct DuetPair {
   Motion lead;
