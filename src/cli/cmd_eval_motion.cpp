@@ -87,13 +87,16 @@ template <typename Args>
 void evaluate_duets(const Args& a) {
   auto read_couple = [&](const std::string& path) {
     const DuetPair pair = split_duet(read_motion(path, a.read), path);
-    return std::make_pair(pair, duet_frames(pair.lead, pair.follow));
+    return duet_frames(pair.lead, pair.follow);
   };
-  std::vector<std::pair<std::string, DuetFrames>> refs;
+  namespace fs = std::filesystem;
+  const std::string real_path = a.source.empty() ? std::string() : fs::weakly_canonical(a.source).string();
+  std::vector<DuetFrames> others;  // the reference couples but the --source one
   nlohmann::json ref_measures = nlohmann::json::array();
   for (const auto& f : expand_motion_paths(a.reference)) {
-    refs.emplace_back(f, read_couple(f).second);
-    ref_measures.push_back(to_json(duet_measures(refs.back().second)));
+    DuetFrames r = read_couple(f);
+    ref_measures.push_back(to_json(duet_measures(r)));
+    if (fs::weakly_canonical(f).string() != real_path) others.push_back(std::move(r));
   }
   nlohmann::json mean = nlohmann::json::object();
   for (const char* key : {"distance", "bearing_deg", "facing_deg", "hand_hold", "clash", "coupling"}) {
@@ -103,26 +106,24 @@ void evaluate_duets(const Args& a) {
       if (!m[key].is_null()) sum += m[key].get<double>(), ++n;
     mean[key] = n ? nlohmann::json(sum / n) : nlohmann::json(nullptr);
   }
-  std::optional<std::pair<std::string, DuetFrames>> real;
-  if (!a.source.empty()) real.emplace(a.source, read_couple(a.source).second);
+  std::optional<DuetFrames> real;
+  if (!a.source.empty()) real = read_couple(a.source);
   nlohmann::json out = nlohmann::json::array();
   for (const auto& f : expand_motion_paths(a.generated)) {
-    const DuetFrames g = read_couple(f).second;
+    const DuetFrames g = read_couple(f);
     nlohmann::json j = to_json(duet_measures(g));
     j["file"] = f;
     j["reference"] = mean;
     if (real) {
-      j["placement_error"] = to_json(placement_error(g, real->second));
+      j["placement_error"] = to_json(placement_error(g, *real));
       // The uncoordinated baseline: the followers of the other couples, each laid beside this
       // lead as she stood beside her own.
       PlacementError base;
-      int n = 0;
-      for (const auto& [path, r] : refs)
-        if (std::filesystem::weakly_canonical(path) != std::filesystem::weakly_canonical(real->first)) {
-          const PlacementError e = placement_error(r, real->second);
-          base.position += e.position, base.facing_deg += e.facing_deg, ++n;
-        }
-      if (n) j["uncoordinated_error"] = to_json(PlacementError{base.position / n, base.facing_deg / n});
+      for (const DuetFrames& r : others) {
+        const PlacementError e = placement_error(r, *real);
+        base.position += e.position / double(others.size()), base.facing_deg += e.facing_deg / double(others.size());
+      }
+      if (!others.empty()) j["uncoordinated_error"] = to_json(base);
     }
     out.push_back(j);
   }
@@ -130,7 +131,7 @@ void evaluate_duets(const Args& a) {
     fmt::print("{}\n", out.dump(2));
     return;
   }
-  fmt::print("reference: {} couple(s)\n", refs.size());
+  fmt::print("reference: {} couple(s)\n", ref_measures.size());
   for (const auto& j : out) {
     const auto& r = j["reference"];
     fmt::print("{}\n", j["file"].get<std::string>());

@@ -55,12 +55,38 @@ double pearson(const std::vector<float>& a, const std::vector<float>& b, int lag
 
 }  // namespace
 
-DancerTrack dancer_track(const Motion& take, const std::string& what) {
-  const FacingGroups groups = require_facing_groups(take, what);
-  DancerTrack t;
-  t.yaw = facing_yaws(take, groups.left, groups.right);
+DancerPlace dancer_place(const Motion& take, const FacingGroups& groups) {
+  DancerPlace d;
+  d.yaw = facing_yaws(take, groups.left, groups.right);
   const auto [a, b] = rotation_plane(take.up);
+  const double n = double(groups.left.size() + groups.right.size());
+  for (int f = 0; f < take.frames; ++f) {
+    double ca = 0, cb = 0;
+    for (const std::vector<int>* side : {&groups.left, &groups.right})
+      for (int p : *side) ca += take.at(f, p)[a], cb += take.at(f, p)[b];
+    d.ca.push_back(float(ca / n));
+    d.cb.push_back(float(cb / n));
+  }
+  return d;
+}
+
+float body_height(const Motion& take) {
   const int up = up_index(take.up);
+  std::vector<float> extents;
+  for (int f = 0; f < take.frames; ++f) {
+    float lo = 1e30f, hi = -1e30f;
+    for (int p = 0; p < take.points; ++p)
+      if (take.is_valid(f, p)) lo = std::min(lo, take.at(f, p)[up]), hi = std::max(hi, take.at(f, p)[up]);
+    if (hi > lo) extents.push_back(hi - lo);
+  }
+  if (extents.empty()) return 0.0f;
+  std::nth_element(extents.begin(), extents.begin() + extents.size() / 2, extents.end());
+  return extents[extents.size() / 2];
+}
+
+DancerTrack dancer_track(const Motion& take, const std::string& what) {
+  DancerTrack t;
+  static_cast<DancerPlace&>(t) = dancer_place(take, require_facing_groups(take, what));
   std::vector<int> torso;
   for (const std::string& region : regions_of(take))
     if (region == "torso") torso = resolve_region(take, "torso");
@@ -70,27 +96,13 @@ DancerTrack dancer_track(const Motion& take, const std::string& what) {
     const std::string n = lower(take.names[p]);
     if (n.find("hand") != std::string::npos || n.find("wrist") != std::string::npos) t.hands.push_back(p);
   }
-  std::vector<float> extents;
   for (int f = 0; f < take.frames; ++f) {
-    double ca = 0, cb = 0;
-    for (const std::vector<int>* side : {&groups.left, &groups.right})
-      for (int p : *side) ca += take.at(f, p)[a], cb += take.at(f, p)[b];
-    const double n = double(groups.left.size() + groups.right.size());
-    t.ca.push_back(float(ca / n));
-    t.cb.push_back(float(cb / n));
     Vec3 c{0, 0, 0};
     for (int p : torso)
       for (int k = 0; k < 3; ++k) c[k] += take.at(f, p)[k] / float(torso.size());
     t.torso.push_back(c);
-    float lo = 1e30f, hi = -1e30f;
-    for (int p = 0; p < take.points; ++p)
-      if (take.is_valid(f, p)) lo = std::min(lo, take.at(f, p)[up]), hi = std::max(hi, take.at(f, p)[up]);
-    if (hi > lo) extents.push_back(hi - lo);
   }
-  if (!extents.empty()) {
-    std::nth_element(extents.begin(), extents.begin() + extents.size() / 2, extents.end());
-    t.height = extents[extents.size() / 2];
-  }
+  t.height = body_height(take);
   return t;
 }
 

@@ -16,18 +16,29 @@
 #include <vector>
 
 #include "motion/motion.h"
+#include "preprocess/facing.h"
 
 namespace choreo {
 
-// One dancer's place on the floor per frame: the centre of the hips (horizontal), the facing yaw
-// (preprocess/facing.h, unwrapped) and the torso's centre in 3-D. Throws choreo::Error naming
-// `what` when the take has no left/right hips or shoulders to face by.
-struct DancerTrack {
+// One dancer's place on the floor per frame: the centre of the facing groups (the hips, where a
+// take has them; preprocess/facing.h) horizontally, and the facing yaw, unwrapped. The groups are
+// found once by the caller (a live stream places every frame with the same ones).
+struct DancerPlace {
   std::vector<float> ca, cb;        // horizontal centre in the rotation plane (axes.h: rotation_plane)
   std::vector<float> yaw;           // radians about +up
+};
+DancerPlace dancer_place(const Motion& take, const FacingGroups& groups);
+
+// The median over frames of a take's vertical extent (its valid points'): the body's height.
+float body_height(const Motion& take);
+
+// The place, with what a couple's measures also read: the torso's centre in 3-D, the hands and
+// the height. Throws choreo::Error naming `what` when the take has no left/right hips or
+// shoulders to face by.
+struct DancerTrack : DancerPlace {
   std::vector<Vec3> torso;          // mean of the torso's points (all points without one)
   std::vector<int> hands;           // points named *hand* or *wrist*; may be empty
-  float height = 0.0f;              // median over frames of the vertical extent
+  float height = 0.0f;              // body_height
 };
 DancerTrack dancer_track(const Motion& take, const std::string& what);
 

@@ -10,7 +10,11 @@
 namespace choreo {
 
 DancerFrames dancer_frames(const Motion& take, const std::string& what) {
-  const DancerTrack track = dancer_track(take, what);
+  return dancer_frames(take, require_facing_groups(take, what));
+}
+
+DancerFrames dancer_frames(const Motion& take, const FacingGroups& groups) {
+  const DancerPlace track = dancer_place(take, groups);
   DancerFrames d;
   d.frames = take.frames;
   d.points = take.points;

@@ -11,6 +11,7 @@
 
 #include "motion/motion.h"
 #include "preprocess/body.h"
+#include "preprocess/facing.h"
 
 namespace choreo {
 
@@ -24,8 +25,10 @@ struct DancerFrames {
   std::vector<float> ca, cb;   // the centre in the rotation plane (axes.h: rotation_plane)
   std::vector<float> yaw;      // radians, unwrapped (preprocess/facing.h)
 };
-// Throws choreo::Error naming `what` when the take has nothing to face by.
+// Throws choreo::Error naming `what` when the take has nothing to face by. The second form
+// takes facing groups found before (a live stream finds them once).
 DancerFrames dancer_frames(const Motion& take, const std::string& what);
+DancerFrames dancer_frames(const Motion& take, const FacingGroups& groups);
 
 // Per frame of the given dancer: the pose (points × 3), then his travel speed forward and to his
 // left and his turning rate (units/s, rad/s), then the role: +1 when the partner asked for is the

@@ -13,6 +13,7 @@
 #include "models/network.h"
 #include "models/partner_net.h"
 #include "motion/error.h"
+#include "preprocess/coordinates.h"
 #include "preprocess/resample.h"
 
 namespace choreo {
@@ -139,16 +140,6 @@ struct PartnerModel::Impl {
   void check_given(const Motion& given, DuetRole role, const std::string& what) const {
     const Motion& shape = meta.shape(role);
     require_same_points(given, meta.points(), shape.names, what, fmt::format("the model's {}", to_string(role)));
-    // The features are read in the model's room: a take on another up axis or in another unit
-    // would put her on the wall or a thousand times too far.
-    if (given.up != shape.up)
-      throw_bad_argument(fmt::format("{} is {}-up, the model's {} {}-up: convert it first (choreo convert --up {})",
-                                     what, to_string(given.up), to_string(role), to_string(shape.up),
-                                     to_string(shape.up)));
-    if (given.unit != shape.unit && given.unit != Unit::Unknown && shape.unit != Unit::Unknown)
-      throw_bad_argument(fmt::format("{} is in {}, the model's {} in {}: convert it first (choreo convert --unit {})",
-                                     what, to_string(given.unit), to_string(role), to_string(shape.unit),
-                                     to_string(shape.unit)));
   }
 };
 
@@ -180,12 +171,18 @@ Motion PartnerModel::partner(const Motion& given, DuetRole given_role, const std
   if (given.frames < 1) throw_bad_argument(what + " has no frames");
   const PartnerMeta& m = impl_->meta;
   const DuetRole role = other_role(given_role);
+  // Read in the model's room (its up axis and unit), and put back into the take's.
+  const Motion& shape = m.shape(given_role);
   Motion at_model = given.fps == m.fps ? given : resample(given, m.fps);
+  convert_up_axis(at_model, shape.up);
+  const bool units = given.unit != shape.unit && given.unit != Unit::Unknown && shape.unit != Unit::Unknown;
+  if (units) convert_unit(at_model, shape.unit);
   const DancerFrames g = dancer_frames(at_model, what);
   const std::vector<float> outputs =
       impl_->run(condition_features(g, given_role == DuetRole::Lead ? 1.0f : -1.0f), g.frames, nullptr);
   Motion placed = place_partner(g, outputs.data(), m.shape(role), m.body(role), m.placement(given_role));
-  placed.up = given.up;
+  if (units) convert_unit(placed, given.unit);
+  convert_up_axis(placed, given.up);
   placed.unit = given.unit;
   if (given.fps == m.fps) return placed;
   // Back at the given take's rate, as many frames as it has (the last one held where the
@@ -205,6 +202,7 @@ struct PartnerStream::Impl {
   DuetRole given_role = DuetRole::Lead;
   PartnerNetImpl::State state;
   std::optional<PartnerPlacer> placer;
+  FacingGroups groups;          // the given dancer's, found once from the model's shape
   std::vector<float> previous;  // the last frame pushed; empty before the first
 };
 
@@ -219,6 +217,7 @@ PartnerStream PartnerModel::stream(DuetRole given_role) const {
   impl->given_role = given_role;
   const DuetRole role = other_role(given_role);
   impl->placer.emplace(impl_->meta.shape(role), impl_->meta.body(role), impl_->meta.placement(given_role));
+  impl->groups = require_facing_groups(impl_->meta.shape(given_role), "the model's " + std::string(to_string(given_role)));
   return PartnerStream(std::move(impl));
 }
 
@@ -233,7 +232,7 @@ std::vector<float> PartnerStream::push(const float* frame) {
   if (!impl_->previous.empty()) std::copy_n(impl_->previous.data(), values, recent.at(0, 0));
   std::copy_n(frame, values, recent.at(recent.frames - 1, 0));
   impl_->previous.assign(frame, frame + values);
-  const DancerFrames g = dancer_frames(recent, "the live input");
+  const DancerFrames g = dancer_frames(recent, impl_->groups);
   std::vector<float> condition = condition_features(g, impl_->given_role == DuetRole::Lead ? 1.0f : -1.0f);
   const int in = condition_dims(shape.points);
   std::vector<float> last(condition.end() - in, condition.end());

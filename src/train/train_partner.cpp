@@ -4,7 +4,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <random>
 
 #include "duet/duet_measures.h"
@@ -126,7 +125,7 @@ PartnerTrainResult train_partner(const std::vector<std::string>& data, const std
       inputs.push_back(condition_features(f, -1.0f));
       targets.push_back(partner_targets(f, l));
       if (!mirrored) {
-        heights += dancer_track(lead, "the lead").height + dancer_track(follow, "the follower").height;
+        heights += body_height(lead) + body_height(follow);
         lead_poses.insert(lead_poses.end(), l.pose.begin(), l.pose.end());
         follow_poses.insert(follow_poses.end(), f.pose.begin(), f.pose.end());
       }

@@ -14,6 +14,7 @@
 #include "models/partner_model.h"
 #include "motion/error.h"
 #include "motion/io.h"
+#include "preprocess/coordinates.h"
 #include "preprocess/resample.h"
 #include "test_support.h"
 #include "train/train_partner.h"
@@ -87,9 +88,37 @@ TEST_F(PartnerModelTest, MakesEitherRoleAsLongAsTheGivenTakeAtItsRate) {
   const Motion him = m.partner(held.follow, DuetRole::Follow);
   EXPECT_EQ(him.frames, 200);
   EXPECT_EQ(him.names, m.meta().lead_shape.names);
-  // Bones as the dancer's: the hand hangs from the spine at its stored length.
+  // Her bones as the follower's: every stored bone at its fitted length in every frame (within
+  // the resampling to 60 fps, which blends two frames on the body).
   const BodyModel& body = m.meta().follow_body;
   ASSERT_FALSE(body.empty());
+  double worst = 0;
+  for (int f = 0; f < her.frames; ++f)
+    for (const BodyBone& bone : body.bones) {
+      const float* a = her.at(f, bone.parent);
+      const float* b = her.at(f, bone.child);
+      const double length = std::sqrt(std::pow(a[0] - b[0], 2) + std::pow(a[1] - b[1], 2) + std::pow(a[2] - b[2], 2));
+      worst = std::max(worst, std::abs(length / bone.length - 1));
+    }
+  EXPECT_LT(worst, 0.01);
+}
+
+TEST_F(PartnerModelTest, ATakeOnAnotherUpAxisAndUnitIsReadInTheModelsRoomAndAnsweredInItsOwn) {
+  const PartnerModel m = PartnerModel::load(dir_ + "/trained.choreo");
+  const Motion lead = test::synthetic_couple(90, 30, kDistance, 0.8f).lead;
+  Motion other = lead;  // the same lead, Z up and in centimetres (Blender's axes, another unit)
+  convert_up_axis(other, UpAxis::Z);
+  convert_unit(other, Unit::Centimetre);
+  Motion her = m.partner(other, DuetRole::Lead);
+  EXPECT_EQ(her.up, UpAxis::Z);
+  EXPECT_EQ(her.unit, Unit::Centimetre);
+  convert_unit(her, Unit::Metre);
+  convert_up_axis(her, UpAxis::Y);
+  const Motion same = m.partner(lead, DuetRole::Lead);
+  double worst = 0;
+  for (size_t i = 0; i < her.positions.size(); ++i)
+    worst = std::max(worst, double(std::abs(her.positions[i] - same.positions[i])));
+  EXPECT_LT(worst, 1e-4);
 }
 
 TEST_F(PartnerModelTest, AStreamMakesTheSameFramesAsTheWholeTake) {
@@ -110,10 +139,6 @@ TEST_F(PartnerModelTest, RefusesWhatItCannotUseNamingIt) {
   const Motion other = test::swinging_phrase(50, 5, 30);
   EXPECT_EQ(error_of([&] { m.partner(other, DuetRole::Lead, "solo.json"); }),
             "solo.json has 5 points, the model's lead has 9");
-  Motion zup = test::synthetic_couple(40, 30, 1.0f).lead;
-  zup.up = UpAxis::Z;
-  EXPECT_EQ(error_of([&] { m.partner(zup, DuetRole::Lead, "z.json"); }),
-            "z.json is z-up, the model's lead y-up: convert it first (choreo convert --up y)");
   const std::string solo = dir_ + "/solo.json";
   write_motion(solo, test::synthetic_couple(100, 30, 1.0f).lead);
   EXPECT_EQ(error_of([&] { train_partner({solo}, dir_ + "/never.choreo", tiny(2)); }),
