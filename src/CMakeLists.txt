@@ -22,7 +22,7 @@ target_include_directories(choreo_core SYSTEM PUBLIC /usr/include/eigen3)
 set_source_files_properties(export/html_player.cpp PROPERTIES COMPILE_DEFINITIONS
   CHOREO_THREE_JS="${PROJECT_SOURCE_DIR}/web/node_modules/three/build/three.module.js")
 
-file(GLOB CHOREO_ML_SOURCES CONFIGURE_DEPENDS models/*.cpp train/*.cpp generate/*.cpp)
+file(GLOB CHOREO_ML_SOURCES CONFIGURE_DEPENDS models/*.cpp train/*.cpp train/families/*.cpp generate/*.cpp)
 add_library(choreo_ml STATIC ${CHOREO_ML_SOURCES})
 target_link_libraries(choreo_ml PUBLIC choreo_core ${TORCH_LIBRARIES})
 target_precompile_headers(choreo_ml PRIVATE <torch/torch.h>)

@@ -231,11 +231,19 @@ void run(TrainFlags& f, CLI::App* cmd) {
 
 void register_train(CLI::App& app) {
   auto f = std::make_shared<TrainFlags>();
+  // The families from their descriptors (models/family.h), and the duet partner beside them.
+  std::vector<std::string> names;
+  std::string listed;
+  for (const FamilyInfo& fam : families()) {
+    names.push_back(fam.name);
+    listed += fmt::format("{} | ", fam.name);
+  }
+  names.push_back("duet");
   CLI::App* cmd = app.add_subcommand(
-      "train", "Train a model (rnn, pose-ae or seq-vae on takes; duet on duet takes) ");
-  cmd->add_option("family", f->family, "rnn | pose-ae | seq-vae | duet (a partner: docs/duets.md)")
+      "train", fmt::format("Train a model ({} on takes; duet on duet takes) ", family_names()));
+  cmd->add_option("family", f->family, listed + "duet (a partner: docs/duets.md)")
       ->required()
-      ->check(CLI::IsMember({"rnn", "pose-ae", "seq-vae", "duet"}));
+      ->check(CLI::IsMember(names));
   cmd->add_option("--data", f->data, "Motion files or directories")->required();
   cmd->add_option("--out", f->out, "Model file to write (also the latest checkpoint)")->required();
   cmd->add_option("--preset", f->preset,

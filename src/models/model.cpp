@@ -21,7 +21,10 @@ Model& Model::operator=(Model&&) noexcept = default;
 Model::~Model() = default;
 
 Model Model::load(const std::string& path, const std::string& device) {
-  ModelFile file = read_model_file(path);
+  return from_file(read_model_file(path), path, device);
+}
+
+Model Model::from_file(const ModelFile& file, const std::string& path, const std::string& device) {
   auto m = std::make_unique<Impl>();
   m->path = path;
   m->meta = model_meta_from_json(file.meta, path);

@@ -127,6 +127,10 @@ class Model {
   // Throws choreo::Error naming the file (bad magic, truncated, newer version, bad metadata).
   // device: "" = CUDA when available, else CPU; or "cpu" / "cuda".
   static Model load(const std::string& path, const std::string& device = "");
+  // The same from a model held in memory (the trainer's, before it is written); `name` stands
+  // for the file in messages.
+  static Model from_file(const ModelFile& file, const std::string& name,
+                         const std::string& device = "");
 
   Model(Model&&) noexcept;
   Model& operator=(Model&&) noexcept;

@@ -14,22 +14,6 @@
 
 namespace choreo {
 
-const char* to_string(Family family) {
-  switch (family) {
-    case Family::Rnn: return "rnn";
-    case Family::PoseAe: return "pose-ae";
-    case Family::SeqVae: return "seq-vae";
-  }
-  return "?";
-}
-
-Family parse_family(const std::string& text) {
-  if (text == "rnn") return Family::Rnn;
-  if (text == "pose-ae") return Family::PoseAe;
-  if (text == "seq-vae") return Family::SeqVae;
-  throw_bad_argument(fmt::format("unknown model family '{}': expected rnn, pose-ae or seq-vae", text));
-}
-
 const char* to_string(RnnMode mode) {
   return mode == RnnMode::Windows ? "windows" : "teacher-forced";
 }

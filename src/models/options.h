@@ -11,11 +11,9 @@
 #include <string>
 #include <vector>
 
-namespace choreo {
+#include "models/family.h"
 
-enum class Family { Rnn, PoseAe, SeqVae };
-const char* to_string(Family family);  // "rnn" | "pose-ae" | "seq-vae"
-Family parse_family(const std::string& text);  // throws choreo::Error (BadArgument)
+namespace choreo {
 
 // How the RNN sees the data during training.
 enum class RnnMode {

@@ -145,6 +145,13 @@ nlohmann::json job_json(Job& job) {
 }  // namespace
 
 void add_train_routes(httplib::Server& http, Context& ctx) {
+  // The families the Train panel offers, from their descriptors (models/family.h).
+  http.Get("/api/families", [](const httplib::Request&, httplib::Response& res) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const FamilyInfo& f : families())
+      out.push_back({{"name", f.name}, {"title", f.title}, {"summary", f.summary}});
+    send_json(res, out);
+  });
   http.Post("/api/train", [&ctx](const httplib::Request& req, httplib::Response& res) {
     const nlohmann::json body = parse_json_body(req);
     if (!body.contains("take_ids") || !body["take_ids"].is_array() || body["take_ids"].empty())

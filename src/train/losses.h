@@ -1,13 +1,18 @@
-// The per-family losses on batches gathered from the one prepared data tensor. Internal to
-// choreo_ml (LibTorch); shared by the trainer and evaluation.
+// What every family's losses build on (train/families/): batches gathered from the one prepared
+// data tensor, their augmentations and their step-seeded draws. Internal to choreo_ml
+// (LibTorch); shared by the trainer and evaluation.
 //
 // Legend: B batch, L window length, D model dims (points*3 or PCA components), P points.
 #pragma once
 
 #include <torch/torch.h>
 
+#include <optional>
+
 #include "models/network.h"
 #include "models/options.h"
+#include "preprocess/axes.h"  // horizontal_axes
+#include "preprocess/pca.h"
 #include "preprocess/pipeline.h"
 
 namespace choreo {
@@ -41,23 +46,26 @@ torch::Tensor played_backwards(const torch::Tensor& x, double fraction, uint64_t
 // (seed, step).
 torch::Tensor with_noise(const torch::Tensor& x, double sd, uint64_t seed, long long step);
 
+// The generator of one step's draws: a pure function of (seed, step), so that a resumed run
+// draws what the uninterrupted one would. XOR the seed with a constant for a draw of its own.
+torch::Generator step_generator(uint64_t seed, long long step);
+// x (B, ..., D) with a random half of its B items mirrored (enable_mirror); x as it is when
+// mirroring is off. Its own generator, so that turning it on leaves the other draws alone.
+torch::Tensor mirrored_half(const torch::Tensor& x, const LossSetup& s, uint64_t seed, long long step);
+// Σ over frames and points of the Euclidean distance between canonical (..., P*3) tensors.
+torch::Tensor point_error_sum(const torch::Tensor& a, const torch::Tensor& b);
+
+// Canonical rows (rows, P*3) on the CPU -> the network's rows: PCA codes for a PCA RNN, and a
+// travelling RNN's centre steps (rows, 2, canonical) appended times `gain`; the rows themselves
+// otherwise. What training and evaluation both feed the network.
+torch::Tensor model_space_rows(const torch::Tensor& canonical, const std::optional<Pca>& pca,
+                               const float* steps, float gain);
+
 // data (rows, D), starts (B) -> (B, L, D): one index_select, no per-window copies.
 torch::Tensor gather_windows(const torch::Tensor& data, const torch::Tensor& starts, int64_t length);
 
-// Mean loss of one training batch; the randomness (VAE noise, rotation, offsets) is a pure
-// function of (seed, step).
-torch::Tensor training_loss(const Network& net, const LossSetup& s, const torch::Tensor& data,
-                            const torch::Tensor& starts, uint64_t seed, long long step);
-// Mean validation loss over the windows at `starts` (no augmentation; the VAE uses z = mu;
-// the RNN is scored on sliding windows: NLL per predicted frame of the n frames after m).
-torch::Tensor validation_loss(const Network& net, const LossSetup& s, const torch::Tensor& data,
-                              const torch::Tensor& starts);
-
 // Frames a VAE training window reads: seq_len, or more when phrases are replayed faster.
 int time_warped_window(const SeqVaeOptions& o);
-
-// Frames fed through the network per training window (for frames/s).
-long long frames_per_step_window(const LossSetup& s, int window_length);
 
 // The VAE's divisor of the MSE: the capture resolution in canonical units, squared.
 double vae_resolution_canonical(const SeqVaeOptions& o, const PipelineState& p);

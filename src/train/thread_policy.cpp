@@ -11,33 +11,12 @@
 #include <thread>
 
 #include "models/lstm_bptt.h"  // cpu_has_bf16_matmul
+#include "train/families/family_training.h"
 
 namespace choreo {
 
 double largest_step_gemm_mflop(const ModelOptions& o, int dims) {
-  auto lstm = [](double batch, double hidden) { return 2.0 * batch * 4.0 * hidden * hidden; };
-  double flops = 0;
-  switch (o.family) {
-    case Family::Rnn: flops = lstm(o.rnn.batch, o.rnn.hidden); break;
-    case Family::SeqVae: {
-      const SeqVaeOptions& v = o.seq_vae;
-      if (v.arch == "lstm") {
-        flops = lstm(v.batch, v.hidden);
-      } else {
-        // The decoder's last width-5 convolution, H -> H channels over all B·L frames of the
-        // batch (one product; the encoder's first reads D channels, fewer for any body).
-        const double frames = double(v.batch) * v.seq_len, h = v.hidden;
-        flops = 2.0 * frames * h * 5.0 * std::max(h, double(dims));
-      }
-      break;
-    }
-    case Family::PoseAe: {
-      const double h = o.pose_ae.hidden;
-      flops = 2.0 * o.pose_ae.batch * std::max({double(dims) * h, h * h, h * o.pose_ae.latent});
-      break;
-    }
-  }
-  return flops / 1e6;
+  return family_training(o.family).step_gemm_mflop(o, dims);
 }
 
 const char* to_string(ComputePool pool) { return pool == ComputePool::Torch ? "torch" : "OpenBLAS"; }

@@ -41,10 +41,10 @@ struct ThreadChoice {
   int blas_threads() const { return pool == ComputePool::Blas ? threads : 1; }
 };
 
-// The largest matrix product a step has to finish before the next can start, in MFLOP: an
-// LSTM's recurrent product 2·B·4H·H per timestep (its input product is batched over time), a
-// conv VAE's widest convolution 2·(B·L)·H·5H over the whole batch, a dense layer's 2·B·in·out
-// for the pose autoencoder.
+// The largest matrix product a step has to finish before the next can start, in MFLOP, as each
+// family estimates it (train/families/): an LSTM's recurrent product 2·B·4H·H per timestep (its
+// input product is batched over time), a conv VAE's widest convolution 2·(B·L)·H·5H over the
+// whole batch, a dense layer's 2·B·in·out for the pose autoencoder.
 double largest_step_gemm_mflop(const ModelOptions& options, int dims);
 
 // Where a model's products run: a conv VAE's convolutions and a bf16 LSTM VAE's products (on a

@@ -12,6 +12,7 @@
 
 #include "eval/motion_metrics.h"
 #include "generate/rnn_generate.h"
+#include "train/families/family_training.h"
 #include "generate/sigma_fit.h"
 #include "generate/vae_vary.h"
 #include "generate_test_models.h"

@@ -231,6 +231,25 @@ TEST(Train, AStopDuringTheSamplingFitKeepsTheTrainedModelWithoutIt) {
   EXPECT_TRUE(Model::load(out, "cpu").fitted_sigma_scale().has_value());
 }
 
+// A finished RNN is fitted in memory and written once, complete: its σ in the file, the last
+// validation record in the log after it.
+TEST(Train, AFinishedRnnIsWrittenCompleteWithItsFitAndItsLastRecord) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string out = test::scratch_dir("fit_once") + "/m.choreo";
+  const TrainResult r = train_model(tiny_rnn_request(out, 12));
+  ASSERT_EQ(r.status, TrainStatus::Finished) << r.message;
+  const Model m = Model::load(out, "cpu");
+  EXPECT_EQ(m.meta().training.step, 12);
+  EXPECT_TRUE(m.fitted_sigma_scale().has_value());
+  EXPECT_GT(m.meta().sigma_speed_ratio, 0.0);
+  std::ifstream log(out + ".metrics.jsonl");
+  std::string line, last;
+  while (std::getline(log, line)) last = line;
+  ASSERT_FALSE(last.empty());
+  EXPECT_EQ(nlohmann::json::parse(last)["step"], 12);
+  EXPECT_EQ(temporaries_beside(out), 0);
+}
+
 TEST(Train, TheSamplingFitStopsMidTrialAndReportsIt) {
   CHOREO_REQUIRE_SHARED_DATA();
   const Model model = Model::load(test::tiny_model(Family::Rnn), "cpu");

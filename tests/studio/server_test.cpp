@@ -54,6 +54,21 @@ TEST_F(StudioApi, HealthAndSetupPage) {
   EXPECT_NE(page->body.find("npm ci --prefix web"), std::string::npos);
 }
 
+// The Train panel's family menu comes from the descriptors, in their order.
+TEST_F(StudioApi, ListsTheModelFamiliesFromTheirDescriptors) {
+  start();
+  auto res = client_->Get("/api/families");
+  ASSERT_TRUE(res);
+  ASSERT_EQ(res->status, 200);
+  const json list = body(res);
+  ASSERT_EQ(list.size(), 3u);
+  EXPECT_EQ(list[0]["name"], "rnn");
+  EXPECT_EQ(list[1]["name"], "pose-ae");
+  EXPECT_EQ(list[1]["title"], "pose autoencoder");
+  EXPECT_EQ(list[2]["name"], "seq-vae");
+  for (const json& f : list) EXPECT_FALSE(f["summary"].get<std::string>().empty()) << f.dump();
+}
+
 // The studio runs on loopback: a compressed reply only costs time (cpp-httplib would use
 // Brotli at its slowest quality, 160 ms for one variation's frames).
 TEST_F(StudioApi, RepliesAreNotCompressedEvenWhenTheBrowserOffersBrotli) {

@@ -98,6 +98,7 @@ export async function withLoading(statusEl, label, promise) {
 }
 
 // --- training ---
+export const families = () => getJson('/api/families');
 export const train = (body) => sendJson('POST', '/api/train', body).then((j) => j.job);
 export const listJobs = () => getJson('/api/jobs').then((j) => j.jobs);
 export const stopJob = (id) => sendJson('POST', `/api/jobs/${id}/stop`, {}).then((j) => j.job);

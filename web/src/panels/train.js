@@ -10,8 +10,6 @@ export function setupTrain(ctx) {
     <p class="hint">Train on the takes ticked in the library.</p>
     <label>family <select id="train-family">
       <option value="pose-ae">pose autoencoder</option>
-      <option value="seq-vae">sequence VAE</option>
-      <option value="rnn">LSTM + MDN</option>
     </select></label>
     <label>preset <select id="train-preset">
       <option value="quick">quick</option><option value="paper">paper</option>
@@ -24,6 +22,18 @@ export function setupTrain(ctx) {
   const { store, status } = ctx;
   let job = null, source = null, losses = [];
   const msg = $('train-msg');
+  // The families as the server describes them (GET /api/families); the pose autoencoder stays
+  // the first choice, as it trains fastest.
+  api.families().then((list) => {
+    const select = $('train-family');
+    const chosen = select.value;
+    select.replaceChildren(...list.map((f) => {
+      const o = new Option(f.title, f.name);
+      o.title = f.summary;
+      return o;
+    }));
+    select.value = list.some((f) => f.name === chosen) ? chosen : list[0]?.name;
+  }).catch((e) => say(msg, e.message, true));
 
   function drawLoss() {
     const c = $('loss-curve'), g = c.getContext('2d');
