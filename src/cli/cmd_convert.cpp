@@ -79,9 +79,10 @@ void run_convert(const ConvertArgs& a) {
 void register_convert(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "convert",
-      "Convert between .c3d .npy .json .csv (reading .bvh too), optionally preprocessing.\n"
-      "Steps run in this order: --points, --fill-gaps, --unit, --up, --fps, --center / "
-      "--remove-orientation, --normalize. For BVH output use `choreo export`.");
+      "Convert between " + format_extensions(FormatUse::WritePositions, " ", " ") +
+          " (reading .bvh too), optionally preprocessing.\n"
+          "Steps run in this order: --points, --fill-gaps, --unit, --up, --fps, --center / "
+          "--remove-orientation, --normalize. For BVH and GLB output use `choreo export`.");
   auto a = std::make_shared<ConvertArgs>();
   cmd->add_option("input", a->input, "Input motion file")->required();
   cmd->add_option("output", a->output, "Output file; its extension picks the format")->required();

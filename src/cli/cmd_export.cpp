@@ -21,15 +21,20 @@ void register_export(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "export", "Write a take for Blender, Unity, three.js, Vicon: OUT.bvh and OUT.glb (glTF) fit "
                 "a skeleton's joint rotations to the positions, on the capture's names or a rig's "
-                "(--rig); .c3d .npy .json .csv are written as they are");
+                "(--rig); " + format_extensions(FormatUse::WritePositions, " ", " ") +
+                " are written as they are");
   struct Args {
     std::string input, output, skeleton, order, unit, rig = "source", rig_map;
     bool no_mesh = false, clean_feet = false;
     ReadOptions read;
   };
   auto args = std::make_shared<Args>();
-  cmd->add_option("input", args->input, "Motion file (.bvh .c3d .npy .json .csv)")->required();
-  cmd->add_option("output", args->output, "Output file (.bvh .glb .c3d .npy .json .csv)")->required();
+  cmd->add_option("input", args->input,
+                  "Motion file (" + format_extensions(FormatUse::Read, " ", " ") + ")")
+      ->required();
+  cmd->add_option("output", args->output,
+                  "Output file (" + format_extensions(FormatUse::Write, " ", " ") + ")")
+      ->required();
   cmd->add_option("--skeleton", args->skeleton,
                   "BVH/GLB: hierarchy and rest offsets from this BVH (default: the take's own, or "
                   "one built from Plug-in-Gait markers)");
@@ -43,10 +48,11 @@ void register_export(CLI::App& app) {
   add_clean_feet_flag(cmd, args->clean_feet);
   add_read_flags(cmd, args->read);
   cmd->callback([args] {
-    const bool character = is_character_path(args->output);
-    const bool glb = is_glb_path(args->output);
+    // An unknown extension throws before anything is read.
+    const FormatInfo& out_format = format_info(format_from_path(args->output, FormatUse::Write));
+    const bool character = out_format.fitted;
+    const bool glb = out_format.format == Format::Glb;
     CharacterOptions options = character_options(args->rig, args->rig_map, args->no_mesh);
-    if (!character) format_from_path(args->output);  // an unknown extension, before reading
     // A BVH input brings its End Sites along: they give the leaf joints (head, hands, feet)
     // their rotation and their End Site offsets.
     ReadOptions read = args->read;

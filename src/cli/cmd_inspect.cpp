@@ -140,7 +140,9 @@ void register_inspect(CLI::App& app) {
     ReadOptions read;
   };
   auto args = std::make_shared<Args>();
-  cmd->add_option("files", args->files, "Motion files (.bvh .c3d .npy .json .csv)")->required();
+  cmd->add_option("files", args->files,
+                  "Motion files (" + format_extensions(FormatUse::Read, " ", " ") + ")")
+      ->required();
   cmd->add_flag("--json", args->json,
                 "Print a JSON array, one object per file (file, frames, fps, points, parents, "
                 "unit, up (y, z or unknown), model_outputs_skipped, bounds, gaps ...)");

@@ -6,16 +6,33 @@
 #include <string>
 #include <vector>
 
+#include "motion/error.h"
+#include "motion/formats.h"
 #include "motion/motion.h"
 
 namespace choreo::cli {
+
+// A --format check from the format table (motion/formats.h): the formats `use` allows, named
+// in the help ({bvh,glb,...}) and in the error ("unknown format 'gif', expected ...").
+inline CLI::Validator format_check(FormatUse use) {
+  return CLI::Validator(
+      [use](std::string& value) -> std::string {
+        try {
+          parse_format(value, use);
+          return "";
+        } catch (const Error& e) {
+          return e.what();
+        }
+      },
+      "{" + format_names(use, ",", ",") + "}");
+}
 
 inline void add_take_output_flags(CLI::App* cmd, std::string& out, std::string& format,
                                   std::string& device) {
   cmd->add_option("--out", out, "FILE.ext (that format) or a directory")->required();
   cmd->add_option("--format", format, "File format inside an --out directory")
       ->capture_default_str()
-      ->check(CLI::IsMember({"npy", "bvh", "glb", "json", "csv"}));
+      ->check(format_check(FormatUse::Write));
   cmd->add_option("--device", device, "cpu or cuda")->capture_default_str();
 }
 

@@ -39,193 +39,220 @@ std::string join(const std::vector<std::string>& names, size_t limit = 12) {
   return out;
 }
 
-}  // namespace
+// Directions from joint i (at `at`) to its constraining children: rest (unit, i's frame)
+// and observed (unit, world). `missing` when a child is unobserved or coincides with i.
+struct Aim {
+  std::vector<Vec3d> from, to;
+  std::vector<int> child;
+  bool missing = false;
+  int longest = -1;
+};
 
-BvhExport fit_bvh(const Motion& motion, const Motion& skeleton_source,
-                  const BvhExportOptions& options, const std::string& name) {
-  if (!skeleton_source.skeleton)
-    throw_bad_argument(name + ": the skeleton source has no hierarchy");
-  const Skeleton& sk = *skeleton_source.skeleton;
-  const int n = int(sk.parents.size());
-  if (!options.rotation_order.empty() && !is_rotation_order(options.rotation_order))
-    throw_bad_argument("rotation_order must be one of XYZ XZY YXZ YZX ZXY ZYX, got '" +
-                       options.rotation_order + "'");
+// One fit, in named steps: the skeleton's joints and End Sites, which point of the take each
+// follows, the units, the output joints, the free joints, then frame by frame the rotations,
+// each frame starting from what the previous one solved.
+class BvhFit {
+ public:
+  BvhFit(const Motion& motion, const Motion& skeleton_source, const BvhExportOptions& options,
+         const std::string& name)
+      : motion_(motion),
+        source_(skeleton_source),
+        options_(options),
+        name_(name),
+        sk_(*skeleton_source.skeleton),
+        n_(int(sk_.parents.size())) {}
 
+  BvhExport run() {
+    find_end_sites();
+    match_points();
+    choose_units();
+    build_joints();
+    find_free_joints();
+    start_frames();
+    for (int f = 0; f < motion_.frames; ++f) fit_frame(f);
+    result_.stats.frames = motion_.frames;
+    result_.stats.joints = int(result_.take.joints.size());
+    result_.stats.mean_error = error_count_ ? error_sum_ / double(error_count_) : 0.0;
+    result_.stats.mm_per_unit = take_mm_;
+    return std::move(result_);
+  }
+
+ private:
   // Joints vs End Sites: a BVH End Site is a leaf point without channels.
-  std::vector<std::vector<int>> children(n);
-  for (int i = 0; i < n; ++i)
-    if (sk.parents[i] >= 0) children[sk.parents[i]].push_back(i);
-  std::vector<bool> end_site(n, false);
-  if (!sk.channels.empty())
-    for (int i = 0; i < n; ++i)
-      end_site[i] = sk.parents[i] >= 0 && children[i].empty() && sk.channels[i].names.empty();
+  void find_end_sites() {
+    children_.assign(n_, {});
+    for (int i = 0; i < n_; ++i)
+      if (sk_.parents[i] >= 0) children_[sk_.parents[i]].push_back(i);
+    end_site_.assign(n_, false);
+    if (!sk_.channels.empty())
+      for (int i = 0; i < n_; ++i)
+        end_site_[i] = sk_.parents[i] >= 0 && children_[i].empty() && sk_.channels[i].names.empty();
+  }
 
   // Match the take's points to the skeleton's points.
-  std::vector<int> target(n, -1);
-  {
+  void match_points() {
+    target_.assign(n_, -1);
     std::unordered_map<std::string, int> by_name;
-    for (int p = 0; p < motion.points; ++p) by_name.emplace(motion.names[p], p);
+    for (int p = 0; p < motion_.points; ++p) by_name.emplace(motion_.names[p], p);
     int joints = 0, matched = 0;
-    for (int i = 0; i < n; ++i) {
-      auto it = by_name.find(skeleton_source.names[i]);
-      if (it != by_name.end()) target[i] = it->second, matched += !end_site[i];
-      joints += !end_site[i];
+    for (int i = 0; i < n_; ++i) {
+      auto it = by_name.find(source_.names[i]);
+      if (it != by_name.end()) target_[i] = it->second, matched += !end_site_[i];
+      joints += !end_site_[i];
     }
     bool default_names = true;
-    for (int p = 0; p < motion.points; ++p) default_names = default_names && is_default_name(motion.names[p], p);
-    if (matched == 0 && default_names && (motion.points == joints || motion.points == n)) {
+    for (int p = 0; p < motion_.points; ++p) default_names = default_names && is_default_name(motion_.names[p], p);
+    if (matched == 0 && default_names && (motion_.points == joints || motion_.points == n_)) {
       int p = 0;
-      for (int i = 0; i < n; ++i)
-        if (motion.points == n || !end_site[i]) target[i] = p++;
+      for (int i = 0; i < n_; ++i)
+        if (motion_.points == n_ || !end_site_[i]) target_[i] = p++;
     }
     std::vector<std::string> missing;
-    for (int i = 0; i < n; ++i)
-      if (!end_site[i] && target[i] < 0) missing.push_back(skeleton_source.names[i]);
+    for (int i = 0; i < n_; ++i)
+      if (!end_site_[i] && target_[i] < 0) missing.push_back(source_.names[i]);
     if (!missing.empty())
-      throw_bad_input(name, fmt::format("does not match the skeleton: missing {} of its {} joints: {}",
-                                        missing.size(), joints, join(missing)));
+      throw_bad_input(name_, fmt::format("does not match the skeleton: missing {} of its {} joints: {}",
+                                         missing.size(), joints, join(missing)));
   }
 
   // Units: rest offsets in the take's unit; written values in the output unit.
   // A take of unknown unit (NPY, CSV) is taken to be in its skeleton's unit.
-  const Unit take_unit = motion.unit != Unit::Unknown ? motion.unit : skeleton_source.unit;
-  const double take_mm = millimetres_per_unit(take_unit);
-  const double skel_mm = millimetres_per_unit(skeleton_source.unit);
-  const double offset_scale = (take_mm > 0 && skel_mm > 0) ? skel_mm / take_mm : 1.0;
-  double out_scale = 1.0;
-  if (options.unit != Unit::Unknown && options.unit != take_unit) {
-    if (take_mm == 0)
-      throw_bad_argument(name + ": cannot convert to " + to_string(options.unit) +
-                         ": the take's unit is unknown");
-    out_scale = take_mm / millimetres_per_unit(options.unit);
+  void choose_units() {
+    const Unit take_unit = motion_.unit != Unit::Unknown ? motion_.unit : source_.unit;
+    take_mm_ = millimetres_per_unit(take_unit);
+    const double skel_mm = millimetres_per_unit(source_.unit);
+    offset_scale_ = (take_mm_ > 0 && skel_mm > 0) ? skel_mm / take_mm_ : 1.0;
+    out_scale_ = 1.0;
+    if (options_.unit != Unit::Unknown && options_.unit != take_unit) {
+      if (take_mm_ == 0)
+        throw_bad_argument(name_ + ": cannot convert to " + to_string(options_.unit) +
+                           ": the take's unit is unknown");
+      out_scale_ = take_mm_ / millimetres_per_unit(options_.unit);
+    }
+    rest_.resize(n_);
+    for (int i = 0; i < n_; ++i)
+      rest_[i] = to_y_up(Vec3d(sk_.offsets[i][0], sk_.offsets[i][1], sk_.offsets[i][2]),
+                         source_.up) * offset_scale_;
   }
-
-  std::vector<Vec3d> rest(n);
-  for (int i = 0; i < n; ++i)
-    rest[i] = to_y_up(Vec3d(sk.offsets[i][0], sk.offsets[i][1], sk.offsets[i][2]),
-                      skeleton_source.up) * offset_scale;
-
-  const int frames = motion.frames;
-  auto good = [&](int f, int i) {
-    const int p = target[i];
-    if (p < 0 || !motion.is_valid(f, p)) return false;
-    const float* v = motion.at(f, p);
-    return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
-  };
-  auto observed = [&](int f, int i) {
-    const float* v = motion.at(f, target[i]);
-    return to_y_up(Vec3d(v[0], v[1], v[2]), motion.up);
-  };
 
   // The output joints (End Sites fold into their parent's End Site offset).
-  BvhExport result;
-  BvhTake& take = result.take;
-  std::vector<int> out_index(n, -1);
-  for (int i = 0; i < n; ++i) {
-    if (end_site[i]) continue;
-    BvhJoint j;
-    j.name = bvh_name(skeleton_source.names[i]);
-    j.parent = sk.parents[i] >= 0 ? out_index[sk.parents[i]] : -1;
-    for (int k = 0; k < 3; ++k) j.offset[k] = rest[i][k] * out_scale;
-    if (!options.rotation_order.empty())
-      j.rotation_order = options.rotation_order;
-    else if (!sk.channels.empty() && is_rotation_order(sk.channels[i].rotation_order))
-      j.rotation_order = sk.channels[i].rotation_order;
-    j.translation = sk.parents[i] < 0;
-    out_index[i] = int(take.joints.size());
-    take.joints.push_back(j);
-  }
-  for (int i = 0; i < n; ++i)
-    if (end_site[i] && out_index[sk.parents[i]] >= 0) {
-      BvhJoint& parent = take.joints[out_index[sk.parents[i]]];
-      for (int k = 0; k < 3; ++k) parent.end_site[k] = rest[i][k] * out_scale;
+  void build_joints() {
+    BvhTake& take = result_.take;
+    out_index_.assign(n_, -1);
+    for (int i = 0; i < n_; ++i) {
+      if (end_site_[i]) continue;
+      BvhJoint j;
+      j.name = bvh_name(source_.names[i]);
+      j.parent = sk_.parents[i] >= 0 ? out_index_[sk_.parents[i]] : -1;
+      for (int k = 0; k < 3; ++k) j.offset[k] = rest_[i][k] * out_scale_;
+      if (!options_.rotation_order.empty())
+        j.rotation_order = options_.rotation_order;
+      else if (!sk_.channels.empty() && is_rotation_order(sk_.channels[i].rotation_order))
+        j.rotation_order = sk_.channels[i].rotation_order;
+      j.translation = sk_.parents[i] < 0;
+      out_index_[i] = int(take.joints.size());
+      take.joints.push_back(j);
     }
+    for (int i = 0; i < n_; ++i)
+      if (end_site_[i] && out_index_[sk_.parents[i]] >= 0) {
+        BvhJoint& parent = take.joints[out_index_[sk_.parents[i]]];
+        for (int k = 0; k < 3; ++k) parent.end_site[k] = rest_[i][k] * out_scale_;
+      }
+  }
 
   // Free joints: translation channels in the source, and source positions that contradict the
   // rest offset (the distance to the parent changes over the skeleton's own take, or differs
   // from the offset): e.g. Bandai-Namco's Hips, which move freely under a fixed joint_Root.
   // Judged on the skeleton's take, not on `motion`, so that a generated take's slightly
   // stretchy bones still export as rigid ones.
-  double size = 0.0;
-  for (int i = 0; i < n; ++i) size = std::max(size, rest[i].norm());
-  std::vector<bool> free_joint(n, false);
-  for (int i = 0; i < n; ++i) {
-    const int p = sk.parents[i];
-    if (p < 0 || end_site[i] || sk.channels.empty() || !sk.channels[i].has_translation) continue;
-    double lo = 1e300, hi = -1e300;
-    for (int f = 0; f < skeleton_source.frames; ++f) {
-      const float *a = skeleton_source.at(f, i), *b = skeleton_source.at(f, p);
-      const double d = Vec3d(a[0] - b[0], a[1] - b[1], a[2] - b[2]).norm() * offset_scale;
-      if (std::isfinite(d)) lo = std::min(lo, d), hi = std::max(hi, d);
+  void find_free_joints() {
+    double size = 0.0;
+    for (int i = 0; i < n_; ++i) size = std::max(size, rest_[i].norm());
+    free_joint_.assign(n_, false);
+    for (int i = 0; i < n_; ++i) {
+      const int p = sk_.parents[i];
+      if (p < 0 || end_site_[i] || sk_.channels.empty() || !sk_.channels[i].has_translation) continue;
+      double lo = 1e300, hi = -1e300;
+      for (int f = 0; f < source_.frames; ++f) {
+        const float *a = source_.at(f, i), *b = source_.at(f, p);
+        const double d = Vec3d(a[0] - b[0], a[1] - b[1], a[2] - b[2]).norm() * offset_scale_;
+        if (std::isfinite(d)) lo = std::min(lo, d), hi = std::max(hi, d);
+      }
+      if (lo > hi) continue;
+      const double rest_length = rest_[i].norm();
+      const double tolerance = options_.free_joint_tolerance * std::max(rest_length, 0.01 * size);
+      if (hi - lo > tolerance || std::abs(hi - rest_length) > tolerance ||
+          std::abs(lo - rest_length) > tolerance) {
+        free_joint_[i] = true;
+        result_.take.joints[out_index_[i]].translation = true;
+        result_.stats.free_joints.push_back(source_.names[i]);
+      }
     }
-    if (lo > hi) continue;
-    const double rest_length = rest[i].norm();
-    const double tolerance = options.free_joint_tolerance * std::max(rest_length, 0.01 * size);
-    if (hi - lo > tolerance || std::abs(hi - rest_length) > tolerance ||
-        std::abs(lo - rest_length) > tolerance) {
-      free_joint[i] = true;
-      take.joints[out_index[i]].translation = true;
-      result.stats.free_joints.push_back(skeleton_source.names[i]);
-    }
+    // A bone whose rest offset is (nearly) zero cannot tell its parent's rotation.
+    tiny_ = std::max(size, 1e-12) * 1e-6;
   }
 
-  // A bone whose rest offset is (nearly) zero cannot tell its parent's rotation.
-  const double tiny = std::max(size, 1e-12) * 1e-6;
+  // The channel table, and the previous-frame state the first frame starts from: rest pose.
+  void start_frames() {
+    BvhTake& take = result_.take;
+    take.frames = motion_.frames;
+    take.frame_time = 1.0 / motion_.fps;
+    channels_ = channel_count(take);
+    first_channel_ = channel_offsets(take);
+    take.values.assign(size_t(motion_.frames) * channels_, 0.0);
+    local_prev_.assign(n_, Mat3::Identity());
+    angles_prev_.assign(n_, Vec3d::Zero());
+    translation_prev_.resize(n_);
+    for (int i = 0; i < n_; ++i) translation_prev_[i] = rest_[i];
+    global_.resize(n_);
+    pos_.resize(n_);
+  }
 
-  take.frames = frames;
-  take.frame_time = 1.0 / motion.fps;
-  const int channels = channel_count(take);
-  const std::vector<int> first_channel = channel_offsets(take);
-  take.values.assign(size_t(frames) * channels, 0.0);
+  bool good(int f, int i) const {
+    const int p = target_[i];
+    if (p < 0 || !motion_.is_valid(f, p)) return false;
+    const float* v = motion_.at(f, p);
+    return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+  }
 
-  std::vector<Mat3> local_prev(n, Mat3::Identity());
-  std::vector<Vec3d> angles_prev(n, Vec3d::Zero());
-  std::vector<Vec3d> translation_prev(n);
-  for (int i = 0; i < n; ++i) translation_prev[i] = rest[i];
-  std::vector<Mat3> global(n);
-  std::vector<Vec3d> pos(n);
-  double error_sum = 0.0;
-  size_t error_count = 0;
+  Vec3d observed(int f, int i) const {
+    const float* v = motion_.at(f, target_[i]);
+    return to_y_up(Vec3d(v[0], v[1], v[2]), motion_.up);
+  }
 
-  // Directions from joint i (at `at`) to its constraining children: rest (unit, i's frame)
-  // and observed (unit, world). `missing` when a child is unobserved or coincides with i.
-  struct Aim {
-    std::vector<Vec3d> from, to;
-    std::vector<int> child;
-    bool missing = false;
-    int longest = -1;
-  };
-  auto aim = [&](int i, int f, const Vec3d& at) {
+  Aim aim(int i, int f, const Vec3d& at) const {
     Aim a;
     double longest_length = 0.0;
-    for (int c : children[i]) {
-      if (free_joint[c] || rest[c].norm() < tiny || target[c] < 0) continue;
+    for (int c : children_[i]) {
+      if (free_joint_[c] || rest_[c].norm() < tiny_ || target_[c] < 0) continue;
       if (!good(f, c) || !good(f, i)) {
         a.missing = true;
         continue;
       }
       const Vec3d d = observed(f, c) - at;
-      if (!(d.norm() > tiny)) {
+      if (!(d.norm() > tiny_)) {
         a.missing = true;
         continue;
       }
-      a.from.push_back(rest[c].normalized());
+      a.from.push_back(rest_[c].normalized());
       a.to.push_back(d.normalized());
       a.child.push_back(c);
-      if (rest[c].norm() > longest_length) a.longest = int(a.from.size()) - 1, longest_length = rest[c].norm();
+      if (rest_[c].norm() > longest_length) a.longest = int(a.from.size()) - 1, longest_length = rest_[c].norm();
     }
     return a;
-  };
+  }
+
   // A full rotation from two or more child directions (Kabsch), each weighted by its squared
   // bone length: the least-squares fit of the children's positions.
-  auto full_rotation = [&](const Aim& a, Mat3& rot) {
+  bool full_rotation(const Aim& a, Mat3& rot) const {
     if (a.missing || a.from.size() < 2) return false;
     std::vector<double> w;
-    for (int c : a.child) w.push_back(rest[c].squaredNorm());
+    for (int c : a.child) w.push_back(rest_[c].squaredNorm());
     return fit_rotation(a.from, a.to, w, rot);
-  };
-  auto solve_rotation = [&](int i, int f, const Vec3d& at, const Mat3& parent_rot, Mat3& rot) {
-    const Mat3 reference = parent_rot * local_prev[i];
+  }
+
+  Rotation solve_rotation(int i, int f, const Vec3d& at, const Mat3& parent_rot, Mat3& rot) const {
+    const Mat3 reference = parent_rot * local_prev_[i];
     rot = reference;
     const Aim a = aim(i, f, at);
     if (a.missing) return Rotation::Held;
@@ -249,64 +276,105 @@ BvhExport fit_bvh(const Motion& motion, const Motion& skeleton_source,
     // rotation is as small as possible.
     const int c = a.child[k];
     bool child_has_free = false;
-    for (int g : children[i]) child_has_free = child_has_free || free_joint[g];
+    for (int g : children_[i]) child_has_free = child_has_free || free_joint_[g];
     Mat3 child_rot;
     if (!child_has_free && a.from.size() == 1 &&
-        full_rotation(aim(c, f, at + rot * rest[c]), child_rot))
+        full_rotation(aim(c, f, at + rot * rest_[c]), child_rot))
       rot = axis_angle(a.to[k], twist_angle(child_rot * rot.transpose(), a.to[k])) * rot;
     return Rotation::Aimed;
-  };
+  }
 
-  for (int f = 0; f < frames; ++f) {
-    bool degenerate = false;
-    double* row = &take.values[size_t(f) * channels];
-    for (int i = 0; i < n; ++i) {
-      const int p = sk.parents[i];
-      const Mat3 parent_rot = p >= 0 ? global[p] : Mat3::Identity();
-      // Where the re-imported joint will be.
-      if (p < 0 || free_joint[i]) {
-        if (good(f, i)) {
-          const Vec3d world = observed(f, i);
-          translation_prev[i] = p < 0 ? world : Vec3d(parent_rot.transpose() * (world - pos[p]));
-        } else {
-          degenerate = true;
-        }
-        pos[i] = p < 0 ? translation_prev[i] : Vec3d(pos[p] + parent_rot * translation_prev[i]);
+  // Where joint i of frame f will be once re-imported (parents first), and its error there.
+  void place_joint(int f, int i, const Mat3& parent_rot, bool& degenerate) {
+    const int p = sk_.parents[i];
+    if (p < 0 || free_joint_[i]) {
+      if (good(f, i)) {
+        const Vec3d world = observed(f, i);
+        translation_prev_[i] = p < 0 ? world : Vec3d(parent_rot.transpose() * (world - pos_[p]));
       } else {
-        pos[i] = pos[p] + parent_rot * rest[i];
+        degenerate = true;
       }
-      if (target[i] >= 0 && good(f, i)) {
-        const double e = (pos[i] - observed(f, i)).norm();
-        error_sum += e, ++error_count;
-        if (e > result.stats.max_error)
-          result.stats.max_error = e, result.stats.max_error_joint = skeleton_source.names[i],
-          result.stats.max_error_frame = f;
-      }
-      if (end_site[i]) continue;
+      pos_[i] = p < 0 ? translation_prev_[i] : Vec3d(pos_[p] + parent_rot * translation_prev_[i]);
+    } else {
+      pos_[i] = pos_[p] + parent_rot * rest_[i];
+    }
+    if (target_[i] >= 0 && good(f, i)) {
+      const double e = (pos_[i] - observed(f, i)).norm();
+      error_sum_ += e, ++error_count_;
+      BvhExportStats& stats = result_.stats;
+      if (e > stats.max_error)
+        stats.max_error = e, stats.max_error_joint = source_.names[i], stats.max_error_frame = f;
+    }
+  }
+
+  void fit_frame(int f) {
+    BvhTake& take = result_.take;
+    bool degenerate = false;
+    double* row = &take.values[size_t(f) * channels_];
+    for (int i = 0; i < n_; ++i) {
+      const int p = sk_.parents[i];
+      const Mat3 parent_rot = p >= 0 ? global_[p] : Mat3::Identity();
+      place_joint(f, i, parent_rot, degenerate);
+      if (end_site_[i]) continue;
 
       Mat3 rot;
-      const Rotation found = solve_rotation(i, f, pos[i], parent_rot, rot);
+      const Rotation found = solve_rotation(i, f, pos_[i], parent_rot, rot);
       degenerate = degenerate || found == Rotation::Held;
-      global[i] = rot;
+      global_[i] = rot;
       const Mat3 local = parent_rot.transpose() * rot;
-      local_prev[i] = local;
-      const BvhJoint& j = take.joints[out_index[i]];
-      const Vec3d angles = matrix_to_euler_near(local, j.rotation_order, angles_prev[i]);
-      angles_prev[i] = angles;
-      double* out = row + first_channel[out_index[i]];
+      local_prev_[i] = local;
+      const BvhJoint& j = take.joints[out_index_[i]];
+      const Vec3d angles = matrix_to_euler_near(local, j.rotation_order, angles_prev_[i]);
+      angles_prev_[i] = angles;
+      double* out = row + first_channel_[out_index_[i]];
       if (j.translation) {
-        for (int k = 0; k < 3; ++k) out[k] = translation_prev[i][k] * out_scale;
+        for (int k = 0; k < 3; ++k) out[k] = translation_prev_[i][k] * out_scale_;
         out += 3;
       }
       for (int k = 0; k < 3; ++k) out[k] = angles[k] * kDegrees;
     }
-    result.stats.degenerate_frames += degenerate;
+    result_.stats.degenerate_frames += degenerate;
   }
-  result.stats.frames = frames;
-  result.stats.joints = int(take.joints.size());
-  result.stats.mean_error = error_count ? error_sum / double(error_count) : 0.0;
-  result.stats.mm_per_unit = take_mm;
-  return result;
+
+  const Motion& motion_;
+  const Motion& source_;  // the skeleton's take: hierarchy, rest offsets, its own positions
+  const BvhExportOptions& options_;
+  const std::string& name_;
+  const Skeleton& sk_;
+  const int n_;
+
+  std::vector<std::vector<int>> children_;
+  std::vector<bool> end_site_;
+  std::vector<int> target_;  // the take's point each skeleton point follows; -1 none
+  double take_mm_ = 0.0, offset_scale_ = 1.0, out_scale_ = 1.0;
+  std::vector<Vec3d> rest_;      // rest offsets, Y up, in the take's unit
+  std::vector<int> out_index_;   // skeleton point -> output joint; -1 for End Sites
+  std::vector<bool> free_joint_;
+  double tiny_ = 0.0;
+  int channels_ = 0;
+  std::vector<int> first_channel_;
+
+  // The previous frame's solution, which the next one continues.
+  std::vector<Mat3> local_prev_;
+  std::vector<Vec3d> angles_prev_;
+  std::vector<Vec3d> translation_prev_;
+  std::vector<Mat3> global_;
+  std::vector<Vec3d> pos_;
+  double error_sum_ = 0.0;
+  size_t error_count_ = 0;
+  BvhExport result_;
+};
+
+}  // namespace
+
+BvhExport fit_bvh(const Motion& motion, const Motion& skeleton_source,
+                  const BvhExportOptions& options, const std::string& name) {
+  if (!skeleton_source.skeleton)
+    throw_bad_argument(name + ": the skeleton source has no hierarchy");
+  if (!options.rotation_order.empty() && !is_rotation_order(options.rotation_order))
+    throw_bad_argument("rotation_order must be one of XYZ XZY YXZ YZX ZXY ZYX, got '" +
+                       options.rotation_order + "'");
+  return BvhFit(motion, skeleton_source, options, name).run();
 }
 
 }  // namespace choreo

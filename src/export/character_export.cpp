@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 
 #include "export/gltf_writer.h"
@@ -16,14 +15,6 @@
 namespace choreo {
 
 namespace {
-
-std::string lower_extension(const std::string& path) {
-  const size_t dot = path.find_last_of('.');
-  if (dot == std::string::npos || path.find_first_of("/\\", dot) != std::string::npos) return "";
-  std::string ext = path.substr(dot);
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
 
 // A unit for a take that does not say (NPY, CSV): a person stands 1–2.5 m tall, so the spread of
 // the first frame along the up axis tells metres, centimetres and millimetres apart.
@@ -44,11 +35,14 @@ Unit guess_unit(const Motion& m, std::string& note, const std::string& name) {
 
 }  // namespace
 
-bool is_glb_path(const std::string& path) { return lower_extension(path) == ".glb"; }
+bool is_glb_path(const std::string& path) {
+  const FormatInfo* f = find_format_for_path(path);
+  return f && f->format == Format::Glb;
+}
 
 bool is_character_path(const std::string& path) {
-  const std::string ext = lower_extension(path);
-  return ext == ".bvh" || ext == ".glb";
+  const FormatInfo* f = find_format_for_path(path);
+  return f && f->fitted;
 }
 
 namespace {
@@ -128,7 +122,8 @@ std::string encode_character(const Motion& motion, const std::string& path,
                              const CharacterOptions& options, CharacterExport* report,
                              const std::string& name) {
   if (!is_character_path(path))
-    throw_bad_argument(path + ": a character is written as .bvh or .glb");
+    throw_bad_argument(path + ": a character is written as " +
+                       format_extensions(FormatUse::WriteFitted));
   CharacterExport fitted = fit_character(motion, name.empty() ? path : name, path, options);
   std::string bytes;
   if (is_glb_path(path)) {
@@ -140,6 +135,14 @@ std::string encode_character(const Motion& motion, const std::string& path,
   }
   if (report) *report = std::move(fitted);
   return bytes;
+}
+
+std::string encode_take(const Motion& motion, Format format, const std::string& name,
+                        const CharacterOptions& options, CharacterExport* report) {
+  const FormatInfo& info = format_info(format);
+  if (!info.fitted) return encode_motion(motion, format, name);
+  // The fit reads the format from a path's extension.
+  return encode_character(motion, std::string("take") + info.extension, options, report, name);
 }
 
 std::string export_bvh_text(const Motion& motion, const std::string& motion_name,

@@ -13,6 +13,7 @@
 
 #include "export/bvh_export.h"
 #include "export/rig_map.h"
+#include "motion/formats.h"
 #include "motion/motion.h"
 
 namespace choreo {
@@ -31,7 +32,7 @@ struct CharacterExport {
   std::string unit_note;      // why a unit was assumed, when the take did not say
 };
 
-// True for the extensions encode_character writes: .bvh and .glb.
+// True for the extensions encode_character writes: the table's fitted formats, .bvh and .glb.
 bool is_character_path(const std::string& path);
 bool is_glb_path(const std::string& path);
 
@@ -51,6 +52,12 @@ Motion retarget_take(const Motion& motion, const std::string& name, const Charac
 std::string encode_character(const Motion& motion, const std::string& path,
                              const CharacterOptions& options, CharacterExport* report = nullptr,
                              const std::string& name = "");
+
+// The one encoder of every writable format (motion/formats.h): BVH and GLB through
+// encode_character with `options`, the others as they are (encode_motion, which ignores
+// `options` and `report`). `name` starts error messages.
+std::string encode_take(const Motion& motion, Format format, const std::string& name,
+                        const CharacterOptions& options = {}, CharacterExport* report = nullptr);
 
 // BVH on the capture's skeleton, as bytes (the studio's downloads) and as a file written
 // atomically; `stats` may be null.

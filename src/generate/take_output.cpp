@@ -26,10 +26,10 @@ bool default_names(const Motion& m) {
 
 // A BVH or GLB of the take: fitted to its own skeleton (a model trained on BVH keeps the
 // dancer's), else to the Plug-in-Gait joints of its markers, as `choreo export` does.
-std::string encode_take(const Motion& take, const std::string& path, const CharacterOptions& character) {
+std::string encode_file(const Motion& take, const std::string& path, const CharacterOptions& character) {
   take.validate(path);
-  if (!is_character_path(path)) return encode_motion(take, format_from_path(path), path);
-  if (!take.skeleton && character.skeleton_path.empty()) {
+  const FormatInfo& format = format_info(format_from_path(path, FormatUse::Write));
+  if (format.fitted && !take.skeleton && character.skeleton_path.empty()) {
     try {
       (void)joints_from_markers(take, path);
     } catch (const Error& e) {
@@ -37,23 +37,17 @@ std::string encode_take(const Motion& take, const std::string& path, const Chara
           "{}: {} needs a skeleton, and these takes have none: the model was trained on {} points "
           "without a hierarchy, and they are not Plug-in-Gait markers ({}); write npy or json and "
           "fit a skeleton with `choreo export TAKE OUT.bvh --skeleton SKELETON.bvh`",
-          path, is_glb_path(path) ? "glTF" : "BVH",
-          take.points, e.what()));
+          path, format.label, take.points, e.what()));
     }
   }
-  return encode_character(take, path, character);
+  return encode_take(take, format.format, path, character);
 }
 
 }  // namespace
 
 bool is_motion_file_path(const std::string& out) {
-  if (is_character_path(out)) return true;
-  try {
-    format_from_path(out);
-    return true;
-  } catch (const Error&) {
-    return false;
-  }
+  const FormatInfo* f = find_format_for_path(out);
+  return f && f->writable();
 }
 
 std::vector<std::string> write_takes(const std::string& out, const std::string& format,
@@ -77,16 +71,15 @@ std::vector<std::string> write_takes(const std::string& out, const std::string& 
                                                                          p.extension().string()))
                                               .string());
   } else {
-    const std::string ext = "." + format;
-    if (!is_character_path("x" + ext))
-      format_from_path("x" + ext);  // throws naming the unknown extension before anything is written
+    // Throws naming the formats before anything is written.
+    const std::string ext = format_info(parse_format(format, FormatUse::Write)).extension;
     for (size_t k = 0; k < takes.size(); ++k)
       paths.push_back((fs::path(out) / fmt::format("take_{:03d}{}", k, ext)).string());
   }
 
   // Everything is encoded first: a take that cannot be written leaves no file behind.
   std::vector<std::string> files;
-  for (size_t k = 0; k < takes.size(); ++k) files.push_back(encode_take(takes[k], paths[k], character));
+  for (size_t k = 0; k < takes.size(); ++k) files.push_back(encode_file(takes[k], paths[k], character));
   nlohmann::json index;
   index["shape"] = motion_to_json(takes[0].slice(0, 0));
   index["takes"] = nlohmann::json::array();
@@ -104,10 +97,10 @@ std::vector<std::string> write_takes(const std::string& out, const std::string& 
   for (size_t k = 0; k < takes.size(); ++k) write_file_atomically(paths[k], files[k]);
   if (!single) {
     write_file_atomically((fs::path(out) / "takes.json").string(), index_text);
-  } else if (!is_character_path(out)) {
-    const Format f = format_from_path(out);
+  } else {
+    const Format f = format_from_path(out, FormatUse::Write);
     if ((f == Format::Npy || f == Format::Csv) && (takes[0].skeleton || !default_names(takes[0])))
-      std::cerr << out << ": note: " << (f == Format::Npy ? "NPY" : "CSV") << " holds no skeleton"
+      std::cerr << out << ": note: " << format_info(f).label << " holds no skeleton"
                 << (f == Format::Npy ? " nor point names" : "")
                 << "; .json or .bvh keeps them, and so does an --out directory (its takes.json)\n";
   }

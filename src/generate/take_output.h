@@ -23,8 +23,8 @@
 namespace choreo {
 
 // Writes every take (each file atomically) and returns the paths written. `settings[k]` is
-// take k's takes.json entry ("file", "frames" and "fps" are filled in); `format` is an extension
-// without the dot ("npy", "bvh", "json", "csv", "c3d") used for directories. Every file is
+// take k's takes.json entry ("file", "frames" and "fps" are filled in); `format` is a writable
+// format's name (motion/formats.h: "npy", "bvh", ...) used for directories. Every file is
 // encoded before the first is written (BVH and GLB fitted with `character`'s rig and mesh), so
 // bad input (an unknown format, settings and takes that differ in count, BVH for takes without
 // a skeleton) throws choreo::Error with nothing written.
@@ -33,7 +33,7 @@ std::vector<std::string> write_takes(const std::string& out, const std::string& 
                                      const std::vector<nlohmann::json>& settings,
                                      const CharacterOptions& character = {});
 
-// True when `out` names a file of a known motion format (by extension).
+// True when `out` names a file of a writable format (by extension).
 bool is_motion_file_path(const std::string& out);
 
 }  // namespace choreo

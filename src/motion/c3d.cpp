@@ -259,17 +259,27 @@ void C3dFile::parse_parameters(size_t start, size_t declared_end, size_t limit) 
   }
 }
 
-}  // namespace
+// What the header and the parameters say about the frames, once they agree (or the header won).
+struct C3dLayout {
+  int points = 0;
+  int frames = 0;
+  float fps = 0.0f;
+  float scale = 0.0f;
+  bool is_float = false;     // float storage (negative scale) rather than scaled int16
+  size_t value_bytes = 2;
+  size_t stride = 0;         // bytes per frame record
+  size_t data_start = 0;     // byte offset of frame 0
+};
 
-Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptions& options) {
-  const auto* bytes = reinterpret_cast<const uint8_t*>(text.data());
-  const size_t size = text.size();
+// The checks before anything is read: the size, the key, the parameter section, the processor.
+C3dProcessor check_header(const uint8_t* bytes, size_t size, const std::string& name,
+                          size_t& param_start) {
   if (size < kBlock)
     throw_at_byte(name, 0, "file is " + std::to_string(size) + " bytes, a C3D header needs 512");
   if (bytes[1] != kKey)
     throw_at_byte(name, 1, "expected 0x50 (C3D key), got " + hex_byte(bytes[1]));
   const size_t param_block = bytes[0];
-  const size_t param_start = (param_block == 0 ? 0 : param_block - 1) * kBlock;
+  param_start = (param_block == 0 ? 0 : param_block - 1) * kBlock;
   if (param_block < 2 || param_start + 4 > size)
     throw_at_byte(name, 0,
                   "parameter section starts at block " + std::to_string(param_block) + " (byte " +
@@ -280,9 +290,17 @@ Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptio
     throw Error(ErrorKind::Unsupported,
                 name + ": byte " + std::to_string(param_start + 3) + ": unknown processor type " +
                     std::to_string(processor) + ", expected 84 (Intel), 85 (DEC) or 86 (MIPS)");
+  return C3dProcessor(processor);
+}
 
-  C3dFile file{bytes, size, name, Codec{C3dProcessor(processor)}, {}, {}};
+// The header's words, the parameter section read, and every disagreement between them warned
+// about; then where the frames are and how many the file holds.
+C3dLayout read_layout(C3dFile& file, size_t param_start) {
+  const uint8_t* bytes = file.bytes;
+  const size_t size = file.size;
+  const std::string& name = file.name;
   const Codec& c = file.codec;
+  C3dLayout layout;
 
   // Header words (byte offsets): 2 points, 4 analog values per frame, 6/8 first/last frame,
   // 12 scale, 16 DATA_START, 18 analog samples per frame, 20 frame rate.
@@ -363,9 +381,20 @@ Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptio
               std::to_string(frames) + "; reading " + std::to_string(present));
     frames = int(present);
   }
+  layout.points = points;
+  layout.frames = frames;
+  layout.fps = fps;
+  layout.scale = scale;
+  layout.is_float = is_float;
+  layout.value_bytes = value_bytes;
+  layout.stride = stride;
+  layout.data_start = data_start;
+  return layout;
+}
 
-  // Labels continue in LABELS2, LABELS3 ... when there are more than 255; those past the header's
-  // point count are not markers.
+// One label per point (possibly empty). Labels continue in LABELS2, LABELS3 ... when there are
+// more than 255; those past the header's point count are not markers.
+std::vector<std::string> point_labels(C3dFile& file, int points) {
   std::vector<std::string> labels = file.strings_param("POINT:LABELS");
   for (int k = 2;; ++k) {
     auto more = file.strings_param("POINT:LABELS" + std::to_string(k));
@@ -376,12 +405,14 @@ Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptio
     file.warn("POINT:LABELS names " + std::to_string(labels.size()) + " of " +
               std::to_string(points) + " points; the rest are named p<index>");
   labels.resize(std::max<size_t>(labels.size(), size_t(points)));
-  std::vector<std::string> names(points);
-  for (int i = 0; i < points; ++i)
-    names[i] = labels[i].empty() ? "p" + std::to_string(i) : labels[i];
+  return labels;
+}
 
-  // Model outputs that Vicon's Plug-in Gait (and others) store as points: each group parameter
-  // lists the labels of its points. They are not positions, so only markers are read by default.
+// The points that are read: all of them, or only the markers. Model outputs that Vicon's
+// Plug-in Gait (and others) store as points are listed by label in one group parameter each;
+// they are not positions, so only markers are read by default.
+std::vector<int> kept_points(C3dFile& file, const std::vector<std::string>& labels, int points,
+                             const ReadOptions& options) {
   std::map<std::string, std::string> output_group;  // label -> the group that lists it
   if (!options.c3d_model_outputs)
     for (const char* group : kModelOutputGroups)
@@ -404,18 +435,23 @@ Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptio
       if (example.empty()) example = list.front();
     }
     if (kept.empty())
-      throw_bad_input(name, "all " + std::to_string(points) +
-                                " points are model outputs (POINT:" + what +
-                                "), not marker positions; --model-outputs reads them as points");
+      throw_bad_input(file.name, "all " + std::to_string(points) +
+                                     " points are model outputs (POINT:" + what +
+                                     "), not marker positions; --model-outputs reads them as points");
     file.warn("skipped " + std::to_string(skipped_count) +
               " model outputs stored as points (POINT:" + what + "; e.g. '" + printable(example) +
               "'); reading the " + std::to_string(kept.size()) +
               " markers (--model-outputs reads them too)");
   }
+  return kept;
+}
 
-  check_motion_size(name, uint64_t(frames), uint64_t(kept.size()));  // bounded by the bytes present
-  Motion m(frames, int(kept.size()), snap_rate(fps));
-  m.skipped_model_outputs = skipped_count;
+// An empty take of the kept points: their names, the up axis and the unit the parameters say.
+Motion empty_take(C3dFile& file, const C3dLayout& layout, const std::vector<std::string>& labels,
+                  const std::vector<int>& kept) {
+  check_motion_size(file.name, uint64_t(layout.frames), uint64_t(kept.size()));  // bounded by the bytes present
+  Motion m(layout.frames, int(kept.size()), snap_rate(layout.fps));
+  m.skipped_model_outputs = layout.points - int(kept.size());
   m.up = UpAxis::Z;  // Vicon's convention; a file can say otherwise with POINT:Y_SCREEN
   auto y_screen = file.strings_param("POINT:Y_SCREEN");
   if (!y_screen.empty() && upper_trimmed(y_screen[0]) == "+Y") m.up = UpAxis::Y;
@@ -429,7 +465,8 @@ Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptio
   }
   // Two markers may share a label (unlabelled trajectories often do): every point is kept, and
   // repeats are named LABEL~2, LABEL~3 ... (unique_names) so that names stay keys.
-  for (size_t i = 0; i < kept.size(); ++i) m.names[i] = names[kept[i]];
+  for (size_t i = 0; i < kept.size(); ++i)
+    m.names[i] = labels[kept[i]].empty() ? "p" + std::to_string(kept[i]) : labels[kept[i]];
   if (std::vector<std::string> unique = unique_names(m.names); unique != m.names) {
     std::string renamed;
     int count = 0;
@@ -440,18 +477,24 @@ Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptio
               " point(s): " + renamed + (count > 4 ? ", ..." : ""));
     m.names = std::move(unique);
   }
+  return m;
+}
 
-  for (int f = 0; f < frames; ++f) {
-    const uint8_t* record = bytes + data_start + size_t(f) * stride;
+// The kept points' samples, frame by frame; a negative residual (or a non-finite value) is a gap.
+void read_frames(const C3dFile& file, const C3dLayout& layout, const std::vector<int>& kept,
+                 Motion& m) {
+  const Codec& c = file.codec;
+  for (int f = 0; f < m.frames; ++f) {
+    const uint8_t* record = file.bytes + layout.data_start + size_t(f) * layout.stride;
     for (int q = 0; q < m.points; ++q) {
-      const uint8_t* v = record + size_t(kept[q]) * 4 * value_bytes;
+      const uint8_t* v = record + size_t(kept[q]) * 4 * layout.value_bytes;
       float* out = m.at(f, q);
       bool ok;
-      if (is_float) {
+      if (layout.is_float) {
         for (int k = 0; k < 3; ++k) out[k] = c.f32(v + 4 * k);
         ok = !(c.f32(v + 12) < 0);
       } else {
-        for (int k = 0; k < 3; ++k) out[k] = float(double(c.i16(v + 2 * k)) * scale);
+        for (int k = 0; k < 3; ++k) out[k] = float(double(c.i16(v + 2 * k)) * layout.scale);
         ok = c.i16(v + 6) >= 0;  // high byte: camera mask, low byte: residual
       }
       ok = ok && std::isfinite(out[0]) && std::isfinite(out[1]) && std::isfinite(out[2]);
@@ -461,6 +504,20 @@ Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptio
       }
     }
   }
+}
+
+}  // namespace
+
+Motion parse_c3d(std::string_view text, const std::string& name, const ReadOptions& options) {
+  const auto* bytes = reinterpret_cast<const uint8_t*>(text.data());
+  size_t param_start = 0;
+  const C3dProcessor processor = check_header(bytes, text.size(), name, param_start);
+  C3dFile file{bytes, text.size(), name, Codec{processor}, {}, {}};
+  const C3dLayout layout = read_layout(file, param_start);
+  const std::vector<std::string> labels = point_labels(file, layout.points);
+  const std::vector<int> kept = kept_points(file, labels, layout.points, options);
+  Motion m = empty_take(file, layout, labels, kept);
+  read_frames(file, layout, kept, m);
   m.validate(name);
   return m;
 }

@@ -1,31 +1,20 @@
 #include "motion/io.h"
 
 #include <algorithm>
-#include <cctype>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "motion/atomic_file.h"
-#include "motion/bvh.h"
-#include "motion/c3d.h"
-#include "motion/csv.h"
 #include "motion/error.h"
 #include "motion/json_io.h"
 #include "motion/limits.h"
-#include "motion/npy.h"
 #include "motion/presets.h"
 
 namespace choreo {
 namespace fs = std::filesystem;
 
 namespace {
-std::string lower_extension(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
 // NPY holds no names, skeleton or rate and CSV no skeleton or rate: a take that generate, vary or
 // sample wrote into a directory gets them from the takes.json beside it ("shape", and its entry's
 // "fps"). A CSV whose names differ from the shape's was edited since and keeps its own. A
@@ -78,52 +67,7 @@ void apply_take_index(Motion& m, const std::string& path, Format format,
 
 }  // namespace
 
-Format format_from_path(const std::string& path) {
-  const std::string ext = lower_extension(path);
-  if (ext == ".bvh") return Format::Bvh;
-  if (ext == ".c3d") return Format::C3d;
-  if (ext == ".npy") return Format::Npy;
-  if (ext == ".json") return Format::Json;
-  if (ext == ".csv") return Format::Csv;
-  throw_bad_argument(path + ": unknown file type '" + ext +
-                     "', expected .bvh, .c3d, .npy, .json or .csv");
-}
-
-const char* to_string(Format format) {
-  switch (format) {
-    case Format::Bvh: return "bvh";
-    case Format::C3d: return "c3d";
-    case Format::Npy: return "npy";
-    case Format::Json: return "json";
-    case Format::Csv: return "csv";
-  }
-  return "?";
-}
-
-Format parse_format(const std::string& name) {
-  for (Format f : {Format::Bvh, Format::C3d, Format::Npy, Format::Json, Format::Csv})
-    if (name == to_string(f)) return f;
-  throw_bad_argument("unknown format '" + name + "', expected bvh, c3d, npy, json or csv");
-}
-
 namespace {
-
-Motion parse_as(Format format, std::string_view bytes, const std::string& name,
-                const ReadOptions& options) {
-  switch (format) {
-    case Format::Bvh:
-      return parse_bvh(bytes, name, options);
-    case Format::C3d:
-      return parse_c3d(bytes, name, options);
-    case Format::Npy:
-      return parse_npy(bytes, name, options);
-    case Format::Json:
-      return parse_json_motion(bytes, name, options);
-    case Format::Csv:
-      return parse_csv(bytes, name, options);
-  }
-  throw_bad_argument(name + ": unknown format");
-}
 
 // What every reader does after its format's parser: the built-in edges, the invariants.
 void finish(Motion& m, const std::string& name, const ReadOptions& options) {
@@ -135,46 +79,37 @@ void finish(Motion& m, const std::string& name, const ReadOptions& options) {
 
 Motion read_motion(const std::string& path, const ReadOptions& options) {
   const Format format = format_from_path(path);
-  Motion m = parse_as(format, read_motion_file(path), path, options);
+  Motion m = format_info(format).parse(read_motion_file(path), path, options);
   if (format == Format::Npy || format == Format::Csv) apply_take_index(m, path, format, options);
   finish(m, path, options);
   return m;
 }
 
 Motion parse_motion(std::string_view bytes, const std::string& name, const ReadOptions& options) {
-  Motion m = parse_as(format_from_path(name), bytes, name, options);
+  Motion m = format_info(format_from_path(name)).parse(bytes, name, options);
   finish(m, name, options);
   return m;
 }
 
 std::string encode_motion(const Motion& motion, Format format, const std::string& name) {
-  switch (format) {
-    case Format::Bvh:
-      throw_bad_argument(name +
-                         ": BVH output needs joint rotations; use `choreo export` "
-                         "(it fits a skeleton to the positions)");
-    case Format::C3d:
-      return encode_c3d(motion);
-    case Format::Npy:
-      return encode_npy(motion);
-    case Format::Json:
-      return encode_json(motion);
-    case Format::Csv:
-      return encode_csv(motion);
-  }
-  throw_bad_argument(name + ": unknown format");
+  const FormatInfo& info = format_info(format);
+  if (!info.encode)
+    throw_bad_argument(name + ": " + info.label +
+                       " output needs joint rotations; use `choreo export` (it fits a skeleton to "
+                       "the positions)");
+  return info.encode(motion);
 }
 
 void write_motion(const std::string& path, const Motion& motion) {
   motion.validate(path);
-  write_file_atomically(path, encode_motion(motion, format_from_path(path), path));
+  write_file_atomically(path, encode_motion(motion, format_from_path(path, FormatUse::Write), path));
 }
 
 std::vector<std::string> expand_motion_paths(const std::vector<std::string>& paths) {
   std::vector<std::string> out;
   auto readable = [](const fs::path& p) {
-    const std::string ext = lower_extension(p.string());
-    return ext == ".bvh" || ext == ".c3d" || ext == ".npy" || ext == ".json" || ext == ".csv";
+    const FormatInfo* f = find_format_for_path(p.string());
+    return f && f->readable();
   };
   for (const auto& p : paths) {
     std::error_code ec;
@@ -189,7 +124,7 @@ std::vector<std::string> expand_motion_paths(const std::vector<std::string>& pat
       } catch (const fs::filesystem_error& e) {
         throw_io(p, std::string("cannot list the directory: ") + e.code().message());
       }
-      if (found.empty()) throw_bad_input(p, "directory holds no .bvh, .c3d, .npy, .json or .csv file");
+      if (found.empty()) throw_bad_input(p, "directory holds no " + format_extensions(FormatUse::Read) + " file");
       std::sort(found.begin(), found.end());
       out.insert(out.end(), found.begin(), found.end());
     } else if (fs::exists(p, ec)) {

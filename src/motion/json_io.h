@@ -15,8 +15,8 @@
 #include <string>
 #include <string_view>
 
-#include "motion/io.h"
 #include "motion/motion.h"
+#include "motion/read_options.h"
 
 namespace choreo {
 

@@ -20,8 +20,8 @@
 #include <string_view>
 #include <vector>
 
-#include "motion/io.h"
 #include "motion/motion.h"
+#include "motion/read_options.h"
 
 namespace choreo {
 

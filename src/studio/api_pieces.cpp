@@ -295,9 +295,9 @@ void add_piece_routes(httplib::Server& http, Context& ctx) {
       try {
         file = export_motion(m, format, piece.name, rig);
       } catch (const Error& e) {
-        if ((format == "bvh" || format == "glb") && e.kind() != ErrorKind::Io &&
-            e.kind() != ErrorKind::BadArgument)
-            throw ApiError(422, e.what());
+        const FormatInfo* f = find_format(format);
+        if (f && f->fitted && e.kind() != ErrorKind::Io && e.kind() != ErrorKind::BadArgument)
+          throw ApiError(422, e.what());
         if (e.kind() == ErrorKind::BadArgument) {
           const std::string what = e.what();
           throw ApiError(400, what.rfind("export format", 0) == 0 ? what + " (or html for a piece)" : what);

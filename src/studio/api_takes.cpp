@@ -1,5 +1,5 @@
-// /api/takes and /api/import: the data side of the studio (no LibTorch). Each handler parses
-// the request, calls the motion library or the workspace, and replies.
+// /api/takes, /api/import and /api/formats: the data side of the studio (no LibTorch). Each
+// handler parses the request, calls the motion library or the workspace, and replies.
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -114,6 +114,10 @@ void import_one(Context& ctx, const std::string& filename, const std::string& by
 }  // namespace
 
 void add_take_routes(httplib::Server& http, Context& ctx) {
+  http.Get("/api/formats", [](const httplib::Request&, httplib::Response& res) {
+    send_json(res, formats_json());
+  });
+
   http.Get("/api/takes", [&ctx](const httplib::Request&, httplib::Response& res) {
     nlohmann::json list = nlohmann::json::array();
     for (const auto& t : ctx.workspace->list_takes()) list.push_back(t.to_json());
@@ -149,8 +153,8 @@ void add_take_routes(httplib::Server& http, Context& ctx) {
           file = export_motion(*motion, format, t.name, rig);
         } catch (const Error& e) {
           // The take cannot be written as BVH (no skeleton, unknown markers): say why.
-          if ((format == "bvh" || format == "glb") && e.kind() != ErrorKind::Io &&
-            e.kind() != ErrorKind::BadArgument)
+          const FormatInfo* f = find_format(format);
+          if (f && f->fitted && e.kind() != ErrorKind::Io && e.kind() != ErrorKind::BadArgument)
             throw ApiError(422, e.what());
           throw;
         }

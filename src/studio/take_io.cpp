@@ -89,23 +89,30 @@ std::string frames_little_endian(const Motion& m) {
 ExportedFile export_motion(const Motion& motion, const std::string& format,
                            const std::string& name, const std::string& rig) {
   const Rig on = parse_rig(rig);
-  if (format == "bvh" || format == "glb") {
-    CharacterOptions o;
-    o.rig = on;
-    return {encode_character(motion, "take." + format, o, nullptr, name), format,
-            format == "glb" ? "model/gltf-binary" : "application/octet-stream"};
-  }
-  if (rig != "source") throw_bad_argument("rig: applies to bvh and glb exports only");
-  Format f;
-  try {
-    f = parse_format(format);
-  } catch (const Error&) {
-    throw_bad_argument("export format '" + format + "': expected npy, json, c3d, csv, bvh or glb");
-  }
-  const char* type = f == Format::Json  ? "application/json"
-                     : f == Format::Csv ? "text/csv"
-                                        : "application/octet-stream";
-  return {encode_motion(motion, f, name), to_string(f), type};
+  const FormatInfo* info = find_format(format);
+  if (!info || !info->writable())
+    throw_bad_argument("export format '" + format + "': expected " +
+                       format_names(FormatUse::Write));
+  if (!info->fitted && rig != "source")
+    throw_bad_argument("rig: applies to " + format_names(FormatUse::WriteFitted, ", ", " and ") +
+                       " exports only");
+  CharacterOptions o;
+  o.rig = on;
+  return {encode_take(motion, info->format, name, o), info->name, info->content_type};
+}
+
+nlohmann::json formats_json() {
+  nlohmann::json list = nlohmann::json::array();
+  for (const FormatInfo& f : formats())
+    list.push_back({{"name", f.name},
+                    {"extension", f.extension},
+                    {"label", f.label},
+                    {"content_type", f.content_type},
+                    {"description", f.description},
+                    {"read", f.readable()},
+                    {"write", f.writable()},
+                    {"fitted", f.fitted}});
+  return {{"formats", list}};
 }
 
 }  // namespace choreo::studio

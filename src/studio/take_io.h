@@ -28,11 +28,16 @@ struct ExportedFile {
   std::string extension;     // "npy"
   std::string content_type;  // "application/octet-stream"
 };
-// format: npy | json | c3d | csv | bvh | glb. Throws choreo::Error (BadArgument) for another one.
-// BVH and GLB go through encode_character (export/character_export.h: the take's own skeleton,
-// or one fitted to its markers, on `rig`: source, mixamo, vrm or ue5); `name` starts its error
-// messages.
+// format: a writable format's name (motion/formats.h); throws choreo::Error (BadArgument) for
+// another one. BVH and GLB go through encode_take (export/character_export.h: the take's own
+// skeleton, or one fitted to its markers, on `rig`: source, mixamo, vrm or ue5); `name` starts
+// its error messages.
 ExportedFile export_motion(const Motion& motion, const std::string& format, const std::string& name,
                            const std::string& rig = "source");
+
+// GET /api/formats: the format table (motion/formats.h), {"formats": [{"name": "bvh",
+// "extension": ".bvh", "label": "BVH", "content_type": .., "description": .., "read": true,
+// "write": true, "fitted": true}, ...]} in the table's order, which the page's menus follow.
+nlohmann::json formats_json();
 
 }  // namespace choreo::studio

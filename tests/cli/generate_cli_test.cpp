@@ -186,11 +186,12 @@ TEST(GenerateCli, TakesKeepTheDancersNamesAndSkeletonInEveryFormat) {
   EXPECT_EQ(index["shape"]["skeleton"]["parents"].get<std::vector<int>>(), parents);
   EXPECT_EQ(index["takes"][0]["fps"], 30.0);
 
-  for (const std::string format : {"json", "bvh"}) {
+  for (const std::string format : {"json", "bvh", "c3d"}) {
     r = test::run_choreo("generate --model '" + model + "' --frames 12 --format " + format +
                          " --out '" + dir + "/" + format + "'");
     ASSERT_EQ(r.exit_code, 0) << format << ": " << r.output;
   }
+  EXPECT_EQ(read_motion(dir + "/c3d/take_000.c3d").names, kDancerJoints);
   r = test::run_choreo("generate --model '" + model + "' --frames 12 --out '" + dir + "/one.bvh'");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   // GLB, for three.js, Blender, Unity: the same fit in glTF's binary container.

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 
+#include "motion/formats.h"
 #include "motion/json_io.h"
 #include "motion/npy.h"
 #include "studio/http.h"
@@ -90,7 +91,9 @@ TEST_F(StudioPieces, APieceIsLaidOutComposedAndExported) {
   auto bad = client_->Get(("/api/pieces/" + id + "/export?format=gif").c_str());
   ASSERT_TRUE(bad);
   EXPECT_EQ(bad->status, 400);
-  EXPECT_NE(bad->body.find("expected npy, json, c3d, csv, bvh or glb"), std::string::npos) << bad->body;
+  EXPECT_NE(bad->body.find("expected " + format_names(FormatUse::Write) + " (or html for a piece)"),
+            std::string::npos)
+      << bad->body;
 
   const json take = send("POST", "/api/pieces/" + id + "/take", json::object(), 201)["take"];
   EXPECT_EQ(take["frames"], 195);

@@ -190,7 +190,33 @@ TEST_F(StudioApi, ExportsEveryFormatThatReadsBack) {
   auto bad = client_->Get((base + "?format=gif").c_str());
   ASSERT_TRUE(bad);
   EXPECT_EQ(bad->status, 400);
-  EXPECT_EQ(body(bad)["error"], "export format 'gif': expected npy, json, c3d, csv, bvh or glb");
+  EXPECT_EQ(body(bad)["error"],
+            "export format 'gif': expected " + format_names(FormatUse::Write));
+}
+
+// The page's import and export menus are built from this reply: the format table, row by row.
+TEST_F(StudioApi, FormatsAreTheTable) {
+  start();
+  auto res = client_->Get("/api/formats");
+  ASSERT_TRUE(res);
+  ASSERT_EQ(res->status, 200) << res->body;
+  const json list = body(res)["formats"];
+  ASSERT_EQ(list.size(), formats().size());
+  for (size_t i = 0; i < list.size(); ++i) {
+    const FormatInfo& f = formats()[i];
+    SCOPED_TRACE(f.name);
+    EXPECT_EQ(list[i]["name"], f.name);
+    EXPECT_EQ(list[i]["extension"], f.extension);
+    EXPECT_EQ(list[i]["label"], f.label);
+    EXPECT_EQ(list[i]["content_type"], f.content_type);
+    EXPECT_EQ(list[i]["description"], f.description);
+    EXPECT_EQ(list[i]["read"], f.readable());
+    EXPECT_EQ(list[i]["write"], f.writable());
+    EXPECT_EQ(list[i]["fitted"], f.fitted);
+  }
+  EXPECT_EQ(list[0]["name"], "bvh");
+  EXPECT_EQ(list[1]["name"], "glb");
+  EXPECT_EQ(list[1]["read"], false);
 }
 
 TEST_F(StudioApi, PatchChangesNameNotesAndFavouriteAndRejectsTheRest) {

@@ -38,6 +38,9 @@ export async function sendJson(method, url, body) {
   return (await check(res)).json();
 }
 
+// The format table (src/motion/formats.h): [{name, extension, label, content_type, description,
+// read, write, fitted}], in the order menus show them.
+export const listFormats = () => getJson('/api/formats').then((j) => j.formats);
 export const listTakes = () => getJson('/api/takes').then((j) => j.takes);
 export const listModels = () => getJson('/api/models').then((j) => j.models);
 export const takeMeta = (id) => getJson(`/api/takes/${id}`);

@@ -25,6 +25,7 @@ const store = createStore({
   models: [],         // catalogue rows (GET /api/models)
   stage: [],          // [{meta, frames}] on stage, first = reference
   ticked: new Set(),  // take ids ticked for training
+  formats: [],        // the format table (GET /api/formats): import and export menus
 });
 
 function setStatus(text) { status.textContent = text; }
@@ -56,6 +57,8 @@ setupCompare(ctx);
 setupTimeline(ctx);
 setupRecord(ctx);
 setupLive(ctx);
+
+api.listFormats().then((formats) => store.set({ formats })).catch(showError);
 
 window.choreoStudio = { viewer, state: store.state, store, refresh };  // for the browser tests and the console
 refresh().then(() => {

@@ -7,7 +7,6 @@ import * as api from '../api.js';
 // The drag data type of a take dragged from the library.
 export const TAKE_DRAG = 'application/x-choreo-take';
 const $ = (id) => document.getElementById(id);
-const EXPORT_FORMATS = ['npy', 'json', 'c3d', 'csv', 'bvh', 'glb'];
 // A GLB for a character rigged in another tool: joint names and T-pose of that rig.
 export const EXPORT_RIGS = [['mixamo', 'Mixamo'], ['vrm', 'VRM'], ['ue5', 'UE5 Manny']];
 const KEPT_KINDS = new Set(['vary', 'sample', 'latent-path', 'perturb', 'fill']);  // variations kept by hand
@@ -127,8 +126,8 @@ export function setupLibrary(ctx) {
       [t.favourite ? 'Unstar' : 'Star', () => patch(t.id, { favourite: !t.favourite })],
       ['Rename…', () => { const n = prompt('New name', t.name); if (n && n !== t.name) return patch(t.id, { name: n }); }],
       ['Notes…', () => { const n = prompt('Notes', t.notes); if (n !== null) return patch(t.id, { notes: n }); }],
-      ...EXPORT_FORMATS.map((f) => [`Export ${f.toUpperCase()}`,
-        () => api.withLoading(status, 'exporting…', api.download(t.id, f, `${t.name}.${f}`))]),
+      ...store.state.formats.filter((f) => f.write).map((f) => [`Export ${f.name.toUpperCase()}`,
+        () => api.withLoading(status, 'exporting…', api.download(t.id, f.name, `${t.name}${f.extension}`))]),
       ...EXPORT_RIGS.map(([rig, label]) => [`Export GLB for ${label}`,
         () => api.withLoading(status, 'exporting…', api.download(t.id, 'glb', `${t.name}-${rig}.glb`, rig))]),
       ['Delete…', async () => {
@@ -218,6 +217,11 @@ export function setupLibrary(ctx) {
     $('import-error').textContent = errors.join('\n');
   }
   const drop = $('drop');
+  store.subscribe(['formats'], ({ formats }) => {
+    const readable = formats.filter((f) => f.read);
+    $('drop-formats').textContent = readable.map((f) => f.name.toUpperCase()).join(' / ');
+    $('file-input').accept = readable.map((f) => f.extension).join(',');
+  });
   $('file-input').onchange = (ev) => { importFiles([...ev.target.files]); ev.target.value = ''; };
   drop.addEventListener('dragover', (ev) => { ev.preventDefault(); drop.classList.add('over'); });
   drop.addEventListener('dragleave', () => drop.classList.remove('over'));

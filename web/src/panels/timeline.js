@@ -10,7 +10,6 @@ import { EXPORT_RIGS, TAKE_DRAG } from './library.js';
 
 const $ = (id) => document.getElementById(id);
 const DEFAULT_SEAM = 15;
-const EXPORT_FORMATS = ['bvh', 'glb', 'npy', 'json', 'c3d', 'csv', 'html'];
 const CLIP_DRAG = 'application/x-choreo-clip';  // a clip's index, dragged along the track
 
 export function setupTimeline(ctx) {
@@ -26,8 +25,7 @@ export function setupTimeline(ctx) {
       <button id="piece-undo" title="Undo the last edit (kept in the workspace)">Undo</button>
       <button id="piece-redo" title="Redo">Redo</button>
       <button id="piece-play" title="Compose the piece and play it on stage">Play piece</button>
-      <select id="piece-format" aria-label="Export format">${EXPORT_FORMATS.map((f) => `<option>${f}</option>`).join('')}${
-        EXPORT_RIGS.map(([rig, label]) => `<option value="glb:${rig}">glb for ${label}</option>`).join('')}</select>
+      <select id="piece-format" aria-label="Export format"></select>
       <button id="piece-export">Export</button>
       <button id="piece-take" title="Store the composed piece as a take in the library">Save as take</button>
       <span id="piece-info" class="meta"></span>
@@ -37,6 +35,13 @@ export function setupTimeline(ctx) {
   $('stage').append(section);
   const msg = $('timeline-msg');
   store.set({ piece: null, pieces: [] });
+  // Every writable take format, then the piece's own HTML player page, then GLB on each rig.
+  store.subscribe(['formats'], ({ formats }) => {
+    const select = $('piece-format'), chosen = select.value;
+    select.innerHTML = [...formats.filter((f) => f.write).map((f) => f.name), 'html'].map((f) => `<option>${f}</option>`).join('') +
+      EXPORT_RIGS.map(([rig, label]) => `<option value="glb:${rig}">glb for ${label}</option>`).join('');
+    if (chosen) select.value = chosen;
+  });
 
   const takeById = (id) => store.state.takes.find((t) => t.id === id);
   const body = () => JSON.parse(JSON.stringify(store.state.piece?.body || { clips: [], seams: [] }));
