@@ -41,9 +41,12 @@ void register_duet(CLI::App& app) {
   // BVH and GLB hold one figure: a duet is written in the formats that hold points as they are.
   const FormatUse duet_formats = FormatUse::WritePositions;
   auto* join = cmd->add_subcommand(
-      "join", "LEAD FOLLOW OUT: one take holding both dancers (points lead:NAME, follow:NAME); OUT "
-              "is a " + format_extensions(duet_formats, " ", " ") + " file, or a directory "
-              "(DIR/take_000.EXT and a takes.json that keeps the names beside NPY and CSV)");
+      "join",
+      "LEAD FOLLOW OUT: one take holding both dancers (points lead:NAME, follow:NAME); OUT "
+      "is a " +
+          format_extensions(duet_formats, " ", " ") +
+          " file, or a directory "
+          "(DIR/take_000.EXT and a takes.json that keeps the names beside NPY and CSV)");
   join->add_option("lead", j->lead, "The lead's take")->required();
   join->add_option("follow", j->follow, "The follower's take, frame-synchronised with the lead's")->required();
   join->add_option("out", j->out, "The duet take to write: a file, or a directory")->required();
@@ -54,10 +57,10 @@ void register_duet(CLI::App& app) {
   add_read_flags(join, j->read);
   join->callback([j, duet_formats] {
     if (is_character_path(j->out))
-      throw_bad_argument(fmt::format("{}: a {} file holds one figure; write the duet as {} (choreo export "
-                                     "writes one file per dancer)",
-                                     j->out, format_extensions(FormatUse::WriteFitted),
-                                     format_extensions(duet_formats)));
+      throw_bad_argument(fmt::format(
+          "{}: a {} file holds one figure; write the duet as {} (choreo export "
+          "writes one file per dancer)",
+          j->out, format_extensions(FormatUse::WriteFitted), format_extensions(duet_formats)));
     Motion lead = read_motion(j->lead, j->read), follow = read_motion(j->follow, j->read);
     if (j->fps > 0) {
       if (lead.fps != j->fps) lead = resample(lead, j->fps);
@@ -79,14 +82,18 @@ void register_duet(CLI::App& app) {
   auto s = std::make_shared<SplitArgs>();
   auto* split = cmd->add_subcommand("split", "DUET LEAD_OUT FOLLOW_OUT: the two dancers of a duet take, each as its own take");
   split->add_option("duet", s->duet, "A duet take (choreo duet join)")->required();
-  split->add_option("lead_out", s->lead_out,
-                    "The lead's take to write (" + format_extensions(FormatUse::Write, " ", " ") + ")")
+  split
+      ->add_option(
+          "lead_out", s->lead_out,
+          "The lead's take to write (" + format_extensions(FormatUse::Write, " ", " ") + ")")
       ->required();
   split->add_option("follow_out", s->follow_out, "The follower's take to write")->required();
   add_read_flags(split, s->read);
   split->callback([s] {
-    for (const std::string& out : {s->lead_out, s->follow_out}) format_from_path(out, FormatUse::Write);
-    if (s->lead_out == s->follow_out) throw_bad_argument("LEAD_OUT and FOLLOW_OUT are the same file");
+    for (const std::string& out : {s->lead_out, s->follow_out})
+      format_from_path(out, FormatUse::Write);
+    if (s->lead_out == s->follow_out)
+      throw_bad_argument("LEAD_OUT and FOLLOW_OUT are the same file");
     const DuetPair pair = split_duet(read_motion(s->duet, s->read), s->duet);
     const std::string lead = encode_dancer(pair.lead, s->lead_out, s->duet + " (lead)");
     const std::string follow = encode_dancer(pair.follow, s->follow_out, s->duet + " (follower)");

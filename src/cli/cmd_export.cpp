@@ -19,10 +19,11 @@ namespace choreo::cli {
 
 void register_export(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "export", "Write a take for Blender, Unity, three.js, Vicon: OUT.bvh and OUT.glb (glTF) fit "
-                "a skeleton's joint rotations to the positions, on the capture's names or a rig's "
-                "(--rig); " + format_extensions(FormatUse::WritePositions, " ", " ") +
-                " are written as they are");
+      "export",
+      "Write a take for Blender, Unity, three.js, Vicon: OUT.bvh and OUT.glb (glTF) fit "
+      "a skeleton's joint rotations to the positions, on the capture's names or a rig's "
+      "(--rig); " +
+          format_extensions(FormatUse::WritePositions, " ", " ") + " are written as they are");
   struct Args {
     std::string input, output, skeleton, order, unit, rig = "source", rig_map;
     bool no_mesh = false, clean_feet = false;

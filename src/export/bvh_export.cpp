@@ -101,7 +101,8 @@ class BvhFit {
       joints += !end_site_[i];
     }
     bool default_names = true;
-    for (int p = 0; p < motion_.points; ++p) default_names = default_names && is_default_name(motion_.names[p], p);
+    for (int p = 0; p < motion_.points; ++p)
+      default_names = default_names && is_default_name(motion_.names[p], p);
     if (matched == 0 && default_names && (motion_.points == joints || motion_.points == n_)) {
       int p = 0;
       for (int i = 0; i < n_; ++i)
@@ -111,8 +112,9 @@ class BvhFit {
     for (int i = 0; i < n_; ++i)
       if (!end_site_[i] && target_[i] < 0) missing.push_back(source_.names[i]);
     if (!missing.empty())
-      throw_bad_input(name_, fmt::format("does not match the skeleton: missing {} of its {} joints: {}",
-                                         missing.size(), joints, join(missing)));
+      throw_bad_input(name_,
+                      fmt::format("does not match the skeleton: missing {} of its {} joints: {}",
+                                  missing.size(), joints, join(missing)));
   }
 
   // Units: rest offsets in the take's unit; written values in the output unit.
@@ -131,8 +133,9 @@ class BvhFit {
     }
     rest_.resize(n_);
     for (int i = 0; i < n_; ++i)
-      rest_[i] = to_y_up(Vec3d(sk_.offsets[i][0], sk_.offsets[i][1], sk_.offsets[i][2]),
-                         source_.up) * offset_scale_;
+      rest_[i] =
+          to_y_up(Vec3d(sk_.offsets[i][0], sk_.offsets[i][1], sk_.offsets[i][2]), source_.up) *
+          offset_scale_;
   }
 
   // The output joints (End Sites fold into their parent's End Site offset).
@@ -171,7 +174,8 @@ class BvhFit {
     free_joint_.assign(n_, false);
     for (int i = 0; i < n_; ++i) {
       const int p = sk_.parents[i];
-      if (p < 0 || end_site_[i] || sk_.channels.empty() || !sk_.channels[i].has_translation) continue;
+      if (p < 0 || end_site_[i] || sk_.channels.empty() || !sk_.channels[i].has_translation)
+        continue;
       double lo = 1e300, hi = -1e300;
       for (int f = 0; f < source_.frames; ++f) {
         const float *a = source_.at(f, i), *b = source_.at(f, p);
@@ -237,7 +241,8 @@ class BvhFit {
       a.from.push_back(rest_[c].normalized());
       a.to.push_back(d.normalized());
       a.child.push_back(c);
-      if (rest_[c].norm() > longest_length) a.longest = int(a.from.size()) - 1, longest_length = rest_[c].norm();
+      if (rest_[c].norm() > longest_length)
+        a.longest = int(a.from.size()) - 1, longest_length = rest_[c].norm();
     }
     return a;
   }
@@ -347,8 +352,8 @@ class BvhFit {
   std::vector<bool> end_site_;
   std::vector<int> target_;  // the take's point each skeleton point follows; -1 none
   double take_mm_ = 0.0, offset_scale_ = 1.0, out_scale_ = 1.0;
-  std::vector<Vec3d> rest_;      // rest offsets, Y up, in the take's unit
-  std::vector<int> out_index_;   // skeleton point -> output joint; -1 for End Sites
+  std::vector<Vec3d> rest_;     // rest offsets, Y up, in the take's unit
+  std::vector<int> out_index_;  // skeleton point -> output joint; -1 for End Sites
   std::vector<bool> free_joint_;
   double tiny_ = 0.0;
   int channels_ = 0;

@@ -7,9 +7,9 @@
 
 #include "export/gltf_writer.h"
 #include "export/marker_skeleton.h"
+#include "motion/atomic_file.h"
 #include "motion/bvh.h"
 #include "motion/error.h"
-#include "motion/atomic_file.h"
 #include "motion/io.h"
 
 namespace choreo {

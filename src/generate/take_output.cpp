@@ -24,9 +24,11 @@ bool default_names(const Motion& m) {
   return true;
 }
 
-// A BVH or GLB of the take: fitted to its own skeleton (a model trained on BVH keeps the
-// dancer's), else to the Plug-in-Gait joints of its markers, as `choreo export` does.
-std::string encode_file(const Motion& take, const std::string& path, const CharacterOptions& character) {
+// The take as the file at `path` holds it; a BVH or GLB fitted to its own skeleton (a model
+// trained on BVH keeps the dancer's), else to the Plug-in-Gait joints of its markers, as
+// `choreo export` does.
+std::string encode_file(const Motion& take, const std::string& path,
+                        const CharacterOptions& character) {
   take.validate(path);
   const FormatInfo& format = format_info(format_from_path(path, FormatUse::Write));
   if (format.fitted && !take.skeleton && character.skeleton_path.empty()) {
@@ -79,7 +81,8 @@ std::vector<std::string> write_takes(const std::string& out, const std::string& 
 
   // Everything is encoded first: a take that cannot be written leaves no file behind.
   std::vector<std::string> files;
-  for (size_t k = 0; k < takes.size(); ++k) files.push_back(encode_file(takes[k], paths[k], character));
+  for (size_t k = 0; k < takes.size(); ++k)
+    files.push_back(encode_file(takes[k], paths[k], character));
   nlohmann::json index;
   index["shape"] = motion_to_json(takes[0].slice(0, 0));
   index["takes"] = nlohmann::json::array();

@@ -265,10 +265,10 @@ struct C3dLayout {
   int frames = 0;
   float fps = 0.0f;
   float scale = 0.0f;
-  bool is_float = false;     // float storage (negative scale) rather than scaled int16
+  bool is_float = false;  // float storage (negative scale) rather than scaled int16
   size_t value_bytes = 2;
-  size_t stride = 0;         // bytes per frame record
-  size_t data_start = 0;     // byte offset of frame 0
+  size_t stride = 0;      // bytes per frame record
+  size_t data_start = 0;  // byte offset of frame 0
 };
 
 // The checks before anything is read: the size, the key, the parameter section, the processor.
@@ -300,7 +300,6 @@ C3dLayout read_layout(C3dFile& file, size_t param_start) {
   const size_t size = file.size;
   const std::string& name = file.name;
   const Codec& c = file.codec;
-  C3dLayout layout;
 
   // Header words (byte offsets): 2 points, 4 analog values per frame, 6/8 first/last frame,
   // 12 scale, 16 DATA_START, 18 analog samples per frame, 20 frame rate.
@@ -381,15 +380,7 @@ C3dLayout read_layout(C3dFile& file, size_t param_start) {
               std::to_string(frames) + "; reading " + std::to_string(present));
     frames = int(present);
   }
-  layout.points = points;
-  layout.frames = frames;
-  layout.fps = fps;
-  layout.scale = scale;
-  layout.is_float = is_float;
-  layout.value_bytes = value_bytes;
-  layout.stride = stride;
-  layout.data_start = data_start;
-  return layout;
+  return {points, frames, fps, scale, is_float, value_bytes, stride, data_start};
 }
 
 // One label per point (possibly empty). Labels continue in LABELS2, LABELS3 ... when there are
@@ -435,9 +426,9 @@ std::vector<int> kept_points(C3dFile& file, const std::vector<std::string>& labe
       if (example.empty()) example = list.front();
     }
     if (kept.empty())
-      throw_bad_input(file.name, "all " + std::to_string(points) +
-                                     " points are model outputs (POINT:" + what +
-                                     "), not marker positions; --model-outputs reads them as points");
+      throw_bad_input(file.name,
+                      "all " + std::to_string(points) + " points are model outputs (POINT:" + what +
+                          "), not marker positions; --model-outputs reads them as points");
     file.warn("skipped " + std::to_string(skipped_count) +
               " model outputs stored as points (POINT:" + what + "; e.g. '" + printable(example) +
               "'); reading the " + std::to_string(kept.size()) +
@@ -449,7 +440,8 @@ std::vector<int> kept_points(C3dFile& file, const std::vector<std::string>& labe
 // An empty take of the kept points: their names, the up axis and the unit the parameters say.
 Motion empty_take(C3dFile& file, const C3dLayout& layout, const std::vector<std::string>& labels,
                   const std::vector<int>& kept) {
-  check_motion_size(file.name, uint64_t(layout.frames), uint64_t(kept.size()));  // bounded by the bytes present
+  check_motion_size(file.name, uint64_t(layout.frames),
+                    uint64_t(kept.size()));  // bounded by the bytes present
   Motion m(layout.frames, int(kept.size()), snap_rate(layout.fps));
   m.skipped_model_outputs = layout.points - int(kept.size());
   m.up = UpAxis::Z;  // Vicon's convention; a file can say otherwise with POINT:Y_SCREEN

@@ -20,27 +20,27 @@ std::string encode_c3d_default(const Motion& motion) { return encode_c3d(motion)
 // than showing it. Built on first use: CLI11 options may be declared from static initialisers.
 const std::vector<FormatInfo>& table() {
   static const std::vector<FormatInfo> rows = {
-    {Format::Bvh, "bvh", ".bvh", "BVH", "application/octet-stream",
-     "Biovision hierarchy: a skeleton's joint rotations (Blender, MotionBuilder); written by "
-     "fitting rotations to the positions",
-     parse_bvh, nullptr, /*fitted=*/true},
-    {Format::Glb, "glb", ".glb", "glTF", "model/gltf-binary",
-     "glTF binary: a rigged figure for three.js, Blender, Godot, Unity and Unreal; written by "
-     "fitting rotations to the positions, not read",
-     nullptr, nullptr, /*fitted=*/true},
-    {Format::C3d, "c3d", ".c3d", "C3D", "application/octet-stream",
-     "C3D: marker positions as Vicon and biomechanics tools store them", parse_c3d,
-     encode_c3d_default, /*fitted=*/false},
-    {Format::Npy, "npy", ".npy", "NPY", "application/octet-stream",
-     "NumPy array (frames, points, 3): positions only, no names, skeleton or frame rate",
-     parse_npy, encode_npy, /*fitted=*/false},
-    {Format::Json, "json", ".json", "JSON", "application/json",
-     "choreo's JSON: positions with names, edges, skeleton, up axis and unit (also reads the "
-     "paper's bare arrays)",
-     parse_json_motion, encode_json, /*fitted=*/false},
-    {Format::Csv, "csv", ".csv", "CSV", "text/csv",
-     "One row per frame of NAME_x, NAME_y, NAME_z columns, as mocap software exports",
-     parse_csv, encode_csv, /*fitted=*/false},
+      {Format::Bvh, "bvh", ".bvh", "BVH", "application/octet-stream",
+       "Biovision hierarchy: a skeleton's joint rotations (Blender, MotionBuilder); written by "
+       "fitting rotations to the positions",
+       parse_bvh, nullptr, /*fitted=*/true},
+      {Format::Glb, "glb", ".glb", "glTF", "model/gltf-binary",
+       "glTF binary: a rigged figure for three.js, Blender, Godot, Unity and Unreal; written by "
+       "fitting rotations to the positions, not read",
+       nullptr, nullptr, /*fitted=*/true},
+      {Format::C3d, "c3d", ".c3d", "C3D", "application/octet-stream",
+       "C3D: marker positions as Vicon and biomechanics tools store them", parse_c3d,
+       encode_c3d_default, /*fitted=*/false},
+      {Format::Npy, "npy", ".npy", "NPY", "application/octet-stream",
+       "NumPy array (frames, points, 3): positions only, no names, skeleton or frame rate",
+       parse_npy, encode_npy, /*fitted=*/false},
+      {Format::Json, "json", ".json", "JSON", "application/json",
+       "choreo's JSON: positions with names, edges, skeleton, up axis and unit (also reads the "
+       "paper's bare arrays)",
+       parse_json_motion, encode_json, /*fitted=*/false},
+      {Format::Csv, "csv", ".csv", "CSV", "text/csv",
+       "One row per frame of NAME_x, NAME_y, NAME_z columns, as mocap software exports", parse_csv,
+       encode_csv, /*fitted=*/false},
   };
   return rows;
 }
@@ -68,11 +68,16 @@ const char* verb(FormatUse use) { return use == FormatUse::Read ? "read" : "writ
 
 bool allows(const FormatInfo& f, FormatUse use) {
   switch (use) {
-    case FormatUse::Read: return f.readable();
-    case FormatUse::Write: return f.writable();
-    case FormatUse::WritePositions: return f.encode != nullptr;
-    case FormatUse::WriteFitted: return f.fitted;
-    case FormatUse::Any: return true;
+    case FormatUse::Read:
+      return f.readable();
+    case FormatUse::Write:
+      return f.writable();
+    case FormatUse::WritePositions:
+      return f.encode != nullptr;
+    case FormatUse::WriteFitted:
+      return f.fitted;
+    case FormatUse::Any:
+      return true;
   }
   return false;
 }

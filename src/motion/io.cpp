@@ -102,7 +102,8 @@ std::string encode_motion(const Motion& motion, Format format, const std::string
 
 void write_motion(const std::string& path, const Motion& motion) {
   motion.validate(path);
-  write_file_atomically(path, encode_motion(motion, format_from_path(path, FormatUse::Write), path));
+  write_file_atomically(path,
+                        encode_motion(motion, format_from_path(path, FormatUse::Write), path));
 }
 
 std::vector<std::string> expand_motion_paths(const std::vector<std::string>& paths) {
@@ -124,7 +125,8 @@ std::vector<std::string> expand_motion_paths(const std::vector<std::string>& pat
       } catch (const fs::filesystem_error& e) {
         throw_io(p, std::string("cannot list the directory: ") + e.code().message());
       }
-      if (found.empty()) throw_bad_input(p, "directory holds no " + format_extensions(FormatUse::Read) + " file");
+      if (found.empty())
+        throw_bad_input(p, "directory holds no " + format_extensions(FormatUse::Read) + " file");
       std::sort(found.begin(), found.end());
       out.insert(out.end(), found.begin(), found.end());
     } else if (fs::exists(p, ec)) {

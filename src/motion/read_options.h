@@ -13,12 +13,12 @@ struct ReadOptions {
   std::string npy_layout = "auto";
   // NPY/CSV: how many leading channels per point are xyz; extra channels are ignored.
   int channels = 3;
-  float fps = 0.0f;          // NPY/CSV carry no frame rate: 0 means the format's default
+  float fps = 0.0f;            // NPY/CSV carry no frame rate: 0 means the format's default
   bool bvh_end_sites = false;  // BVH: also emit End Site positions as points
   // C3D: also read model outputs stored as points (the labels POINT:ANGLES, FORCES, MOMENTS,
   // POWERS, SCALARS and REACTIONS list); by default only markers are read.
   bool c3d_model_outputs = false;
-  bool apply_presets = true;   // attach the built-in edges when names/count match a preset
+  bool apply_presets = true;  // attach the built-in edges when names/count match a preset
 };
 
 }  // namespace choreo

@@ -114,9 +114,8 @@ void import_one(Context& ctx, const std::string& filename, const std::string& by
 }  // namespace
 
 void add_take_routes(httplib::Server& http, Context& ctx) {
-  http.Get("/api/formats", [](const httplib::Request&, httplib::Response& res) {
-    send_json(res, formats_json());
-  });
+  http.Get("/api/formats",
+           [](const httplib::Request&, httplib::Response& res) { send_json(res, formats_json()); });
 
   http.Get("/api/takes", [&ctx](const httplib::Request&, httplib::Response& res) {
     nlohmann::json list = nlohmann::json::array();

@@ -17,12 +17,15 @@ std::string quote(const std::string& s) { return "'" + s + "'"; }
 TEST(FormatsCli, UnknownFormatIsRefusedNamingTheTable) {
   const std::string dir = test::scratch_dir("formats-cli");
   // Refused while the flags are read: no model is opened and nothing is written.
-  for (const std::string command : {"generate", "sample", "vary --input x.bvh", "fill --input x.bvh --gap 1:2"}) {
+  for (const std::string command :
+       {"generate", "sample", "vary --input x.bvh", "fill --input x.bvh --gap 1:2"}) {
     SCOPED_TRACE(command);
-    auto r = run_choreo(command + " --model missing.pt --out " + quote(dir + "/out") + " --format gif");
+    auto r =
+        run_choreo(command + " --model missing.pt --out " + quote(dir + "/out") + " --format gif");
     EXPECT_NE(r.exit_code, 0) << r.output;
-    EXPECT_NE(r.output.find("--format: unknown format 'gif', expected " + format_names(FormatUse::Write)),
-              std::string::npos)
+    EXPECT_NE(
+        r.output.find("--format: unknown format 'gif', expected " + format_names(FormatUse::Write)),
+        std::string::npos)
         << r.output;
   }
   EXPECT_FALSE(std::filesystem::exists(dir + "/out"));
@@ -38,12 +41,15 @@ TEST(FormatsCli, UnknownFormatIsRefusedNamingTheTable) {
 
 TEST(FormatsCli, HelpListsTheTable) {
   auto generate = run_choreo("generate --help");
-  EXPECT_NE(generate.output.find("{" + format_names(FormatUse::Write, ",", ",") + "}"), std::string::npos)
+  EXPECT_NE(generate.output.find("{" + format_names(FormatUse::Write, ",", ",") + "}"),
+            std::string::npos)
       << generate.output;
   auto exported = run_choreo("export --help");
-  EXPECT_NE(exported.output.find("(" + format_extensions(FormatUse::Read, " ", " ") + ")"), std::string::npos)
+  EXPECT_NE(exported.output.find("(" + format_extensions(FormatUse::Read, " ", " ") + ")"),
+            std::string::npos)
       << exported.output;
-  EXPECT_NE(exported.output.find("(" + format_extensions(FormatUse::Write, " ", " ") + ")"), std::string::npos)
+  EXPECT_NE(exported.output.find("(" + format_extensions(FormatUse::Write, " ", " ") + ")"),
+            std::string::npos)
       << exported.output;
 }
 

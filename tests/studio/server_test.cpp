@@ -190,8 +190,7 @@ TEST_F(StudioApi, ExportsEveryFormatThatReadsBack) {
   auto bad = client_->Get((base + "?format=gif").c_str());
   ASSERT_TRUE(bad);
   EXPECT_EQ(bad->status, 400);
-  EXPECT_EQ(body(bad)["error"],
-            "export format 'gif': expected " + format_names(FormatUse::Write));
+  EXPECT_EQ(body(bad)["error"], "export format 'gif': expected " + format_names(FormatUse::Write));
 }
 
 // The page's import and export menus are built from this reply: the format table, row by row.

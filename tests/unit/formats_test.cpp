@@ -45,7 +45,8 @@ double largest_difference(const Motion& a, const Motion& b) {
   double worst = 0.0;
   for (int p = 0; p < a.points; ++p) {
     int q = b.point_index(a.names[p]);
-    if (q < 0 && p < b.points && b.names[p] == "p" + std::to_string(p)) q = p;  // NPY keeps no names
+    if (q < 0 && p < b.points && b.names[p] == "p" + std::to_string(p))
+      q = p;  // NPY keeps no names
     EXPECT_GE(q, 0) << a.names[p];
     if (q < 0) return INFINITY;
     for (int f = 0; f < a.frames; ++f)
