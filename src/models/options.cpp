@@ -49,6 +49,13 @@ using Bind = Member (*)(ModelOptions&);
 constexpr double kAny = std::numeric_limits<double>::infinity();
 constexpr Family kRnn = Family::Rnn, kAe = Family::PoseAe, kVae = Family::SeqVae;
 
+// A member of ModelOptions and the object of the model file that holds it: "rnn", "pose_ae",
+// "seq_vae" or "common", ModelOptions' member of that name.
+struct Field {
+  const char* group;
+  Bind bind;
+};
+
 // A `choreo train` flag of its own that sets a boolean setting to true or to false.
 struct Switch {
   const char* flag = "";  // without "--"; "" = no such flag
@@ -58,93 +65,114 @@ struct Switch {
 struct Setting {
   const char* key;
   std::vector<Family> families;  // a key set per family has one row per member
-  Bind member;
+  Field member;
   double min = -kAny, max = kAny;  // checked by validate() for numbers
   const char* help = "";           // the first row of a key carries it
   const char* choices = "";        // Text: the allowed values, space-separated ("" = any)
   Switch on, off;                  // Bool: the flags that turn it on and off
+  // The model file stores it in member.group under this key; "" = the key, '-' written '_'.
+  const char* file_key = "";
+  // The first options schema whose files all store it (kOptionsSchema): a file of an older
+  // schema may lack it, and was then trained with `old` (see `added`).
+  int since = 1;
+  nlohmann::json old;
 };
 
 // A boolean row: its default is the options struct's; `choreo train` spells it as the switches
 // `on` and `off` (a setting has one or both).
-Setting toggle(const char* key, std::vector<Family> families, Bind member, const char* help,
+Setting toggle(const char* key, std::vector<Family> families, Field member, const char* help,
                Switch on, Switch off) {
   return {key, std::move(families), member, -kAny, kAny, help, "", on, off};
 }
 
-#define CHOREO_MEMBER(expr) [](ModelOptions& o) -> Member { return &o.expr; }
+// A setting that model files of a schema before `since` may lack: a file without it was trained
+// with `old`, which is what it reads as. Keys added from choreo 0.1 to 0.2.1, before the schema
+// was stored, are all `added(2, ...)`; a key added later takes the schema it bumps to.
+Setting added(int since, nlohmann::json old, Setting row) {
+  row.since = since;
+  row.old = std::move(old);
+  return row;
+}
+
+// A setting that the model file stores under another name than its key.
+Setting stored_as(const char* file_key, Setting row) {
+  row.file_key = file_key;
+  return row;
+}
+
+#define CHOREO_MEMBER(group, member) \
+  Field { #group, [](ModelOptions& o) -> Member { return &o.group.member; } }
 
 // The one table, one setting per line. Rows of a key appear together; --help lists keys in this
-// order.
+// order. The model file stores every row (file_fields); an `added` row says what the files that
+// lack it were trained with.
 const std::vector<Setting>& table() {
   // clang-format off
   static const std::vector<Setting> rows = {
-      {"layers", {kRnn}, CHOREO_MEMBER(rnn.layers), 1, 8, "LSTM layers (rnn, seq-vae) or dense layers per side (pose-ae)"},
-      {"layers", {kAe}, CHOREO_MEMBER(pose_ae.layers), 1, 8},
-      {"layers", {kVae}, CHOREO_MEMBER(seq_vae.layers), 1, 8},
-      {"hidden", {kRnn}, CHOREO_MEMBER(rnn.hidden), 4, 4096, "Units per LSTM / dense layer"},
-      {"hidden", {kAe}, CHOREO_MEMBER(pose_ae.hidden), 1, 4096},
-      {"hidden", {kVae}, CHOREO_MEMBER(seq_vae.hidden), 4, 4096},
-      {"latent", {kAe}, CHOREO_MEMBER(pose_ae.latent), 1, 4096, "Latent dimensions (pose-ae, seq-vae)"},
-      {"latent", {kVae}, CHOREO_MEMBER(seq_vae.latent), 1, 4096},
-      {"seq-len", {kVae}, CHOREO_MEMBER(seq_vae.seq_len), 2, 4096, "seq-vae: phrase length l in frames"},
-      {"lookback", {kRnn}, CHOREO_MEMBER(rnn.lookback), 1, 128, "rnn: context frames m (1-128)"},
-      {"predict", {kRnn}, CHOREO_MEMBER(rnn.predict), 1, 4, "rnn: frames proposed at once n (1-4)"},
-      {"mixtures", {kRnn}, CHOREO_MEMBER(rnn.mixtures), 1, 64, "rnn: Gaussians K in the MDN"},
-      {"pca", {kRnn}, CHOREO_MEMBER(rnn.pca), 0.0, 1.0, "rnn: train in the PCA space keeping this fraction of variance (0 = off)"},
-      {"mode", {kRnn}, CHOREO_MEMBER(rnn.mode), -kAny, kAny, "rnn: windows (the paper) or teacher-forced"},
-      {"chunk", {kRnn}, CHOREO_MEMBER(rnn.chunk), 2, 4096, "rnn teacher-forced: timesteps per training sequence"},
-      {"dense", {kVae}, CHOREO_MEMBER(seq_vae.dense), 1, 4096, "seq-vae: dense layer width (lstm, conv; conv-grid has none)"},
-      {"stride", {kVae}, CHOREO_MEMBER(seq_vae.stride), 1, 1 << 20, "seq-vae: frames between training phrase starts"},
-      {"kl-weight", {kVae}, CHOREO_MEMBER(seq_vae.kl_weight), 0, 1e6, "seq-vae: weight of the KL term"},
-      {"resolution-mm", {kVae}, CHOREO_MEMBER(seq_vae.resolution_mm), 1e-6, 1e6, "seq-vae: capture resolution that scales the MSE"},
-      {"offset-augment", {kAe}, CHOREO_MEMBER(pose_ae.offset_augment), 0, 100, "pose-ae: random horizontal offsets in [0, this) (0 = off)"},
-      {"self-feed", {kRnn}, CHOREO_MEMBER(rnn.self_feed), 0.0, 1.0, "rnn: fraction of inputs replaced by the model's own prediction (0-1)"},
-      {"arch", {kVae}, CHOREO_MEMBER(seq_vae.arch), -kAny, kAny, "seq-vae: lstm (the paper), conv (1-D convolutions over time) or conv-grid (convolutions with a latent per eighth of the phrase)", "lstm conv conv-grid"},
-      {"latent-every", {kVae}, CHOREO_MEMBER(seq_vae.latent_every), 2, 8, "seq-vae conv-grid: frames between the latent grid's times (8, 4 or 2)"},
-      {"vae-loss", {kVae}, CHOREO_MEMBER(seq_vae.loss), -kAny, kAny, "seq-vae: elbo (default) or mse (the paper's notebook)", "elbo mse"},
-      {"recon-loss", {kVae}, CHOREO_MEMBER(seq_vae.recon), -kAny, kAny, "seq-vae elbo: gaussian (squared error) or distance (each point's distance)", "gaussian distance"},
-      {"refine-steps", {kVae}, CHOREO_MEMBER(seq_vae.refine_steps), 0, 100000, "seq-vae: gradient steps that refine a phrase's latent after the encoder in eval, vary, the studio and live (0 = the encoder's mean)"},
-      {"recon-mm", {kVae}, CHOREO_MEMBER(seq_vae.recon_mm), 1e-3, 1e4, "seq-vae elbo: the decoder's standard deviation in mm"},
-      {"beta", {kVae}, CHOREO_MEMBER(seq_vae.beta), 0, 1e3, "seq-vae elbo: weight of the KL term after the warm-up"},
-      {"kl-warmup", {kVae}, CHOREO_MEMBER(seq_vae.kl_warmup), 0.0, 1.0, "seq-vae elbo: fraction of the steps over which beta ramps up"},
-      {"time-warp", {kVae}, CHOREO_MEMBER(seq_vae.time_warp), 1.0, 4.0, "seq-vae: training phrases replayed at a random speed in [1/this, this] (1 = off)"},
-      {"weight-decay", {kVae}, CHOREO_MEMBER(seq_vae.weight_decay), 0.0, 1000.0, "seq-vae: decoupled (AdamW) weight decay per unit of lr (0 = off)"},
-      {"dropout", {kVae}, CHOREO_MEMBER(seq_vae.dropout), 0.0, 0.9, "seq-vae conv: dropout of hidden feature maps in training (0 = off)"},
-      {"lr-end", {kVae}, CHOREO_MEMBER(seq_vae.lr_end), 0.0, 1.0, "seq-vae: the learning rate falls along a half cosine to lr * this at the last step (1 = constant)"},
-      {"time-reverse", {kVae}, CHOREO_MEMBER(seq_vae.time_reverse), 0.0, 1.0, "seq-vae: fraction of training phrases played backwards (0 = off)"},
-      {"input-noise-mm", {kVae}, CHOREO_MEMBER(seq_vae.input_noise_mm), 0.0, 1e4, "seq-vae: Gaussian noise (mm) on the encoder's training input; the target stays clean (0 = off)"},
-      {"free-bits", {kVae}, CHOREO_MEMBER(seq_vae.free_bits), 0.0, 10.0, "seq-vae elbo: KL floor per latent unit, nats"},
-      {"lr", {kRnn}, CHOREO_MEMBER(rnn.lr), 1e-12, 10, "Adam learning rate"},
-      {"lr", {kAe}, CHOREO_MEMBER(pose_ae.lr), 1e-12, 10},
-      {"lr", {kVae}, CHOREO_MEMBER(seq_vae.lr), 1e-12, 10},
-      {"batch", {kRnn}, CHOREO_MEMBER(rnn.batch), 1, 1 << 20, "Windows (frames for pose-ae) per step"},
-      {"batch", {kAe}, CHOREO_MEMBER(pose_ae.batch), 1, 1 << 20},
-      {"batch", {kVae}, CHOREO_MEMBER(seq_vae.batch), 1, 1 << 20},
+      {"layers", {kRnn}, CHOREO_MEMBER(rnn, layers), 1, 8, "LSTM layers (rnn, seq-vae) or dense layers per side (pose-ae)"},
+      {"layers", {kAe}, CHOREO_MEMBER(pose_ae, layers), 1, 8},
+      {"layers", {kVae}, CHOREO_MEMBER(seq_vae, layers), 1, 8},
+      {"hidden", {kRnn}, CHOREO_MEMBER(rnn, hidden), 4, 4096, "Units per LSTM / dense layer"},
+      {"hidden", {kAe}, CHOREO_MEMBER(pose_ae, hidden), 1, 4096},
+      {"hidden", {kVae}, CHOREO_MEMBER(seq_vae, hidden), 4, 4096},
+      {"latent", {kAe}, CHOREO_MEMBER(pose_ae, latent), 1, 4096, "Latent dimensions (pose-ae, seq-vae)"},
+      {"latent", {kVae}, CHOREO_MEMBER(seq_vae, latent), 1, 4096},
+      {"seq-len", {kVae}, CHOREO_MEMBER(seq_vae, seq_len), 2, 4096, "seq-vae: phrase length l in frames"},
+      {"lookback", {kRnn}, CHOREO_MEMBER(rnn, lookback), 1, 128, "rnn: context frames m (1-128)"},
+      {"predict", {kRnn}, CHOREO_MEMBER(rnn, predict), 1, 4, "rnn: frames proposed at once n (1-4)"},
+      {"mixtures", {kRnn}, CHOREO_MEMBER(rnn, mixtures), 1, 64, "rnn: Gaussians K in the MDN"},
+      {"pca", {kRnn}, CHOREO_MEMBER(rnn, pca), 0.0, 1.0, "rnn: train in the PCA space keeping this fraction of variance (0 = off)"},
+      {"mode", {kRnn}, CHOREO_MEMBER(rnn, mode), -kAny, kAny, "rnn: windows (the paper) or teacher-forced", "windows teacher-forced"},
+      {"chunk", {kRnn}, CHOREO_MEMBER(rnn, chunk), 2, 4096, "rnn teacher-forced: timesteps per training sequence"},
+      {"dense", {kVae}, CHOREO_MEMBER(seq_vae, dense), 1, 4096, "seq-vae: dense layer width (lstm, conv; conv-grid has none)"},
+      {"stride", {kVae}, CHOREO_MEMBER(seq_vae, stride), 1, 1 << 20, "seq-vae: frames between training phrase starts"},
+      {"kl-weight", {kVae}, CHOREO_MEMBER(seq_vae, kl_weight), 0, 1e6, "seq-vae: weight of the KL term"},
+      {"resolution-mm", {kVae}, CHOREO_MEMBER(seq_vae, resolution_mm), 1e-6, 1e6, "seq-vae: capture resolution that scales the MSE"},
+      {"offset-augment", {kAe}, CHOREO_MEMBER(pose_ae, offset_augment), 0, 100, "pose-ae: random horizontal offsets in [0, this) (0 = off)"},
+      added(2, 0.0, {"self-feed", {kRnn}, CHOREO_MEMBER(rnn, self_feed), 0.0, 1.0, "rnn: fraction of inputs replaced by the model's own prediction (0-1)"}),
+      added(2, "lstm", {"arch", {kVae}, CHOREO_MEMBER(seq_vae, arch), -kAny, kAny, "seq-vae: lstm (the paper), conv (1-D convolutions over time) or conv-grid (convolutions with a latent per eighth of the phrase)", "lstm conv conv-grid"}),
+      added(2, 8, {"latent-every", {kVae}, CHOREO_MEMBER(seq_vae, latent_every), 2, 8, "seq-vae conv-grid: frames between the latent grid's times (8, 4 or 2)"}),
+      added(2, "mse", stored_as("loss", {"vae-loss", {kVae}, CHOREO_MEMBER(seq_vae, loss), -kAny, kAny, "seq-vae: elbo (default) or mse (the paper's notebook)", "elbo mse"})),
+      added(2, "gaussian", stored_as("recon", {"recon-loss", {kVae}, CHOREO_MEMBER(seq_vae, recon), -kAny, kAny, "seq-vae elbo: gaussian (squared error) or distance (each point's distance)", "gaussian distance"})),
+      added(2, 0, {"refine-steps", {kVae}, CHOREO_MEMBER(seq_vae, refine_steps), 0, 100000, "seq-vae: gradient steps that refine a phrase's latent after the encoder in eval, vary, the studio and live (0 = the encoder's mean)"}),
+      added(2, 15.0, {"recon-mm", {kVae}, CHOREO_MEMBER(seq_vae, recon_mm), 1e-3, 1e4, "seq-vae elbo: the decoder's standard deviation in mm"}),
+      added(2, 1.0, {"beta", {kVae}, CHOREO_MEMBER(seq_vae, beta), 0, 1e3, "seq-vae elbo: weight of the KL term after the warm-up"}),
+      added(2, 0.25, {"kl-warmup", {kVae}, CHOREO_MEMBER(seq_vae, kl_warmup), 0.0, 1.0, "seq-vae elbo: fraction of the steps over which beta ramps up"}),
+      added(2, 1.0, {"time-warp", {kVae}, CHOREO_MEMBER(seq_vae, time_warp), 1.0, 4.0, "seq-vae: training phrases replayed at a random speed in [1/this, this] (1 = off)"}),
+      added(2, 0.0, {"weight-decay", {kVae}, CHOREO_MEMBER(seq_vae, weight_decay), 0.0, 1000.0, "seq-vae: decoupled (AdamW) weight decay per unit of lr (0 = off)"}),
+      added(2, 0.0, {"dropout", {kVae}, CHOREO_MEMBER(seq_vae, dropout), 0.0, 0.9, "seq-vae conv: dropout of hidden feature maps in training (0 = off)"}),
+      added(2, 1.0, {"lr-end", {kVae}, CHOREO_MEMBER(seq_vae, lr_end), 0.0, 1.0, "seq-vae: the learning rate falls along a half cosine to lr * this at the last step (1 = constant)"}),
+      added(2, 0.0, {"time-reverse", {kVae}, CHOREO_MEMBER(seq_vae, time_reverse), 0.0, 1.0, "seq-vae: fraction of training phrases played backwards (0 = off)"}),
+      added(2, 0.0, {"input-noise-mm", {kVae}, CHOREO_MEMBER(seq_vae, input_noise_mm), 0.0, 1e4, "seq-vae: Gaussian noise (mm) on the encoder's training input; the target stays clean (0 = off)"}),
+      added(2, 0.05, {"free-bits", {kVae}, CHOREO_MEMBER(seq_vae, free_bits), 0.0, 10.0, "seq-vae elbo: KL floor per latent unit, nats"}),
+      {"lr", {kRnn}, CHOREO_MEMBER(rnn, lr), 1e-12, 10, "Adam learning rate"},
+      {"lr", {kAe}, CHOREO_MEMBER(pose_ae, lr), 1e-12, 10},
+      {"lr", {kVae}, CHOREO_MEMBER(seq_vae, lr), 1e-12, 10},
+      {"batch", {kRnn}, CHOREO_MEMBER(rnn, batch), 1, 1 << 20, "Windows (frames for pose-ae) per step"},
+      {"batch", {kAe}, CHOREO_MEMBER(pose_ae, batch), 1, 1 << 20},
+      {"batch", {kVae}, CHOREO_MEMBER(seq_vae, batch), 1, 1 << 20},
       // An explicit epoch count also replaces a preset's length in steps (apply_settings).
-      {"epochs", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.epochs), 0, 1e6, "Epochs (ignored when --steps is given)"},
-      {"steps", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.steps), 0, 1e12, "Total optimizer steps (counted from 0, also when resuming)"},
-      {"val-split", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.val_split), 0.0, 0.9, "Fraction of every take (its end) held out for validation"},
-      {"checkpoint-every", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.checkpoint_every), 1, 1e9, "Steps between checkpoints and validations"},
-      {"seed", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.seed), -kAny, kAny, "Random seed (initial weights, data order, augmentation)"},
+      {"epochs", {kRnn, kAe, kVae}, CHOREO_MEMBER(common, epochs), 0, 1e6, "Epochs (ignored when --steps is given)"},
+      {"steps", {kRnn, kAe, kVae}, CHOREO_MEMBER(common, steps), 0, 1e12, "Total optimizer steps (counted from 0, also when resuming)"},
+      {"val-split", {kRnn, kAe, kVae}, CHOREO_MEMBER(common, val_split), 0.0, 0.9, "Fraction of every take (its end) held out for validation"},
+      {"checkpoint-every", {kRnn, kAe, kVae}, CHOREO_MEMBER(common, checkpoint_every), 1, 1e9, "Steps between checkpoints and validations"},
+      {"seed", {kRnn, kAe, kVae}, CHOREO_MEMBER(common, seed), -kAny, kAny, "Random seed (initial weights, data order, augmentation)"},
       // Switches: each a flag that sets it one way (--no-rotate, --residual), the --config key
       // takes true or false. Where both are given, the later flag here wins (--keep-orientation).
-      toggle("per-dim-sigma", {kRnn}, CHOREO_MEMBER(rnn.per_dim_sigma), "rnn: one σ per output dimension", {"per-dim-sigma"}, {}),
-      toggle("residual", {kRnn}, CHOREO_MEMBER(rnn.residual), "rnn (experimental): propose each frame as an offset from the last one", {"residual"}, {}),
-      toggle("travel", {kRnn}, CHOREO_MEMBER(rnn.travel), "rnn (experimental, with residual): frames keep their place in the room", {"travel", "rnn (experimental, with --residual): frames keep their place in the room, training windows are shifted at random"}, {}),
-      toggle("travel-velocity", {kRnn}, CHOREO_MEMBER(rnn.travel_velocity), "rnn: also propose how far the dancer travels each frame, so generated takes move across the floor", {"travel-velocity"}, {"no-travel-velocity", "rnn: centred frames only: generated takes dance on the spot"}),
-      toggle("augment", {kAe}, CHOREO_MEMBER(pose_ae.augment), "pose-ae: random rotation and proportion changes", {}, {"no-augment", "pose-ae: no random rotation and proportion changes"}),
-      toggle("rotate", {kVae}, CHOREO_MEMBER(seq_vae.rotate), "seq-vae: random rotation about the up axis, one per batch", {}, {"no-rotate", "seq-vae: no random rotation augmentation"}),
-      toggle("time-input", {kVae}, CHOREO_MEMBER(seq_vae.time_input), "seq-vae: the decoder also reads where in the phrase it is", {}, {"no-time-input", "seq-vae: the paper's decoder, which reads only z at every step"}),
-      toggle("bf16", {kVae}, CHOREO_MEMBER(seq_vae.bf16), "seq-vae lstm: matrix products in bfloat16 on CPUs with AVX512_BF16 or AMX (about 2.5x faster steps)", {}, {"no-bf16", "seq-vae lstm: matrix products in fp32 also where the CPU has bfloat16 instructions"}),
-      toggle("mirror", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.mirror), "Train also on left-right mirror images (half the windows; points paired by their Left/Right names)", {"mirror"}, {"no-mirror", "No left-right mirror images in training"}),
-      toggle("remove-orientation", {kRnn, kAe, kVae}, CHOREO_MEMBER(common.remove_orientation), "Rotate every frame to face forward before training", {"remove-orientation"}, {"keep-orientation", "Train on frames as they face (the quick seq-vae turns them forward by default)"}),
+      toggle("per-dim-sigma", {kRnn}, CHOREO_MEMBER(rnn, per_dim_sigma), "rnn: one σ per output dimension", {"per-dim-sigma"}, {}),
+      added(2, false, toggle("residual", {kRnn}, CHOREO_MEMBER(rnn, residual), "rnn (experimental): propose each frame as an offset from the last one", {"residual"}, {})),
+      added(2, false, toggle("travel", {kRnn}, CHOREO_MEMBER(rnn, travel), "rnn (experimental, with residual): frames keep their place in the room", {"travel", "rnn (experimental, with --residual): frames keep their place in the room, training windows are shifted at random"}, {})),
+      added(2, false, toggle("travel-velocity", {kRnn}, CHOREO_MEMBER(rnn, travel_velocity), "rnn: also propose how far the dancer travels each frame, so generated takes move across the floor", {"travel-velocity"}, {"no-travel-velocity", "rnn: centred frames only: generated takes dance on the spot"})),
+      added(2, false, toggle("augment", {kAe}, CHOREO_MEMBER(pose_ae, augment), "pose-ae: random rotation and proportion changes", {}, {"no-augment", "pose-ae: no random rotation and proportion changes"})),
+      toggle("rotate", {kVae}, CHOREO_MEMBER(seq_vae, rotate), "seq-vae: random rotation about the up axis, one per batch", {}, {"no-rotate", "seq-vae: no random rotation augmentation"}),
+      added(2, false, toggle("time-input", {kVae}, CHOREO_MEMBER(seq_vae, time_input), "seq-vae: the decoder also reads where in the phrase it is", {}, {"no-time-input", "seq-vae: the paper's decoder, which reads only z at every step"})),
+      added(2, false, toggle("bf16", {kVae}, CHOREO_MEMBER(seq_vae, bf16), "seq-vae lstm: matrix products in bfloat16 on CPUs with AVX512_BF16 or AMX (about 2.5x faster steps)", {}, {"no-bf16", "seq-vae lstm: matrix products in fp32 also where the CPU has bfloat16 instructions"})),
+      added(2, false, toggle("mirror", {kRnn, kAe, kVae}, CHOREO_MEMBER(common, mirror), "Train also on left-right mirror images (half the windows; points paired by their Left/Right names)", {"mirror"}, {"no-mirror", "No left-right mirror images in training"})),
+      toggle("remove-orientation", {kRnn, kAe, kVae}, CHOREO_MEMBER(common, remove_orientation), "Rotate every frame to face forward before training", {"remove-orientation"}, {"keep-orientation", "Train on frames as they face (the quick seq-vae turns them forward by default)"}),
   };
   // clang-format on
   return rows;
 }
-
-#undef CHOREO_MEMBER
 
 bool applies(const Setting& s, Family f) {
   return std::find(s.families.begin(), s.families.end(), f) != s.families.end();
@@ -158,33 +186,52 @@ SettingType type_of(const Member& m) {
   return SettingType::Int;
 }
 
+// `kind`: BadArgument for a user's settings, BadInput for a model file's.
 template <typename T>
-T get_as(const nlohmann::json& v, const std::string& what, const std::string& key) {
+T get_as(const nlohmann::json& v, const std::string& what, const std::string& key,
+         ErrorKind kind) {
   try {
     return v.get<T>();
   } catch (const nlohmann::json::exception&) {
-    throw_bad_argument(fmt::format("{}: key '{}': expected {}, got {}", what, key,
-                                   std::is_same_v<T, bool>          ? "a boolean"
-                                   : std::is_same_v<T, std::string> ? "a string"
-                                   : std::is_integral_v<T>          ? "an integer"
-                                                                    : "a number",
-                                   v.dump()));
+    throw Error(kind, fmt::format("{}: key '{}': expected {}, got {}", what, key,
+                                  std::is_same_v<T, bool>          ? "a boolean"
+                                  : std::is_same_v<T, std::string> ? "a string"
+                                  : std::is_integral_v<T>          ? "an integer"
+                                                                   : "a number",
+                                  v.dump()));
   }
 }
 
 void set(const Member& member, const nlohmann::json& v, const std::string& what,
-         const std::string& key) {
+         const std::string& key, ErrorKind kind = ErrorKind::BadArgument) {
   std::visit(
       [&](auto* p) {
         using T = std::remove_pointer_t<decltype(p)>;
-        if constexpr (std::is_same_v<T, RnnMode>)
-          *p = parse_rnn_mode(get_as<std::string>(v, what, key));
-        else if constexpr (std::is_same_v<T, int>)
-          *p = int(get_as<long long>(v, what, key));
-        else if constexpr (std::is_same_v<T, unsigned long long>)
-          *p = static_cast<unsigned long long>(get_as<long long>(v, what, key));
+        if constexpr (std::is_same_v<T, RnnMode>) {
+          const std::string text = get_as<std::string>(v, what, key, kind);
+          try {
+            *p = parse_rnn_mode(text);
+          } catch (const Error& e) {
+            throw Error(kind, fmt::format("{}: key '{}': {}", what, key, e.what()));
+          }
+        } else if constexpr (std::is_same_v<T, int>) {
+          *p = int(get_as<long long>(v, what, key, kind));
+        } else if constexpr (std::is_same_v<T, unsigned long long>) {
+          *p = static_cast<unsigned long long>(get_as<long long>(v, what, key, kind));
+        } else {
+          *p = get_as<T>(v, what, key, kind);
+        }
+      },
+      member);
+}
+
+nlohmann::json value_of(const Member& member) {
+  return std::visit(
+      [](auto* p) -> nlohmann::json {
+        if constexpr (std::is_same_v<std::remove_pointer_t<decltype(p)>, RnnMode>)
+          return to_string(*p);
         else
-          *p = get_as<T>(v, what, key);
+          return *p;
       },
       member);
 }
@@ -199,7 +246,8 @@ const std::vector<SettingInfo>& setting_keys() {
       auto same = [&](const SettingInfo& i) { return i.key == s.key; };
       auto it = std::find_if(out.begin(), out.end(), same);
       if (it == out.end()) {
-        out.push_back({s.key, type_of(s.member(probe)), s.families, s.help});
+        out.push_back({s.key, type_of(s.member.bind(probe)), s.families, s.help,
+                       s.min, s.max, s.choices});
       } else {
         it->families.insert(it->families.end(), s.families.begin(), s.families.end());
       }
@@ -236,7 +284,7 @@ void apply_settings(ModelOptions& o, const nlohmann::json& j, const std::string&
     if (!row)
       throw_bad_argument(fmt::format("{}: key '{}' does not apply to a {} model", what, key,
                                      to_string(o.family)));
-    set(row->member(o), v, what, key);
+    set(row->member.bind(o), v, what, key);
     if (key == "epochs") o.common.steps = 0;  // an explicit epoch count replaces a preset's steps
   }
 }
@@ -264,7 +312,7 @@ void validate(const ModelOptions& o) {
   ModelOptions copy = o;  // the table binds to mutable members; nothing is written
   for (const Setting& s : table()) {
     if (!applies(s, o.family)) continue;
-    const Member m = s.member(copy);
+    const Member m = s.member.bind(copy);
     if (const auto* text = std::get_if<std::string*>(&m); text && *s.choices) {
       const std::string choices = std::string(" ") + s.choices + " ";
       if ((**text).empty() || choices.find(" " + **text + " ") == std::string::npos) {
@@ -405,123 +453,107 @@ ModelOptions preset_options(Family family, const std::string& preset) {
   return o;
 }
 
-nlohmann::json to_json(const ModelOptions& o) {
-  nlohmann::json j;
-  j["family"] = to_string(o.family);
-  j["preset"] = o.preset;
-  j["rnn"] = {{"lookback", o.rnn.lookback}, {"predict", o.rnn.predict}, {"layers", o.rnn.layers},
-              {"hidden", o.rnn.hidden}, {"mixtures", o.rnn.mixtures},
-              {"per_dim_sigma", o.rnn.per_dim_sigma}, {"pca", o.rnn.pca},
-              {"mode", to_string(o.rnn.mode)}, {"chunk", o.rnn.chunk}, {"lr", o.rnn.lr},
-              {"batch", o.rnn.batch}, {"epochs", o.rnn.epochs}, {"self_feed", o.rnn.self_feed},
-              {"residual", o.rnn.residual}, {"travel", o.rnn.travel},
-              {"travel_velocity", o.rnn.travel_velocity}};
-  j["pose_ae"] = {{"layers", o.pose_ae.layers}, {"hidden", o.pose_ae.hidden},
-                  {"latent", o.pose_ae.latent}, {"lr", o.pose_ae.lr},
-                  {"batch", o.pose_ae.batch}, {"epochs", o.pose_ae.epochs},
-                  {"offset_augment", o.pose_ae.offset_augment}, {"augment", o.pose_ae.augment}};
-  j["seq_vae"] = {{"seq_len", o.seq_vae.seq_len}, {"layers", o.seq_vae.layers},
-                  {"hidden", o.seq_vae.hidden}, {"dense", o.seq_vae.dense},
-                  {"latent", o.seq_vae.latent}, {"lr", o.seq_vae.lr},
-                  {"batch", o.seq_vae.batch}, {"epochs", o.seq_vae.epochs},
-                  {"stride", o.seq_vae.stride}, {"kl_weight", o.seq_vae.kl_weight},
-                  {"resolution_mm", o.seq_vae.resolution_mm}, {"rotate", o.seq_vae.rotate},
-                  {"loss", o.seq_vae.loss}, {"recon_mm", o.seq_vae.recon_mm},
-                  {"recon", o.seq_vae.recon}, {"refine_steps", o.seq_vae.refine_steps},
-                  {"beta", o.seq_vae.beta}, {"kl_warmup", o.seq_vae.kl_warmup},
-                  {"free_bits", o.seq_vae.free_bits}, {"time_input", o.seq_vae.time_input},
-                  {"arch", o.seq_vae.arch}, {"latent_every", o.seq_vae.latent_every},
-                  {"time_warp", o.seq_vae.time_warp},
-                  {"weight_decay", o.seq_vae.weight_decay}, {"dropout", o.seq_vae.dropout},
-                  {"input_noise_mm", o.seq_vae.input_noise_mm},
-                  {"time_reverse", o.seq_vae.time_reverse}, {"lr_end", o.seq_vae.lr_end},
-                  {"bf16", o.seq_vae.bf16}};
-  j["common"] = {{"val_split", o.common.val_split},
-                 {"remove_orientation", o.common.remove_orientation}, {"mirror", o.common.mirror},
-                 {"center", o.common.center}, {"normalize", o.common.normalize},
-                 {"steps", o.common.steps}, {"epochs", o.common.epochs},
-                 {"seed", o.common.seed}, {"checkpoint_every", o.common.checkpoint_every},
-                 {"max_val_windows", o.common.max_val_windows}};
+namespace {
+
+// One value the model file stores: where (group, key), in which member, and since when.
+struct FileField {
+  const char* group;
+  std::string key;
+  Bind bind;
+  int since = 1;
+  nlohmann::json old;  // what a file of a schema before `since` without it was trained with
+};
+
+#define CHOREO_STORED(group, member) \
+  FileField { #group, #member, CHOREO_MEMBER(group, member).bind }
+
+// Every row of the settings table, then the members of ModelOptions that are stored but are no
+// setting: each family's own epoch count (the "epochs" setting is common.epochs, which replaces
+// it when set) and choices that only the code makes. family and preset are not here: they choose
+// the family's options before any of these is read (model_options_from_json).
+const std::vector<FileField>& file_fields() {
+  static const std::vector<FileField> fields = [] {
+    std::vector<FileField> out;
+    for (const Setting& s : table()) {
+      std::string key = *s.file_key ? s.file_key : s.key;
+      std::replace(key.begin(), key.end(), '-', '_');
+      out.push_back({s.member.group, key, s.member.bind, s.since, s.old});
+    }
+    for (FileField f : {CHOREO_STORED(rnn, epochs), CHOREO_STORED(pose_ae, epochs),
+                        CHOREO_STORED(seq_vae, epochs), CHOREO_STORED(common, center),
+                        CHOREO_STORED(common, normalize), CHOREO_STORED(common, max_val_windows)})
+      out.push_back(f);
+    return out;
+  }();
+  return fields;
+}
+
+#undef CHOREO_STORED
+#undef CHOREO_MEMBER
+
+const char* kWhat = "model options";
+
+[[noreturn]] void bad_file(const std::string& message) {
+  throw Error(ErrorKind::BadInput, fmt::format("{}: {}", kWhat, message));
+}
+
+// A model file's options brought to kOptionsSchema one step at a time: the step to schema v
+// fills in the keys that every file of schema v stores and older ones may lack, with what those
+// were trained with. Schema 1 is every file from before the schema was stored (choreo 0.1 to
+// 0.2.1). A step that renames or reinterprets a key goes in this loop under its version.
+nlohmann::json upgraded(nlohmann::json j) {
+  if (!j.is_object()) bad_file(fmt::format("expected a JSON object, got {}", j.dump()));
+  int schema = 1;
+  if (j.contains("schema")) {
+    const nlohmann::json& v = j["schema"];
+    if (!v.is_number_integer() || v.get<long long>() < 1)
+      bad_file(fmt::format("key 'schema': expected an integer from 1, got {}", v.dump()));
+    if (v.get<long long>() > kOptionsSchema)
+      bad_file(fmt::format(
+          "schema {} was written by a newer choreo; this one reads schema {} and older (update choreo)",
+          v.dump(), kOptionsSchema));
+    schema = v.get<int>();
+  }
+  for (int to = schema + 1; to <= kOptionsSchema; ++to)
+    for (const FileField& f : file_fields())
+      if (f.since == to && j.contains(f.group) && j[f.group].is_object() &&
+          !j[f.group].contains(f.key))
+        j[f.group][f.key] = f.old;
+  j["schema"] = kOptionsSchema;
   return j;
 }
 
-ModelOptions model_options_from_json(const nlohmann::json& j) {
+}  // namespace
+
+nlohmann::json to_json(const ModelOptions& o) {
+  ModelOptions copy = o;  // the table binds to mutable members; nothing is written
+  nlohmann::json j = {
+      {"schema", kOptionsSchema}, {"family", to_string(o.family)}, {"preset", o.preset}};
+  for (const FileField& f : file_fields()) j[f.group][f.key] = value_of(f.bind(copy));
+  return j;
+}
+
+ModelOptions model_options_from_json(const nlohmann::json& stored) {
+  const nlohmann::json j = upgraded(stored);
+  ModelOptions o;
+  if (!j.contains("family") || !j["family"].is_string())
+    bad_file("key 'family': expected rnn, pose-ae or seq-vae");
   try {
-    ModelOptions o;
-    o.family = parse_family(j.at("family").get<std::string>());
-    o.preset = j.value("preset", "paper");
-    const auto& r = j.at("rnn");
-    o.rnn.lookback = r.at("lookback");
-    o.rnn.predict = r.at("predict");
-    o.rnn.layers = r.at("layers");
-    o.rnn.hidden = r.at("hidden");
-    o.rnn.mixtures = r.at("mixtures");
-    o.rnn.per_dim_sigma = r.at("per_dim_sigma");
-    o.rnn.pca = r.at("pca");
-    o.rnn.mode = parse_rnn_mode(r.at("mode").get<std::string>());
-    o.rnn.chunk = r.at("chunk");
-    o.rnn.lr = r.at("lr");
-    o.rnn.batch = r.at("batch");
-    o.rnn.epochs = r.at("epochs");
-    // Keys added in choreo 0.2; a file without them was trained the 0.1 way.
-    o.rnn.self_feed = r.value("self_feed", 0.0);
-    o.rnn.residual = r.value("residual", false);
-    o.rnn.travel = r.value("travel", false);
-    o.rnn.travel_velocity = r.value("travel_velocity", false);  // since 2026-12-22
-    const auto& a = j.at("pose_ae");
-    o.pose_ae.layers = a.at("layers");
-    o.pose_ae.hidden = a.at("hidden");
-    o.pose_ae.latent = a.at("latent");
-    o.pose_ae.lr = a.at("lr");
-    o.pose_ae.batch = a.at("batch");
-    o.pose_ae.epochs = a.at("epochs");
-    o.pose_ae.offset_augment = a.at("offset_augment");
-    o.pose_ae.augment = a.value("augment", false);
-    const auto& v = j.at("seq_vae");
-    o.seq_vae.seq_len = v.at("seq_len");
-    o.seq_vae.layers = v.at("layers");
-    o.seq_vae.hidden = v.at("hidden");
-    o.seq_vae.dense = v.at("dense");
-    o.seq_vae.latent = v.at("latent");
-    o.seq_vae.lr = v.at("lr");
-    o.seq_vae.batch = v.at("batch");
-    o.seq_vae.epochs = v.at("epochs");
-    o.seq_vae.stride = v.at("stride");
-    o.seq_vae.kl_weight = v.at("kl_weight");
-    o.seq_vae.resolution_mm = v.at("resolution_mm");
-    o.seq_vae.rotate = v.at("rotate");
-    o.seq_vae.loss = v.value("loss", "mse");
-    o.seq_vae.recon_mm = v.value("recon_mm", 15.0);
-    o.seq_vae.recon = v.value("recon", "gaussian");
-    o.seq_vae.refine_steps = v.value("refine_steps", 0);
-    o.seq_vae.beta = v.value("beta", 1.0);
-    o.seq_vae.kl_warmup = v.value("kl_warmup", 0.25);
-    o.seq_vae.free_bits = v.value("free_bits", 0.05);
-    o.seq_vae.time_input = v.value("time_input", false);
-    o.seq_vae.arch = v.value("arch", "lstm");
-    o.seq_vae.latent_every = v.value("latent_every", 8);
-    o.seq_vae.time_warp = v.value("time_warp", 1.0);
-    o.seq_vae.bf16 = v.value("bf16", false);  // files without the key were trained in fp32
-    o.seq_vae.weight_decay = v.value("weight_decay", 0.0);
-    o.seq_vae.dropout = v.value("dropout", 0.0);
-    o.seq_vae.input_noise_mm = v.value("input_noise_mm", 0.0);
-    o.seq_vae.time_reverse = v.value("time_reverse", 0.0);
-    o.seq_vae.lr_end = v.value("lr_end", 1.0);
-    const auto& c = j.at("common");
-    o.common.val_split = c.at("val_split");
-    o.common.remove_orientation = c.at("remove_orientation");
-    o.common.mirror = c.value("mirror", false);
-    o.common.center = c.at("center");
-    o.common.normalize = c.at("normalize");
-    o.common.steps = c.at("steps");
-    o.common.epochs = c.at("epochs");
-    o.common.seed = c.at("seed");
-    o.common.checkpoint_every = c.at("checkpoint_every");
-    o.common.max_val_windows = c.at("max_val_windows");
-    return o;
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(ErrorKind::BadInput, fmt::format("model options: {}", e.what()));
+    o.family = parse_family(j["family"].get<std::string>());
+  } catch (const Error& e) {
+    bad_file(fmt::format("key 'family': {}", e.what()));
   }
+  o.preset = j.contains("preset") ? get_as<std::string>(j["preset"], kWhat, "preset", ErrorKind::BadInput)
+                                  : "paper";
+  for (const FileField& f : file_fields()) {
+    const std::string key = fmt::format("{}.{}", f.group, f.key);
+    if (!j.contains(f.group)) bad_file(fmt::format("key '{}' is missing", f.group));
+    if (!j[f.group].is_object())
+      bad_file(fmt::format("key '{}': expected an object, got {}", f.group, j[f.group].dump()));
+    if (!j[f.group].contains(f.key)) bad_file(fmt::format("key '{}' is missing", key));
+    set(f.bind(o), j[f.group][f.key], kWhat, key, ErrorKind::BadInput);
+  }
+  return o;
 }
 
 }  // namespace choreo

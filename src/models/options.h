@@ -7,6 +7,7 @@
 //   nlohmann::json j = to_json(o);          // stored in every model file
 #pragma once
 
+#include <limits>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
@@ -65,6 +66,7 @@ struct LstmMdnOptions {
   double lr = 1e-5;
   int batch = 64;             // windows (or chunks) per step
   int epochs = 10;
+  bool operator==(const LstmMdnOptions&) const = default;
 };
 
 // Pose autoencoder: D -> 64 -> 64 -> 32 -> 64 -> 64 -> D, LeakyReLU(0.2), MSE, Adam 1e-4.
@@ -80,6 +82,7 @@ struct PoseAeOptions {
   // factor in [0.9, 1.1] along the up axis and across it, so that the encoder meets other
   // dancers' facings and proportions. false = no augmentation (choreo 0.1).
   bool augment = true;
+  bool operator==(const PoseAeOptions&) const = default;
 };
 
 // Sequence VAE: phrases of l frames; encoder LSTM(3 x 384) -> dense 256 (ReLU) -> mu, log var;
@@ -159,6 +162,7 @@ struct SeqVaeOptions {
   // The learning rate follows a half cosine from lr at the first step to lr * lr_end at the
   // last (of --steps, or of the epochs). 1 = constant (choreo 0.2).
   double lr_end = 1.0;
+  bool operator==(const SeqVaeOptions&) const = default;
 };
 
 // Settings shared by every family: the data split, preprocessing and the training run.
@@ -175,8 +179,14 @@ struct CommonOptions {
   unsigned long long seed = 1;
   int checkpoint_every = 500;    // steps between checkpoints (and validations)
   int max_val_windows = 2048;    // validation uses at most this many windows (evenly spaced)
+  bool operator==(const CommonOptions&) const = default;
 };
 
+// The version of the stored options' layout, "schema" in to_json: bump it when a key is added,
+// renamed or reinterpreted, with the upgrade step from the version before (options.cpp).
+constexpr int kOptionsSchema = 2;
+
+// Compared whole by the tests that read the model file back.
 struct ModelOptions {
   Family family = Family::Rnn;
   std::string preset = "paper";
@@ -184,6 +194,7 @@ struct ModelOptions {
   PoseAeOptions pose_ae;
   SeqVaeOptions seq_vae;
   CommonOptions common;
+  bool operator==(const ModelOptions&) const = default;
 };
 
 // "paper" (the structs' own defaults: the paper's sizes) or "quick" (trains a usable model of
@@ -200,6 +211,10 @@ struct SettingInfo {
   SettingType type = SettingType::Int;
   std::vector<Family> families;   // those it applies to
   std::string help;               // one line, for --help
+  // Numbers: the range validate() checks, its first row's where a family has a row of its own.
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+  std::string choices;            // Text: the allowed values, space-separated ("" = any)
 };
 // One entry per key, in the order `choreo train --help` lists them.
 const std::vector<SettingInfo>& setting_keys();
@@ -216,7 +231,14 @@ void apply_settings(ModelOptions& options, const nlohmann::json& j, const std::s
 // naming the key: "lookback 200 is out of range: expected 1 to 128".
 void validate(const ModelOptions& options);
 
+// The options as the model file stores them: {"schema", "family", "preset", "rnn": {...},
+// "pose_ae": {...}, "seq_vae": {...}, "common": {...}}, every row of the settings table under
+// its file key, whatever the family. Generated from the table, both ways.
 nlohmann::json to_json(const ModelOptions& options);
-ModelOptions model_options_from_json(const nlohmann::json& j);  // throws choreo::Error
+// Reads what to_json wrote, and every older schema: a file without "schema" (choreo 0.1 to
+// 0.2.1) lacks the keys added since, and reads each as what it was trained with. Throws
+// choreo::Error (BadInput) naming the key: "model options: key 'rnn.lookback' is missing",
+// "model options: schema 3 was written by a newer choreo; this one reads schema 2 and older".
+ModelOptions model_options_from_json(const nlohmann::json& j);
 
 }  // namespace choreo

@@ -672,6 +672,7 @@ TEST(VaeArch, AFinerLatentGridPlacesEachUnitNearerItsMomentAndOldFilesKeepTheEig
   nlohmann::json j = to_json(preset_options(Family::SeqVae, "quick"));
   EXPECT_EQ(j["seq_vae"]["latent_every"], 8);
   j["seq_vae"].erase("latent_every");
+  j.erase("schema");
   EXPECT_EQ(model_options_from_json(j).seq_vae.latent_every, 8);
   ModelOptions bad = preset_options(Family::SeqVae, "quick");
   bad.seq_vae.latent_every = 3;
@@ -710,6 +711,7 @@ TEST(VaeLoss, TheDistanceReconstructionIsEachPointsDistanceOverTheDecodersScale)
   EXPECT_EQ(model_options_from_json(to_json(s.options)).seq_vae.recon, "distance");
   nlohmann::json old = to_json(o);
   old["seq_vae"].erase("recon");
+  old.erase("schema");
   EXPECT_EQ(model_options_from_json(old).seq_vae.recon, "gaussian");
 }
 
@@ -764,6 +766,7 @@ TEST(VaeInfer, RefiningTheLatentLowersThePhrasesElboAndTouchesNoWeight) {
   EXPECT_EQ(preset_options(Family::SeqVae, "paper").seq_vae.refine_steps, 0);
   nlohmann::json old = to_json(o);
   old["seq_vae"].erase("refine_steps");
+  old.erase("schema");
   EXPECT_EQ(model_options_from_json(old).seq_vae.refine_steps, 0);  // files before it: μ as is
 }
 
@@ -883,6 +886,7 @@ TEST(ModelVersions, AVersionOneFileLoadsWithoutBodyAndSaysSo) {
   for (const char* key : {"loss", "recon_mm", "beta", "kl_warmup", "free_bits"})
     file.meta["options"]["seq_vae"].erase(key);
   for (const char* key : {"self_feed", "residual", "travel"}) file.meta["options"]["rnn"].erase(key);
+  file.meta["options"].erase("schema");
   const std::string path = test::scratch_dir("v1-model") + "/old.choreo";
   write_model_file(path, file);
   const Model old = Model::load(path, "cpu");

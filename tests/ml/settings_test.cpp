@@ -86,6 +86,7 @@ TEST(Settings, TheVaeRegularisersRoundTripAndFilesWithoutThemReadThemAsOff) {
   EXPECT_EQ(back.seq_vae.lr_end, 0.1);
   for (const char* key : {"weight_decay", "dropout", "input_noise_mm", "time_reverse", "lr_end"})
     j["seq_vae"].erase(key);
+  j.erase("schema");  // files before these keys came before the schema
   const ModelOptions old = model_options_from_json(j);  // a file written before these existed
   EXPECT_EQ(old.seq_vae.weight_decay, 0.0);
   EXPECT_EQ(old.seq_vae.dropout, 0.0);
