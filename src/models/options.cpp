@@ -188,8 +188,7 @@ SettingType type_of(const Member& m) {
 
 // `kind`: BadArgument for a user's settings, BadInput for a model file's.
 template <typename T>
-T get_as(const nlohmann::json& v, const std::string& what, const std::string& key,
-         ErrorKind kind) {
+T get_as(const nlohmann::json& v, const std::string& what, const std::string& key, ErrorKind kind) {
   try {
     return v.get<T>();
   } catch (const nlohmann::json::exception&) {
@@ -246,8 +245,8 @@ const std::vector<SettingInfo>& setting_keys() {
       auto same = [&](const SettingInfo& i) { return i.key == s.key; };
       auto it = std::find_if(out.begin(), out.end(), same);
       if (it == out.end()) {
-        out.push_back({s.key, type_of(s.member.bind(probe)), s.families, s.help,
-                       s.min, s.max, s.choices});
+        out.push_back(
+            {s.key, type_of(s.member.bind(probe)), s.families, s.help, s.min, s.max, s.choices});
       } else {
         it->families.insert(it->families.end(), s.families.begin(), s.families.end());
       }
@@ -491,7 +490,7 @@ const std::vector<FileField>& file_fields() {
 #undef CHOREO_STORED
 #undef CHOREO_MEMBER
 
-const char* kWhat = "model options";
+constexpr const char* kWhat = "model options";
 
 [[noreturn]] void bad_file(const std::string& message) {
   throw Error(ErrorKind::BadInput, fmt::format("{}: {}", kWhat, message));
@@ -509,9 +508,10 @@ nlohmann::json upgraded(nlohmann::json j) {
     if (!v.is_number_integer() || v.get<long long>() < 1)
       bad_file(fmt::format("key 'schema': expected an integer from 1, got {}", v.dump()));
     if (v.get<long long>() > kOptionsSchema)
-      bad_file(fmt::format(
-          "schema {} was written by a newer choreo; this one reads schema {} and older (update choreo)",
-          v.dump(), kOptionsSchema));
+      bad_file(
+          fmt::format("schema {} was written by a newer choreo; this one reads schema {} and older "
+                      "(update choreo)",
+                      v.dump(), kOptionsSchema));
     schema = v.get<int>();
   }
   for (int to = schema + 1; to <= kOptionsSchema; ++to)
@@ -543,8 +543,9 @@ ModelOptions model_options_from_json(const nlohmann::json& stored) {
   } catch (const Error& e) {
     bad_file(fmt::format("key 'family': {}", e.what()));
   }
-  o.preset = j.contains("preset") ? get_as<std::string>(j["preset"], kWhat, "preset", ErrorKind::BadInput)
-                                  : "paper";
+  o.preset = j.contains("preset")
+                 ? get_as<std::string>(j["preset"], kWhat, "preset", ErrorKind::BadInput)
+                 : "paper";
   for (const FileField& f : file_fields()) {
     const std::string key = fmt::format("{}.{}", f.group, f.key);
     if (!j.contains(f.group)) bad_file(fmt::format("key '{}' is missing", f.group));

@@ -135,7 +135,8 @@ TEST(ModelOptionsFile, TheFileStoresEveryKeyItEverStoredUnderTheSameName) {
   for (const auto& [group, keys] : all.items())
     if (keys.is_object())
       for (const auto& [key, v] : keys.items()) expected.insert(group + "." + key);
-  for (const auto& [group, keys] : to_json(ModelOptions{}).items()) {
+  const nlohmann::json stored = to_json(ModelOptions{});
+  for (const auto& [group, keys] : stored.items()) {
     if (!keys.is_object()) {
       written.insert(group);
       continue;
