@@ -67,10 +67,11 @@ void register_duet(CLI::App& app) {
       if (follow.fps != j->fps) follow = resample(follow, j->fps);
     }
     const Motion duet = join_duet(lead, follow, j->lead, j->follow);
-    const auto paths = write_takes(j->out, j->format, {duet},
-                                   {{{"kind", "duet"},
-                                     {"lead", std::filesystem::absolute(j->lead).string()},
-                                     {"follow", std::filesystem::absolute(j->follow).string()}}});
+    GeneratedTakeRecord record;
+    record.kind = TakeKind::Duet;
+    record.extra = {{"lead", std::filesystem::absolute(j->lead).string()},
+                    {"follow", std::filesystem::absolute(j->follow).string()}};
+    const auto paths = write_takes(j->out, j->format, {duet}, {record});
     fmt::print("{}: a duet of {} frames at {:g} fps, lead {} points, follower {} points\n", paths.front(),
                duet.frames, duet.fps, lead.points, follow.points);
   });

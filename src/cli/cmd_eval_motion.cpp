@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
@@ -17,28 +18,20 @@
 #include "motion/atomic_file.h"
 #include "motion/error.h"
 #include "motion/io.h"
+#include "motion/take_record.h"
 
 namespace choreo::cli {
 
 namespace {
 namespace fs = std::filesystem;
 
-// The takes.json entry describing `file`, or null.
-nlohmann::json takes_entry(const std::string& file) {
-  const fs::path dir = fs::path(file).parent_path();
-  const fs::path index = (dir.empty() ? fs::path(".") : dir) / "takes.json";
-  if (!fs::exists(index)) return nullptr;
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(read_file(index.string()));
-  } catch (const nlohmann::json::exception& e) {
-    throw_bad_input(index.string(), fmt::format("not valid JSON: {}", e.what()));
-  }
-  const std::string name = fs::path(file).filename().string();
-  if (!j.contains("takes") || !j["takes"].is_array()) return nullptr;
-  for (const auto& t : j["takes"])
-    if (t.value("file", "") == name) return t;
-  return nullptr;
+// The takes.json record describing `file`, if there is one.
+std::optional<GeneratedTakeRecord> takes_entry(const std::string& file) {
+  const std::string index = take_index_path(file);
+  if (!fs::exists(index)) return std::nullopt;
+  const TakeIndex t = parse_take_index(read_file(index), index);
+  const GeneratedTakeRecord* r = t.find(fs::path(file).filename().string());
+  return r ? std::optional<GeneratedTakeRecord>(*r) : std::nullopt;
 }
 
 std::string num(const nlohmann::json& v) {
@@ -204,11 +197,11 @@ void register_eval_motion(CLI::App& app) {
 
     const auto files = expand_motion_paths(args->generated);
     std::vector<Motion> gen;
-    std::vector<nlohmann::json> entries;
+    std::vector<std::optional<GeneratedTakeRecord>> entries;
     for (const auto& f : files) {
-      nlohmann::json entry = takes_entry(f);
+      std::optional<GeneratedTakeRecord> entry = takes_entry(f);
       ReadOptions read = args->read;
-      if (read.fps <= 0 && entry.is_object() && entry.contains("fps")) read.fps = entry["fps"].get<float>();
+      if (read.fps <= 0 && entry && entry->fps) read.fps = *entry->fps;
       gen.push_back(read_motion(f, read));
       entries.push_back(entry);
     }
@@ -232,12 +225,10 @@ void register_eval_motion(CLI::App& app) {
       if (shared_source) {
         e.distance_to_source = distance_to_source(gen[i], *shared_source, args->start);
         source_path = args->source;
-      } else if (entries[i].is_object() && entries[i].contains("source") &&
-                 entries[i]["source"].is_string()) {
-        source_path = entries[i]["source"].get<std::string>();
+      } else if (entries[i] && !entries[i]->source.empty()) {
+        source_path = entries[i]->source;
         if (!sources.count(source_path)) sources.emplace(source_path, read_motion(source_path, args->read));
-        const int start = entries[i].value("start", 0);
-        e.distance_to_source = distance_to_source(gen[i], sources.at(source_path), start);
+        e.distance_to_source = distance_to_source(gen[i], sources.at(source_path), entries[i]->start.value_or(0));
       }
       nlohmann::json j = to_json(e);
       j["file"] = files[i];

@@ -64,8 +64,8 @@ void register_export(CLI::App& app) {
     if (args->clean_feet) {
       require_feet(take, args->input);
       std::vector<Motion> one{std::move(take)};
-      std::vector<nlohmann::json> no_settings;
-      clean_takes_feet(one, no_settings, args->input);
+      std::vector<GeneratedTakeRecord> no_records;
+      clean_takes_feet(one, no_records, args->input);
       take = std::move(one.front());
     }
     if (!character) {

@@ -10,6 +10,7 @@
 #include "cli/output_flags.h"
 #include "cli/read_flags.h"
 #include "generate/fill.h"
+#include "generate/sampling_controls.h"
 #include "generate/take_output.h"
 #include "motion/body_regions.h"
 #include "motion/error.h"
@@ -117,6 +118,8 @@ void register_fill(CLI::App& app) {
       request.path_file = args->path;
     }
     validate_fill_request(request, source);  // before the model loads
+    check_control(kSigma, args->fill.sigma);
+    check_sampling_controls(args->fill.rnn);
     if (args->clean_feet) require_feet(source, args->input);
     std::vector<Motion> takes;
     if (args->method == "model") {
@@ -128,19 +131,19 @@ void register_fill(CLI::App& app) {
           source, request, args->method == "linear" ? Interpolation::Linear : Interpolation::Smooth);
       takes.assign(size_t(args->fill.count), drawn);
     }
-    std::vector<nlohmann::json> settings;
+    std::vector<GeneratedTakeRecord> settings;
     nlohmann::json gaps = nlohmann::json::array();
     for (const Gap& g : request.gaps) gaps.push_back({g.start, g.end});
     for (int k = 0; k < int(takes.size()); ++k) {
-      nlohmann::json s = {{"kind", "fill"},
-                          {"method", args->method},
-                          {"seed", args->fill.seed + uint64_t(k)},
-                          {"gaps", gaps},
-                          {"source", std::filesystem::absolute(args->input).string()},
-                          {"start", 0}};
-      if (!args->model.empty()) s["model"] = std::filesystem::absolute(args->model).string();
-      if (!args->joints.empty()) s["joints"] = args->joints;
-      settings.push_back(std::move(s));
+      GeneratedTakeRecord r;
+      r.kind = TakeKind::Fill;
+      r.seed = args->fill.seed + uint64_t(k);
+      r.source = std::filesystem::absolute(args->input).string();
+      r.start = 0;
+      if (!args->model.empty()) r.model = std::filesystem::absolute(args->model).string();
+      r.extra = {{"method", args->method}, {"gaps", gaps}};
+      if (!args->joints.empty()) r.extra["joints"] = args->joints;
+      settings.push_back(std::move(r));
     }
     if (args->clean_feet) {
       // Only the gaps are made anew: the frames outside them stay the input's, feet and all.

@@ -41,10 +41,11 @@ void generate_partner(const Args& a) {
   }
   if (a.clean_feet) require_feet(model.meta().shape(role), a.model);
   Motion made = model.partner(given, other_role(role), what);
-  std::vector<nlohmann::json> settings{{{"kind", "duet-partner"},
-                                        {"model", std::filesystem::absolute(a.model).string()},
-                                        {"partner", std::filesystem::absolute(a.partner).string()},
-                                        {"role", to_string(role)}}};
+  GeneratedTakeRecord record;
+  record.kind = TakeKind::Partner;
+  record.model = std::filesystem::absolute(a.model).string();
+  record.extra = {{"partner", std::filesystem::absolute(a.partner).string()}, {"role", to_string(role)}};
+  std::vector<GeneratedTakeRecord> settings{record};
   std::vector<Motion> takes{std::move(made)};
   if (a.clean_feet) clean_takes_feet(takes, settings, a.model);
   const int frames = takes[0].frames;
@@ -101,8 +102,7 @@ void register_generate(CLI::App& app) {
   cmd->add_option("--drift-seconds", args->gen.drift_seconds,
                   "A travelling RNN: its steps' mean over about this long is taken off, so that "
                   "it travels to and fro without drifting off (0 = walk by its steps as they are)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 3600.0));
+      ->capture_default_str();
   cmd->add_option("--sigma-scale", args->gen.sigma_scale,
                   "Multiplies the chosen Gaussian's σ (default: the model's own, fitted when it "
                   "was trained; 0.65 for an older model)");
@@ -140,6 +140,7 @@ void register_generate(CLI::App& app) {
     if (args->stateful) args->gen.stateful = true;
     if (args->windowed) args->gen.stateful = false;
     args->gen.mean = args->mode == "mean";
+    check_sampling_controls(args->gen);  // before the model loads
     const Model model = Model::load(args->model, args->device);
     if (args->clean_feet) require_feet(model.like(), args->model);
     std::optional<Motion> prompt;
@@ -147,29 +148,32 @@ void register_generate(CLI::App& app) {
     // Continuing a duet: the RNN continues the dancer of the other role, the partner answers.
     if (prompt && partner && is_duet(*prompt)) prompt = split_duet(*prompt, args->prompt).dancer(other_role(partner_role));
     RnnGenerated g = generate_rnn(model, prompt ? &*prompt : nullptr, args->start, args->gen);
-    std::vector<nlohmann::json> settings;
-    for (int k = 0; k < args->gen.count; ++k)
-      settings.push_back({{"kind", "rnn"},
-                          {"model", std::filesystem::absolute(args->model).string()},
-                          {"seed", args->gen.seed + uint64_t(k)},
-                          {"temperature", args->gen.temperature},
-                          {"sigma_scale", g.sigma_scale},
-                          {"noise_seconds", g.noise_seconds},
-                          {"travels", model.meta().travels()},
-                          {"drift_seconds", model.meta().travels() ? nlohmann::json(args->gen.drift_seconds)
-                                                                   : nlohmann::json(nullptr)},
-                          {"mode", args->mode},
-                          {"stateful", g.stateful},
-                          {"context", g.context},
-                          {"prompt", prompt ? nlohmann::json(std::filesystem::absolute(args->prompt).string())
-                                            : nlohmann::json(nullptr)},
-                          {"prompt_start", prompt ? nlohmann::json(args->start) : nlohmann::json(nullptr)}});
+    std::vector<GeneratedTakeRecord> settings;
+    for (int k = 0; k < args->gen.count; ++k) {
+      GeneratedTakeRecord r;
+      r.kind = TakeKind::Continue;
+      r.model = std::filesystem::absolute(args->model).string();
+      r.seed = args->gen.seed + uint64_t(k);
+      r.temperature = args->gen.temperature;
+      r.extra = {{"sigma_scale", g.sigma_scale},
+                {"noise_seconds", g.noise_seconds},
+                {"travels", model.meta().travels()},
+                {"drift_seconds", model.meta().travels() ? nlohmann::json(args->gen.drift_seconds)
+                                                         : nlohmann::json(nullptr)},
+                {"mode", args->mode},
+                {"stateful", g.stateful},
+                {"context", g.context},
+                {"prompt", prompt ? nlohmann::json(std::filesystem::absolute(args->prompt).string())
+                                  : nlohmann::json(nullptr)},
+                {"prompt_start", prompt ? nlohmann::json(args->start) : nlohmann::json(nullptr)}};
+      settings.push_back(std::move(r));
+    }
     if (args->clean_feet) clean_takes_feet(g.takes, settings, args->model);
     if (partner) {
       for (size_t k = 0; k < g.takes.size(); ++k) {
         g.takes[k] = duet_with_partner(*partner, g.takes[k], partner_role, fmt::format("generated take {}", k));
-        settings[k]["partner_model"] = std::filesystem::absolute(args->with_partner).string();
-        settings[k]["partner_role"] = to_string(partner_role);
+        settings[k].extra["partner_model"] = std::filesystem::absolute(args->with_partner).string();
+        settings[k].extra["partner_role"] = to_string(partner_role);
       }
       fmt::print("the {} of every take made by {}\n", to_string(partner_role), args->with_partner);
     }

@@ -10,6 +10,7 @@
 #include "cli/commands.h"
 #include "cli/read_flags.h"
 #include "generate/latent_paths.h"
+#include "generate/sampling_controls.h"
 #include "generate/vae_vary.h"
 #include "motion/atomic_file.h"
 #include "motion/error.h"
@@ -166,7 +167,7 @@ void register_latent(CLI::App& app) {
   proj->add_option("--seed", args->seed, "Noise seed")->capture_default_str();
   proj->add_option("--plane", args->plane, "Project in this .plane.json instead of the phrase's own plane");
   proj->callback([args] {
-    if (!(args->sigma >= 0)) throw_bad_argument(fmt::format("--sigma must be >= 0, got {}", args->sigma));
+    check_control(kSigma, args->sigma);  // before the models load
     const Model ae = Model::load(args->model, args->device);
     const Model vae = Model::load(args->vae, args->device);
     Motion phrase;

@@ -15,7 +15,7 @@
 #include "cli/commands.h"
 #include "cli/flag_errors.h"
 #include "edit/foot_contacts.h"
-#include "generate/vae_vary.h"
+#include "generate/sampling_controls.h"
 #include "live/generation_threads.h"
 #include "live/live_control.h"
 #include "live/live_input.h"
@@ -225,9 +225,8 @@ void register_live(CLI::App& app) {
     o.controls.temperature = args->temperature;
     o.controls.seed = args->seed;
     o.log = [](const std::string& line) { std::fprintf(stderr, "choreo live: %s\n", line.c_str()); };
-    if (o.controls.sigma) validate_sigma(*o.controls.sigma);
-    if (o.controls.temperature && !(*o.controls.temperature >= 0))
-      throw_bad_argument(fmt::format("--temperature must be >= 0, got {}", *o.controls.temperature));
+    if (o.controls.sigma) check_control(kSigma, *o.controls.sigma);
+    if (o.controls.temperature) check_control(kTemperature, *o.controls.temperature);
 
     StopSignals signals;  // before the model loads: every thread started after inherits it
     set_generation_threads(1);

@@ -12,6 +12,7 @@
 #include "cli/output_flags.h"
 #include "motion/error.h"
 #include "generate/phrase_chain.h"
+#include "generate/sampling_controls.h"
 #include "generate/take_output.h"
 #include "generate/vae_vary.h"
 
@@ -42,7 +43,7 @@ void register_sample(CLI::App& app) {
   add_rig_flags(cmd, args->character);
   add_clean_feet_flag(cmd, args->clean_feet);
   cmd->callback([args] {
-    validate_sigma(args->sigma);  // before the model loads
+    check_control(kSigma, args->sigma);  // before the model loads
     if (args->frames && *args->frames < 1) throw_bad_argument(fmt::format("--frames must be >= 1, got {}", *args->frames));
     const Model model = Model::load(args->model, args->device);
     if (args->clean_feet) require_feet(model.like(), args->model);
@@ -53,15 +54,16 @@ void register_sample(CLI::App& app) {
     chain.seed = args->seed;
     chain.keep_body = !args->free_body;
     auto takes = sample_chained(model, chain);
-    std::vector<nlohmann::json> settings;
-    for (int k = 0; k < args->count; ++k)
-      settings.push_back({{"kind", "vae-sample"},
-                          {"model", std::filesystem::absolute(args->model).string()},
-                          {"seed", args->seed + uint64_t(k)},
-                          {"sigma", args->sigma},
-                          {"phrase_frames", model.seq_len()},
-                          {"source", nullptr},
-                          {"start", nullptr}});
+    std::vector<GeneratedTakeRecord> settings;
+    for (int k = 0; k < args->count; ++k) {
+      GeneratedTakeRecord r;
+      r.kind = TakeKind::Sample;
+      r.model = std::filesystem::absolute(args->model).string();
+      r.seed = args->seed + uint64_t(k);
+      r.sigma = args->sigma;
+      r.extra["phrase_frames"] = model.seq_len();
+      settings.push_back(std::move(r));
+    }
     if (args->clean_feet) clean_takes_feet(takes, settings, args->model);
     auto paths = write_takes(args->out, args->format, takes, settings,
                              character_options(args->character));

@@ -12,6 +12,7 @@
 #include "motion/error.h"
 #include "cli/read_flags.h"
 #include "generate/take_output.h"
+#include "generate/sampling_controls.h"
 #include "edit/stitch.h"
 #include "generate/vae_vary.h"
 #include "motion/body_regions.h"
@@ -59,27 +60,31 @@ void register_vary(CLI::App& app) {
   add_read_flags(cmd, args->read);
   cmd->callback([args] {
     std::vector<float> sigmas = args->sweep.empty() ? std::vector<float>{args->vary.sigma} : args->sweep;
-    for (float s : sigmas) validate_sigma(s);  // before the model loads
+    for (float s : sigmas) check_control(kSigma, s);  // before the model loads
     const Model model = Model::load(args->model, args->device);
     if (args->clean_feet) require_feet(model.like(), args->model);
     const Motion source = read_motion(args->input, args->read);
     std::vector<int> region;
     if (!args->joints.empty()) region = resolve_region(source, args->joints);
     std::vector<Motion> takes;
-    std::vector<nlohmann::json> settings;
+    std::vector<GeneratedTakeRecord> settings;
+    // Encoded (and refined) once; each σ of a sweep only decodes, as the studio's slider does.
+    const PhraseEncoding phrase = encode_phrase(model, source, args->start, args->frames, args->vary.overlap);
     for (float s : sigmas) {
       VaryOptions o = args->vary;
       o.sigma = s;
-      auto v = vary_phrase(model, source, args->start, args->frames, o);
+      auto v = vary_encoded(model, phrase, o);
       for (int k = 0; k < int(v.size()); ++k) {
         takes.push_back(region.empty() ? std::move(v[k]) : attach_region(v[k], source, args->start, region));
-        settings.push_back({{"kind", "vae-vary"},
-                            {"model", std::filesystem::absolute(args->model).string()},
-                            {"seed", o.seed + uint64_t(k)},
-                            {"sigma", s},
-                            {"source", std::filesystem::absolute(args->input).string()},
-                            {"start", args->start}});
-        if (!args->joints.empty()) settings.back()["joints"] = args->joints;
+        GeneratedTakeRecord r;
+        r.kind = TakeKind::Vary;
+        r.model = std::filesystem::absolute(args->model).string();
+        r.seed = o.seed + uint64_t(k);
+        r.sigma = s;
+        r.source = std::filesystem::absolute(args->input).string();
+        r.start = args->start;
+        if (!args->joints.empty()) r.extra["joints"] = args->joints;
+        settings.push_back(std::move(r));
       }
     }
     if (args->clean_feet) clean_takes_feet(takes, settings, args->model);

@@ -18,7 +18,7 @@ void add_clean_feet_flag(CLI::App* cmd, bool& clean_feet) {
 
 void require_feet(const Motion& like, const std::string& what) { legs_of(like, what); }
 
-void clean_takes_feet(std::vector<Motion>& takes, std::vector<nlohmann::json>& settings,
+void clean_takes_feet(std::vector<Motion>& takes, std::vector<GeneratedTakeRecord>& records,
                       const std::string& what, const std::vector<std::pair<int, int>>& spans) {
   CleanFeetOptions options;
   for (const auto& [begin, end] : spans) options.spans.push_back({begin, end});
@@ -32,8 +32,8 @@ void clean_takes_feet(std::vector<Motion>& takes, std::vector<nlohmann::json>& s
     const double edge = r.acceleration_p95 > 0 ? r.edge_acceleration_added / r.acceleration_p95 : 0.0;
     worst_edge = std::max(worst_edge, edge);
     auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
-    if (k < settings.size())
-      settings[k]["clean_feet"] = {{"contacts", r.contacts},
+    if (k < records.size())
+      records[k].extra["clean_feet"] = {{"contacts", r.contacts},
                                    {"frames_changed", r.frames_changed},
                                    {"foot_skating_before", opt(r.skating_before)},
                                    {"foot_skating_after", opt(r.skating_after)},

@@ -9,6 +9,7 @@
 #include "motion/error.h"
 #include "motion/formats.h"
 #include "motion/motion.h"
+#include "motion/take_record.h"
 
 namespace choreo::cli {
 
@@ -45,8 +46,8 @@ void add_clean_feet_flag(CLI::App* cmd, bool& clean_feet);
 void require_feet(const Motion& like, const std::string& what);
 
 // Cleans every take's feet (only the frames of `spans` where given: a fill's gaps), adds what
-// was done to its takes.json settings ("clean_feet") and prints one line about it all.
-void clean_takes_feet(std::vector<Motion>& takes, std::vector<nlohmann::json>& settings,
+// was done to its takes.json record ("clean_feet") and prints one line about it all.
+void clean_takes_feet(std::vector<Motion>& takes, std::vector<GeneratedTakeRecord>& records,
                       const std::string& what, const std::vector<std::pair<int, int>>& spans = {});
 
 }  // namespace choreo::cli

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "generate/sampling_controls.h"
 #include "generate/vae_vary.h"
 #include "motion/error.h"
 
@@ -320,7 +321,7 @@ std::vector<Motion> fill_motion(const Model& model, const Motion& source, FillRe
   if (o.count < 1) throw_bad_argument(fmt::format("count must be >= 1, got {}", o.count));
   if (o.candidates < 1) throw_bad_argument(fmt::format("candidates must be >= 1, got {}", o.candidates));
   if (o.steps < 0) throw_bad_argument(fmt::format("steps must be >= 0, got {}", o.steps));
-  validate_sigma(o.sigma);
+  check_control(kSigma, o.sigma);
   validate_fill_request(request, source);
   resolve_keys(request, source);
   const Finish finish{source, request, bone_parents(source)};

@@ -74,7 +74,7 @@ inline constexpr float kFillSigmaShare = 0.25f;
 // Throws choreo::Error (BadArgument): a model whose points differ from the take's (naming both),
 // a take at another frame rate than the model's (resample it: `choreo convert --fps`),
 // a family that cannot fill, a request validate_fill_request rejects, count or candidates < 1,
-// steps < 0, a sigma validate_sigma rejects, an RNN asked to fill a gap that starts the take (it
+// steps < 0, a sigma outside kSigma, an RNN asked to fill a gap that starts the take (it
 // needs a frame before the gap to continue; a seq-vae model can).
 std::vector<Motion> fill_motion(const Model& model, const Motion& source, FillRequest request,
                                 const FillOptions& options);

@@ -31,7 +31,7 @@ inline constexpr double kDefaultChainSeconds = 4.0;
 inline constexpr double kMaxChainSeconds = 3600.0;
 
 // Throws choreo::Error (BadArgument): a model that is not a sequence VAE, frames < 1 or beyond
-// kMaxChainSeconds, count < 1, seam_frames < 0, a sigma validate_sigma rejects.
+// kMaxChainSeconds, count < 1, seam_frames < 0, a sigma outside kSigma.
 std::vector<Motion> sample_chained(const Model& vae, const ChainOptions& options);
 
 }  // namespace choreo

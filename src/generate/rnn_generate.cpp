@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "generate/sampling_controls.h"
 #include "motion/error.h"
 
 namespace choreo {
@@ -61,23 +62,19 @@ void require_model_fps(const Model& model, const Motion& take, const std::string
         "--fps {:g})", what, take.fps, model_fps, model_fps));
 }
 
+void check_sampling_controls(const RnnGenerateOptions& o) {
+  check_control(kTemperature, o.temperature);
+  if (o.sigma_scale) check_control(kSigmaScale, *o.sigma_scale);
+  if (o.noise_seconds) check_control(kNoiseSeconds, *o.noise_seconds);
+  check_control(kDriftSeconds, o.drift_seconds);
+}
+
 namespace {
 
 void require_rnn(const Model& model) {
   if (model.family() != Family::Rnn)
     throw_bad_argument(fmt::format("generate needs a rnn model, this is a {} model",
                                    to_string(model.family())));
-}
-
-void validate_sampling(const RnnGenerateOptions& o) {
-  if (!(o.temperature >= 0))
-    throw_bad_argument(fmt::format("temperature must be >= 0, got {}", o.temperature));
-  if (o.sigma_scale && !(*o.sigma_scale >= 0))
-    throw_bad_argument(fmt::format("sigma_scale must be >= 0, got {}", *o.sigma_scale));
-  if (o.noise_seconds && !(*o.noise_seconds >= 0 && *o.noise_seconds <= 3600))
-    throw_bad_argument(fmt::format("noise-seconds must be in [0, 3600], got {}", *o.noise_seconds));
-  if (!(o.drift_seconds >= 0 && o.drift_seconds <= 3600))
-    throw_bad_argument(fmt::format("drift-seconds must be in [0, 3600], got {}", o.drift_seconds));
 }
 
 // The last `rows` frames of `take` ending at frame `end`, canonical, and the room they stand in.
@@ -188,7 +185,7 @@ RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_s
   require_rnn(model);
   if (o.frames < 1) throw_bad_argument(fmt::format("frames must be >= 1, got {}", o.frames));
   if (o.count < 1) throw_bad_argument(fmt::format("count must be >= 1, got {}", o.count));
-  validate_sampling(o);
+  check_sampling_controls(o);
   const int m = model.lookback();
   const int D = model.dims();
   const Context ctx = prompt_or_seed_context(model, prompt, prompt_start, o.seed);
@@ -249,7 +246,7 @@ struct RnnStream::State {
 RnnStream::RnnStream(const Model& model, const Motion* prompt, int prompt_start,
                      const RnnGenerateOptions& o) {
   require_rnn(model);
-  validate_sampling(o);
+  check_sampling_controls(o);
   state_ = std::make_unique<State>(model, o, stateful_of(model, o),
                                    prompt_or_seed_context(model, prompt, prompt_start, o.seed));
 }
@@ -269,7 +266,7 @@ Motion RnnStream::next(int frames) {
 }
 
 void RnnStream::set_options(const RnnGenerateOptions& o) {
-  validate_sampling(o);
+  check_sampling_controls(o);
   State& s = *state_;
   s.rollout.set_sampling(State::one_take(s.model, o, s.stateful));
   if (o.seed != s.options.seed) s.rollout.reseed(o.seed);

@@ -107,9 +107,14 @@ struct RnnGenerated {
   bool interrupted = false;    // options.stop was set: the takes are shorter than asked
 };
 
+// The sampling controls' ranges (generate/sampling_controls.h): temperature, sigma_scale,
+// noise_seconds, drift_seconds. Throws choreo::Error (BadArgument); a caller runs it before the
+// model loads, generate_rnn and RnnStream run it again.
+void check_sampling_controls(const RnnGenerateOptions& options);
+
 // Throws choreo::Error: a model that is not an RNN (BadArgument, "...needs a rnn model..."),
 // a prompt whose points differ from the model's or shorter than prompt_start + lookback
-// (BadArgument, naming both), frames < 1, count < 1, temperature < 0, sigma_scale < 0.
+// (BadArgument, naming both), frames < 1, count < 1, a control check_sampling_controls refuses.
 RnnGenerated generate_rnn(const Model& model, const Motion* prompt, int prompt_start,
                           const RnnGenerateOptions& options);
 

@@ -10,7 +10,6 @@
 #include "motion/atomic_file.h"
 #include "motion/error.h"
 #include "motion/io.h"
-#include "motion/json_io.h"
 
 namespace choreo {
 
@@ -54,10 +53,10 @@ bool is_motion_file_path(const std::string& out) {
 
 std::vector<std::string> write_takes(const std::string& out, const std::string& format,
                                      const std::vector<Motion>& takes,
-                                     const std::vector<nlohmann::json>& settings,
+                                     const std::vector<GeneratedTakeRecord>& records,
                                      const CharacterOptions& character) {
-  if (takes.size() != settings.size())
-    throw_bad_argument("write_takes: one settings entry per take");
+  if (takes.size() != records.size())
+    throw_bad_argument("write_takes: one record per take");
   if (takes.empty()) throw_bad_argument("write_takes: no takes to write");
   if (out.empty()) throw_bad_argument("write_takes: out is required (a file or a directory)");
   for (const Motion& t : takes)
@@ -83,18 +82,16 @@ std::vector<std::string> write_takes(const std::string& out, const std::string& 
   std::vector<std::string> files;
   for (size_t k = 0; k < takes.size(); ++k)
     files.push_back(encode_file(takes[k], paths[k], character));
-  nlohmann::json index;
-  index["shape"] = motion_to_json(takes[0].slice(0, 0));
-  index["takes"] = nlohmann::json::array();
+  TakeIndex index;
+  index.shape = takes[0].slice(0, 0);
   for (size_t k = 0; k < takes.size(); ++k) {
-    nlohmann::json e = settings[k];
-    e["file"] = fs::path(paths[k]).filename().string();
-    e["frames"] = takes[k].frames;
-    e["fps"] = as_written(takes[k].fps);
-    index["takes"].push_back(e);
+    GeneratedTakeRecord r = records[k];
+    r.file = fs::path(paths[k]).filename().string();
+    r.frames = takes[k].frames;
+    r.fps = takes[k].fps;
+    index.takes.push_back(std::move(r));
   }
-  const std::string index_text =
-      index.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  const std::string index_text = encode_take_index(index);
 
   if (!single) fs::create_directories(out);
   for (size_t k = 0; k < takes.size(); ++k) write_file_atomically(paths[k], files[k]);

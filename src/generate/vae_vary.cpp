@@ -7,6 +7,7 @@
 #include <random>
 
 #include "generate/rnn_generate.h"
+#include "generate/sampling_controls.h"
 #include "motion/error.h"
 
 namespace choreo {
@@ -48,11 +49,6 @@ LatentScale latent_scale(const Model& vae) {
 
 }  // namespace
 
-void validate_sigma(float sigma) {
-  if (!(sigma >= 0 && std::isfinite(sigma)))
-    throw_bad_argument(fmt::format("sigma must be a finite number >= 0, got {}", sigma));
-}
-
 std::vector<float> decode_phrases(const Model& vae, const std::vector<float>& z, int count,
                                   bool keep_body) {
   require_vae(vae, "decoding a phrase");
@@ -66,7 +62,7 @@ std::vector<float> decode_phrases(const Model& vae, const std::vector<float>& z,
 std::vector<Motion> sample_phrases(const Model& vae, int count, float sigma, uint64_t seed,
                                    bool keep_body) {
   require_vae(vae, "sample");
-  validate_sigma(sigma);
+  check_control(kSigma, sigma);
   if (count < 1) throw_bad_argument(fmt::format("count must be >= 1, got {}", count));
   const int Z = vae.latent();
   const LatentScale ls = latent_scale(vae);
@@ -119,7 +115,7 @@ PhraseEncoding encode_phrase(const Model& vae, const Motion& source, int start, 
 
 std::vector<Motion> vary_encoded(const Model& vae, const PhraseEncoding& e, const VaryOptions& o) {
   require_vae(vae, "vary");
-  validate_sigma(o.sigma);
+  check_control(kSigma, o.sigma);
   if (o.count < 1) throw_bad_argument(fmt::format("count must be >= 1, got {}", o.count));
   const int l = vae.seq_len(), D = vae.dims(), Z = vae.latent();
   const int frames = e.frames, overlap = e.overlap;
@@ -170,7 +166,7 @@ std::vector<Motion> vary_encoded(const Model& vae, const PhraseEncoding& e, cons
 std::vector<Motion> vary_phrase(const Model& vae, const Motion& source, int start, int frames,
                                 const VaryOptions& o) {
   require_vae(vae, "vary");
-  validate_sigma(o.sigma);
+  check_control(kSigma, o.sigma);
   if (o.count < 1) throw_bad_argument(fmt::format("count must be >= 1, got {}", o.count));
   return vary_encoded(vae, encode_phrase(vae, source, start, frames, o.overlap), o);
 }

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <utility>
 
+#include "generate/sampling_controls.h"
 #include "live/frame_clock.h"
 #include "live/osc_wire.h"
 #include "motion/body_regions.h"
@@ -90,8 +91,8 @@ void LiveStream::controls_changed() {
 }
 
 void LiveStream::set_sigma(float sigma) {
-  if (!(sigma >= 0 && sigma <= 100)) {
-    report_error(fmt::format("/choreo/sigma {}: expected a value in [0, 100], ignored", sigma), true);
+  if (std::optional<std::string> why = control_error(kSigma, sigma)) {
+    report_error(fmt::format("/choreo/sigma: {}; ignored", *why), true);
     return;
   }
   std::lock_guard<std::mutex> lock(mutex_);
@@ -118,9 +119,8 @@ void LiveStream::set_joints(const std::string& region) {
 }
 
 void LiveStream::set_temperature(float temperature) {
-  if (!(temperature >= 0 && temperature <= 100)) {
-    report_error(fmt::format("/choreo/temperature {}: expected a value in [0, 100], ignored",
-                             temperature), true);
+  if (std::optional<std::string> why = control_error(kTemperature, temperature)) {
+    report_error(fmt::format("/choreo/temperature: {}; ignored", *why), true);
     return;
   }
   std::lock_guard<std::mutex> lock(mutex_);

@@ -99,8 +99,8 @@ class LiveStream {
   void start();  // starts both threads and returns
   void stop();   // stops and joins them; idempotent
 
-  void set_sigma(float sigma);              // >= 0, else ignored with an error
-  void set_temperature(float temperature);  // >= 0, else ignored with an error
+  void set_sigma(float sigma);              // outside kSigma: ignored with an error
+  void set_temperature(float temperature);  // outside kTemperature: ignored with an error
   void set_seed(uint64_t seed);
   // σ for one body region only (LiveControls::joints; "" or "all": the whole body). A region
   // the model's body lacks is ignored with an error that lists the groups it has.

@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
-#include <nlohmann/json.hpp>
 
 #include "motion/atomic_file.h"
 #include "motion/error.h"
 #include "motion/json_io.h"
 #include "motion/limits.h"
 #include "motion/presets.h"
+#include "motion/take_record.h"
 
 namespace choreo {
 namespace fs = std::filesystem;
@@ -21,34 +21,23 @@ namespace {
 // takes.json that cannot be used is a warning, not an error: the take itself is fine.
 void apply_take_index(Motion& m, const std::string& path, Format format,
                       const ReadOptions& options) {
-  const fs::path dir = fs::path(path).parent_path();
-  const fs::path index = (dir.empty() ? fs::path(".") : dir) / "takes.json";
+  const std::string index_path = take_index_path(path);
   std::error_code ec;
-  if (!fs::is_regular_file(index, ec)) return;
+  if (!fs::is_regular_file(index_path, ec)) return;
   const std::string file = fs::path(path).filename().string();
   auto warn = [&](const std::string& why) {
-    std::cerr << index.string() << ": warning: " << why << "; reading " << file
+    std::cerr << index_path << ": warning: " << why << "; reading " << file
               << " without its names and skeleton\n";
   };
-  nlohmann::json j;
+  TakeIndex index;
   try {
-    j = nlohmann::json::parse(read_file(index.string()));
-  } catch (const nlohmann::json::exception& e) {
-    return warn(std::string("not valid JSON (") + e.what() + ")");
+    index = parse_take_index(read_file(index_path), index_path);
   } catch (const Error& e) {
     return warn(e.what());
   }
-  if (!j.is_object() || !j.contains("takes") || !j["takes"].is_array()) return;
-  const nlohmann::json* entry = nullptr;
-  for (const auto& t : j["takes"])
-    if (t.is_object() && t.contains("file") && t["file"] == file) entry = &t;
-  if (!entry || !j.contains("shape")) return;  // not listed, or written before choreo kept shapes
-  Motion shape;
-  try {
-    shape = motion_from_json(j["shape"], index.string() + ": shape");
-  } catch (const Error& e) {
-    return warn(e.what());
-  }
+  const GeneratedTakeRecord* entry = index.find(file);
+  if (!entry || !index.shape) return;  // not listed, or written before choreo kept shapes
+  const Motion& shape = *index.shape;
   if (shape.points != m.points)
     return warn("its shape has " + std::to_string(shape.points) + " points, " + file + " has " +
                 std::to_string(m.points));
@@ -60,9 +49,7 @@ void apply_take_index(Motion& m, const std::string& path, Format format,
   m.edges = shape.edges;
   m.up = shape.up;
   m.unit = shape.unit;
-  const nlohmann::json fps = entry->value("fps", nlohmann::json());
-  if (options.fps <= 0 && fps.is_number() && fps.get<double>() > 0 && fps.get<double>() < 1e6)
-    m.fps = fps.get<float>();
+  if (options.fps <= 0 && entry->fps && *entry->fps > 0 && *entry->fps < 1e6) m.fps = *entry->fps;
 }
 
 }  // namespace

@@ -126,10 +126,13 @@ void add_fill_routes(httplib::Server& http, Context& ctx) {
     const int last = std::min(source->frames, request.gaps.back().end + context);
     nlohmann::json choices = nlohmann::json::array();
     for (size_t k = 0; k < out.size(); ++k) {
-      nlohmann::json settings = {{"kind", "fill"}, {"gaps", gaps}, {"start", 0}};
-      if (!joints.empty()) settings["joints"] = joints;
-      if (!request.keys.empty()) settings["keys"] = body["keys"];
-      if (!request.path.empty()) settings["path"] = body["path"];
+      GeneratedTakeRecord settings;
+      settings.kind = TakeKind::Fill;
+      settings.start = 0;
+      settings.extra["gaps"] = gaps;
+      if (!joints.empty()) settings.extra["joints"] = joints;
+      if (!request.keys.empty()) settings.extra["keys"] = body["keys"];
+      if (!request.path.empty()) settings.extra["path"] = body["path"];
       choices.push_back(loose_reply(ctx, std::move(out[k]),
                                     generated_info(m->record, take_id, settings, o.seed + k),
                                     t.name + "-fill", first, last - first));

@@ -10,6 +10,7 @@
 #include <cstdio>
 
 #include "generate/rnn_generate.h"
+#include "generate/sampling_controls.h"
 #include "edit/stitch.h"
 #include "generate/phrase_chain.h"
 #include "generate/vae_vary.h"
@@ -52,11 +53,11 @@ void add_generate_routes(httplib::Server& http, Context& ctx) {
     }
     nlohmann::json takes = nlohmann::json::array();
     for (size_t k = 0; k < g.takes.size(); ++k) {
-      const nlohmann::json settings = {{"kind", "continue"},
-                                       {"frames", o.frames},
-                                       {"temperature", o.temperature},
-                                       {"prompt_start", start},
-                                       {"context", g.context}};
+      GeneratedTakeRecord settings;
+      settings.kind = TakeKind::Continue;
+      settings.frames = o.frames;
+      settings.temperature = o.temperature;
+      settings.extra = {{"prompt_start", start}, {"context", g.context}};
       NewTake info = generated_info(m->record, parent, settings, o.seed + k);
       const std::string base = parent ? require_take(ctx, *parent).name : m->record.name;
       info.name = base + "-continued";
@@ -74,7 +75,7 @@ void add_generate_routes(httplib::Server& http, Context& ctx) {
     const auto source = ctx.workspace->load_take(take_id);
     VaryOptions o;
     o.sigma = float(json_number(body, "sigma", 1.0));
-    validate_sigma(o.sigma);  // the library's one σ rule; a bad σ is a 400 like every Error
+    check_control(kSigma, o.sigma);  // a bad σ is a 400 like every Error
     o.count = bounded(body, "count", 1, 1, kMaxCount);
     o.seed = seed_of(body);
     const int l = m->model.seq_len();
@@ -98,9 +99,12 @@ void add_generate_routes(httplib::Server& http, Context& ctx) {
     for (size_t k = 0; k < out.size(); ++k) {
       char sigma[16];
       std::snprintf(sigma, sizeof sigma, "%.2f", o.sigma);
-      nlohmann::json settings = {
-          {"kind", "vary"}, {"sigma", o.sigma}, {"start", start}, {"frames", frames}};
-      if (!joints.empty()) settings["joints"] = joints;
+      GeneratedTakeRecord settings;
+      settings.kind = TakeKind::Vary;
+      settings.sigma = o.sigma;
+      settings.start = start;
+      settings.frames = frames;
+      if (!joints.empty()) settings.extra["joints"] = joints;
       if (!region.empty()) out[k] = attach_region(out[k], *source, start, region);
       list.push_back(loose_reply(ctx, std::move(out[k]),
                                  generated_info(m->record, take_id, settings, o.seed + k),
@@ -130,7 +134,7 @@ void add_generate_routes(httplib::Server& http, Context& ctx) {
     require_family(*m, Family::SeqVae, "/api/sample");
     const int count = bounded(body, "count", 1, 1, kMaxCount);
     const float sigma = float(json_number(body, "sigma", 1.0));
-    validate_sigma(sigma);
+    check_control(kSigma, sigma);
     const uint64_t seed = seed_of(body);
     // As long as asked ("frames", or "seconds"; 4 s by default): the model's phrases chained
     // with seams it generates, as `choreo sample --frames`.
@@ -156,11 +160,13 @@ void add_generate_routes(httplib::Server& http, Context& ctx) {
       out = sample_chained(m->model, chain);
     }
     nlohmann::json list = nlohmann::json::array();
+    GeneratedTakeRecord settings;
+    settings.kind = TakeKind::Sample;
+    settings.sigma = sigma;
     for (size_t k = 0; k < out.size(); ++k)
-      list.push_back(loose_reply(
-          ctx, std::move(out[k]),
-          generated_info(m->record, std::nullopt, {{"kind", "sample"}, {"sigma", sigma}}, seed + k),
-          m->record.name + "-sample"));
+      list.push_back(loose_reply(ctx, std::move(out[k]),
+                                 generated_info(m->record, std::nullopt, settings, seed + k),
+                                 m->record.name + "-sample"));
     send_json(res, {{"variations", list}});
   });
 }

@@ -200,10 +200,11 @@ void add_latent_routes(httplib::Server& http, Context& ctx) {
       std::lock_guard<std::mutex> lock(m->mutex);
       dance = decode_drawn_path(m->model, points, rows, dims, frames, plane);
     }
-    const nlohmann::json settings = {{"kind", "latent-path"},
-                                     {"path", body.contains("path") ? body["path"] : nlohmann::json()},
-                                     {"projection", json_string(body, "projection", "pca")},
-                                     {"frames", frames}};
+    GeneratedTakeRecord settings;
+    settings.kind = TakeKind::LatentPath;
+    settings.frames = frames;
+    settings.extra = {{"path", body.contains("path") ? body["path"] : nlohmann::json()},
+                      {"projection", json_string(body, "projection", "pca")}};
     send_json(
         res,
         {{"variations",
@@ -230,8 +231,9 @@ void add_latent_routes(httplib::Server& http, Context& ctx) {
           perturb_trajectory(tr.codes, tr.frames, tr.latent, p, take->fps);
       out = decode_trajectory(m->model, codes, tr.frames, &tr.transforms);
     }
-    const nlohmann::json settings = {
-        {"kind", "perturb"}, {"amplitude", p.amplitude}, {"frequency", p.frequency}};
+    GeneratedTakeRecord settings;
+    settings.kind = TakeKind::Perturb;
+    settings.extra = {{"amplitude", p.amplitude}, {"frequency", p.frequency}};
     send_json(
         res,
         {{"variations",

@@ -5,7 +5,7 @@
 // without the cached model's lock).
 #include <fmt/format.h>
 
-#include "generate/vae_vary.h"
+#include "generate/sampling_controls.h"
 #include "live/live_stream.h"
 #include "studio/ml_state.h"
 
@@ -46,12 +46,12 @@ nlohmann::json status_json(const LiveState& live) {
   return j;
 }
 
-// σ and temperature as the stream takes them (σ: validate_sigma; both at most 100, as over OSC).
-std::optional<float> control_of(const nlohmann::json& body, const char* key) {
+// σ and temperature as the stream takes them, refused as OSC and the CLI refuse them.
+std::optional<float> control_of(const nlohmann::json& body, const SamplingControl& control) {
+  const std::string key(control.name);
   if (!body.contains(key) || body[key].is_null()) return std::nullopt;
-  const double v = json_number(body, key, 0);
-  if (std::string(key) == "sigma") validate_sigma(float(v));
-  if (!(v >= 0 && v <= 100)) throw ApiError(400, fmt::format("'{}' must be in [0, 100], got {}", key, v));
+  const double v = json_number(body, key.c_str(), 0);
+  check_control(control, v);
   return float(v);
 }
 
@@ -69,8 +69,8 @@ void add_live_routes(httplib::Server& http, Context& ctx) {
     o.convention = default_convention(o.layout);
     o.fps = json_number(body, "fps", 0);
     if (!(o.fps >= 0 && o.fps <= 1000)) throw ApiError(400, "'fps' must be in [0, 1000] (0: the model's)");
-    o.controls.sigma = control_of(body, "sigma");
-    o.controls.temperature = control_of(body, "temperature");
+    o.controls.sigma = control_of(body, kSigma);
+    o.controls.temperature = control_of(body, kTemperature);
     auto m = cached_model(ctx, body);
     if (m->record.family != "rnn" && m->record.family != "seq-vae")
       throw ApiError(400, "/api/live/start needs a rnn or seq-vae model, this is a " +
@@ -94,8 +94,8 @@ void add_live_routes(httplib::Server& http, Context& ctx) {
 
   http.Post("/api/live/controls", [&ctx](const httplib::Request& req, httplib::Response& res) {
     const nlohmann::json body = parse_json_body(req);
-    const std::optional<float> sigma = control_of(body, "sigma");
-    const std::optional<float> temperature = control_of(body, "temperature");
+    const std::optional<float> sigma = control_of(body, kSigma);
+    const std::optional<float> temperature = control_of(body, kTemperature);
     std::lock_guard<std::mutex> lock(ctx.live->mutex);
     if (!ctx.live->stream) throw ApiError(409, "no live stream is running: start one first");
     if (sigma) ctx.live->stream->set_sigma(*sigma);

@@ -18,6 +18,7 @@
 #include "generate/fill.h"
 #include "generate/latent_paths.h"
 #include "motion/error.h"
+#include "motion/take_record.h"
 #include "studio/ml_state.h"
 #include "studio/take_io.h"
 
@@ -316,7 +317,10 @@ void add_piece_routes(httplib::Server& http, Context& ctx) {
     NewTake info;
     info.name = piece.name;
     info.kind = "generated";
-    info.settings = {{"kind", "piece"}, {"piece_id", piece.id}, {"version", piece.version}};
+    GeneratedTakeRecord settings;
+    settings.kind = TakeKind::Piece;
+    settings.extra = {{"piece_id", piece.id}, {"version", piece.version}};
+    info.settings = settings.to_json();
     send_json(res, {{"take", ctx.workspace->add_take(compose(ctx, piece), info).to_json()}}, 201);
   });
 }

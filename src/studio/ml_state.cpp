@@ -110,14 +110,14 @@ nlohmann::json loose_reply(Context& ctx, Motion motion, NewTake info, const std:
 }
 
 NewTake generated_info(const ModelRecord& model, std::optional<int64_t> parent,
-                       const nlohmann::json& settings, uint64_t seed) {
+                       GeneratedTakeRecord record, uint64_t seed) {
   NewTake info;
   info.kind = "generated";
   info.format = "json";
   info.model_id = model.id;
   info.parent_id = parent;
-  info.settings = settings;
-  info.settings["model"] = model.name;
+  record.model = model.name;
+  info.settings = record.to_json();
   info.seed = int64_t(seed & 0x7fffffffffffffffull);
   return info;
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "motion/atomic_file.h"
@@ -101,6 +102,65 @@ TEST(GenerateCli, VaryWritesVariationsInTheSourcesRoom) {
   EXPECT_LT(j[0]["distance_to_source"].get<double>(), j[1]["distance_to_source"].get<double>());
 }
 
+// Every command refuses a sampling control out of its range before any model loads (none
+// exists here), in the words the studio answers with (tests/studio/ml_api_test.cpp).
+TEST(GenerateCli, SamplingControlsOutOfRangeAreRefusedInOneMessage) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string dir = test::scratch_dir("gen-cli-controls");
+  const std::string none = "--model /nonexistent.choreo --out '" + dir + "/o'";
+  const std::pair<std::string, std::string> cases[] = {
+      {"vary " + none + " --input '" + mariel() + "' --sigma 101", "sigma must be in [0, 100], got 101"},
+      {"vary " + none + " --input '" + mariel() + "' --sweep 1,300", "sigma must be in [0, 100], got 300"},
+      {"sample " + none + " --sigma=-1", "sigma must be in [0, 100], got -1"},
+      {"generate " + none + " --temperature 101", "temperature must be in [0, 100], got 101"},
+      {"generate " + none + " --sigma-scale=-2", "sigma_scale must be in [0, 100], got -2"},
+      {"generate " + none + " --drift-seconds 4000", "drift_seconds must be in [0, 3600], got 4000"},
+      {"fill " + none + " --input '" + mariel() + "' --gap 10:20 --temperature 200",
+       "temperature must be in [0, 100], got 200"},
+      {"live --model /nonexistent.choreo --osc-out 127.0.0.1:9000 --temperature 101",
+       "temperature must be in [0, 100], got 101"},
+      {"live --model /nonexistent.choreo --osc-out 127.0.0.1:9000 --sigma=-1", "sigma must be in [0, 100], got -1"},
+  };
+  for (const auto& [args, message] : cases) {
+    auto r = test::run_choreo(args);
+    EXPECT_EQ(r.exit_code, 3) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(message), std::string::npos) << args << "\n" << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir + "/o"));
+}
+
+// --sweep encodes the phrase once and decodes it per σ: each σ's takes are byte for byte what a
+// run at that σ alone writes.
+TEST(GenerateCli, VarySweepWritesWhatEachSigmaAloneWrites) {
+  CHOREO_REQUIRE_SHARED_DATA();
+  const std::string dir = test::scratch_dir("gen-cli-sweep");
+  const std::string common = "vary --model '" + tiny("seq-vae") + "' --input '" + mariel() +
+                             "' --start 150 --frames 40 --count 2 --seed 7 --out '" + dir;
+  auto r = test::run_choreo(common + "/sweep' --sweep 0.5,2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto bytes = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const char* sigmas[] = {"0.5", "2"};
+  for (int s = 0; s < 2; ++s) {
+    r = test::run_choreo(common + "/alone" + sigmas[s] + "' --sigma " + sigmas[s]);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    for (int k = 0; k < 2; ++k) {
+      const std::string alone = fmt::format("{}/alone{}/take_{:03d}.npy", dir, sigmas[s], k);
+      const std::string swept = fmt::format("{}/sweep/take_{:03d}.npy", dir, 2 * s + k);
+      EXPECT_FALSE(bytes(alone).empty()) << alone;
+      EXPECT_EQ(bytes(swept), bytes(alone)) << swept << " against " << alone;
+    }
+  }
+  std::ifstream in(dir + "/sweep/takes.json");
+  const nlohmann::json index = nlohmann::json::parse(in);
+  ASSERT_EQ(index["takes"].size(), 4u);
+  EXPECT_EQ(index["takes"][2]["kind"], "vary");
+  EXPECT_EQ(index["takes"][2]["sigma"], 2);
+  EXPECT_EQ(index["takes"][3]["seed"], 8);
+}
+
 TEST(GenerateCli, BadInputIsAClearErrorAndWritesNothing) {
   CHOREO_REQUIRE_SHARED_DATA();
   const std::string dir = test::scratch_dir("gen-cli-bad");
@@ -112,7 +172,8 @@ TEST(GenerateCli, BadInputIsAClearErrorAndWritesNothing) {
   r = test::run_choreo("vary --model '" + tiny("seq-vae") + "' --input '" + mariel() +
                        "' --sigma=-1 --out '" + dir + "/v'");
   EXPECT_EQ(r.exit_code, 3) << r.output;
-  EXPECT_NE(r.output.find("sigma must be a finite number >= 0, got -1"), std::string::npos) << r.output;
+  // σ's one range, in the words the studio and OSC use too.
+  EXPECT_NE(r.output.find("sigma must be in [0, 100], got -1"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir + "/v"));
 
   r = test::run_choreo("generate --model '" + tiny("rnn") + "' --prompt '" +

@@ -125,7 +125,7 @@ TEST_F(VaeVary, SamplesAndErrors) {
     sample_phrases(vae, 1, -0.5f, 0);
     FAIL();
   } catch (const Error& e) {
-    EXPECT_STREQ(e.what(), "sigma must be a finite number >= 0, got -0.5");
+    EXPECT_STREQ(e.what(), "sigma must be in [0, 100], got -0.5");
   }
   const Motion take = read_motion(test::mariel_file());
   try {
