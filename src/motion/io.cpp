@@ -33,7 +33,9 @@ void apply_take_index(Motion& m, const std::string& path, Format format,
   try {
     index = parse_take_index(read_file(index_path), index_path);
   } catch (const Error& e) {
-    return warn(e.what());
+    std::string why = e.what();  // "PATH: ...": the warning names the path once
+    if (why.rfind(index_path + ": ", 0) == 0) why.erase(0, index_path.size() + 2);
+    return warn(why);
   }
   const GeneratedTakeRecord* entry = index.find(file);
   if (!entry || !index.shape) return;  // not listed, or written before choreo kept shapes

@@ -64,7 +64,7 @@ TakeKind parse_take_kind(std::string_view word) {
 
 nlohmann::json GeneratedTakeRecord::to_json() const {
   nlohmann::json j = extra.is_object() ? extra : nlohmann::json::object();
-  j["kind"] = std::string(to_string(kind));
+  if (kind) j["kind"] = std::string(to_string(*kind));
   if (!model.empty()) j["model"] = model;
   if (seed) j["seed"] = *seed;
   if (sigma) j["sigma"] = as_written(*sigma);
@@ -101,11 +101,13 @@ GeneratedTakeRecord GeneratedTakeRecord::from_json(const nlohmann::json& j, cons
     if (!j.at(key).is_number_integer()) bad(key, "a whole number");
     out = j.at(key).get<int>();
   };
-  if (!present("kind") || !j.at("kind").is_string()) bad("kind", "a string naming what made the take");
-  try {
-    r.kind = parse_take_kind(j.at("kind").get<std::string>());
-  } catch (const Error& e) {
-    throw_bad_input(where, e.what());
+  if (present("kind")) {
+    if (!j.at("kind").is_string()) bad("kind", "a string naming what made the take");
+    try {
+      r.kind = parse_take_kind(j.at("kind").get<std::string>());
+    } catch (const Error& e) {
+      throw_bad_input(where, e.what());
+    }
   }
   text("model", r.model);
   if (present("seed")) {
@@ -146,7 +148,7 @@ TakeIndex parse_take_index(const std::string& text, const std::string& path) {
   try {
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
-    throw_bad_input(path, fmt::format("not valid JSON: {}", e.what()));
+    throw_bad_input(path, fmt::format("not valid JSON ({})", e.what()));
   }
   if (!j.is_object()) throw_bad_input(path, "expected a JSON object with \"takes\"");
   TakeIndex index;

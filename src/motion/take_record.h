@@ -43,7 +43,9 @@ std::string_view to_string(TakeKind kind);
 TakeKind parse_take_kind(std::string_view word);
 
 struct GeneratedTakeRecord {
-  TakeKind kind = TakeKind::Continue;
+  // What choreo writes always says; an index written by hand (only "file" and "fps", for the
+  // shape) need not.
+  std::optional<TakeKind> kind;
   std::string model;   // the model file (absolute on the CLI), or empty: none made it
   std::optional<uint64_t> seed;
   std::optional<float> sigma;        // a VAE's σ (generate/sampling_controls.h)

@@ -74,8 +74,10 @@ TEST(TakeRecord, ABadRecordNamesTheFileAndTheField) {
             "d/takes.json: takes[0]: \"seed\": expected a whole number >= 0, got -1");
   EXPECT_EQ(test::error_of([] { GeneratedTakeRecord::from_json({{"kind", "vary"}, {"sigma", "big"}}, "t"); }),
             "t: \"sigma\": expected a number, got \"big\"");
-  EXPECT_EQ(test::error_of([] { GeneratedTakeRecord::from_json({{"seed", 1}}, "t"); }),
-            "t: \"kind\": expected a string naming what made the take, got nothing");
+  EXPECT_EQ(test::error_of([] { GeneratedTakeRecord::from_json({{"kind", 3}}, "t"); }),
+            "t: \"kind\": expected a string naming what made the take, got 3");
+  // An index written by hand need not say: it is read for its shape.
+  EXPECT_FALSE(GeneratedTakeRecord::from_json({{"file", "a.npy"}}, "t").kind.has_value());
   EXPECT_EQ(test::error_of([] { GeneratedTakeRecord::from_json({{"kind", "remix"}}, "t"); }),
             "t: kind 'remix': expected continue, vary, sample, fill, latent-path, perturb, piece, "
             "duet-partner, duet");
