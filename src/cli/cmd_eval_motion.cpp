@@ -6,8 +6,8 @@
 
 #include <filesystem>
 #include <map>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "cli/commands.h"
 #include "cli/read_flags.h"
@@ -228,7 +228,8 @@ void register_eval_motion(CLI::App& app) {
       } else if (entries[i] && !entries[i]->source.empty()) {
         source_path = entries[i]->source;
         if (!sources.count(source_path)) sources.emplace(source_path, read_motion(source_path, args->read));
-        e.distance_to_source = distance_to_source(gen[i], sources.at(source_path), entries[i]->start.value_or(0));
+        e.distance_to_source =
+            distance_to_source(gen[i], sources.at(source_path), entries[i]->start.value_or(0));
       }
       nlohmann::json j = to_json(e);
       j["file"] = files[i];

@@ -44,7 +44,8 @@ void generate_partner(const Args& a) {
   GeneratedTakeRecord record;
   record.kind = TakeKind::Partner;
   record.model = std::filesystem::absolute(a.model).string();
-  record.extra = {{"partner", std::filesystem::absolute(a.partner).string()}, {"role", to_string(role)}};
+  record.extra = {{"partner", std::filesystem::absolute(a.partner).string()},
+                  {"role", to_string(role)}};
   std::vector<GeneratedTakeRecord> settings{record};
   std::vector<Motion> takes{std::move(made)};
   if (a.clean_feet) clean_takes_feet(takes, settings, a.model);
@@ -155,17 +156,18 @@ void register_generate(CLI::App& app) {
       r.model = std::filesystem::absolute(args->model).string();
       r.seed = args->gen.seed + uint64_t(k);
       r.temperature = args->gen.temperature;
-      r.extra = {{"sigma_scale", g.sigma_scale},
-                {"noise_seconds", g.noise_seconds},
-                {"travels", model.meta().travels()},
-                {"drift_seconds", model.meta().travels() ? nlohmann::json(args->gen.drift_seconds)
-                                                         : nlohmann::json(nullptr)},
-                {"mode", args->mode},
-                {"stateful", g.stateful},
-                {"context", g.context},
-                {"prompt", prompt ? nlohmann::json(std::filesystem::absolute(args->prompt).string())
-                                  : nlohmann::json(nullptr)},
-                {"prompt_start", prompt ? nlohmann::json(args->start) : nlohmann::json(nullptr)}};
+      r.extra = {
+          {"sigma_scale", g.sigma_scale},
+          {"noise_seconds", g.noise_seconds},
+          {"travels", model.meta().travels()},
+          {"drift_seconds", model.meta().travels() ? nlohmann::json(args->gen.drift_seconds)
+                                                   : nlohmann::json(nullptr)},
+          {"mode", args->mode},
+          {"stateful", g.stateful},
+          {"context", g.context},
+          {"prompt", prompt ? nlohmann::json(std::filesystem::absolute(args->prompt).string())
+                            : nlohmann::json(nullptr)},
+          {"prompt_start", prompt ? nlohmann::json(args->start) : nlohmann::json(nullptr)}};
       settings.push_back(std::move(r));
     }
     if (args->clean_feet) clean_takes_feet(g.takes, settings, args->model);

@@ -21,8 +21,8 @@
 #include "live/live_input.h"
 #include "live/live_stream.h"
 #include "live/partner_live.h"
-#include "motion/body_regions.h"
 #include "motion/atomic_file.h"
+#include "motion/body_regions.h"
 #include "motion/error.h"
 #include "motion/io.h"
 

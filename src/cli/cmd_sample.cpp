@@ -10,11 +10,11 @@
 #include "cli/character_flags.h"
 #include "cli/commands.h"
 #include "cli/output_flags.h"
-#include "motion/error.h"
 #include "generate/phrase_chain.h"
 #include "generate/sampling_controls.h"
 #include "generate/take_output.h"
 #include "generate/vae_vary.h"
+#include "motion/error.h"
 
 namespace choreo::cli {
 
@@ -44,7 +44,8 @@ void register_sample(CLI::App& app) {
   add_clean_feet_flag(cmd, args->clean_feet);
   cmd->callback([args] {
     check_control(kSigma, args->sigma);  // before the model loads
-    if (args->frames && *args->frames < 1) throw_bad_argument(fmt::format("--frames must be >= 1, got {}", *args->frames));
+    if (args->frames && *args->frames < 1)
+      throw_bad_argument(fmt::format("--frames must be >= 1, got {}", *args->frames));
     const Model model = Model::load(args->model, args->device);
     if (args->clean_feet) require_feet(model.like(), args->model);
     ChainOptions chain;

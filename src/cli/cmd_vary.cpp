@@ -9,13 +9,13 @@
 #include "cli/character_flags.h"
 #include "cli/commands.h"
 #include "cli/output_flags.h"
-#include "motion/error.h"
 #include "cli/read_flags.h"
-#include "generate/take_output.h"
-#include "generate/sampling_controls.h"
 #include "edit/stitch.h"
+#include "generate/sampling_controls.h"
+#include "generate/take_output.h"
 #include "generate/vae_vary.h"
 #include "motion/body_regions.h"
+#include "motion/error.h"
 #include "motion/io.h"
 
 namespace choreo::cli {
@@ -69,7 +69,8 @@ void register_vary(CLI::App& app) {
     std::vector<Motion> takes;
     std::vector<GeneratedTakeRecord> settings;
     // Encoded (and refined) once; each σ of a sweep only decodes, as the studio's slider does.
-    const PhraseEncoding phrase = encode_phrase(model, source, args->start, args->frames, args->vary.overlap);
+    const PhraseEncoding phrase =
+        encode_phrase(model, source, args->start, args->frames, args->vary.overlap);
     for (float s : sigmas) {
       VaryOptions o = args->vary;
       o.sigma = s;

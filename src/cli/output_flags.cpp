@@ -34,13 +34,13 @@ void clean_takes_feet(std::vector<Motion>& takes, std::vector<GeneratedTakeRecor
     auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
     if (k < records.size())
       records[k].extra["clean_feet"] = {{"contacts", r.contacts},
-                                   {"frames_changed", r.frames_changed},
-                                   {"foot_skating_before", opt(r.skating_before)},
-                                   {"foot_skating_after", opt(r.skating_after)},
-                                   {"edge_acceleration", r.edge_acceleration},
-                                   {"edge_acceleration_before", r.edge_acceleration_before},
-                                   {"edge_acceleration_added", r.edge_acceleration_added},
-                                   {"acceleration_p95", r.acceleration_p95}};
+                                        {"frames_changed", r.frames_changed},
+                                        {"foot_skating_before", opt(r.skating_before)},
+                                        {"foot_skating_after", opt(r.skating_after)},
+                                        {"edge_acceleration", r.edge_acceleration},
+                                        {"edge_acceleration_before", r.edge_acceleration_before},
+                                        {"edge_acceleration_added", r.edge_acceleration_added},
+                                        {"acceleration_p95", r.acceleration_p95}};
   }
   const std::string skating =
       skated ? fmt::format("; foot skating {:.3g} -> {:.3g} {}/s (mean over takes)", before / skated, after / skated,

@@ -27,8 +27,10 @@ struct SamplingControl {
   double min = 0, max = 0;
 };
 
-inline constexpr SamplingControl kSigma{"sigma", 0, 100};              // a VAE's σ; live: also the RNN's σ scale
-inline constexpr SamplingControl kSigmaScale{"sigma_scale", 0, 100};   // the RNN's Gaussian σ multiplier
+inline constexpr SamplingControl kSigma{"sigma", 0,
+                                        100};  // a VAE's σ; live: also the RNN's σ scale
+inline constexpr SamplingControl kSigmaScale{"sigma_scale", 0,
+                                             100};  // the RNN's Gaussian σ multiplier
 inline constexpr SamplingControl kTemperature{"temperature", 0, 100};  // the RNN's component pick
 inline constexpr SamplingControl kNoiseSeconds{"noise_seconds", 0, 3600};
 inline constexpr SamplingControl kDriftSeconds{"drift_seconds", 0, 3600};

@@ -55,8 +55,7 @@ std::vector<std::string> write_takes(const std::string& out, const std::string& 
                                      const std::vector<Motion>& takes,
                                      const std::vector<GeneratedTakeRecord>& records,
                                      const CharacterOptions& character) {
-  if (takes.size() != records.size())
-    throw_bad_argument("write_takes: one record per take");
+  if (takes.size() != records.size()) throw_bad_argument("write_takes: one record per take");
   if (takes.empty()) throw_bad_argument("write_takes: no takes to write");
   if (out.empty()) throw_bad_argument("write_takes: out is required (a file or a directory)");
   for (const Motion& t : takes)

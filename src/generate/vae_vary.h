@@ -25,7 +25,8 @@
 namespace choreo {
 
 struct VaryOptions {
-  float sigma = 1.0f;     // noise scale in standard deviations of the dancer's phrases (kSigma in generate/sampling_controls.h)
+  float sigma = 1.0f;     // noise scale in standard deviations of the dancer's phrases (kSigma in
+                          // generate/sampling_controls.h)
   int count = 1;          // variations, decoded together in one batch
   uint64_t seed = 0;      // variation k uses the generator seeded with seed + k
   int overlap = -1;       // cross-faded frames between consecutive windows; -1 = l / 4
@@ -52,8 +53,8 @@ std::vector<Motion> vary_encoded(const Model& vae, const PhraseEncoding& phrase,
 // covered by windows of l frames every l - overlap frames (the last one aligned to the end),
 // each varied with its own noise and put back into the room with its source frames' transforms,
 // then blended linearly across each overlap. Throws choreo::Error (BadArgument) for a model that
-// is not a sequence VAE, points that differ from the model's, a sigma outside kSigma, count < 1, frames < l,
-// or a range outside the source.
+// is not a sequence VAE, points that differ from the model's, a sigma outside kSigma, count < 1,
+// frames < l, or a range outside the source.
 std::vector<Motion> vary_phrase(const Model& vae, const Motion& source, int start, int frames,
                                 const VaryOptions& options);
 

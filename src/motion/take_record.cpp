@@ -30,13 +30,12 @@ constexpr std::array<KindWord, 9> kKindWords{{{TakeKind::Continue, "continue"},
                                               {TakeKind::Piece, "piece"},
                                               {TakeKind::Partner, "duet-partner"},
                                               {TakeKind::Duet, "duet"}}};
-constexpr std::array<KindWord, 3> kOldKindWords{{{TakeKind::Continue, "rnn"},
-                                                 {TakeKind::Vary, "vae-vary"},
-                                                 {TakeKind::Sample, "vae-sample"}}};
+constexpr std::array<KindWord, 3> kOldKindWords{
+    {{TakeKind::Continue, "rnn"}, {TakeKind::Vary, "vae-vary"}, {TakeKind::Sample, "vae-sample"}}};
 
 // The keys the record's own fields are written under; every other key is extra.
-constexpr std::array<std::string_view, 10> kFieldKeys{"kind",   "model",  "seed",  "sigma", "temperature",
-                                                     "source", "start", "frames", "fps",   "file"};
+constexpr std::array<std::string_view, 10> kFieldKeys{
+    "kind", "model", "seed", "sigma", "temperature", "source", "start", "frames", "fps", "file"};
 
 bool is_field_key(const std::string& key) {
   for (std::string_view k : kFieldKeys)
@@ -58,7 +57,8 @@ TakeKind parse_take_kind(std::string_view word) {
   for (const KindWord& w : kOldKindWords)
     if (w.word == word) return w.kind;
   std::string expected;
-  for (const KindWord& w : kKindWords) expected += (expected.empty() ? "" : ", ") + std::string(w.word);
+  for (const KindWord& w : kKindWords)
+    expected += (expected.empty() ? "" : ", ") + std::string(w.word);
   throw_bad_argument(fmt::format("kind '{}': expected {}", word, expected));
 }
 
@@ -77,7 +77,8 @@ nlohmann::json GeneratedTakeRecord::to_json() const {
   return j;
 }
 
-GeneratedTakeRecord GeneratedTakeRecord::from_json(const nlohmann::json& j, const std::string& where) {
+GeneratedTakeRecord GeneratedTakeRecord::from_json(const nlohmann::json& j,
+                                                   const std::string& where) {
   if (!j.is_object()) throw_bad_input(where, "a take's record must be a JSON object");
   GeneratedTakeRecord r;
   auto bad = [&](const char* key, const char* expected) {
@@ -152,11 +153,13 @@ TakeIndex parse_take_index(const std::string& text, const std::string& path) {
   }
   if (!j.is_object()) throw_bad_input(path, "expected a JSON object with \"takes\"");
   TakeIndex index;
-  if (j.contains("shape") && !j["shape"].is_null()) index.shape = motion_from_json(j["shape"], path + ": shape");
+  if (j.contains("shape") && !j["shape"].is_null())
+    index.shape = motion_from_json(j["shape"], path + ": shape");
   if (!j.contains("takes")) return index;
   if (!j["takes"].is_array()) throw_bad_input(path, "\"takes\": expected an array of take records");
   for (size_t k = 0; k < j["takes"].size(); ++k)
-    index.takes.push_back(GeneratedTakeRecord::from_json(j["takes"][k], fmt::format("{}: takes[{}]", path, k)));
+    index.takes.push_back(
+        GeneratedTakeRecord::from_json(j["takes"][k], fmt::format("{}: takes[{}]", path, k)));
   return index;
 }
 

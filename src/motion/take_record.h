@@ -13,8 +13,8 @@
 //   nlohmann::json j = r.to_json();  // {"kind": "vary", "joints": "arms", "model": ..., ...}
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -46,7 +46,7 @@ struct GeneratedTakeRecord {
   // What choreo writes always says; an index written by hand (only "file" and "fps", for the
   // shape) need not.
   std::optional<TakeKind> kind;
-  std::string model;   // the model file (absolute on the CLI), or empty: none made it
+  std::string model;  // the model file (absolute on the CLI), or empty: none made it
   std::optional<uint64_t> seed;
   std::optional<float> sigma;        // a VAE's σ (generate/sampling_controls.h)
   std::optional<float> temperature;  // an RNN's component pick
@@ -67,7 +67,8 @@ struct GeneratedTakeRecord {
 
 // takes.json: the shape the NPY and CSV takes beside it lack, and one record per take.
 struct TakeIndex {
-  std::optional<Motion> shape;  // names, skeleton, edges, up, unit; 0 frames. None before choreo kept it
+  std::optional<Motion>
+      shape;  // names, skeleton, edges, up, unit; 0 frames. None before choreo kept it
   std::vector<GeneratedTakeRecord> takes;
 
   // The record whose file is `file` (a name, not a path), or null.

@@ -9,10 +9,10 @@
 #include <cmath>
 #include <cstdio>
 
-#include "generate/rnn_generate.h"
-#include "generate/sampling_controls.h"
 #include "edit/stitch.h"
 #include "generate/phrase_chain.h"
+#include "generate/rnn_generate.h"
+#include "generate/sampling_controls.h"
 #include "generate/vae_vary.h"
 #include "motion/body_regions.h"
 #include "motion/error.h"

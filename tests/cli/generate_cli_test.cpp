@@ -109,17 +109,21 @@ TEST(GenerateCli, SamplingControlsOutOfRangeAreRefusedInOneMessage) {
   const std::string dir = test::scratch_dir("gen-cli-controls");
   const std::string none = "--model /nonexistent.choreo --out '" + dir + "/o'";
   const std::pair<std::string, std::string> cases[] = {
-      {"vary " + none + " --input '" + mariel() + "' --sigma 101", "sigma must be in [0, 100], got 101"},
-      {"vary " + none + " --input '" + mariel() + "' --sweep 1,300", "sigma must be in [0, 100], got 300"},
+      {"vary " + none + " --input '" + mariel() + "' --sigma 101",
+       "sigma must be in [0, 100], got 101"},
+      {"vary " + none + " --input '" + mariel() + "' --sweep 1,300",
+       "sigma must be in [0, 100], got 300"},
       {"sample " + none + " --sigma=-1", "sigma must be in [0, 100], got -1"},
       {"generate " + none + " --temperature 101", "temperature must be in [0, 100], got 101"},
       {"generate " + none + " --sigma-scale=-2", "sigma_scale must be in [0, 100], got -2"},
-      {"generate " + none + " --drift-seconds 4000", "drift_seconds must be in [0, 3600], got 4000"},
+      {"generate " + none + " --drift-seconds 4000",
+       "drift_seconds must be in [0, 3600], got 4000"},
       {"fill " + none + " --input '" + mariel() + "' --gap 10:20 --temperature 200",
        "temperature must be in [0, 100], got 200"},
       {"live --model /nonexistent.choreo --osc-out 127.0.0.1:9000 --temperature 101",
        "temperature must be in [0, 100], got 101"},
-      {"live --model /nonexistent.choreo --osc-out 127.0.0.1:9000 --sigma=-1", "sigma must be in [0, 100], got -1"},
+      {"live --model /nonexistent.choreo --osc-out 127.0.0.1:9000 --sigma=-1",
+       "sigma must be in [0, 100], got -1"},
   };
   for (const auto& [args, message] : cases) {
     auto r = test::run_choreo(args);

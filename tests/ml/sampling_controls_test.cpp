@@ -1,12 +1,13 @@
 // The sampling controls' one owner (generate/sampling_controls.h): each range, its edges, NaN,
 // and one message for every caller; the RNN's options checked by the same rows.
+#include "generate/sampling_controls.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
 #include "generate/rnn_generate.h"
-#include "generate/sampling_controls.h"
 #include "motion/error.h"
 #include "test_support.h"
 
@@ -14,7 +15,8 @@ namespace choreo {
 namespace {
 
 TEST(SamplingControls, EachRangeHoldsItsEdgesAndRefusesTheRestInOneMessage) {
-  for (const SamplingControl& c : {kSigma, kSigmaScale, kTemperature, kNoiseSeconds, kDriftSeconds}) {
+  for (const SamplingControl& c :
+       {kSigma, kSigmaScale, kTemperature, kNoiseSeconds, kDriftSeconds}) {
     EXPECT_FALSE(control_error(c, c.min)) << c.name;
     EXPECT_FALSE(control_error(c, c.max)) << c.name;
     EXPECT_TRUE(control_error(c, -0.001)) << c.name;
@@ -27,23 +29,28 @@ TEST(SamplingControls, EachRangeHoldsItsEdgesAndRefusesTheRestInOneMessage) {
   EXPECT_EQ(*control_error(kSigmaScale, 0.5 - 1), "sigma_scale must be in [0, 100], got -0.5");
   EXPECT_EQ(*control_error(kNoiseSeconds, 4000), "noise_seconds must be in [0, 3600], got 4000");
   EXPECT_EQ(*control_error(kSigma, std::nan("")), "sigma must be in [0, 100], got nan");
-  EXPECT_EQ(test::error_of([] { check_control(kSigma, 250); }), "sigma must be in [0, 100], got 250");
+  EXPECT_EQ(test::error_of([] { check_control(kSigma, 250); }),
+            "sigma must be in [0, 100], got 250");
 }
 
 TEST(SamplingControls, TheRnnOptionsAreCheckedByTheSameRows) {
   RnnGenerateOptions o;
   EXPECT_NO_THROW(check_sampling_controls(o));
   o.temperature = 101;
-  EXPECT_EQ(test::error_of([&] { check_sampling_controls(o); }), "temperature must be in [0, 100], got 101");
+  EXPECT_EQ(test::error_of([&] { check_sampling_controls(o); }),
+            "temperature must be in [0, 100], got 101");
   o = {};
   o.sigma_scale = -1;
-  EXPECT_EQ(test::error_of([&] { check_sampling_controls(o); }), "sigma_scale must be in [0, 100], got -1");
+  EXPECT_EQ(test::error_of([&] { check_sampling_controls(o); }),
+            "sigma_scale must be in [0, 100], got -1");
   o = {};
   o.noise_seconds = 3601;
-  EXPECT_EQ(test::error_of([&] { check_sampling_controls(o); }), "noise_seconds must be in [0, 3600], got 3601");
+  EXPECT_EQ(test::error_of([&] { check_sampling_controls(o); }),
+            "noise_seconds must be in [0, 3600], got 3601");
   o = {};
   o.drift_seconds = -2;
-  EXPECT_EQ(test::error_of([&] { check_sampling_controls(o); }), "drift_seconds must be in [0, 3600], got -2");
+  EXPECT_EQ(test::error_of([&] { check_sampling_controls(o); }),
+            "drift_seconds must be in [0, 3600], got -2");
 }
 
 }  // namespace

@@ -241,7 +241,8 @@ TEST_F(StudioMl, SequenceVaeVariesAPhraseAndSamples) {
   EXPECT_EQ(post("/api/sample", {{"model_id", model}, {"sigma", 101}}, 400)["error"],
             "sigma must be in [0, 100], got 101");
   // The settings stored with a made take say what made it in the one vocabulary.
-  const json kept = post("/api/vary", {{"model_id", model}, {"take_id", take}, {"sigma", 0.5}}, 200);
+  const json kept =
+      post("/api/vary", {{"model_id", model}, {"take_id", take}, {"sigma", 0.5}}, 200);
   ASSERT_FALSE(kept["variations"].empty()) << kept.dump();
   EXPECT_EQ(kept["variations"][0]["settings"]["kind"], "vary");
   EXPECT_EQ(kept["variations"][0]["settings"]["sigma"], 0.5);
@@ -291,7 +292,8 @@ TEST_F(StudioMl, RnnContinuesATakeIntoANewCataloguedTake) {
   EXPECT_EQ(g["take"]["name"], "mariel-continued");
   EXPECT_EQ(g["take"]["settings"]["kind"], "continue");
   EXPECT_EQ(g["take"]["settings"]["temperature"], 0.5);
-  EXPECT_EQ(post("/api/generate", {{"model_id", model}, {"frames", 5}, {"temperature", 101}}, 400)["error"],
+  EXPECT_EQ(post("/api/generate", {{"model_id", model}, {"frames", 5}, {"temperature", 101}},
+                 400)["error"],
             "temperature must be in [0, 100], got 101");
   EXPECT_EQ(ws_->list_takes().size(), 2u);
   // From scratch (no take): the model dances from its own seed frames.
