@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "generate/rnn_generate.h"
 #include "motion/error.h"
@@ -34,23 +35,23 @@ TEST(SamplingControls, EachRangeHoldsItsEdgesAndRefusesTheRestInOneMessage) {
 }
 
 TEST(SamplingControls, TheRnnOptionsAreCheckedByTheSameRows) {
-  RnnGenerateOptions o;
-  EXPECT_NO_THROW(check_sampling_controls(o));
-  o.temperature = 101;
-  EXPECT_EQ(test::error_of([&] { check_sampling_controls(o); }),
-            "temperature must be in [0, 100], got 101");
-  o = {};
-  o.sigma_scale = -1;
-  EXPECT_EQ(test::error_of([&] { check_sampling_controls(o); }),
-            "sigma_scale must be in [0, 100], got -1");
-  o = {};
-  o.noise_seconds = 3601;
-  EXPECT_EQ(test::error_of([&] { check_sampling_controls(o); }),
-            "noise_seconds must be in [0, 3600], got 3601");
-  o = {};
-  o.drift_seconds = -2;
-  EXPECT_EQ(test::error_of([&] { check_sampling_controls(o); }),
-            "drift_seconds must be in [0, 3600], got -2");
+  EXPECT_NO_THROW(check_sampling_controls(RnnGenerateOptions{}));
+  using Set = void (*)(RnnGenerateOptions&);
+  const std::pair<Set, const char*> cases[] = {
+      {[](RnnGenerateOptions& o) { o.temperature = 101; },
+       "temperature must be in [0, 100], got 101"},
+      {[](RnnGenerateOptions& o) { o.sigma_scale = -1; },
+       "sigma_scale must be in [0, 100], got -1"},
+      {[](RnnGenerateOptions& o) { o.noise_seconds = 3601; },
+       "noise_seconds must be in [0, 3600], got 3601"},
+      {[](RnnGenerateOptions& o) { o.drift_seconds = -2; },
+       "drift_seconds must be in [0, 3600], got -2"},
+  };
+  for (const auto& [set, message] : cases) {
+    RnnGenerateOptions o;
+    set(o);
+    EXPECT_EQ(test::error_of([&] { check_sampling_controls(o); }), message);
+  }
 }
 
 }  // namespace
