@@ -24,7 +24,8 @@ FLAGS=(-std=c++20 -g -O1 -fno-omit-frame-pointer -fsanitize=address,undefined
 # it made the model target crash in a destructor (ccache, when there, keeps this cheap).
 SOURCES=("$ROOT"/src/motion/*.cpp)
 # The model file's metadata reader uses the options and the preprocessing state it stores.
-MODEL_SOURCES=("$ROOT/src/models/model_file.cpp" "$ROOT/src/models/options.cpp" "$ROOT"/src/preprocess/*.cpp)
+MODEL_SOURCES=("$ROOT/src/models/model_file.cpp" "$ROOT/src/models/options.cpp" "$ROOT/src/models/family.cpp"
+               "$ROOT"/src/preprocess/*.cpp)
 [[ " $TARGETS " == *" model "* ]] && SOURCES+=("${MODEL_SOURCES[@]}")
 compile() {
   local src="$1" obj="$OUT/obj/$(basename "${1%.cpp}").o"
@@ -46,10 +47,9 @@ MOTION_OBJS=()
 for src in "$ROOT"/src/motion/*.cpp; do MOTION_OBJS+=("$OUT/obj/$(basename "${src%.cpp}").o"); done
 for t in $TARGETS; do
   objs=("${MOTION_OBJS[@]}")
-  libs=()
+  libs=(-lfmt)  # motion/take_record.cpp and the model's metadata format their messages
   if [[ "$t" == model ]]; then
     for src in "${MODEL_SOURCES[@]}"; do objs+=("$OUT/obj/$(basename "${src%.cpp}").o"); done
-    libs+=(-lfmt)
   fi
   bin="$OUT/fuzz_$t" stale=0
   for dep in "${objs[@]}" "$ROOT/fuzz/fuzz_$t.cpp" "$ROOT/fuzz/fuzz_common.h"; do

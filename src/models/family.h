@@ -1,6 +1,6 @@
-// The model families: what the CLI, the studio and the model file call each one, how it is
-// described to a user, and where its training half lives (how it is batched, trained, validated
-// and evaluated: its file in src/train/families/). Torch-free. docs/architecture.md, "Adding a
+// The model families: what the CLI, the studio and the model file call each one, and how it is
+// described to a user. Torch-free. Its training half (how it is batched, trained, validated and
+// evaluated) is its file in src/train/families/. docs/architecture.md, "Adding a
 // family", lists every file a new family touches.
 //
 //   for (const FamilyInfo& f : families()) fmt::print("{}: {}\n", f.name, f.summary);
@@ -14,27 +14,23 @@ namespace choreo {
 
 enum class Family { Rnn, PoseAe, SeqVae };
 
-// Its training half (train/families/family_training.h), one per family in its own file there.
-struct FamilyTraining;
-extern const FamilyTraining kRnnTraining, kPoseAeTraining, kSeqVaeTraining;
-
 struct FamilyInfo {
   Family family;
   const char* name;     // "rnn": `choreo train rnn`, the file's "family", the studio's JSON
   const char* title;    // "LSTM + MDN": the studio's family menu
   const char* summary;  // one line: the studio's menu, docs
-  const FamilyTraining* training;
 };
 
-// The families, in the order the CLI lists them: a new family is one row here.
+// The families, in the order the CLI lists them: a new family is one row here (and its
+// training half one line in train/families/families.cpp, which torch-free programs such as the
+// fuzzers do not link).
 inline constexpr FamilyInfo kFamilies[] = {
     {Family::Rnn, "rnn", "LSTM + MDN",
-     "continues a phrase or dances unprompted, frame by frame (the paper's LSTM + MDN)",
-     &kRnnTraining},
+     "continues a phrase or dances unprompted, frame by frame (the paper's LSTM + MDN)"},
     {Family::PoseAe, "pose-ae", "pose autoencoder",
-     "a map of the dancer's poses: latent walks, drawn paths, seams", &kPoseAeTraining},
+     "a map of the dancer's poses: latent walks, drawn paths, seams"},
     {Family::SeqVae, "seq-vae", "sequence VAE",
-     "whole phrases: σ-variations of a phrase, unprompted samples, fills", &kSeqVaeTraining},
+     "whole phrases: σ-variations of a phrase, unprompted samples, fills"},
 };
 
 // Every family, in the order the CLI lists them.

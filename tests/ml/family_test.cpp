@@ -22,7 +22,6 @@ TEST(Family, EveryFamilyIsFoundByItsNameAndItsTrainingHalfIsItsOwn) {
     EXPECT_EQ(parse_family(f.name), f.family);
     EXPECT_STREQ(to_string(f.family), f.name);
     EXPECT_EQ(&family_info(f.family), &f);
-    ASSERT_NE(f.training, nullptr) << f.name;
     EXPECT_EQ(family_training(f.family).family, f.family) << f.name;
     EXPECT_GT(std::string(f.title).size(), 0u);
     EXPECT_GT(std::string(f.summary).size(), 10u);

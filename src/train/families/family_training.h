@@ -6,7 +6,7 @@
 //
 // Adding a family (docs/architecture.md lists every file): its row in models/family.h, its
 // options struct and settings rows (models/options.*), its network (models/, and a member of
-// Network) and its file here.
+// Network), its file here and its entry in families.cpp.
 #pragma once
 
 #include <torch/torch.h>

@@ -55,7 +55,8 @@ void score(const EvalData& d, const torch::Tensor& st, EvalSums& sums) {
 
 }  // namespace
 
-const FamilyTraining kPoseAeTraining = {
+// extern: named by train/families/families.cpp.
+extern const FamilyTraining kPoseAeTraining = {
     .family = Family::PoseAe,
     .epochs = [](const ModelOptions& o) { return o.pose_ae.epochs; },
     .batch = [](const ModelOptions& o) { return o.pose_ae.batch; },

@@ -126,7 +126,8 @@ TrainingWindows windows(const ModelOptions& o) {
 
 }  // namespace
 
-const FamilyTraining kRnnTraining = {
+// extern: named by train/families/families.cpp.
+extern const FamilyTraining kRnnTraining = {
     .family = Family::Rnn,
     .epochs = [](const ModelOptions& o) { return o.rnn.epochs; },
     .batch = [](const ModelOptions& o) { return o.rnn.batch; },

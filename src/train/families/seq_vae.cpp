@@ -174,7 +174,8 @@ double step_gemm_mflop(const ModelOptions& o, int dims) {
 
 }  // namespace
 
-const FamilyTraining kSeqVaeTraining = {
+// extern: named by train/families/families.cpp.
+extern const FamilyTraining kSeqVaeTraining = {
     .family = Family::SeqVae,
     .epochs = [](const ModelOptions& o) { return o.seq_vae.epochs; },
     .batch = [](const ModelOptions& o) { return o.seq_vae.batch; },
