@@ -176,6 +176,8 @@ class TrainingRun {
         writes_files_(req.distributed.is_main()), metrics_path_(req.out + ".metrics.jsonl") {
     const DistributedOptions& dist = req.distributed;
     batch_ = family_.batch(options_);
+    base_lr_ = family_.lr_at(options_, 0, 1);
+    weight_decay_ = family_.weight_decay ? family_.weight_decay(options_) : 0.0;
     n_train_ = d_.train_starts.size(0);
     // Each rank sees its shard (shard_windows drops the tail so all ranks step equally).
     n_local_ = dist.enabled() ? n_train_ / dist.world_size : n_train_;
@@ -206,8 +208,8 @@ class TrainingRun {
   void open_files();
   const LatentStats& latent_stats_at(long long step);
   ModelMeta meta_at(long long step);
-  ModelFile model_file_at(long long step);
-  void save(const std::string& path, const ModelFile& file) const;
+  ModelFile model_file(const ModelMeta& meta);
+  void save(const std::vector<std::string>& paths);
   double validate_now();
   torch::Tensor batch_starts(long long step);
   bool train_one_step(TrainResult& result);
@@ -238,6 +240,8 @@ class TrainingRun {
   torch::Tensor order_;
   long long order_epoch_ = -1;
   GradientSpikeGuard guard_;
+  double base_lr_ = 0.0;       // the optimizer's own; a schedule sets each step's where it differs
+  double weight_decay_ = 0.0;  // per unit of lr; 0 = none
   std::optional<LatentStats> latent_stats_;
   long long latent_stats_step_ = -1;
 };
@@ -299,9 +303,9 @@ ModelMeta TrainingRun::meta_at(long long step) {
   return meta;
 }
 
-ModelFile TrainingRun::model_file_at(long long step) {
+ModelFile TrainingRun::model_file(const ModelMeta& meta) {
   ModelFile f;
-  f.meta = to_json(meta_at(step));
+  f.meta = to_json(meta);
   // Weights and optimizer state are always stored as CPU tensors: a CUDA-trained model loads
   // on a CPU-only machine.
   l_.module->to(torch::kCPU);
@@ -311,8 +315,12 @@ ModelFile TrainingRun::model_file_at(long long step) {
   return f;
 }
 
-void TrainingRun::save(const std::string& path, const ModelFile& file) const {
-  if (writes_files_) write_model_file(path, file);
+// The model at this step, built once however many of `paths` it goes to; rank 0 alone writes
+// checkpoints and the final model, so the other ranks build nothing.
+void TrainingRun::save(const std::vector<std::string>& paths) {
+  if (!writes_files_ || paths.empty()) return;
+  const ModelFile file = model_file(meta_at(step_));
+  for (const std::string& path : paths) write_model_file(path, file);
 }
 
 double TrainingRun::validate_now() {
@@ -379,12 +387,11 @@ bool TrainingRun::train_one_step(TrainResult& result) {
   if (l_.averager) l_.averager->average();  // mean gradient over ranks: the step of batch N·B
   if (family_.guards_gradient_spikes) guard_.clip(l_.module->parameters());
   const double lr_now = family_.lr_at(options_, step_, total_steps_);
-  if (lr_now != family_.lr_at(options_, 0, 1))
+  if (lr_now != base_lr_)
     for (auto& group : l_.adam->param_groups())
       static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr_now);
   l_.adam->step();
-  if (family_.weight_decay && family_.weight_decay(options_) > 0)
-    decay_weights(l_.module->parameters(), lr_now * family_.weight_decay(options_));
+  if (weight_decay_ > 0) decay_weights(l_.module->parameters(), lr_now * weight_decay_);
   ++step_;
   last_loss_ = loss_value;
   running_loss_ += loss_value;
@@ -448,17 +455,19 @@ TrainResult TrainingRun::run() {
       nlohmann::json rec = validation_record(p.loss);
       running_loss_ = 0.0;
       running_count_ = 0;
+      std::vector<std::string> paths;
       if (!have_best_ || last_val_ < best_val_) {
         have_best_ = true;
         best_val_ = last_val_;
         best_step_ = step_;
-        save(best_checkpoint_path(req_.out), model_file_at(step_));
+        paths.push_back(best_checkpoint_path(req_.out));
       }
       final_deferred = fits && !stopping && (step_ == total_steps_ || out_of_time);
+      if (!final_deferred) paths.push_back(req_.out);
+      save(paths);
       if (final_deferred) {
         final_record = rec;
       } else {
-        save(req_.out, model_file_at(step_));
         last_checkpoint_step_ = step_;
         // After the checkpoint: a kill in between leaves the log one record behind the model,
         // never ahead of it, so a resumed run never repeats a step in the log.
@@ -467,7 +476,7 @@ TrainResult TrainingRun::run() {
     } else if (stopping) {
       // Saved at once, not validated first: 2048 validation windows of a paper-size RNN take
       // seconds, and a stop is to end within one.
-      save(req_.out, model_file_at(step_));
+      save({req_.out});
       last_checkpoint_step_ = step_;
     }
     p.val_loss = last_val_;
@@ -493,7 +502,7 @@ TrainResult TrainingRun::run() {
     fit_and_write(result);
     if (final_deferred && req_.write_metrics) append_line(metrics_path_, final_record.dump());
   } else if (step_ == total_steps_ && last_checkpoint_step_ != step_) {
-    save(req_.out, model_file_at(step_));
+    save({req_.out});
   }
   if (family_.latent_stats && writes_files_ && step_ > 0) {
     const LatentStats& ls = latent_stats_at(step_);
@@ -515,7 +524,7 @@ TrainResult TrainingRun::run() {
 void TrainingRun::fit_and_write(TrainResult& result) {
   const double trained = elapsed();
   ModelMeta meta = meta_at(step_);
-  ModelFile file = model_file_at(step_);
+  ModelFile file = model_file(meta);
   SigmaFitOptions o = req_.sampling_fit;
   o.stop = cb_.stop;
   const double training = seconds_before_ + trained;
@@ -556,7 +565,7 @@ void TrainingRun::fit_and_write(TrainResult& result) {
                                    step_, req_.out);
       break;
   }
-  save(req_.out, file);
+  write_model_file(req_.out, file);  // fits only where this rank writes files
   last_checkpoint_step_ = step_;
   result.sampling_fit_seconds = elapsed() - trained;
 }
